@@ -1,0 +1,166 @@
+// rmb/grid.hpp — the grid model every planner shares (SPEC section 2):
+// a row-major view over std::uint8_t cells (non-zero = obstacle), the
+// 8-neighbourhood in the paper's motion-model order (Eq. 1), the diagonal
+// rule, straight-segment traversal (supercover line) and polyline cost.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "types.hpp"
+
+namespace rmb {
+
+using GridMatrix = Eigen::Matrix<std::uint8_t, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+// A read-only view over caller memory; any row stride, unit column stride.
+using GridView = Eigen::Ref<const GridMatrix, 0, Eigen::OuterStride<>>;
+
+inline constexpr double sqrt2 = 1.41421356237309504880;
+
+// The motion model of Eq. 1, in the paper's order, as (d_row, d_col):
+// four cardinal moves, then four diagonal ones.
+struct Direction {
+    int dr;
+    int dc;
+};
+inline constexpr std::array<Direction, 8> motion_model{{
+    {+1, 0}, {0, +1}, {-1, 0}, {0, -1}, {-1, -1}, {-1, +1}, {+1, -1}, {+1, +1}}};
+
+inline int direction_count(DiagonalRule rule) { return rule == DiagonalRule::never ? 4 : 8; }
+
+inline double euclidean(Cell a, Cell b) {
+    const double dr = a.row - b.row, dc = a.col - b.col;
+    return std::sqrt(dr * dr + dc * dc);
+}
+
+inline double octile(Cell a, Cell b) {
+    const int dr = std::abs(a.row - b.row), dc = std::abs(a.col - b.col);
+    const int lo = dr < dc ? dr : dc, hi = dr < dc ? dc : dr;
+    return (sqrt2 - 1.0) * lo + hi;
+}
+
+inline double heuristic_distance(Heuristic h, Cell a, Cell b) {
+    return h == Heuristic::octile ? octile(a, b) : euclidean(a, b);
+}
+
+inline double polyline_cost(const std::vector<Cell>& waypoints) {
+    double cost = 0.0;
+    for (std::size_t i = 1; i < waypoints.size(); ++i) cost += euclidean(waypoints[i - 1], waypoints[i]);
+    return cost;
+}
+
+inline std::string cell_text(Cell c) {
+    return "(" + std::to_string(c.row) + ", " + std::to_string(c.col) + ")";
+}
+
+// Flat-index access to a grid view; the hot loops of every planner go through it.
+class Grid {
+  public:
+    explicit Grid(const GridView& view)
+        : data_(view.data()), rows_(static_cast<int>(view.rows())),
+          cols_(static_cast<int>(view.cols())), stride_(static_cast<std::ptrdiff_t>(view.outerStride())) {}
+
+    int rows() const { return rows_; }
+    int cols() const { return cols_; }
+    std::size_t size() const { return static_cast<std::size_t>(rows_) * static_cast<std::size_t>(cols_); }
+    bool inside(int r, int c) const {
+        return static_cast<unsigned>(r) < static_cast<unsigned>(rows_) &&
+               static_cast<unsigned>(c) < static_cast<unsigned>(cols_);
+    }
+    bool inside(Cell c) const { return inside(c.row, c.col); }
+    bool blocked(int r, int c) const { return data_[r * stride_ + c] != 0; }
+    // Inside and free.
+    bool free(int r, int c) const { return inside(r, c) && !blocked(r, c); }
+    bool free(Cell c) const { return free(c.row, c.col); }
+    std::int32_t index(Cell c) const { return static_cast<std::int32_t>(c.row) * cols_ + c.col; }
+    std::int32_t index(int r, int c) const { return static_cast<std::int32_t>(r) * cols_ + c; }
+    Cell cell(std::int32_t i) const { return {i / cols_, i % cols_}; }
+
+    // May a single move go from `from` (free) to from + (dr, dc)? dr, dc in {-1, 0, 1}.
+    bool step_allowed(int r, int c, int dr, int dc, DiagonalRule rule) const {
+        const int nr = r + dr, nc = c + dc;
+        if (!free(nr, nc)) return false;
+        if (dr != 0 && dc != 0) {
+            if (rule == DiagonalRule::never) return false;
+            if (rule == DiagonalRule::no_corner_cut && (!free(r + dr, c) || !free(r, c + dc))) return false;
+        }
+        return true;
+    }
+
+    // Throws OutOfGrid / BlockedCell naming the cell; `what` is "start" or "goal".
+    void require_free(Cell c, const char* what) const {
+        if (!inside(c))
+            throw OutOfGrid(std::string(what) + " " + cell_text(c) + " is outside the grid of shape (" +
+                            std::to_string(rows_) + ", " + std::to_string(cols_) + ")");
+        if (blocked(c.row, c.col)) throw BlockedCell(std::string(what) + " " + cell_text(c) + " is an obstacle");
+    }
+
+  private:
+    const std::uint8_t* data_;
+    int rows_;
+    int cols_;
+    std::ptrdiff_t stride_;
+};
+
+// Walks the cells a straight segment between two cell centres passes through,
+// in order, as a chain of moves: a cardinal step each time the segment crosses
+// a cell edge, a diagonal step where it passes exactly through a cell corner.
+// `visit(Cell prev, Cell next, int dr, int dc)` returns false to stop; the walk
+// returns false if it was stopped. The first cell is `a` and is not visited.
+template <class Visit>
+bool walk_segment(Cell a, Cell b, Visit&& visit) {
+    const int n_rows = std::abs(b.row - a.row), n_cols = std::abs(b.col - a.col);
+    const int sr = b.row > a.row ? 1 : -1, sc = b.col > a.col ? 1 : -1;
+    int ir = 0, ic = 0;
+    Cell cur = a;
+    while (ir < n_rows || ic < n_cols) {
+        // The next row boundary is crossed at t = (1 + 2 ir) / (2 n_rows), the
+        // next column boundary at t = (1 + 2 ic) / (2 n_cols): compare exactly.
+        const std::int64_t t_row = static_cast<std::int64_t>(1 + 2 * ir) * n_cols;
+        const std::int64_t t_col = static_cast<std::int64_t>(1 + 2 * ic) * n_rows;
+        int dr = 0, dc = 0;
+        if (ir < n_rows && (ic >= n_cols || t_row <= t_col)) dr = sr;
+        if (ic < n_cols && (ir >= n_rows || t_col <= t_row)) dc = sc;
+        const Cell next{cur.row + dr, cur.col + dc};
+        if (!visit(cur, next, dr, dc)) return false;
+        ir += dr != 0;
+        ic += dc != 0;
+        cur = next;
+    }
+    return true;
+}
+
+// Is the straight segment a -> b collision-free under the diagonal rule?
+// Adds the cells it examines to `checked`.
+inline bool segment_free(const Grid& grid, Cell a, Cell b, DiagonalRule rule, std::int64_t& checked) {
+    return walk_segment(a, b, [&](Cell prev, Cell, int dr, int dc) {
+        ++checked;
+        return grid.step_allowed(prev.row, prev.col, dr, dc, rule);
+    });
+}
+
+inline bool segment_free(const Grid& grid, Cell a, Cell b, DiagonalRule rule) {
+    std::int64_t checked = 0;
+    return segment_free(grid, a, b, rule, checked);
+}
+
+// Every cell a waypoint path traverses, start and goal included, as a chain of
+// single moves.
+inline std::vector<Cell> densify(const std::vector<Cell>& waypoints) {
+    std::vector<Cell> cells;
+    if (waypoints.empty()) return cells;
+    cells.push_back(waypoints.front());
+    for (std::size_t i = 1; i < waypoints.size(); ++i)
+        walk_segment(waypoints[i - 1], waypoints[i], [&](Cell, Cell next, int, int) {
+            cells.push_back(next);
+            return true;
+        });
+    return cells;
+}
+
+}  // namespace rmb

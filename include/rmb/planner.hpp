@@ -1,0 +1,74 @@
+// rmb/planner.hpp — one interface for every planner in the registry.
+//
+//   rmb::Planner planner(grid);               // owns the search buffers
+//   rmb::Result r = planner.plan(start, goal, options);
+//
+// A Planner keeps its buffers between queries on the same grid, so a query
+// allocates nothing proportional to the grid. The grid's memory must outlive
+// the Planner. A Planner is not thread-safe; use one per thread.
+#pragma once
+
+#include <chrono>
+#include <limits>
+
+#include "grid.hpp"
+#include "motion_block.hpp"
+#include "types.hpp"
+#include "uninformed.hpp"
+#include "workspace.hpp"
+
+namespace rmb {
+
+class Planner {
+  public:
+    explicit Planner(const GridView& grid) : grid_(grid) {
+        if (grid_.rows() <= 0 || grid_.cols() <= 0)
+            throw InvalidOption("the grid is empty: shape (" + std::to_string(grid_.rows()) + ", " +
+                                std::to_string(grid_.cols()) + ")");
+        if (grid_.size() > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()))
+            throw InvalidOption("the grid has " + std::to_string(grid_.size()) +
+                                " cells; at most 2^31 - 1 are supported");
+        workspace_.prepare(grid_);
+    }
+
+    const Grid& grid() const { return grid_; }
+    std::size_t state_bytes_per_cell() const { return workspace_.state.bytes_per_cell(); }
+
+    // Throws OutOfGrid, BlockedCell or InvalidOption for bad input; "no path"
+    // is a result, not an exception.
+    Result plan(Cell start, Cell goal, const Options& options) {
+        options.validate();
+        grid_.require_free(start, "start");
+        grid_.require_free(goal, "goal");
+        const auto t0 = std::chrono::steady_clock::now();
+        Result result = dispatch(start, goal, options);
+        const auto t1 = std::chrono::steady_clock::now();
+        result.time_s = std::chrono::duration<double>(t1 - t0).count();
+        result.cost = result.found() ? polyline_cost(result.waypoints) : std::numeric_limits<double>::infinity();
+        return result;
+    }
+
+  private:
+    Result dispatch(Cell start, Cell goal, const Options& options) {
+        switch (options.algorithm) {
+            case Algorithm::astar: return astar_search(grid_, workspace_, start, goal, options);
+            case Algorithm::dijkstra: return dijkstra_search(grid_, workspace_, start, goal, options);
+            case Algorithm::bfs: return bfs_search(grid_, workspace_, start, goal, options);
+            case Algorithm::dfs: return dfs_search(grid_, workspace_, start, goal, options);
+            case Algorithm::rmb: return rmb_search(grid_, workspace_, start, goal, options);
+        }
+        throw InvalidOption("unknown algorithm");
+    }
+
+    Grid grid_;
+    Workspace workspace_;
+};
+
+// One query on a grid, with fresh buffers. For many queries on one grid,
+// keep a Planner.
+inline Result plan(const GridView& grid, Cell start, Cell goal, const Options& options = {}) {
+    Planner planner(grid);
+    return planner.plan(start, goal, options);
+}
+
+}  // namespace rmb

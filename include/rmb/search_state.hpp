@@ -1,0 +1,111 @@
+// rmb/search_state.hpp — per-cell search state (g, parent, seen/closed) and the
+// OPEN list, written once for every planner.
+//
+// The state is sized to the grid once and reused across queries: a generation
+// counter marks which cells the current search has touched, so starting a new
+// search costs O(1), not a full-grid clear. 16 bytes per cell: g (8),
+// parent (4), stamp (4).
+#pragma once
+
+#include <algorithm>
+#include <cstdint>
+#include <limits>
+#include <queue>
+#include <utility>
+#include <vector>
+
+namespace rmb {
+
+class SearchState {
+  public:
+    static constexpr std::int32_t no_parent = -1;
+
+    void resize(std::size_t cells) {
+        if (g_.size() != cells) {
+            g_.assign(cells, 0.0);
+            parent_.assign(cells, no_parent);
+            stamp_.assign(cells, 0);
+            generation_ = 0;
+        }
+    }
+
+    // Starts a new search: every cell becomes unseen.
+    void begin() {
+        if (generation_ >= max_generation) {
+            std::fill(stamp_.begin(), stamp_.end(), 0u);
+            generation_ = 0;
+        }
+        ++generation_;
+    }
+
+    bool seen(std::int32_t i) const { return (stamp_[i] >> 1) == generation_; }
+    bool closed(std::int32_t i) const { return stamp_[i] == ((generation_ << 1) | 1u); }
+    // g of a seen cell; +inf for an unseen one.
+    double g(std::int32_t i) const { return seen(i) ? g_[i] : std::numeric_limits<double>::infinity(); }
+    std::int32_t parent(std::int32_t i) const { return parent_[i]; }
+
+    void set(std::int32_t i, double g, std::int32_t parent) {
+        g_[i] = g;
+        parent_[i] = parent;
+        stamp_[i] = generation_ << 1;
+    }
+    void close(std::int32_t i) { stamp_[i] = (generation_ << 1) | 1u; }
+    void reopen(std::int32_t i) { stamp_[i] = generation_ << 1; }
+
+    std::size_t bytes_per_cell() const { return sizeof(double) + sizeof(std::int32_t) + sizeof(std::uint32_t); }
+
+  private:
+    static constexpr std::uint32_t max_generation = (1u << 31) - 2;
+    std::vector<double> g_;
+    std::vector<std::int32_t> parent_;
+    std::vector<std::uint32_t> stamp_;
+    std::uint32_t generation_ = 0;
+};
+
+// One OPEN entry. Ties on f go to the larger g (the deeper node), then to the
+// earlier push, so the order is fully deterministic.
+struct OpenEntry {
+    double f;
+    double g;
+    std::uint64_t seq;
+    std::int32_t index;
+};
+
+struct OpenEntryLater {
+    bool operator()(const OpenEntry& a, const OpenEntry& b) const {
+        if (a.f != b.f) return a.f > b.f;
+        if (a.g != b.g) return a.g < b.g;
+        return a.seq > b.seq;
+    }
+};
+
+// std::priority_queue with lazy deletion: stale entries stay and are skipped
+// when popped. The container is kept between searches.
+class OpenList {
+  public:
+    void clear() {
+        auto container = std::move(queue_).take();
+        container.clear();
+        queue_ = Queue(OpenEntryLater{}, std::move(container));
+        seq_ = 0;
+    }
+    void push(double f, double g, std::int32_t index) { queue_.push({f, g, seq_++, index}); }
+    bool empty() const { return queue_.empty(); }
+    OpenEntry pop() {
+        OpenEntry top = queue_.top();
+        queue_.pop();
+        return top;
+    }
+
+  private:
+    struct Queue : std::priority_queue<OpenEntry, std::vector<OpenEntry>, OpenEntryLater> {
+        using Base = std::priority_queue<OpenEntry, std::vector<OpenEntry>, OpenEntryLater>;
+        using Base::Base;
+        // Hands the storage back so its capacity survives a clear.
+        std::vector<OpenEntry> take() && { return std::move(this->c); }
+    };
+    Queue queue_;
+    std::uint64_t seq_ = 0;
+};
+
+}  // namespace rmb

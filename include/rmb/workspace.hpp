@@ -1,0 +1,60 @@
+// rmb/workspace.hpp — the buffers a search needs, owned once per Planner and
+// reused query after query, and the pieces every planner ends with: path
+// reconstruction and the reachability check behind `no_path`.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "grid.hpp"
+#include "search_state.hpp"
+#include "types.hpp"
+
+namespace rmb {
+
+struct Workspace {
+    SearchState state;
+    OpenList open;
+    std::vector<std::int32_t> expanded_nodes;  // closed list, in expansion order
+    std::vector<std::int32_t> frontier;        // FIFO / LIFO for bfs, dfs and the flood fill
+
+    void prepare(const Grid& grid) { state.resize(grid.size()); }
+};
+
+// Waypoints from start to `goal_index` through the parent links of the
+// current search.
+inline std::vector<Cell> reconstruct(const Grid& grid, const SearchState& state, std::int32_t goal_index) {
+    std::vector<Cell> path;
+    for (std::int32_t i = goal_index; i != SearchState::no_parent; i = state.parent(i)) path.push_back(grid.cell(i));
+    return {path.rbegin(), path.rend()};
+}
+
+// Is `goal` reachable from `start` by single moves under the diagonal rule?
+// Starts a new generation of `ws.state`: call it only once a search is over.
+inline bool reachable(const Grid& grid, Workspace& ws, Cell start, Cell goal, DiagonalRule rule) {
+    auto& state = ws.state;
+    auto& stack = ws.frontier;
+    state.begin();
+    stack.clear();
+    const std::int32_t goal_index = grid.index(goal);
+    state.set(grid.index(start), 0.0, SearchState::no_parent);
+    stack.push_back(grid.index(start));
+    const int directions = direction_count(rule);
+    while (!stack.empty()) {
+        const std::int32_t i = stack.back();
+        stack.pop_back();
+        if (i == goal_index) return true;
+        const Cell c = grid.cell(i);
+        for (int d = 0; d < directions; ++d) {
+            const auto [dr, dc] = motion_model[d];
+            if (!grid.step_allowed(c.row, c.col, dr, dc, rule)) continue;
+            const std::int32_t j = grid.index(c.row + dr, c.col + dc);
+            if (state.seen(j)) continue;
+            state.set(j, 0.0, i);
+            stack.push_back(j);
+        }
+    }
+    return false;
+}
+
+}  // namespace rmb

@@ -1,0 +1,309 @@
+"""Planning on numpy occupancy grids: :func:`plan` and :class:`PlanResult`.
+
+Conventions (the same everywhere in rmbcore):
+
+* A grid is any 2-D array-like; a non-zero cell is an obstacle.
+* Cells are ``(row, col)`` in numpy order.
+* Moves are 8-connected; ``diagonal`` says when a diagonal step is legal:
+  ``"no_corner_cut"`` (default; both orthogonal neighbours must be free — the
+  MovingAI rule), ``"allow"`` (only the destination is checked) or ``"never"``
+  (4-connected).
+* A path is a ``(N, 2)`` int32 array of waypoints, start first and goal last.
+  Its ``cost`` is the Euclidean length of the polyline through the waypoints,
+  whatever cost the planner searched with.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Sequence
+
+import numpy as np
+
+from . import _core
+from .errors import BlockedCellError, InvalidOptionError, OutOfGridError
+
+#: The planners of the registry, as the core defines it: ``name -> one-line description``.
+ALGORITHMS: dict[str, str] = dict(_core.ALGORITHMS)
+HEURISTICS: tuple[str, ...] = tuple(_core.HEURISTICS)
+DIAGONAL_RULES: tuple[str, ...] = tuple(_core.DIAGONAL_RULES)
+
+_NATIVE_DTYPES = (np.dtype(np.bool_), np.dtype(np.uint8), np.dtype(np.int8))
+
+
+def as_grid(grid: Any) -> np.ndarray:
+    """Return ``grid`` as a 2-D one-byte array the core can view without a copy.
+
+    bool, uint8 and int8 arrays with unit column stride are used as they are
+    (no copy); anything else numeric is converted with ``grid != 0`` (a copy).
+
+    >>> as_grid([[0, 2], [0, 0]]).tolist()
+    [[False, True], [False, False]]
+    """
+    array = np.asarray(grid)
+    if array.dtype == object or not (
+        np.issubdtype(array.dtype, np.number) or array.dtype == np.bool_
+    ):
+        raise TypeError(f"the grid must be a numeric or bool array, got dtype {array.dtype}")
+    if array.ndim != 2:
+        raise InvalidOptionError(f"the grid must be 2-D, got shape {array.shape}")
+    if array.shape[0] == 0 or array.shape[1] == 0:
+        raise InvalidOptionError(f"the grid is empty: shape {array.shape}")
+    if array.dtype in _NATIVE_DTYPES and array.strides[1] == 1 and array.strides[0] >= array.shape[1]:
+        return array
+    return np.ascontiguousarray(array != 0)
+
+
+def _as_cell(value: Any, what: str) -> tuple[int, int]:
+    try:
+        row, col = value
+    except (TypeError, ValueError):
+        raise TypeError(f"{what} must be a (row, col) pair, got {value!r}") from None
+    for v in (row, col):
+        if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, np.integer)):
+            if isinstance(v, (float, np.floating)) and float(v).is_integer():
+                continue
+            raise TypeError(f"{what} must be a (row, col) pair of integers, got {value!r}")
+    return int(row), int(col)
+
+
+def _check_cell(grid: np.ndarray, cell: tuple[int, int], what: str) -> None:
+    row, col = cell
+    if not (0 <= row < grid.shape[0] and 0 <= col < grid.shape[1]):
+        raise OutOfGridError(f"{what} {cell} is outside the grid of shape {grid.shape}")
+    if grid[row, col]:
+        raise BlockedCellError(f"{what} {cell} is an obstacle")
+
+
+def make_options(
+    *,
+    algorithm: str = "rmb",
+    n: int = 3,
+    alpha: float = 0.007,
+    heuristic: str = "euclidean",
+    diagonal: str = "no_corner_cut",
+    complete: bool = True,
+    weight: float = 1.0,
+) -> _core.Options:
+    """Validate planner options; errors name the value and the allowed ones."""
+    if not isinstance(algorithm, str):
+        raise TypeError(f"algorithm must be a string, one of {sorted(ALGORITHMS)}; got {algorithm!r}")
+    if algorithm not in ALGORITHMS:
+        raise InvalidOptionError(f"unknown algorithm {algorithm!r}; expected one of: {', '.join(ALGORITHMS)}")
+    if not isinstance(heuristic, str) or heuristic not in HEURISTICS:
+        raise InvalidOptionError(f"unknown heuristic {heuristic!r}; expected one of: {', '.join(HEURISTICS)}")
+    if not isinstance(diagonal, str) or diagonal not in DIAGONAL_RULES:
+        raise InvalidOptionError(
+            f"unknown diagonal rule {diagonal!r}; expected one of: {', '.join(DIAGONAL_RULES)}"
+        )
+    if isinstance(n, (bool, np.bool_)) or not isinstance(n, (int, np.integer)):
+        raise TypeError(f"n (motion block size) must be an integer >= 1, got {n!r}")
+    if n < 1 or n > 1_000_000:
+        raise InvalidOptionError(f"n (motion block size) must be between 1 and 1000000, got {n}")
+    for name, value, low in (("alpha", alpha, 0.0), ("weight", weight, 1.0)):
+        if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
+            raise TypeError(f"{name} must be a number, got {value!r}")
+        if not math.isfinite(value) or value < low:
+            raise InvalidOptionError(f"{name} must be a finite number >= {low:g}, got {value!r}")
+    return _core.Options(algorithm, int(n), float(alpha), heuristic, diagonal, bool(complete), float(weight))
+
+
+@dataclass(frozen=True)
+class PlanResult:
+    """The outcome of one query. ``bool(result)`` is ``result.found``.
+
+    ``status`` is ``"found"``, ``"no_path"`` (the goal is unreachable) or
+    ``"not_found"`` (strict RMB, ``complete=False``, gave up although a path
+    may exist). ``path`` holds the waypoints, start and goal included (shape
+    ``(0, 2)`` when none); ``cost`` is their polyline length (``math.inf``
+    when none). ``expanded`` counts nodes taken from OPEN and expanded (the
+    paper's "search cells"), ``generated`` pushes onto OPEN, ``checked`` cells
+    examined by sweeps; ``time_s`` is the search's wall time measured in C++.
+    """
+
+    status: str
+    path: np.ndarray
+    cost: float
+    expanded: int
+    generated: int
+    checked: int
+    time_s: float
+    algorithm: str = ""
+    options: dict[str, Any] = field(default_factory=dict, repr=False, compare=False)
+
+    @property
+    def found(self) -> bool:
+        return self.status == "found"
+
+    def __bool__(self) -> bool:
+        return self.found
+
+    def cells(self) -> np.ndarray:
+        """Every cell the path traverses, start and goal included, as a chain of single moves.
+
+        >>> import numpy as np
+        >>> plan(np.zeros((3, 5)), (0, 0), (0, 4), algorithm="rmb", n=4).cells().tolist()
+        [[0, 0], [0, 1], [0, 2], [0, 3], [0, 4]]
+        """
+        return _core.densify(self.path) if len(self.path) else np.zeros((0, 2), np.int32)
+
+    @classmethod
+    def _from_raw(cls, raw: Any, options: _core.Options) -> PlanResult:
+        status = raw.status
+        path = raw.waypoints
+        return cls(
+            status=status,
+            path=path,
+            cost=float(raw.cost) if status == "found" else math.inf,
+            expanded=int(raw.expanded),
+            generated=int(raw.generated),
+            checked=int(raw.checked),
+            time_s=float(raw.time_s),
+            algorithm=options.algorithm,
+            options=_options_dict(options),
+        )
+
+
+def _options_dict(options: _core.Options) -> dict[str, Any]:
+    return {
+        "algorithm": options.algorithm,
+        "n": options.n,
+        "alpha": options.alpha,
+        "heuristic": options.heuristic,
+        "diagonal": options.diagonal,
+        "complete": options.complete,
+        "weight": options.weight,
+    }
+
+
+def plan(
+    grid: Any,
+    start: Sequence[int],
+    goal: Sequence[int],
+    *,
+    algorithm: str = "rmb",
+    n: int = 3,
+    alpha: float = 0.007,
+    heuristic: str = "euclidean",
+    diagonal: str = "no_corner_cut",
+    complete: bool = True,
+    weight: float = 1.0,
+) -> PlanResult:
+    """Plan a path on an occupancy grid.
+
+    Parameters
+    ----------
+    grid : array-like, 2-D
+        Non-zero cells are obstacles. bool/uint8/int8 arrays are viewed without
+        a copy; other dtypes are converted with ``grid != 0``.
+    start, goal : (row, col)
+        Free cells inside the grid.
+    algorithm : str
+        One of :data:`ALGORITHMS`: ``"rmb"`` (robot motion block A*, default),
+        ``"astar"``, ``"dijkstra"``, ``"bfs"``, ``"dfs"``.
+    n : int
+        Motion block size of RMB A* (Eq. 1 of the paper); ignored by the others.
+    alpha : float
+        Adaptive-cost weight of RMB A* (Eq. 3), ``>= 0``; 0 gives plain A* over
+        the motion block.
+    heuristic : {"euclidean", "octile"}
+    diagonal : {"no_corner_cut", "allow", "never"}
+    complete : bool
+        RMB only: when the strict motion-block search runs dry, fall back to
+        short moves, so a path is found whenever one exists. ``False`` keeps
+        the paper's strict behaviour and may answer ``"not_found"``.
+    weight : float
+        Heuristic weight ``>= 1`` (weighted A*): ``f = g + weight * h``.
+
+    Returns
+    -------
+    PlanResult
+        "No path" is a result (``status == "no_path"``), not an exception.
+
+    Raises
+    ------
+    OutOfGridError (an IndexError)
+        ``start`` or ``goal`` is outside the grid.
+    BlockedCellError (a ValueError)
+        ``start`` or ``goal`` is an obstacle.
+    InvalidOptionError (a ValueError), TypeError
+        A bad grid or option; the message names the value.
+
+    Examples
+    --------
+    >>> import numpy as np, rmbcore
+    >>> grid = np.zeros((5, 7), dtype=bool)
+    >>> grid[1:4, 3] = True                      # a wall
+    >>> r = rmbcore.plan(grid, (2, 0), (2, 6), algorithm="astar")
+    >>> r.found, round(r.cost, 3), r.path[0].tolist(), r.path[-1].tolist()
+    (True, 7.657, [2, 0], [2, 6])
+    """
+    array = as_grid(grid)
+    options = make_options(
+        algorithm=algorithm, n=n, alpha=alpha, heuristic=heuristic, diagonal=diagonal,
+        complete=complete, weight=weight,
+    )
+    s, g = _as_cell(start, "start"), _as_cell(goal, "goal")
+    _check_cell(array, s, "start")
+    _check_cell(array, g, "goal")
+    planner = _core.Planner(array)
+    return PlanResult._from_raw(planner.plan(s, g, options), options)
+
+
+class Planner:
+    """Plans many queries on one grid, reusing its search buffers.
+
+    A query then allocates nothing proportional to the grid: starting a search
+    touches only a generation counter. The grid is viewed, not copied, when it
+    is bool/uint8/int8 and row-major; do not modify it while planning.
+
+    >>> import numpy as np
+    >>> p = Planner(np.zeros((4, 4)))
+    >>> [round(p.plan((0, 0), (3, c), algorithm="astar").cost, 6) for c in (0, 3)]
+    [3.0, 4.242641]
+    """
+
+    def __init__(self, grid: Any) -> None:
+        self.grid = as_grid(grid)
+        self._native = _core.Planner(self.grid)
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return tuple(self.grid.shape)  # type: ignore[return-value]
+
+    def plan(self, start: Sequence[int], goal: Sequence[int], **options: Any) -> PlanResult:
+        """Same as :func:`plan` on this planner's grid."""
+        opts = make_options(**options)
+        s, g = _as_cell(start, "start"), _as_cell(goal, "goal")
+        _check_cell(self.grid, s, "start")
+        _check_cell(self.grid, g, "goal")
+        return PlanResult._from_raw(self._native.plan(s, g, opts), opts)
+
+
+def segment_free(grid: Any, a: Sequence[int], b: Sequence[int], diagonal: str = "no_corner_cut") -> bool:
+    """Is the straight segment between the centres of cells ``a`` and ``b`` collision-free?
+
+    The segment is walked cell by cell (supercover line); where it passes
+    exactly through a cell corner, the diagonal rule decides.
+
+    >>> import numpy as np
+    >>> g = np.zeros((3, 3), bool); g[1, 1] = True
+    >>> segment_free(g, (0, 0), (2, 2)), segment_free(g, (0, 0), (0, 2))
+    (False, True)
+    """
+    if diagonal not in DIAGONAL_RULES:
+        raise InvalidOptionError(
+            f"unknown diagonal rule {diagonal!r}; expected one of: {', '.join(DIAGONAL_RULES)}"
+        )
+    return bool(_core.segment_free(as_grid(grid), _as_cell(a, "a"), _as_cell(b, "b"), diagonal))
+
+
+def path_cost(path: Any) -> float:
+    """Euclidean length of the polyline through ``path``'s waypoints.
+
+    >>> path_cost([(0, 0), (3, 4)])
+    5.0
+    """
+    p = np.asarray(path, dtype=float).reshape(-1, 2)
+    return float(np.hypot(*np.diff(p, axis=0).T).sum()) if len(p) > 1 else 0.0
