@@ -35,7 +35,7 @@ GridMap grid_view(const py::array& array) {
 }
 
 rmb::Options make_options(const std::string& algorithm, int n, double alpha, const std::string& heuristic,
-                          const std::string& diagonal, bool complete, double weight) {
+                          const std::string& diagonal, bool complete, double weight, bool record_expanded) {
     rmb::Options options;
     options.algorithm = rmb::from_string<rmb::Algorithm>(algorithm);
     options.motion_block_size = n;
@@ -44,6 +44,7 @@ rmb::Options make_options(const std::string& algorithm, int n, double alpha, con
     options.diagonal = rmb::from_string<rmb::DiagonalRule>(diagonal);
     options.complete = complete;
     options.weight = weight;
+    options.record_expanded = record_expanded;
     options.validate();
     return options;
 }
@@ -125,18 +126,21 @@ PYBIND11_MODULE(_core, m) {
     py::class_<rmb::Options>(m, "Options")
         .def(py::init(&make_options), py::arg("algorithm") = "rmb", py::arg("n") = 3, py::arg("alpha") = 0.007,
              py::arg("heuristic") = "euclidean", py::arg("diagonal") = "no_corner_cut", py::arg("complete") = true,
-             py::arg("weight") = 1.0)
+             py::arg("weight") = 1.0, py::arg("record_expanded") = false)
         .def_property_readonly("algorithm", [](const rmb::Options& o) { return rmb::to_string(o.algorithm); })
         .def_readonly("n", &rmb::Options::motion_block_size)
         .def_readonly("alpha", &rmb::Options::alpha)
         .def_property_readonly("heuristic", [](const rmb::Options& o) { return rmb::to_string(o.heuristic); })
         .def_property_readonly("diagonal", [](const rmb::Options& o) { return rmb::to_string(o.diagonal); })
         .def_readonly("complete", &rmb::Options::complete)
-        .def_readonly("weight", &rmb::Options::weight);
+        .def_readonly("weight", &rmb::Options::weight)
+        .def_readonly("record_expanded", &rmb::Options::record_expanded);
 
     py::class_<rmb::Result>(m, "RawResult")
         .def_property_readonly("status", [](const rmb::Result& r) { return rmb::to_string(r.status); })
         .def_property_readonly("waypoints", [](const rmb::Result& r) { return cells_to_array(r.waypoints); })
+        .def_property_readonly("expanded_cells",
+                               [](const rmb::Result& r) { return cells_to_array(r.expanded_cells); })
         .def_readonly("cost", &rmb::Result::cost)
         .def_readonly("expanded", &rmb::Result::expanded)
         .def_readonly("generated", &rmb::Result::generated)

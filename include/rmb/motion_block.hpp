@@ -102,6 +102,7 @@ inline Result motion_block_search(const Grid& grid, Workspace& ws, Cell start, C
         ++result.expanded;
 
         const Cell cn = grid.cell(current);
+        if (options.record_expanded) result.expanded_cells.push_back(cn);
         for (int d = 0; d < directions; ++d) {
             const auto [dr, dc] = motion_model[d];
             int r = cn.row, c = cn.col;

@@ -156,6 +156,7 @@ struct Options {
     DiagonalRule diagonal = DiagonalRule::no_corner_cut;
     bool complete = true;        // rmb: fall back to short moves so a path is found whenever one exists
     double weight = 1.0;         // weighted A*: f = g + weight * h (astar, rmb); cost <= weight * optimal for astar
+    bool record_expanded = false;  // fill Result::expanded_cells (for plots)
 
     void validate() const {
         if (motion_block_size < 1)
@@ -171,6 +172,7 @@ struct Options {
 struct Result {
     Status status = Status::no_path;
     std::vector<Cell> waypoints;  // start first, goal last; empty when none
+    std::vector<Cell> expanded_cells;  // in expansion order, when Options::record_expanded
     double cost = 0.0;            // polyline length; +inf when no path
     std::int64_t expanded = 0;
     std::int64_t generated = 0;

@@ -42,6 +42,7 @@ inline Result uninformed_search(const Grid& grid, Workspace& ws, Cell start, Cel
         }
         ++result.expanded;
         const Cell c = grid.cell(i);
+        if (options.record_expanded) result.expanded_cells.push_back(c);
         const double g = state.g(i) + 1.0;
         for (int d = 0; d < directions; ++d) {
             const auto [dr, dc] = motion_model[d];

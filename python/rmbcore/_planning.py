@@ -85,6 +85,7 @@ def make_options(
     diagonal: str = "no_corner_cut",
     complete: bool = True,
     weight: float = 1.0,
+    record_expanded: bool = False,
 ) -> _core.Options:
     """Validate planner options; errors name the value and the allowed ones."""
     if not isinstance(algorithm, str):
@@ -106,7 +107,9 @@ def make_options(
             raise TypeError(f"{name} must be a number, got {value!r}")
         if not math.isfinite(value) or value < low:
             raise InvalidOptionError(f"{name} must be a finite number >= {low:g}, got {value!r}")
-    return _core.Options(algorithm, int(n), float(alpha), heuristic, diagonal, bool(complete), float(weight))
+    return _core.Options(
+        algorithm, int(n), float(alpha), heuristic, diagonal, bool(complete), float(weight), bool(record_expanded)
+    )
 
 
 @dataclass(frozen=True)
@@ -120,6 +123,8 @@ class PlanResult:
     when none). ``expanded`` counts nodes taken from OPEN and expanded (the
     paper's "search cells"), ``generated`` pushes onto OPEN, ``checked`` cells
     examined by sweeps; ``time_s`` is the search's wall time measured in C++.
+    ``expanded_cells`` is the ``(expanded, 2)`` array of expanded cells in
+    expansion order when planned with ``record_expanded=True``, else ``None``.
     """
 
     status: str
@@ -130,6 +135,7 @@ class PlanResult:
     checked: int
     time_s: float
     algorithm: str = ""
+    expanded_cells: np.ndarray | None = field(default=None, repr=False, compare=False)
     options: dict[str, Any] = field(default_factory=dict, repr=False, compare=False)
 
     @property
@@ -161,6 +167,7 @@ class PlanResult:
             checked=int(raw.checked),
             time_s=float(raw.time_s),
             algorithm=options.algorithm,
+            expanded_cells=raw.expanded_cells if options.record_expanded else None,
             options=_options_dict(options),
         )
 
@@ -174,6 +181,7 @@ def _options_dict(options: _core.Options) -> dict[str, Any]:
         "diagonal": options.diagonal,
         "complete": options.complete,
         "weight": options.weight,
+        "record_expanded": options.record_expanded,
     }
 
 
@@ -189,6 +197,7 @@ def plan(
     diagonal: str = "no_corner_cut",
     complete: bool = True,
     weight: float = 1.0,
+    record_expanded: bool = False,
 ) -> PlanResult:
     """Plan a path on an occupancy grid.
 
@@ -215,6 +224,9 @@ def plan(
         the paper's strict behaviour and may answer ``"not_found"``.
     weight : float
         Heuristic weight ``>= 1`` (weighted A*): ``f = g + weight * h``.
+    record_expanded : bool
+        Also return the expanded cells (``PlanResult.expanded_cells``), e.g. to
+        draw the searched area.
 
     Returns
     -------
@@ -242,7 +254,7 @@ def plan(
     array = as_grid(grid)
     options = make_options(
         algorithm=algorithm, n=n, alpha=alpha, heuristic=heuristic, diagonal=diagonal,
-        complete=complete, weight=weight,
+        complete=complete, weight=weight, record_expanded=record_expanded,
     )
     s, g = _as_cell(start, "start"), _as_cell(goal, "goal")
     _check_cell(array, s, "start")
