@@ -14,6 +14,7 @@
 #pragma once
 
 #include "grid.hpp"
+#include "jps.hpp"
 #include "motion_block.hpp"
 #include "planner.hpp"
 #include "search_state.hpp"

@@ -12,6 +12,7 @@
 #include <limits>
 
 #include "grid.hpp"
+#include "jps.hpp"
 #include "motion_block.hpp"
 #include "types.hpp"
 #include "uninformed.hpp"
@@ -56,6 +57,7 @@ class Planner {
             case Algorithm::bfs: return bfs_search(grid_, workspace_, start, goal, options);
             case Algorithm::dfs: return dfs_search(grid_, workspace_, start, goal, options);
             case Algorithm::rmb: return rmb_search(grid_, workspace_, start, goal, options);
+            case Algorithm::jps: return jps_search(grid_, workspace_, start, goal, options);
         }
         throw InvalidOption("unknown algorithm");
     }

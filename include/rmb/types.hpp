@@ -29,10 +29,10 @@ struct Cell {
 
 // The algorithm registry. The bindings, the command line and bench_rmb read
 // this list instead of keeping their own.
-enum class Algorithm { astar, dijkstra, bfs, dfs, rmb };
+enum class Algorithm { astar, dijkstra, bfs, dfs, rmb, jps };
 
-inline constexpr std::array<Algorithm, 5> all_algorithms{
-    Algorithm::astar, Algorithm::dijkstra, Algorithm::bfs, Algorithm::dfs, Algorithm::rmb};
+inline constexpr std::array<Algorithm, 6> all_algorithms{
+    Algorithm::astar, Algorithm::dijkstra, Algorithm::bfs, Algorithm::dfs, Algorithm::rmb, Algorithm::jps};
 
 enum class Heuristic { euclidean, octile };
 
@@ -87,12 +87,13 @@ struct NameTable {
     }
 };
 
-inline constexpr NameTable<Algorithm, 5> algorithm_names{
+inline constexpr NameTable<Algorithm, 6> algorithm_names{
     {{{Algorithm::astar, "astar"},
       {Algorithm::dijkstra, "dijkstra"},
       {Algorithm::bfs, "bfs"},
       {Algorithm::dfs, "dfs"},
-      {Algorithm::rmb, "rmb"}}},
+      {Algorithm::rmb, "rmb"},
+      {Algorithm::jps, "jps"}}},
     "algorithm"};
 inline constexpr NameTable<Heuristic, 2> heuristic_names{
     {{{Heuristic::euclidean, "euclidean"}, {Heuristic::octile, "octile"}}}, "heuristic"};
@@ -144,6 +145,9 @@ inline std::string describe(Algorithm a) {
         case Algorithm::rmb:
             return "robot motion block A* (Kabir et al.): sweeps n cells per direction, "
                    "adaptive cost alpha; fast, near-optimal";
+        case Algorithm::jps:
+            return "jump point search (Harabor & Grastien): long straight jumps, only jump points "
+                   "enter OPEN; optimal, diagonal='no_corner_cut' only";
     }
     return "";
 }

@@ -1,0 +1,164 @@
+// rmb/jps.hpp — Jump Point Search (Harabor & Grastien, "Online Graph Pruning
+// for Pathfinding on Grid Maps", AAAI 2011), the optimal relative of the
+// paper's motion block: long straight jumps, and only the jump points where a
+// path may have to turn enter OPEN.
+//
+// Grid model: 8-connected, no corner cutting (the MovingAI rule; a diagonal
+// step needs both orthogonal neighbours free). Under that rule the pruning of
+// the original, corner-cutting paper changes:
+//  * a diagonal move has no forced neighbours: its successors are the two
+//    cardinal components and the diagonal itself;
+//  * a cardinal move d reaching cell x has a forced neighbour on side s when
+//    x + s is free and x - d + s is blocked (the diagonal from the parent to
+//    x + s would cut that corner); then x + s and x + d + s are successors;
+//  * a diagonal jump stops at a cell from which a cardinal jump along either
+//    component finds a jump point (or the goal).
+// Every path is optimal (octile distance under this rule); its waypoints are
+// jump points joined by straight cardinal or diagonal segments, so
+// `densify` yields a chain of legal single moves.
+//
+// Metrics: expanded = jump points taken from OPEN and expanded (the goal, once
+// taken, ends the search and is not counted); generated = pushes onto OPEN;
+// checked = cells stepped onto while jumping.
+#pragma once
+
+#include <cstdint>
+#include <cstdlib>
+#include <string>
+
+#include "grid.hpp"
+#include "workspace.hpp"
+
+namespace rmb {
+
+namespace jps_detail {
+
+inline constexpr std::int32_t none = -1;
+
+// Cardinal jump from (r, c), free, in direction (dr, dc) with one of them 0.
+// Returns the index of the first jump point (or the goal), or `none` when the
+// ray runs into an obstacle or the grid edge.
+inline std::int32_t jump_cardinal(const Grid& grid, int r, int c, int dr, int dc, Cell goal,
+                                  std::int64_t& checked) {
+    // The two sides perpendicular to the move.
+    const int sr = dc != 0 ? 1 : 0, sc = dr != 0 ? 1 : 0;
+    for (;;) {
+        const int nr = r + dr, nc = c + dc;
+        if (!grid.inside(nr, nc)) return none;
+        ++checked;
+        if (grid.blocked(nr, nc)) return none;
+        if (nr == goal.row && nc == goal.col) return grid.index(nr, nc);
+        if ((grid.free(nr + sr, nc + sc) && !grid.free(r + sr, c + sc)) ||
+            (grid.free(nr - sr, nc - sc) && !grid.free(r - sr, c - sc)))
+            return grid.index(nr, nc);
+        r = nr;
+        c = nc;
+    }
+}
+
+// Diagonal jump from (r, c), free, in direction (dr, dc), both non-zero.
+inline std::int32_t jump_diagonal(const Grid& grid, int r, int c, int dr, int dc, Cell goal,
+                                  std::int64_t& checked) {
+    for (;;) {
+        if (!grid.free(r + dr, c) || !grid.free(r, c + dc)) return none;
+        const int nr = r + dr, nc = c + dc;
+        if (!grid.inside(nr, nc)) return none;
+        ++checked;
+        if (grid.blocked(nr, nc)) return none;
+        if (nr == goal.row && nc == goal.col) return grid.index(nr, nc);
+        if (jump_cardinal(grid, nr, nc, dr, 0, goal, checked) != none ||
+            jump_cardinal(grid, nr, nc, 0, dc, goal, checked) != none)
+            return grid.index(nr, nc);
+        r = nr;
+        c = nc;
+    }
+}
+
+inline int sign(int v) { return (v > 0) - (v < 0); }
+
+}  // namespace jps_detail
+
+inline Result jps_search(const Grid& grid, Workspace& ws, Cell start, Cell goal, const Options& options) {
+    using namespace jps_detail;
+    if (options.diagonal != DiagonalRule::no_corner_cut)
+        throw InvalidOption("jps supports diagonal='no_corner_cut' only, got diagonal='" +
+                            to_string(options.diagonal) + "'");
+    Result result;
+    auto& state = ws.state;
+    auto& open = ws.open;
+    state.begin();
+    open.clear();
+
+    const Heuristic heuristic = options.heuristic;
+    const std::int32_t goal_index = grid.index(goal);
+    const auto h = [&](Cell q) { return heuristic_distance(heuristic, q, goal); };
+
+    std::int32_t current = grid.index(start);
+    double current_g = 0.0;
+    Cell cn = start;
+    // Relaxes the jump point `j`, reached from `cn` by a straight segment.
+    const auto relax = [&](std::int32_t j) {
+        if (j == none || state.closed(j)) return;
+        const Cell q = grid.cell(j);
+        const int lr = std::abs(q.row - cn.row), lc = std::abs(q.col - cn.col);
+        const double step = lr == 0 ? lc : (lc == 0 ? lr : sqrt2 * lr);  // lr == lc on a diagonal
+        const double g = current_g + step;
+        if (g < state.g(j)) {
+            state.set(j, g, current);
+            open.push(g + h(q), g, j);
+            ++result.generated;
+        }
+    };
+    const auto jump = [&](int dr, int dc) {
+        relax(dr != 0 && dc != 0 ? jump_diagonal(grid, cn.row, cn.col, dr, dc, goal, result.checked)
+                                 : jump_cardinal(grid, cn.row, cn.col, dr, dc, goal, result.checked));
+    };
+
+    state.set(current, 0.0, SearchState::no_parent);
+    open.push(h(start), 0.0, current);
+    ++result.generated;
+
+    while (!open.empty()) {
+        const OpenEntry entry = open.pop();
+        if (state.closed(entry.index) || entry.g != state.g(entry.index)) continue;  // stale
+        if (entry.index == goal_index) {
+            result.status = Status::found;
+            result.waypoints = reconstruct(grid, state, goal_index);
+            return result;
+        }
+        current = entry.index;
+        current_g = entry.g;
+        state.close(current);
+        ++result.expanded;
+        cn = grid.cell(current);
+        if (options.record_expanded) result.expanded_cells.push_back(cn);
+
+        const std::int32_t parent = state.parent(current);
+        if (parent == SearchState::no_parent) {
+            for (const auto& [dr, dc] : motion_model) jump(dr, dc);
+            continue;
+        }
+        const Cell p = grid.cell(parent);
+        const int dr = sign(cn.row - p.row), dc = sign(cn.col - p.col);
+        if (dr != 0 && dc != 0) {
+            jump(dr, 0);
+            jump(0, dc);
+            jump(dr, dc);
+            continue;
+        }
+        jump(dr, dc);
+        const int sr = dc != 0 ? 1 : 0, sc = dr != 0 ? 1 : 0;
+        for (const int side : {+1, -1}) {
+            const int ar = side * sr, ac = side * sc;
+            // Forced: the diagonal from the cell behind to cn + side would cut a corner.
+            if (grid.free(cn.row + ar, cn.col + ac) && !grid.free(cn.row - dr + ar, cn.col - dc + ac)) {
+                jump(ar, ac);
+                jump(dr + ar, dc + ac);
+            }
+        }
+    }
+    result.status = Status::no_path;  // JPS is complete: OPEN ran dry, so no path exists
+    return result;
+}
+
+}  // namespace rmb
