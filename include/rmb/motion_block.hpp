@@ -12,9 +12,13 @@
 //  * Adaptive cost (Eqs. 2-4), read additively:
 //      g(q) = g(cn) + |q - cn| + alpha * |goal - q|,  f = g + weight * h(q).
 //    |q - cn| already carries d = 1 / d' = sqrt(2) of Eq. 4.
-//  * Goal capture (beyond the paper): when the goal is within the motion
-//    block's square (Chebyshev distance <= n) of cn, off every ray, and the
-//    straight segment to it is collision-free, the goal is a successor.
+//  * Goal capture (beyond the paper): for n >= 4 the goal can lie on no ray of
+//    any reachable node. When the goal is within the motion block's square
+//    (Chebyshev distance <= n) of cn but off every ray, it is a successor if
+//    the octile elbow to it — a diagonal run, then a cardinal run (or the
+//    cardinal run first) — is free under the diagonal rule. The path then
+//    stays on the 8-connected move graph, so RMB's cost is never below the
+//    grid optimum. Not used with diagonal = never (no diagonal runs).
 //  * Completeness (beyond the paper): strict semantics can exhaust OPEN while a
 //    path exists (a gap narrower than the lattice). With `complete`, the search
 //    then reopens every node it expanded and continues with every swept cell as
@@ -59,15 +63,26 @@ inline Result motion_block_search(const Grid& grid, Workspace& ws, Cell start, C
 
     std::int32_t current = grid.index(start);
     double current_g = 0.0;
-    const auto relax = [&](Cell from, Cell q) {
+    // The elbow cell of the goal's current parent link, when it came by goal capture.
+    std::int32_t goal_elbow = SearchState::no_parent;
+    const auto relax = [&](Cell q, double step, std::int32_t elbow) {
         const std::int32_t qi = grid.index(q);
         if (state.closed(qi)) return;
-        const double g = current_g + euclidean(from, q) + alpha * euclidean(q, goal);
+        const double g = current_g + step + alpha * euclidean(q, goal);
         if (g < state.g(qi)) {
             state.set(qi, g, current);
             open.push(g + h(q), g, qi);
             ++result.generated;
+            if (qi == goal_index) goal_elbow = elbow;
         }
+    };
+    // Is the straight run from `from` by k steps of (dr, dc) free?
+    const auto run_free = [&](Cell from, int dr, int dc, int k) {
+        for (int i = 0; i < k; ++i, from.row += dr, from.col += dc) {
+            ++result.checked;
+            if (!grid.step_allowed(from.row, from.col, dr, dc, rule)) return false;
+        }
+        return true;
     };
 
     state.set(current, 0.0, SearchState::no_parent);
@@ -93,6 +108,8 @@ inline Result motion_block_search(const Grid& grid, Workspace& ws, Cell start, C
         if (entry.index == goal_index) {
             result.status = Status::found;
             result.waypoints = reconstruct(grid, state, goal_index);
+            if (goal_elbow != SearchState::no_parent)
+                result.waypoints.insert(result.waypoints.end() - 1, grid.cell(goal_elbow));
             return result;
         }
         current = entry.index;
@@ -113,15 +130,27 @@ inline Result motion_block_search(const Grid& grid, Workspace& ws, Cell start, C
                 r += dr;
                 c += dc;
                 const bool is_goal = r == goal.row && c == goal.col;
-                if (is_goal || k == n || dense) relax(cn, {r, c});
+                if (is_goal || k == n || dense) relax({r, c}, euclidean(cn, {r, c}), SearchState::no_parent);
                 if (is_goal) break;
             }
         }
-        if (n > 1) {
-            const int gr = std::abs(goal.row - cn.row), gc = std::abs(goal.col - cn.col);
-            const bool on_ray = gr == 0 || gc == 0 || gr == gc;
-            if (!on_ray && std::max(gr, gc) <= n && segment_free(grid, cn, goal, rule, result.checked))
-                relax(cn, goal);
+        if (n > 1 && rule != DiagonalRule::never) {
+            const int gr = goal.row - cn.row, gc = goal.col - cn.col;
+            const int ar = std::abs(gr), ac = std::abs(gc);
+            const bool on_ray = ar == 0 || ac == 0 || ar == ac;
+            if (!on_ray && std::max(ar, ac) <= n) {
+                const int sr = gr > 0 ? 1 : -1, sc = gc > 0 ? 1 : -1;
+                const int diagonal_steps = std::min(ar, ac), straight_steps = std::max(ar, ac) - diagonal_steps;
+                const int cr = ar > ac ? sr : 0, cc = ar > ac ? 0 : sc;  // the cardinal direction
+                const double step = sqrt2 * diagonal_steps + straight_steps;
+                // Diagonal run first, then the cardinal run; else the other way round.
+                const Cell diagonal_first{cn.row + sr * diagonal_steps, cn.col + sc * diagonal_steps};
+                const Cell straight_first{cn.row + cr * straight_steps, cn.col + cc * straight_steps};
+                if (run_free(cn, sr, sc, diagonal_steps) && run_free(diagonal_first, cr, cc, straight_steps))
+                    relax(goal, step, grid.index(diagonal_first));
+                else if (run_free(cn, cr, cc, straight_steps) && run_free(straight_first, sr, sc, diagonal_steps))
+                    relax(goal, step, grid.index(straight_first));
+            }
         }
     }
 

@@ -1,0 +1,88 @@
+"""Independent checks for the planners: a scipy shortest-path oracle, random
+maps, and a validator for returned paths. Nothing here calls rmbcore's search.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+SQRT2 = math.sqrt(2.0)
+CARDINAL = [(1, 0), (0, 1), (-1, 0), (0, -1)]
+DIAGONAL = [(-1, -1), (-1, 1), (1, -1), (1, 1)]
+
+
+def grid_graph(grid: np.ndarray, diagonal: str):
+    """The 8-connected (or 4-connected) move graph of a grid as a scipy CSR matrix."""
+    from scipy.sparse import csr_matrix
+
+    blocked = np.asarray(grid) != 0
+    h, w = blocked.shape
+    free = ~blocked
+    index = np.arange(h * w).reshape(h, w)
+    rows, cols, weights = [], [], []
+    moves = CARDINAL + ([] if diagonal == "never" else DIAGONAL)
+    for dr, dc in moves:
+        r0, r1 = max(0, -dr), h - max(0, dr)
+        c0, c1 = max(0, -dc), w - max(0, dc)
+        ok = free[r0:r1, c0:c1] & free[r0 + dr : r1 + dr, c0 + dc : c1 + dc]
+        if dr and dc and diagonal == "no_corner_cut":
+            ok &= free[r0 + dr : r1 + dr, c0:c1] & free[r0:r1, c0 + dc : c1 + dc]
+        src = index[r0:r1, c0:c1][ok]
+        dst = index[r0 + dr : r1 + dr, c0 + dc : c1 + dc][ok]
+        rows.append(src)
+        cols.append(dst)
+        weights.append(np.full(src.size, SQRT2 if dr and dc else 1.0))
+    return csr_matrix(
+        (np.concatenate(weights), (np.concatenate(rows), np.concatenate(cols))), shape=(h * w, h * w)
+    )
+
+
+def optimal_costs(grid: np.ndarray, start, diagonal: str) -> np.ndarray:
+    """Shortest path length from ``start`` to every cell (inf where unreachable), shape of the grid."""
+    from scipy.sparse.csgraph import dijkstra
+
+    g = np.asarray(grid)
+    dist = dijkstra(grid_graph(g, diagonal), indices=start[0] * g.shape[1] + start[1])
+    return dist.reshape(g.shape)
+
+
+def random_grid(rng: np.random.Generator, shape, density: float) -> np.ndarray:
+    """Random obstacles: a mix of single cells and short walls, so gaps and corners occur."""
+    h, w = shape
+    grid = rng.random((h, w)) < density * 0.6
+    for _ in range(int(density * h * w / 8)):
+        r, c = rng.integers(0, h), rng.integers(0, w)
+        length = int(rng.integers(2, max(3, min(h, w) // 2)))
+        if rng.random() < 0.5:
+            grid[r, c : c + length] = True
+        else:
+            grid[r : r + length, c] = True
+    return grid
+
+
+def random_free_cell(rng: np.random.Generator, grid: np.ndarray) -> tuple[int, int]:
+    free = np.argwhere(~np.asarray(grid, bool))
+    r, c = free[rng.integers(0, len(free))]
+    return int(r), int(c)
+
+
+def assert_legal_path(grid: np.ndarray, cells: np.ndarray, start, goal, diagonal: str) -> None:
+    """``cells`` (densified) is a chain of legal single moves over free cells from start to goal."""
+    g = np.asarray(grid) != 0
+    cells = np.asarray(cells)
+    assert cells.ndim == 2 and cells.shape[1] == 2 and len(cells) >= 1
+    assert tuple(cells[0]) == tuple(start), (cells[0], start)
+    assert tuple(cells[-1]) == tuple(goal), (cells[-1], goal)
+    h, w = g.shape
+    for (r, c) in cells:
+        assert 0 <= r < h and 0 <= c < w, (r, c)
+        assert not g[r, c], f"path crosses obstacle {(r, c)}"
+    for (r, c), (r2, c2) in zip(cells[:-1], cells[1:]):
+        dr, dc = int(r2 - r), int(c2 - c)
+        assert max(abs(dr), abs(dc)) == 1, f"not a single move: {(r, c)} -> {(r2, c2)}"
+        if dr and dc:
+            assert diagonal != "never", f"diagonal move {(r, c)} -> {(r2, c2)} on a 4-connected grid"
+            if diagonal == "no_corner_cut":
+                assert not g[r + dr, c] and not g[r, c + dc], f"corner cut at {(r, c)} -> {(r2, c2)}"
