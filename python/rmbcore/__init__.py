@@ -24,6 +24,7 @@ from ._planning import (
     plan,
     segment_free,
 )
+from .generators import generate
 
 __version__ = "0.1.0"
 
@@ -37,6 +38,7 @@ __all__ = [
     "PlanResult",
     "Planner",
     "as_grid",
+    "generate",
     "path_cost",
     "plan",
     "segment_free",
