@@ -198,6 +198,7 @@ def plan(
     complete: bool = True,
     weight: float = 1.0,
     record_expanded: bool = False,
+    robot_radius: float = 0.0,
 ) -> PlanResult:
     """Plan a path on an occupancy grid.
 
@@ -227,6 +228,10 @@ def plan(
     record_expanded : bool
         Also return the expanded cells (``PlanResult.expanded_cells``), e.g. to
         draw the searched area.
+    robot_radius : float
+        Grow obstacles by this radius first (:func:`rmbcore.inflate`): in
+        cells for a plain array, in metres for a :class:`rmbcore.GridMap`. A
+        start or goal within it raises :class:`rmbcore.geometry.InflatedCellError`.
 
     Returns
     -------
@@ -251,6 +256,10 @@ def plan(
     >>> r.found, round(r.cost, 3), r.path[0].tolist(), r.path[-1].tolist()
     (True, 7.657, [2, 0], [2, 6])
     """
+    if robot_radius:  # inflation is opt-in; radius 0 adds no work here
+        from .geometry import inflated_for_planning
+
+        grid = inflated_for_planning(grid, robot_radius, start, goal)
     array = as_grid(grid)
     options = make_options(
         algorithm=algorithm, n=n, alpha=alpha, heuristic=heuristic, diagonal=diagonal,

@@ -1,0 +1,788 @@
+"""Maps a robot actually has: images, ROS map_server YAML, OccupancyGrid data, MovingAI, numpy.
+
+:func:`load_map` reads any of them into a :class:`GridMap`; :func:`save_map`
+writes a :class:`GridMap` back, so every format round-trips. The paper (Kabir et
+al., Section IV-A) reads its maps from PNG with "pixel < 128 is an obstacle";
+the same rule is the default for images here.
+
+Conventions
+-----------
+* ``GridMap.occupancy`` is a 2-D bool array, ``True`` = blocked, indexed
+  ``(row, col)`` **in image order**: row 0 is the top row of the image, the
+  row with the largest ``y`` in the map frame. So ``plt.imshow(occupancy)``
+  (``origin="upper"``) shows the map upright, and a cell's ``(row, col)`` is
+  the pixel you see in an image editor.
+* ROS stores maps bottom row first (``nav_msgs/OccupancyGrid.data[j * width +
+  i]`` with ``j = 0`` at the map origin); map_server flips the image
+  vertically on load. Here the flip happens in :func:`from_occupancy_grid` and
+  in :func:`rmbcore.geometry.cell_to_world` instead: map index
+  ``(i, j) = (col, height - 1 - row)``.
+* ``resolution`` is metres per cell (1.0 when the format has none) and
+  ``origin`` is ``(x, y, yaw)`` of the lower-left corner of the lower-left cell,
+  in metres and radians (the ROS convention).
+* ``unknown`` is a bool mask of cells the source marks as unknown (ROS ``-1``,
+  transparent image pixels), or ``None`` when the format has no such notion.
+  The ``unknown=`` option of the loaders says whether they are ``"blocked"``
+  (default, what a careful robot assumes) or ``"free"`` in ``occupancy``.
+
+Malformed input raises :class:`~rmbcore.errors.MapFormatError` naming the file,
+the key or line, and the value.
+
+>>> import numpy as np
+>>> m = from_occupancy_grid([0, 100, -1, 0, 0, 0], width=3, height=2, resolution=0.5)
+>>> m.occupancy.astype(int).tolist()       # data row 0 (y = 0) is the bottom row
+[[0, 0, 0], [0, 1, 1]]
+>>> m.unknown.astype(int).tolist()
+[[0, 0, 0], [0, 0, 1]]
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from . import movingai
+from .errors import InvalidOptionError, MapFormatError
+
+#: Extensions read as images by Pillow.
+IMAGE_EXTENSIONS = (".png", ".pgm", ".ppm", ".pnm", ".bmp", ".tif", ".tiff", ".gif", ".jpg", ".jpeg")
+UNKNOWN_POLICIES = ("blocked", "free")
+ROS_MODES = ("trinary", "scale", "raw")
+
+# Pixel values the ROS map_saver writes; 205 reads back as unknown in trinary mode.
+_ROS_FREE, _ROS_OCCUPIED, _ROS_UNKNOWN = 254, 0, 205
+_PNG_KEYS = ("rmbcore.resolution", "rmbcore.origin")
+
+
+@dataclass(frozen=True, eq=False)
+class GridMap:
+    """An occupancy grid with its place in the world.
+
+    Parameters
+    ----------
+    occupancy : (H, W) bool array
+        ``True`` = blocked, rows in image order (row 0 on top, largest ``y``).
+    resolution : float
+        Metres per cell, > 0 (1.0 when unknown).
+    origin : (x, y, yaw)
+        Pose of the lower-left corner of cell ``(H - 1, 0)`` in the map frame.
+    source : str or None
+        The file it was read from.
+    unknown : (H, W) bool array or None
+        Cells the source marks as unknown; already folded into ``occupancy``
+        by the loader's ``unknown=`` policy.
+
+    ``np.asarray(gridmap)`` is the occupancy, so a GridMap can be passed to
+    :func:`rmbcore.plan` directly (there ``robot_radius`` is then in metres).
+
+    >>> import numpy as np, rmbcore
+    >>> m = GridMap(np.zeros((4, 6), bool), resolution=0.1)
+    >>> m.shape, m.width_m, m.height_m
+    ((4, 6), 0.6000000000000001, 0.4)
+    >>> rmbcore.plan(m, (0, 0), (3, 5)).found
+    True
+    """
+
+    occupancy: np.ndarray
+    resolution: float = 1.0
+    origin: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    source: str | None = None
+    unknown: np.ndarray | None = field(default=None)
+
+    def __post_init__(self) -> None:
+        occ = np.asarray(self.occupancy)
+        if occ.ndim != 2 or occ.size == 0:
+            raise InvalidOptionError(f"GridMap occupancy must be a non-empty 2-D array, got {occ.shape}")
+        object.__setattr__(self, "occupancy", np.ascontiguousarray(occ != 0))
+        res = _finite(self.resolution, "resolution")
+        if res <= 0:
+            raise InvalidOptionError(f"GridMap resolution must be > 0 m/cell, got {self.resolution!r}")
+        object.__setattr__(self, "resolution", res)
+        try:
+            x, y, yaw = self.origin
+        except (TypeError, ValueError):
+            raise InvalidOptionError(f"GridMap origin must be (x, y, yaw), got {self.origin!r}") from None
+        object.__setattr__(
+            self, "origin", (_finite(x, "origin x"), _finite(y, "origin y"), _finite(yaw, "origin yaw"))
+        )
+        if self.unknown is not None:
+            unk = np.ascontiguousarray(np.asarray(self.unknown) != 0)
+            if unk.shape != occ.shape:
+                raise InvalidOptionError(
+                    f"GridMap unknown mask has shape {unk.shape}, the occupancy has {occ.shape}"
+                )
+            object.__setattr__(self, "unknown", unk)
+        if self.source is not None:
+            object.__setattr__(self, "source", str(self.source))
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """``(rows, cols)``."""
+        return (int(self.occupancy.shape[0]), int(self.occupancy.shape[1]))
+
+    @property
+    def width_m(self) -> float:
+        """Extent along the map's x axis (columns), metres."""
+        return self.shape[1] * self.resolution
+
+    @property
+    def height_m(self) -> float:
+        """Extent along the map's y axis (rows), metres."""
+        return self.shape[0] * self.resolution
+
+    def __array__(self, dtype: Any = None, copy: Any = None) -> np.ndarray:
+        return self.occupancy if dtype is None else self.occupancy.astype(dtype)
+
+    def __repr__(self) -> str:
+        where = f", source={self.source!r}" if self.source else ""
+        return (
+            f"GridMap(shape={self.shape}, resolution={self.resolution:g}, origin={self.origin}, "
+            f"blocked={int(self.occupancy.sum())}{where})"
+        )
+
+
+def _finite(value: Any, what: str) -> float:
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise InvalidOptionError(f"{what} must be a number, got {value!r}")
+    v = float(value)
+    if not math.isfinite(v):
+        raise InvalidOptionError(f"{what} must be finite, got {value!r}")
+    return v
+
+
+def _check_unknown_policy(unknown: Any) -> str:
+    if unknown not in UNKNOWN_POLICIES:
+        raise InvalidOptionError(f"unknown= must be one of {UNKNOWN_POLICIES}, got {unknown!r}")
+    return str(unknown)
+
+
+# --------------------------------------------------------------------------------------------
+# OccupancyGrid-style data
+# --------------------------------------------------------------------------------------------
+
+
+def from_occupancy_grid(
+    data: Any,
+    width: int,
+    height: int,
+    *,
+    resolution: float = 1.0,
+    origin: Sequence[float] = (0.0, 0.0, 0.0),
+    threshold: int = 65,
+    unknown: str = "blocked",
+    source: str | None = None,
+) -> GridMap:
+    """A :class:`GridMap` from ``nav_msgs/OccupancyGrid``-style data (no ROS needed).
+
+    Parameters
+    ----------
+    data : array-like of int
+        ``width * height`` values, flat or ``(height, width)``, **bottom row
+        first** as ROS stores them: ``-1`` unknown, ``0..100`` occupancy
+        probability in percent.
+    width, height : int
+        ``info.width`` (columns) and ``info.height`` (rows).
+    resolution, origin :
+        ``info.resolution`` (m/cell) and ``info.origin`` as ``(x, y, yaw)``.
+    threshold : int
+        A cell with ``value >= threshold`` is blocked (default 65, the
+        map_saver's ``occupied_thresh`` of 0.65).
+    unknown : {"blocked", "free"}
+        What ``-1`` cells become in ``occupancy``.
+
+    >>> m = from_occupancy_grid([[0, 0], [70, -1]], width=2, height=2, unknown="free")
+    >>> m.occupancy.tolist(), m.unknown.tolist()
+    ([[True, False], [False, False]], [[False, True], [False, False]])
+    """
+    policy = _check_unknown_policy(unknown)
+    for name, v in (("width", width), ("height", height), ("threshold", threshold)):
+        if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, np.integer)):
+            raise InvalidOptionError(f"{name} must be an integer, got {v!r}")
+    if width <= 0 or height <= 0:
+        raise InvalidOptionError(f"width and height must be positive, got width {width}, height {height}")
+    if not 0 <= threshold <= 101:
+        raise InvalidOptionError(f"threshold must be in 0..101 (percent), got {threshold}")
+    values = np.asarray(data)
+    if values.dtype == object or not (np.issubdtype(values.dtype, np.integer)):
+        raise InvalidOptionError(f"occupancy data must be integers (int8 in ROS), got dtype {values.dtype}")
+    if values.size != width * height:
+        raise InvalidOptionError(
+            f"occupancy data has {values.size} values, width x height is {width} x {height}"
+        )
+    if values.ndim == 2 and values.shape != (height, width):
+        raise InvalidOptionError(f"2-D occupancy data has shape {values.shape}, expected ({height}, {width})")
+    values = values.reshape(height, width).astype(np.int16)
+    bad = (values < -1) | (values > 100)
+    if bad.any():
+        j, i = np.argwhere(bad)[0]
+        raise InvalidOptionError(
+            f"occupancy value {int(values[j, i])} at data index {j * width + i} (x {i}, y {j}) "
+            "is not -1 or 0..100"
+        )
+    values = values[::-1]  # bottom row first -> image order
+    unknown_mask = values == -1
+    occupancy = values >= threshold
+    if policy == "blocked":
+        occupancy |= unknown_mask
+    return GridMap(occupancy, resolution, tuple(origin), source, unknown_mask)  # type: ignore[arg-type]
+
+
+def to_occupancy_grid(gridmap: GridMap) -> np.ndarray:
+    """The ``(height, width)`` int8 data, bottom row first: 100 blocked, 0 free, -1 unknown.
+
+    ``to_occupancy_grid(m).ravel()`` is what ``OccupancyGrid.data`` holds.
+
+    >>> m = from_occupancy_grid([0, 100, -1, 0], width=2, height=2)
+    >>> to_occupancy_grid(m).ravel().tolist()
+    [0, 100, -1, 0]
+    """
+    values = np.where(gridmap.occupancy, 100, 0).astype(np.int8)
+    if gridmap.unknown is not None:
+        values[gridmap.unknown] = -1
+    return np.ascontiguousarray(values[::-1])
+
+
+# --------------------------------------------------------------------------------------------
+# Images
+# --------------------------------------------------------------------------------------------
+
+
+def _open_image(path: Path, source: object) -> Any:
+    from PIL import Image, UnidentifiedImageError
+
+    try:
+        image = Image.open(path)
+        image.load()
+    except FileNotFoundError:
+        raise MapFormatError(f"{source}: the image file does not exist") from None
+    except UnidentifiedImageError:
+        raise MapFormatError(f"{source}: not an image Pillow can read") from None
+    except (OSError, ValueError, SyntaxError) as exc:  # truncated or corrupt files
+        raise MapFormatError(f"{source}: cannot read the image ({exc})") from None
+    return image
+
+
+def _image_grey_alpha(image: Any, source: object) -> tuple[np.ndarray, np.ndarray | None]:
+    """Grey levels 0..255 as float (the mean of the colour channels) and alpha 0..255 or None."""
+    mode = image.mode
+    has_alpha = mode in ("RGBA", "LA", "PA", "La", "RGBa") or (
+        mode == "P" and "transparency" in image.info
+    )
+    if mode in ("I", "I;16", "I;16B", "I;16L", "I;16N", "F"):
+        values = np.asarray(image, dtype=np.float64)
+        top = 65535.0 if mode.startswith("I;16") or (values.size and values.max() > 255) else 255.0
+        return np.clip(values, 0, top) * (255.0 / top), None
+    if has_alpha:
+        rgba = np.asarray(image.convert("RGBA"), dtype=np.float64)
+        return rgba[..., :3].mean(axis=2), rgba[..., 3]
+    if mode in ("1", "L", "P", "RGB", "CMYK", "YCbCr", "LAB", "HSV"):
+        rgb = np.asarray(image.convert("RGB"), dtype=np.float64)
+        return rgb.mean(axis=2), None
+    raise MapFormatError(f"{source}: unsupported image mode {mode!r}")
+
+
+def read_image(
+    path: str | os.PathLike[str],
+    *,
+    threshold: float = 128,
+    negate: bool = False,
+    unknown: str = "blocked",
+) -> GridMap:
+    """Read an image map: a pixel darker than ``threshold`` is blocked.
+
+    Parameters
+    ----------
+    threshold : number
+        Grey level (0..255, mean of the colour channels); ``grey < threshold``
+        is blocked (the paper's rule with 128). With ``negate`` the test is
+        ``grey >= threshold`` (white = obstacle).
+    unknown : {"blocked", "free"}
+        Pixels with alpha < 128 are unknown; this says what they become.
+
+    A PNG written by :func:`save_map` carries its resolution and origin in
+    text chunks, which are read back; otherwise resolution is 1.0.
+    """
+    policy = _check_unknown_policy(unknown)
+    t = _finite(threshold, "threshold")
+    image = _open_image(Path(path), path)
+    grey, alpha = _image_grey_alpha(image, path)
+    if grey.ndim != 2 or grey.size == 0:
+        raise MapFormatError(f"{path}: the image is empty (shape {grey.shape})")
+    occupancy = grey >= t if negate else grey < t
+    unknown_mask = None
+    if alpha is not None:
+        unknown_mask = alpha < 128
+        occupancy = (occupancy | unknown_mask) if policy == "blocked" else (occupancy & ~unknown_mask)
+    resolution, origin = _png_metadata(image.info, path)
+    return GridMap(occupancy, resolution, origin, str(path), unknown_mask)
+
+
+def _png_metadata(info: dict[str, Any], path: object) -> tuple[float, tuple[float, float, float]]:
+    resolution: float = 1.0
+    origin = (0.0, 0.0, 0.0)
+    if _PNG_KEYS[0] in info:
+        try:
+            resolution = float(info[_PNG_KEYS[0]])
+        except (TypeError, ValueError):
+            resolution = math.nan
+        if not (math.isfinite(resolution) and resolution > 0):
+            raise MapFormatError(f"{path}: key {_PNG_KEYS[0]!r}: not a number > 0: {info[_PNG_KEYS[0]]!r}")
+    if _PNG_KEYS[1] in info:
+        try:
+            parts = tuple(float(v) for v in str(info[_PNG_KEYS[1]]).split())
+        except ValueError:
+            parts = ()
+        if len(parts) != 3 or not all(math.isfinite(v) for v in parts):
+            raise MapFormatError(f"{path}: key {_PNG_KEYS[1]!r}: expected 'x y yaw': {info[_PNG_KEYS[1]]!r}")
+        origin = parts  # type: ignore[assignment]
+    return resolution, origin
+
+
+def write_image(gridmap: GridMap, path: str | os.PathLike[str]) -> None:
+    """Write black (blocked) / white (free) pixels; unknown cells get alpha 0.
+
+    PNG files also carry the resolution and origin in text chunks.
+    """
+    from PIL import Image, PngImagePlugin
+
+    grey = np.where(gridmap.occupancy, 0, 255).astype(np.uint8)
+    suffix = Path(path).suffix.lower()
+    if gridmap.unknown is not None and gridmap.unknown.any():
+        if suffix not in (".png", ".tif", ".tiff"):
+            raise InvalidOptionError(
+                f"{path}: this map has unknown cells, which need an alpha channel; write a .png instead"
+            )
+        alpha = np.where(gridmap.unknown, 0, 255).astype(np.uint8)
+        image = Image.fromarray(np.dstack([grey, alpha]), mode="LA")
+    else:
+        image = Image.fromarray(grey, mode="L")
+    kwargs: dict[str, Any] = {}
+    if suffix == ".png":
+        meta = PngImagePlugin.PngInfo()
+        meta.add_text(_PNG_KEYS[0], repr(gridmap.resolution))
+        meta.add_text(_PNG_KEYS[1], " ".join(repr(v) for v in gridmap.origin))
+        kwargs["pnginfo"] = meta
+    image.save(path, **kwargs)
+
+
+# --------------------------------------------------------------------------------------------
+# ROS map_server YAML
+# --------------------------------------------------------------------------------------------
+
+_ROS_KEYS = ("image", "resolution", "origin", "occupied_thresh", "free_thresh", "negate", "mode")
+
+
+def read_ros_yaml(
+    path: str | os.PathLike[str],
+    *,
+    unknown: str = "blocked",
+    threshold: int = 65,
+) -> GridMap:
+    """Read a ROS map_server map: the YAML file and the image it names.
+
+    Keys: ``image`` (a path relative to the YAML file, required),
+    ``resolution`` (m/cell, required), ``origin`` ([x, y, yaw], required),
+    ``occupied_thresh`` (default 0.65), ``free_thresh`` (default 0.196),
+    ``negate`` (0/1 or bool, default 0), ``mode`` (``trinary`` default,
+    ``scale``, ``raw``). Other keys are ignored, as map_server does.
+
+    Each pixel (grey level ``v`` = mean of the colour channels) becomes an
+    OccupancyGrid value as map_server (ROS 2 nav2_map_server) does it:
+    ``p = (255 - v) / 255`` (``v / 255`` with ``negate``); ``trinary``: 100 if
+    ``p > occupied_thresh``, 0 if ``p < free_thresh``, else -1; ``scale``:
+    the same, except that in-between pixels get ``round(100 * (p - free) /
+    (occupied - free))`` and pixels that are not opaque -1; ``raw``: ``v`` itself
+    when 0..100, else -1 (``negate`` is not applied). A value ``>= threshold``
+    is blocked and -1 follows the ``unknown`` policy, as in
+    :func:`from_occupancy_grid`. Rows keep the image order (see the module notes).
+    """
+    policy = _check_unknown_policy(unknown)
+    meta = _read_ros_meta(path)
+    image = _open_image(meta["image"], f"{path}: key 'image': {meta['image_text']!r}")
+    grey, alpha = _image_grey_alpha(image, meta["image"])
+    if grey.ndim != 2 or grey.size == 0:
+        raise MapFormatError(f"{path}: key 'image': the image {meta['image_text']!r} is empty")
+    values = ros_pixels_to_occupancy(
+        grey, alpha, mode=meta["mode"], negate=meta["negate"],
+        occupied_thresh=meta["occupied_thresh"], free_thresh=meta["free_thresh"],
+    )
+    h, w = values.shape
+    return from_occupancy_grid(
+        values[::-1], w, h, resolution=meta["resolution"], origin=meta["origin"],
+        threshold=threshold, unknown=policy, source=str(path),
+    )
+
+
+def ros_pixels_to_occupancy(
+    grey: np.ndarray,
+    alpha: np.ndarray | None = None,
+    *,
+    mode: str = "trinary",
+    negate: bool = False,
+    occupied_thresh: float = 0.65,
+    free_thresh: float = 0.196,
+) -> np.ndarray:
+    """map_server's pixel -> OccupancyGrid value rule, in image order (int8, -1 unknown).
+
+    >>> ros_pixels_to_occupancy(np.array([[0, 254, 205, 128]])).tolist()
+    [[100, 0, -1, -1]]
+    >>> ros_pixels_to_occupancy(np.array([[0, 254, 128]]), mode="scale").tolist()
+    [[100, 0, 67]]
+    """
+    grey = np.asarray(grey, dtype=np.float64)
+    if mode == "raw":
+        v = np.rint(grey)
+        return np.where((v >= 0) & (v <= 100), v, -1).astype(np.int8)
+    p = grey / 255.0 if negate else (255.0 - grey) / 255.0
+    values = np.full(grey.shape, -1, dtype=np.int8)
+    if mode == "scale":
+        ratio = (p - free_thresh) / (occupied_thresh - free_thresh)
+        values = np.rint(100 * np.clip(ratio, 0, 1)).astype(np.int8)
+        if alpha is not None:
+            values[np.asarray(alpha) < 255] = -1
+    values[p > occupied_thresh] = 100
+    values[p < free_thresh] = 0
+    return values
+
+
+def _read_ros_meta(path: str | os.PathLike[str]) -> dict[str, Any]:
+    import yaml
+
+    try:
+        text = Path(path).read_bytes()
+    except OSError as exc:
+        raise MapFormatError(f"{path}: cannot read the file ({exc.strerror or exc})") from None
+    try:
+        doc = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f"{mark.line + 1}:" if mark is not None else ""
+        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+        raise MapFormatError(f"{path}:{where} not valid YAML ({problem})") from None
+    except (ValueError, RecursionError) as exc:  # e.g. decoding errors, absurd nesting
+        raise MapFormatError(f"{path}: not valid YAML ({type(exc).__name__}: {str(exc)[:80]})") from None
+    if not isinstance(doc, dict):
+        raise MapFormatError(f"{path}: expected a YAML mapping of map_server keys, got {_short(doc)}")
+
+    def key_error(key: str, message: str) -> MapFormatError:
+        return MapFormatError(f"{path}: key {key!r}: {message}")
+
+    for key in ("image", "resolution", "origin"):
+        if key not in doc:
+            raise key_error(key, "missing (required by map_server)")
+
+    image = doc["image"]
+    if not isinstance(image, str) or not image.strip():
+        raise key_error("image", f"expected a file name, got {_short(image)}")
+    if "\x00" in image:
+        raise key_error("image", f"not a valid file name: {_short(image)}")
+    image_path = Path(image) if os.path.isabs(image) else Path(path).parent / image
+    if not image_path.is_file():
+        raise key_error("image", f"the file {image!r} does not exist (looked for {image_path})")
+
+    def number(key: str, default: float | None = None) -> float:
+        value = doc.get(key, default)
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise key_error(key, f"expected a number, got {_short(value)}")
+        if not math.isfinite(value):
+            raise key_error(key, f"expected a finite number, got {_short(value)}")
+        return float(value)
+
+    resolution = number("resolution")
+    if resolution <= 0:
+        raise key_error("resolution", f"must be > 0 metres per cell, got {_short(doc['resolution'])}")
+    origin = doc["origin"]
+    if (
+        not isinstance(origin, (list, tuple))
+        or len(origin) != 3
+        or not all(_is_finite_number(v) for v in origin)
+    ):
+        raise key_error("origin", f"expected [x, y, yaw] (three finite numbers), got {_short(origin)}")
+    occupied = number("occupied_thresh", 0.65)
+    free = number("free_thresh", 0.196)
+    if not 0 <= free <= occupied <= 1:
+        raise key_error(
+            "free_thresh", f"need 0 <= free_thresh <= occupied_thresh <= 1, got {free!r} and {occupied!r}"
+        )
+    negate = doc.get("negate", 0)
+    if isinstance(negate, bool):
+        negate = int(negate)
+    if not isinstance(negate, int) or negate not in (0, 1):
+        raise key_error("negate", f"expected 0 or 1, got {_short(negate)}")
+    mode = doc.get("mode", "trinary")
+    if not isinstance(mode, str) or mode.lower() not in ROS_MODES:
+        raise key_error("mode", f"expected one of {', '.join(ROS_MODES)}, got {_short(mode)}")
+    if mode.lower() == "scale" and occupied == free:
+        raise key_error("free_thresh", f"scale mode needs free_thresh < occupied_thresh, both are {free!r}")
+    return {
+        "image": image_path, "image_text": image, "resolution": resolution,
+        "origin": tuple(float(v) for v in origin), "occupied_thresh": occupied, "free_thresh": free,
+        "negate": bool(negate), "mode": mode.lower(),
+    }
+
+
+def _is_finite_number(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def _short(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def write_ros_yaml(gridmap: GridMap, path: str | os.PathLike[str], image_name: str | None = None) -> Path:
+    """Write ``path`` (YAML) and the PGM image beside it, as ROS map_saver does.
+
+    Free cells are 254, blocked 0, unknown 205 (read back as -1 in trinary
+    mode). Returns the image path.
+    """
+    import yaml
+
+    yaml_path = Path(path)
+    image_name = image_name or yaml_path.with_suffix(".pgm").name
+    pixels = np.where(gridmap.occupancy, _ROS_OCCUPIED, _ROS_FREE).astype(np.uint8)
+    if gridmap.unknown is not None:
+        pixels[gridmap.unknown] = _ROS_UNKNOWN
+    from PIL import Image
+
+    image_path = yaml_path.parent / image_name
+    Image.fromarray(pixels, mode="L").save(image_path)
+    doc = {
+        "image": image_name,
+        "mode": "trinary",
+        "resolution": gridmap.resolution,
+        "origin": [float(v) for v in gridmap.origin],
+        "negate": 0,
+        "occupied_thresh": 0.65,
+        "free_thresh": 0.196,
+    }
+    yaml_path.write_text(yaml.safe_dump(doc, sort_keys=False, default_flow_style=None))
+    return image_path
+
+
+# --------------------------------------------------------------------------------------------
+# MovingAI and numpy
+# --------------------------------------------------------------------------------------------
+
+
+def read_npy(path: str | os.PathLike[str]) -> GridMap:
+    """Read a 2-D numeric or bool ``.npy`` array; non-zero is blocked (as in :func:`rmbcore.plan`)."""
+    try:
+        array = np.load(path, allow_pickle=False)
+    except FileNotFoundError:
+        raise MapFormatError(f"{path}: cannot read the file (no such file)") from None
+    except (OSError, ValueError, EOFError) as exc:
+        raise MapFormatError(f"{path}: not a readable .npy array ({str(exc)[:100]})") from None
+    if not isinstance(array, np.ndarray):
+        raise MapFormatError(f"{path}: expected one array, got {type(array).__name__}")
+    if array.ndim != 2 or array.size == 0:
+        raise MapFormatError(f"{path}: expected a non-empty 2-D array, got shape {array.shape}")
+    if not (np.issubdtype(array.dtype, np.number) or array.dtype == np.bool_):
+        raise MapFormatError(f"{path}: expected a numeric or bool array, got dtype {array.dtype}")
+    if np.issubdtype(array.dtype, np.floating) and not np.isfinite(array).all():
+        r, c = np.argwhere(~np.isfinite(array))[0]
+        raise MapFormatError(f"{path}: cell ({r}, {c}) is {array[r, c]!r}, not a finite number")
+    return GridMap(array != 0, source=str(path))
+
+
+def _sniff(path: Path) -> str:
+    try:
+        with open(path, "rb") as f:
+            head = f.read(512)
+    except OSError as exc:
+        raise MapFormatError(f"{path}: cannot read the file ({exc.strerror or exc})") from None
+    if head.startswith(b"\x93NUMPY"):
+        return "npy"
+    if head.startswith((b"\x89PNG", b"BM", b"GIF8", b"\xff\xd8", b"II*\x00", b"MM\x00*")) or (
+        len(head) > 1 and head[:1] == b"P" and head[1:2] in b"123456"
+    ):
+        return "image"
+    text = head.lstrip().lower()
+    if text.startswith(b"type ") or text.startswith(b"height ") or text.startswith(b"width "):
+        return "movingai"
+    if b"image:" in head and b"resolution:" in head:
+        return "ros"
+    raise MapFormatError(
+        f"{path}: cannot tell the map format from the extension {path.suffix!r} or the content; "
+        "expected .yaml/.yml (ROS), .map (MovingAI), .npy or an image"
+    )
+
+
+_FORMAT_OPTIONS = {
+    "ros": ("unknown", "threshold"),
+    "image": ("threshold", "negate", "unknown"),
+    "movingai": (),
+    "npy": (),
+}
+
+
+def map_format(path: str | os.PathLike[str]) -> str:
+    """``"ros"``, ``"image"``, ``"movingai"`` or ``"npy"``: by extension, else by content."""
+    p = Path(path)
+    suffix = p.suffix.lower()
+    if suffix in (".yaml", ".yml"):
+        return "ros"
+    if suffix == ".map":
+        return "movingai"
+    if suffix == ".npy":
+        return "npy"
+    if suffix in IMAGE_EXTENSIONS:
+        return "image"
+    return _sniff(p)
+
+
+def load_map(path: str | os.PathLike[str], **options: Any) -> GridMap:
+    """Read a map file of any supported format into a :class:`GridMap`.
+
+    The reader is chosen by extension (``.yaml``/``.yml`` ROS map_server,
+    ``.map`` MovingAI, ``.npy`` numpy, ``.png``/``.pgm``/``.bmp``/... images),
+    else by the file's first bytes.
+
+    Parameters
+    ----------
+    path : path-like
+    **options
+        Passed to the reader: images take ``threshold`` (128), ``negate``
+        (False) and ``unknown`` ("blocked"); ROS YAML takes ``unknown`` and
+        ``threshold`` (65, percent); MovingAI and numpy take none. An option
+        the format does not take is an :class:`~rmbcore.errors.InvalidOptionError`.
+
+    Raises
+    ------
+    MapFormatError (a ValueError)
+        Missing or malformed files; the message names the file and the key,
+        line or value.
+
+    Examples
+    --------
+    >>> import tempfile, os, numpy as np
+    >>> d = tempfile.mkdtemp()
+    >>> grid = np.zeros((3, 4), bool); grid[1, 2] = True
+    >>> save_map(GridMap(grid, resolution=0.05, origin=(-1.0, 2.0, 0.0)), os.path.join(d, "m.yaml"))
+    >>> m = load_map(os.path.join(d, "m.yaml"))
+    >>> m.resolution, m.origin, bool((m.occupancy == grid).all())
+    (0.05, (-1.0, 2.0, 0.0), True)
+    """
+    kind = map_format(path)
+    allowed = _FORMAT_OPTIONS[kind]
+    extra = sorted(set(options) - set(allowed))
+    if extra:
+        raise InvalidOptionError(
+            f"{path}: option {extra[0]!r} does not apply to {kind} maps"
+            + (f" (they take: {', '.join(allowed)})" if allowed else " (they take no options)")
+        )
+    if not Path(path).is_file():
+        raise MapFormatError(f"{path}: no such map file")
+    if kind == "ros":
+        return read_ros_yaml(path, **options)
+    if kind == "image":
+        return read_image(path, **options)
+    if kind == "npy":
+        return read_npy(path)
+    return GridMap(movingai.read_map(path), source=str(path))
+
+
+def save_map(
+    gridmap: GridMap | np.ndarray,
+    path: str | os.PathLike[str],
+    *,
+    scenarios: Iterable[tuple[int, tuple[int, int], tuple[int, int], float]] | None = None,
+) -> None:
+    """Write a map in the format its extension names; :func:`load_map` reads it back.
+
+    ``.yaml``/``.yml``: ROS map_server YAML plus a PGM image beside it
+    (resolution, origin and unknown cells kept). ``.png``: black/white image,
+    unknown cells transparent, resolution and origin in text chunks. ``.pgm``,
+    ``.bmp``: plain black/white image. ``.map``: MovingAI; with
+    ``scenarios`` (``(bucket, start, goal, optimal_length)`` tuples, ``(row,
+    col)`` cells) also ``path + ".scen"``. ``.npy``: the bool occupancy.
+    A plain array is taken as a GridMap with resolution 1.
+
+    Unknown cells are written as unknown where the format can say so and as
+    their ``occupancy`` value elsewhere; read back with the same ``unknown=``
+    policy, the occupancy is the same.
+    """
+    m = gridmap if isinstance(gridmap, GridMap) else GridMap(np.asarray(gridmap))
+    p = Path(path)
+    suffix = p.suffix.lower()
+    if suffix in (".yaml", ".yml"):
+        write_ros_yaml(m, p)
+    elif suffix == ".map":
+        movingai.write_map(p, m.occupancy)
+        if scenarios is not None:
+            movingai.write_scen(str(p) + ".scen", p.name, m.shape, scenarios)
+    elif suffix == ".npy":
+        np.save(p, m.occupancy, allow_pickle=False)
+    elif suffix in IMAGE_EXTENSIONS:
+        if suffix in (".jpg", ".jpeg", ".gif"):
+            raise InvalidOptionError(f"{path}: lossy or palette formats are not written; use .png or .pgm")
+        write_image(m, p)
+    else:
+        raise InvalidOptionError(
+            f"{path}: cannot tell the format from the extension {p.suffix!r}; "
+            "use .yaml, .png, .pgm, .bmp, .map or .npy"
+        )
+    if scenarios is not None and suffix != ".map":
+        raise InvalidOptionError(f"{path}: scenarios are written only beside a .map file")
+
+
+# --------------------------------------------------------------------------------------------
+# A small example map, used by the README and the tests
+# --------------------------------------------------------------------------------------------
+
+
+def example_occupancy() -> tuple[np.ndarray, np.ndarray]:
+    """A 60 x 90 two-room floor plan with a doorway, a table and an unmapped corner.
+
+    Returns ``(occupancy, unknown)`` in image order. Deterministic.
+    """
+    h, w = 60, 90
+    occ = np.zeros((h, w), bool)
+    occ[:2, :] = occ[-2:, :] = occ[:, :2] = occ[:, -2:] = True  # outer walls
+    occ[:, 44:46] = True  # the wall between the rooms ...
+    occ[24:34, 44:46] = False  # ... with a doorway
+    occ[10:22, 15:30] = True  # a table
+    occ[38:41, 55:80] = True  # a shelf
+    for r, c in ((45, 20), (48, 30), (15, 65), (50, 12)):  # chair legs and a bin
+        occ[r : r + 3, c : c + 3] = True
+    unknown = np.zeros((h, w), bool)
+    unknown[2:14, 70:88] = True  # a corner the robot has not mapped
+    return occ, unknown
+
+
+def example_ros_map(directory: str | os.PathLike[str], name: str = "floor") -> Path:
+    """Write the example floor plan as ROS map_server ``name.yaml`` + ``name.pgm``; return the YAML path.
+
+    5 cm cells, origin ``(-1.0, -0.5, 0)``, so the map spans x in [-1.0, 3.5] m
+    and y in [-0.5, 2.5] m.
+
+    >>> import tempfile
+    >>> m = load_map(example_ros_map(tempfile.mkdtemp()))
+    >>> m.shape, m.resolution, m.origin
+    ((60, 90), 0.05, (-1.0, -0.5, 0.0))
+    """
+    occ, unknown = example_occupancy()
+    d = Path(directory)
+    d.mkdir(parents=True, exist_ok=True)
+    path = d / f"{name}.yaml"
+    write_ros_yaml(GridMap(occ | unknown, 0.05, (-1.0, -0.5, 0.0), unknown=unknown), path)
+    return path
+
+
+def _main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m rmbcore.maps", description=__doc__.split("\n")[0])
+    parser.add_argument("--example-ros", metavar="DIR", required=True, help="write the example ROS map")
+    args = parser.parse_args(argv)
+    print(example_ros_map(args.example_ros))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(_main())
