@@ -16,9 +16,8 @@ import math
 import numpy as np
 import pytest
 import reference_rmb as ref
-from oracle import assert_legal_path, optimal_costs, random_free_cell, random_grid
-
 import rmbcore
+from oracle import assert_legal_path, optimal_costs, random_free_cell, random_grid
 
 OPTIMAL = {"astar", "dijkstra", "jps"}
 RULES = ("no_corner_cut", "allow", "never")
