@@ -1,0 +1,616 @@
+"""The paper's experiment: configurations, a resumable parallel runner, the results database.
+
+Runs the evaluation of Kabir et al. (Section IV: Tables I-IV, Figs. 8-14) on the
+maps of :mod:`rmbcore.datasets`: every configuration of :data:`CONFIGS` on every
+prepared map's query, under one diagonal rule.
+
+* A *case* is one map with all configurations, planned by one
+  :class:`rmbcore.Planner` so the search buffers are reused. Workers get the
+  map's coordinates ``(source, family, size, index)``, never the grid, and
+  return the rows plus the packed grid.
+* Cases are spread over a :class:`concurrent.futures.Executor`: a local
+  :class:`~concurrent.futures.ProcessPoolExecutor` by default, or the executor
+  of a Dask distributed cluster (``scheduler="tcp://HOST:PORT"``; the
+  ``rmbcore[dask]`` extra). With a remote cluster, the dataset must be at the
+  same path on the workers (or use the procedural maps).
+* The parent process alone writes ``OUT/maps/...`` (MovingAI ``.map`` +
+  ``.map.scen``) and ``OUT/results.sqlite`` (WAL mode, one transaction per
+  case), as each case finishes.
+* Resumable: a rerun skips every case whose rows are all in the database, so
+  after Ctrl-C, a killed worker or a crash nothing finished is recomputed or
+  lost. The ``protocol`` meta row holds the run's settings; resuming with other
+  settings is refused, naming the key that differs.
+
+The schema (``runs`` and ``meta``) is the contract with :mod:`rmbcore.report`:
+one row per (config, map_id, query); ``cost`` is the polyline length of the
+path in cells, NULL when none was found; ``time_s`` is the search's wall time
+in seconds measured in C++; ``optimal_cost`` is the A* optimum of the query.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import csv
+import datetime
+import json
+import os
+import platform
+import sqlite3
+import sys
+import time
+from collections.abc import Iterable, Iterator, Sequence
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+
+from .datasets import (
+    FAMILIES,
+    SIZES,
+    PreparedMap,
+    check_family,
+    check_size,
+    map_count,
+    map_id_for,
+    prepared_map,
+    write_prepared_map,
+)
+from .errors import InvalidOptionError
+
+#: Adaptive-cost weight of the paper's RMB A* (Eq. 3).
+PAPER_ALPHA = 0.007
+#: Database file inside the output folder.
+DB_NAME = "results.sqlite"
+#: Maps per family and size of ``rmbcore reproduce`` without ``--full``.
+DEFAULT_MAPS_PER_FAMILY = 8
+
+SCHEMA = """
+CREATE TABLE IF NOT EXISTS runs (
+  config TEXT NOT NULL,
+  algorithm TEXT NOT NULL, n INTEGER NOT NULL, alpha REAL NOT NULL, diagonal TEXT NOT NULL,
+  family TEXT NOT NULL, size TEXT NOT NULL, map_id TEXT NOT NULL, query INTEGER NOT NULL,
+  direction TEXT NOT NULL,
+  start_row INTEGER, start_col INTEGER, goal_row INTEGER, goal_col INTEGER,
+  status TEXT NOT NULL, cost REAL, expanded INTEGER, generated INTEGER, checked INTEGER, time_s REAL,
+  optimal_cost REAL,
+  PRIMARY KEY (config, map_id, query));
+CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT);
+"""
+
+#: The columns of ``runs``, in table order.
+COLUMNS: tuple[str, ...] = (
+    "config", "algorithm", "n", "alpha", "diagonal", "family", "size", "map_id", "query", "direction",
+    "start_row", "start_col", "goal_row", "goal_col", "status", "cost", "expanded", "generated", "checked",
+    "time_s", "optimal_cost",
+)
+
+
+@dataclass(frozen=True)
+class Config:
+    """One planner configuration of the experiment.
+
+    ``n`` is the motion block size and ``alpha`` the adaptive-cost weight; both
+    only matter for ``algorithm="rmb"`` (the baselines are stored with
+    ``n = 1, alpha = 0``).
+
+    >>> Config("rmb_n3", "rmb", 3, 0.007).options("no_corner_cut")["n"]
+    3
+    """
+
+    name: str
+    algorithm: str
+    n: int = 1
+    alpha: float = 0.0
+
+    def options(self, diagonal: str) -> dict[str, Any]:
+        return {"algorithm": self.algorithm, "n": self.n, "alpha": self.alpha, "diagonal": diagonal}
+
+
+#: Every configuration of the experiment: the paper's baselines, RMB A* n = 1..6
+#: with the paper's alpha, and RMB A* n = 1..6 with alpha = 0 (to measure what alpha does).
+CONFIGS: tuple[Config, ...] = (
+    Config("dijkstra", "dijkstra"),
+    Config("bfs", "bfs"),
+    Config("dfs", "dfs"),
+    Config("astar", "astar"),
+    *(Config(f"rmb_n{n}", "rmb", n, PAPER_ALPHA) for n in range(1, 7)),
+    *(Config(f"rmb_n{n}_a0", "rmb", n, 0.0) for n in range(1, 7)),
+)
+CONFIGS_BY_NAME: dict[str, Config] = {c.name: c for c in CONFIGS}
+
+
+def configs_named(names: Iterable[str]) -> tuple[Config, ...]:
+    """The configurations called ``names``, in :data:`CONFIGS` order.
+
+    >>> [c.name for c in configs_named(["rmb_n2", "astar"])]
+    ['astar', 'rmb_n2']
+    """
+    wanted = list(names)
+    for name in wanted:
+        if name not in CONFIGS_BY_NAME:
+            raise InvalidOptionError(f"unknown configuration {name!r}; expected some of: {', '.join(CONFIGS_BY_NAME)}")
+    if not wanted:
+        raise InvalidOptionError("at least one configuration is needed")
+    return tuple(c for c in CONFIGS if c.name in wanted)
+
+
+@dataclass(frozen=True)
+class Case:
+    """One unit of work: one map's query under every configuration.
+
+    Small and picklable: the worker prepares the map itself from
+    ``(source, family, size, index, split, seed)``.
+    """
+
+    source: str | None
+    family: str
+    size: str
+    index: int
+    configs: tuple[Config, ...]
+    diagonal: str = "no_corner_cut"
+    split: str = "train"
+    seed: int = 0
+
+    @property
+    def map_id(self) -> str:
+        return map_id_for(self.size, self.family, self.index)
+
+
+@dataclass
+class CaseResult:
+    """What a worker sends back: the database rows and the map, bit-packed."""
+
+    map_id: str
+    rows: list[dict[str, Any]]
+    packed_grid: bytes
+    shape: tuple[int, int]
+    start: tuple[int, int]
+    goal: tuple[int, int]
+    direction: str
+    optimal_cost: float | None
+
+    def prepared(self) -> PreparedMap:
+        bits = np.unpackbits(np.frombuffer(self.packed_grid, np.uint8), count=self.shape[0] * self.shape[1])
+        grid = bits.reshape(self.shape).astype(bool)
+        size, family, index = self.map_id.split("/")
+        return PreparedMap(self.map_id, family, size, int(index), grid, self.start, self.goal, self.direction)
+
+
+def run_case(case: Case) -> CaseResult:
+    """Plan one map's query with every configuration (runs in a worker)."""
+    from ._planning import Planner
+
+    prepared = prepared_map(case.source, case.family, case.size, case.index, split=case.split, seed=case.seed)
+    planner = Planner(prepared.grid)
+    results = {c.name: planner.plan(prepared.start, prepared.goal, **c.options(case.diagonal)) for c in case.configs}
+    reference = results.get("astar")
+    if reference is None:
+        reference = planner.plan(prepared.start, prepared.goal, algorithm="astar", diagonal=case.diagonal)
+    optimal = float(reference.cost) if reference.found else None
+    rows = []
+    for config in case.configs:
+        r = results[config.name]
+        rows.append({
+            "config": config.name, "algorithm": config.algorithm, "n": config.n, "alpha": config.alpha,
+            "diagonal": case.diagonal, "family": case.family, "size": case.size, "map_id": prepared.map_id,
+            "query": 0, "direction": prepared.direction,
+            "start_row": prepared.start[0], "start_col": prepared.start[1],
+            "goal_row": prepared.goal[0], "goal_col": prepared.goal[1],
+            "status": r.status, "cost": float(r.cost) if r.found else None,
+            "expanded": r.expanded, "generated": r.generated, "checked": r.checked, "time_s": r.time_s,
+            "optimal_cost": optimal,
+        })
+    return CaseResult(
+        prepared.map_id, rows, np.packbits(prepared.grid).tobytes(), tuple(prepared.grid.shape),  # type: ignore[arg-type]
+        prepared.start, prepared.goal, prepared.direction, optimal,
+    )
+
+
+# --------------------------------------------------------------------------- database
+
+
+class ProtocolMismatchError(ValueError):
+    """The output folder holds a run made with other settings."""
+
+
+class ExperimentError(RuntimeError):
+    """The run stopped (a worker died or a case failed); finished cases are saved."""
+
+
+def open_db(path: str | os.PathLike[str]) -> sqlite3.Connection:
+    """Open (creating if needed) a results database in WAL mode."""
+    con = sqlite3.connect(str(path), timeout=60.0)
+    con.execute("PRAGMA journal_mode=WAL")
+    con.execute("PRAGMA synchronous=NORMAL")
+    con.executescript(SCHEMA)
+    return con
+
+
+def read_meta(con: sqlite3.Connection) -> dict[str, str]:
+    return dict(con.execute("SELECT key, value FROM meta"))
+
+
+def _set_meta(con: sqlite3.Connection, items: dict[str, str]) -> None:
+    con.executemany("INSERT OR REPLACE INTO meta (key, value) VALUES (?, ?)", items.items())
+
+
+def check_protocol(con: sqlite3.Connection, protocol: dict[str, Any], db_path: object) -> None:
+    """Record ``protocol``, or refuse if the database was written with other settings."""
+    stored = read_meta(con).get("protocol")
+    if stored is None:
+        with con:
+            _set_meta(con, {"protocol": json.dumps(protocol, sort_keys=True)})
+        return
+    previous = json.loads(stored)
+    for key in sorted(set(previous) | set(protocol)):
+        if previous.get(key) != protocol.get(key):
+            raise ProtocolMismatchError(
+                f"{db_path} holds a run with {key}={previous.get(key)!r}, but this run has "
+                f"{key}={protocol.get(key)!r}; rerun with the same settings to resume, or use another --out"
+            )
+
+
+def finished_maps(con: sqlite3.Connection, n_configs: int) -> set[str]:
+    """map_ids whose rows for every configuration are in the database."""
+    rows = con.execute("SELECT map_id FROM runs GROUP BY map_id HAVING COUNT(*) >= ?", (n_configs,))
+    return {map_id for (map_id,) in rows}
+
+
+def store_case(con: sqlite3.Connection, result: CaseResult) -> None:
+    """Write one case's rows in one transaction."""
+    placeholders = ", ".join("?" for _ in COLUMNS)
+    sql = f"INSERT OR REPLACE INTO runs ({', '.join(COLUMNS)}) VALUES ({placeholders})"
+    with con:
+        con.executemany(sql, [tuple(row[c] for c in COLUMNS) for row in result.rows])
+
+
+def export_csv(db: str | os.PathLike[str], path: str | os.PathLike[str]) -> int:
+    """Write every row of ``runs`` to a CSV file (header = column names); return the row count.
+
+    Rows are ordered by size, family, map_id, query and configuration; a NULL
+    ``cost`` (no path) is an empty field.
+    """
+    db = Path(db)
+    if db.is_dir():
+        db = db / DB_NAME
+    if not db.is_file():
+        raise FileNotFoundError(f"{db}: no results database here (run 'rmbcore reproduce' first)")
+    con = sqlite3.connect(f"file:{db}?mode=ro", uri=True)
+    try:
+        cursor = con.execute(
+            f"SELECT {', '.join(COLUMNS)} FROM runs ORDER BY size, family, map_id, query, config"
+        )
+        count = 0
+        with open(path, "w", newline="") as out:
+            writer = csv.writer(out)
+            writer.writerow(COLUMNS)
+            for row in cursor:
+                writer.writerow(["" if v is None else v for v in row])
+                count += 1
+    finally:
+        con.close()
+    return count
+
+
+# --------------------------------------------------------------------------- runner
+
+
+def machine_description() -> str:
+    """One line on the machine: CPU model, logical cores, memory, OS."""
+    cpu = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    memory = ""
+    try:
+        pages, page_size = os.sysconf("SC_PHYS_PAGES"), os.sysconf("SC_PAGE_SIZE")
+        memory = f", {pages * page_size / 2**30:.1f} GiB"
+    except (ValueError, OSError, AttributeError):
+        pass
+    return f"{cpu}, {os.cpu_count()} logical cores{memory}, {platform.system()} {platform.release()}"
+
+
+def versions() -> dict[str, str]:
+    from . import __version__
+
+    found = {"rmbcore": __version__, "python": platform.python_version(), "numpy": np.__version__}
+    for name in ("PIL", "dask", "distributed"):
+        module = sys.modules.get(name)
+        if module is not None:
+            found[name] = getattr(module, "__version__", "?")
+    return found
+
+
+def _now() -> str:
+    return datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
+
+
+@dataclass
+class RunSummary:
+    """What :func:`run_experiment` did."""
+
+    db_path: Path
+    cases_total: int
+    cases_skipped: int
+    cases_run: int
+    rows: int
+    wall_s: float
+    dataset: str
+    protocol: dict[str, Any] = field(repr=False, default_factory=dict)
+
+    @property
+    def complete(self) -> bool:
+        return self.cases_skipped + self.cases_run == self.cases_total
+
+
+def plan_cases(
+    source: str | None,
+    families: Sequence[str],
+    sizes: Sequence[str],
+    maps_per_family: int | None,
+    configs: tuple[Config, ...],
+    diagonal: str,
+    split: str,
+    seed: int,
+) -> list[Case]:
+    """Every case of a run: ``maps_per_family`` first maps (all if ``None``) per family and size."""
+    cases = []
+    for size in sizes:
+        for family in families:
+            count = map_count(source, family, size, split)
+            wanted = count if maps_per_family is None else min(maps_per_family, count)
+            cases.extend(Case(source, family, size, i, configs, diagonal, split, seed) for i in range(wanted))
+    return cases
+
+
+class _DaskExecutor:
+    """A Dask distributed client's executor, closing the client on shutdown."""
+
+    def __init__(self, address: str) -> None:
+        try:
+            from dask.distributed import Client
+        except ImportError:
+            raise ImportError(
+                "--scheduler needs Dask distributed; install it with: pip install 'rmbcore[dask]'"
+            ) from None
+        try:
+            self.client = Client(address, timeout="30s")
+        except (OSError, TimeoutError) as exc:
+            raise OSError(f"cannot connect to the Dask scheduler at {address!r}: {exc}") from None
+        self.executor = self.client.get_executor(pure=False)
+        self.workers = max(1, sum(self.client.nthreads().values()))
+
+    def submit(self, fn: Callable[..., Any], *args: Any) -> cf.Future:
+        return self.executor.submit(fn, *args)
+
+    def shutdown(self, wait: bool = True, cancel_futures: bool = False) -> None:
+        self.executor.shutdown(wait=wait and not cancel_futures)
+        self.client.close()
+
+
+def make_executor(workers: int | None = None, scheduler: str | None = None) -> tuple[Any, int]:
+    """The executor of a run and its parallelism: local processes, or a Dask cluster."""
+    if scheduler:
+        dask = _DaskExecutor(scheduler)
+        return dask, dask.workers
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
+        raise InvalidOptionError(f"workers must be an integer >= 1, got {workers!r}")
+    count = workers or os.cpu_count() or 1
+    return cf.ProcessPoolExecutor(max_workers=count), count
+
+
+def _progress_bar(total: int, initial: int, enabled: bool | None) -> Any:
+    from tqdm import tqdm
+
+    show = sys.stderr.isatty() if enabled is None else enabled
+    return tqdm(total=total, initial=initial, unit="map", desc="maps", file=sys.stderr, disable=not show,
+                dynamic_ncols=True, smoothing=0.05)
+
+
+def _iter_completed(
+    executor: Any, cases: Iterator[Case], window: int
+) -> Iterator[tuple[Case, cf.Future]]:
+    """Submit cases keeping ``window`` in flight; yield each as it finishes."""
+    pending: dict[cf.Future, Case] = {}
+    for case in cases:
+        pending[executor.submit(run_case, case)] = case
+        if len(pending) >= window:
+            break
+    while pending:
+        done, _ = cf.wait(pending, return_when=cf.FIRST_COMPLETED)
+        for future in done:
+            case = pending.pop(future)
+            next_case = next(cases, None)
+            if next_case is not None:
+                pending[executor.submit(run_case, next_case)] = next_case
+            yield case, future
+
+
+def run_experiment(
+    out_dir: str | os.PathLike[str] = "rmb_results",
+    *,
+    dataset: str | os.PathLike[str] | None = None,
+    families: Sequence[str] = FAMILIES,
+    sizes: Sequence[str] = SIZES,
+    maps_per_family: int | None = DEFAULT_MAPS_PER_FAMILY,
+    configs: Sequence[Config] = CONFIGS,
+    diagonal: str = "no_corner_cut",
+    seed: int = 0,
+    split: str = "train",
+    workers: int | None = None,
+    scheduler: str | None = None,
+    executor: cf.Executor | None = None,
+    progress: bool | None = None,
+) -> RunSummary:
+    """Run (or resume) the experiment into ``out_dir``.
+
+    Parameters
+    ----------
+    out_dir : path
+        Output folder: ``results.sqlite`` and ``maps/<size>/<family>/<index:04d>.map``.
+    dataset : path or None
+        The ``motion_planning_datasets`` folder; ``None`` uses the procedural
+        generators (seeded by ``seed``).
+    families, sizes : sequences of str
+        Subsets of :data:`~rmbcore.datasets.FAMILIES` and :data:`~rmbcore.datasets.SIZES`.
+    maps_per_family : int or None
+        The first K maps of each family at each size; ``None`` takes all
+        (800 / 400 / 200 per family from the train split: 7,000 queries).
+    configs : sequence of Config
+        Default: all of :data:`CONFIGS`.
+    diagonal : {"no_corner_cut", "allow", "never"}
+        The diagonal rule of every configuration.
+    workers : int, optional
+        Local worker processes (default: the CPU count).
+    scheduler : str, optional
+        ``"tcp://HOST:PORT"`` of a Dask distributed scheduler instead of local processes.
+    executor : concurrent.futures.Executor, optional
+        Use this executor (not shut down here) instead of making one.
+    progress : bool, optional
+        Show a tqdm bar on stderr; default: only when stderr is a terminal.
+
+    Returns
+    -------
+    RunSummary
+
+    Raises
+    ------
+    ProtocolMismatchError (a ValueError)
+        ``out_dir`` holds a run with other settings; the message names the key.
+    ExperimentError
+        A worker died or a case failed; every finished case is saved and a
+        rerun resumes.
+    """
+    from ._planning import DIAGONAL_RULES
+
+    families = [check_family(f) for f in families]
+    sizes = [check_size(s) for s in sizes]
+    configs = tuple(configs)
+    if not configs:
+        raise InvalidOptionError("at least one configuration is needed")
+    if diagonal not in DIAGONAL_RULES:
+        raise InvalidOptionError(f"unknown diagonal rule {diagonal!r}; expected one of: {', '.join(DIAGONAL_RULES)}")
+    if maps_per_family is not None and (isinstance(maps_per_family, bool) or maps_per_family < 1):
+        raise InvalidOptionError(f"maps_per_family must be an integer >= 1 or None (all), got {maps_per_family!r}")
+    source = None if dataset is None else str(Path(dataset).resolve())
+    dataset_label = f"procedural:{seed}" if source is None else source
+    protocol = {
+        "dataset": dataset_label, "split": split, "families": families, "sizes": sizes,
+        "maps_per_family": "all" if maps_per_family is None else int(maps_per_family),
+        "configs": [asdict(c) for c in configs], "diagonal": diagonal, "queries_per_map": 1,
+        "heuristic": "euclidean", "complete": True,
+    }
+    cases = plan_cases(source, families, sizes, maps_per_family, configs, diagonal, split, seed)
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    db_path = out / DB_NAME
+    con = open_db(db_path)
+    began = time.perf_counter()
+    try:
+        check_protocol(con, protocol, db_path)
+        meta = read_meta(con)
+        with con:
+            _set_meta(con, {
+                "dataset": dataset_label, "machine": machine_description(),
+                "versions": json.dumps(versions(), sort_keys=True),
+                **({} if "started_at" in meta else {"started_at": _now()}),
+            })
+        done = finished_maps(con, len(configs))
+        todo = [c for c in cases if c.map_id not in done]
+        skipped = len(cases) - len(todo)
+        ran = 0
+        own_executor = executor is None
+        parallelism = 2
+        if todo:
+            if own_executor:
+                executor, parallelism = make_executor(workers, scheduler)
+            bar = _progress_bar(len(cases), skipped, progress)
+            try:
+                for case, future in _iter_completed(executor, iter(todo), window=max(4, 3 * parallelism)):
+                    try:
+                        result = future.result()
+                    except cf.BrokenExecutor as exc:
+                        raise ExperimentError(
+                            f"a worker process died while planning {case.map_id} ({exc}); {skipped + ran} of "
+                            f"{len(cases)} maps are saved in {db_path}: rerun the same command to resume"
+                        ) from exc
+                    except Exception as exc:
+                        raise ExperimentError(
+                            f"planning {case.map_id} failed: {type(exc).__name__}: {exc}; {skipped + ran} of "
+                            f"{len(cases)} maps are saved in {db_path}: rerun the same command to resume"
+                        ) from exc
+                    write_prepared_map(result.prepared(), out, -1.0 if result.optimal_cost is None
+                                       else result.optimal_cost)
+                    store_case(con, result)
+                    ran += 1
+                    bar.update(1)
+            finally:
+                bar.close()
+                if own_executor and executor is not None:
+                    executor.shutdown(wait=False, cancel_futures=True)
+        wall = time.perf_counter() - began
+        previous_wall = float(read_meta(con).get("wall_s", 0.0))
+        with con:
+            _set_meta(con, {"wall_s": f"{previous_wall + wall:.3f}"})
+            if skipped + ran == len(cases):
+                _set_meta(con, {"finished_at": _now()})
+        rows = con.execute("SELECT COUNT(*) FROM runs").fetchone()[0]
+    finally:
+        con.close()
+    return RunSummary(db_path, len(cases), skipped, ran, rows, wall, dataset_label, protocol)
+
+
+def prepare_maps(
+    out_dir: str | os.PathLike[str],
+    *,
+    dataset: str | os.PathLike[str] | None = None,
+    families: Sequence[str] = FAMILIES,
+    sizes: Sequence[str] = SIZES,
+    maps_per_family: int | None = None,
+    diagonal: str = "no_corner_cut",
+    split: str = "train",
+    seed: int = 0,
+    workers: int | None = None,
+    progress: bool | None = None,
+) -> int:
+    """Export prepared maps and their queries as MovingAI files under ``out_dir/maps``; return the count.
+
+    Runs the A* reference of each map (for the scenario's optimal length) in
+    worker processes, like :func:`run_experiment` with only ``astar``.
+    """
+    source = None if dataset is None else str(Path(dataset).resolve())
+    families = [check_family(f) for f in families]
+    sizes = [check_size(s) for s in sizes]
+    cases = plan_cases(source, families, sizes, maps_per_family, configs_named(["astar"]), diagonal, split, seed)
+    executor, parallelism = make_executor(workers)
+    bar = _progress_bar(len(cases), 0, progress)
+    try:
+        for _case, future in _iter_completed(executor, iter(cases), window=max(4, 3 * parallelism)):
+            result = future.result()
+            write_prepared_map(result.prepared(), out_dir, -1.0 if result.optimal_cost is None
+                               else result.optimal_cost)
+            bar.update(1)
+    finally:
+        bar.close()
+        executor.shutdown(wait=False, cancel_futures=True)
+    return len(cases)
+
+
+__all__ = [
+    "CONFIGS",
+    "Config",
+    "ExperimentError",
+    "ProtocolMismatchError",
+    "RunSummary",
+    "configs_named",
+    "export_csv",
+    "open_db",
+    "prepare_maps",
+    "run_experiment",
+]
