@@ -25,14 +25,36 @@ from ._planning import (
     segment_free,
 )
 from .generators import generate
+from .geometry import cell_to_world, inflate, plan_world, world_to_cell
+from .maps import GridMap, from_occupancy_grid, load_map, save_map
+from .smooth import smooth
 
 __version__ = "0.1.0"
+
+
+def __getattr__(name: str):  # matplotlib is heavy: rmbcore.plot_result imports it on first use
+    if name == "plot_result":
+        from .plot import plot_result
+
+        return plot_result
+    raise AttributeError(f"module 'rmbcore' has no attribute {name!r}")
+
 
 __all__ = [
     "ALGORITHMS",
     "DIAGONAL_RULES",
     "HEURISTICS",
     "BlockedCellError",
+    "GridMap",
+    "cell_to_world",
+    "from_occupancy_grid",
+    "inflate",
+    "load_map",
+    "plan_world",
+    "plot_result",
+    "save_map",
+    "smooth",
+    "world_to_cell",
     "InvalidOptionError",
     "OutOfGridError",
     "PlanResult",

@@ -38,7 +38,6 @@ the key or line, and the value.
 
 from __future__ import annotations
 
-import argparse
 import math
 import os
 from collections.abc import Iterable, Sequence
@@ -775,14 +774,3 @@ def example_ros_map(directory: str | os.PathLike[str], name: str = "floor") -> P
     write_ros_yaml(GridMap(occ | unknown, 0.05, (-1.0, -0.5, 0.0), unknown=unknown), path)
     return path
 
-
-def _main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m rmbcore.maps", description=__doc__.split("\n")[0])
-    parser.add_argument("--example-ros", metavar="DIR", required=True, help="write the example ROS map")
-    args = parser.parse_args(argv)
-    print(example_ros_map(args.example_ros))
-    return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(_main())

@@ -1,0 +1,260 @@
+"""``rmbcore plan``: one query on a map file, printed, optionally drawn.
+
+    rmbcore plan MAP --start R,C --goal R,C [--algorithm rmb --n 3 --alpha A
+                 --heuristic H --diagonal D --strict] [--robot-radius M] [--smooth]
+                 [--plot out.png] [--json]
+    rmbcore plan MAP.yaml --start-world X,Y --goal-world X,Y ...
+
+MAP is anything :func:`rmbcore.load_map` reads (ROS YAML, PNG/PGM/BMP,
+MovingAI ``.map``, ``.npy``). Cells are ``row,col`` (row 0 is the top of the
+image); world poses are ``x,y`` in metres in the map frame. ``--robot-radius``
+is in metres (cells on maps without a resolution). Exit status: 0 a path was
+found, 1 none was (``no_path``, or ``not_found`` with ``--strict``), 2 bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import re
+from typing import Any
+
+from .errors import InvalidOptionError
+
+_UNSIGNED = r"(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?"
+_NUMBER = rf"[+-]?{_UNSIGNED}"
+_INT_PAIR = re.compile(r"\s*([+-]?\d{1,18})\s*,\s*([+-]?\d{1,18})\s*")
+_REAL_PAIR = re.compile(rf"\s*({_NUMBER})\s*,\s*({_NUMBER})\s*")
+
+
+def parse_cell(text: str, option: str = "--start") -> tuple[int, int]:
+    """Parse ``"R,C"`` into a ``(row, col)`` pair of integers.
+
+    Raises :class:`~rmbcore.errors.InvalidOptionError` naming the option and
+    the text when it is not two integers separated by a comma.
+
+    >>> parse_cell("12, 40")
+    (12, 40)
+    >>> parse_cell("12;40", "--goal")
+    Traceback (most recent call last):
+    ...
+    rmbcore._core.InvalidOptionError: --goal: expected R,C (two integers, row then column), got '12;40'
+    """
+    if not isinstance(text, str):
+        raise TypeError(f"{option}: expected a string 'R,C', got {type(text).__name__}")
+    m = _INT_PAIR.fullmatch(text)
+    if not m:
+        raise InvalidOptionError(f"{option}: expected R,C (two integers, row then column), got {text!r}")
+    return int(m.group(1)), int(m.group(2))
+
+
+def parse_point(text: str, option: str = "--start-world") -> tuple[float, float]:
+    """Parse ``"X,Y"`` (metres) into a pair of finite floats.
+
+    >>> parse_point("1.5,-2e-1")
+    (1.5, -0.2)
+    """
+    if not isinstance(text, str):
+        raise TypeError(f"{option}: expected a string 'X,Y', got {type(text).__name__}")
+    m = _REAL_PAIR.fullmatch(text)
+    if not m:
+        raise InvalidOptionError(f"{option}: expected X,Y (two numbers in metres), got {text!r}")
+    x, y = float(m.group(1)), float(m.group(2))
+    if not (math.isfinite(x) and math.isfinite(y)):
+        raise InvalidOptionError(f"{option}: the point {text!r} is not finite")
+    return x, y
+
+
+def register(subparsers: Any) -> None:
+    """Add the ``plan`` subcommand."""
+    p = subparsers.add_parser(
+        "plan",
+        help="plan one path on a map file (ROS YAML, image, MovingAI .map, .npy)",
+        description=__doc__.split("\n\n")[2] if __doc__ else None,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("map", metavar="MAP", help="map file: .yaml/.yml, .png/.pgm/.bmp, .map or .npy")
+    where = p.add_argument_group("start and goal (cells or world poses)")
+    where.add_argument("--start", metavar="R,C", help="start cell, row,col")
+    where.add_argument("--goal", metavar="R,C", help="goal cell, row,col")
+    where.add_argument("--start-world", metavar="X,Y", help="start in metres in the map frame")
+    where.add_argument("--goal-world", metavar="X,Y", help="goal in metres in the map frame")
+    planner = p.add_argument_group("planner")
+    planner.add_argument("--algorithm", default="rmb", help="planner (see 'rmbcore algorithms'); default rmb")
+    planner.add_argument("--n", type=int, default=3, help="RMB motion block size (default 3)")
+    planner.add_argument("--alpha", type=float, default=0.007, help="RMB adaptive-cost weight (0.007)")
+    planner.add_argument("--heuristic", default="euclidean", help="euclidean or octile")
+    planner.add_argument("--diagonal", default="no_corner_cut", help="no_corner_cut, allow or never")
+    planner.add_argument("--strict", action="store_true",
+                         help="RMB: the paper's strict search, which may give up (status not_found)")
+    robot = p.add_argument_group("robot and map")
+    robot.add_argument("--robot-radius", type=float, default=0.0, metavar="M",
+                       help="inflate obstacles by this radius (metres; cells if the map has no resolution)")
+    robot.add_argument("--unknown", choices=("blocked", "free"), default=None,
+                       help="unknown cells (ROS -1, transparent pixels): blocked (default) or free")
+    robot.add_argument("--threshold", type=float, default=None,
+                       help="images: grey level below which a pixel is blocked (128); "
+                            "ROS YAML: occupancy percent at or above which a cell is blocked (65)")
+    robot.add_argument("--negate", action="store_true", help="images: white pixels are obstacles")
+    out = p.add_argument_group("output")
+    out.add_argument("--smooth", action="store_true", help="shortcut the path's waypoints by line of sight")
+    out.add_argument("--plot", metavar="OUT.png", help="draw the map, searched cells and path to this file")
+    out.add_argument("--json", action="store_true", help="print one JSON object instead of text")
+    # argparse takes "-0.6,0.2" for an option because it is not a plain negative
+    # number; ROS maps put the origin at negative coordinates, so widen its test.
+    if hasattr(p, "_negative_number_matcher"):
+        p._negative_number_matcher = re.compile(rf"^-{_UNSIGNED}(?:\s*,\s*{_NUMBER})?$")
+    p.set_defaults(func=run)
+
+
+def _map_options(args: argparse.Namespace, kind: str) -> dict[str, Any]:
+    options: dict[str, Any] = {}
+    if args.unknown is not None:
+        if kind not in ("ros", "image"):
+            raise InvalidOptionError(f"--unknown: {kind} maps have no unknown cells ({args.map})")
+        options["unknown"] = args.unknown
+    if args.threshold is not None:
+        if kind == "ros":
+            if not args.threshold.is_integer():
+                raise InvalidOptionError(f"--threshold: ROS maps take a whole percent, got {args.threshold}")
+            options["threshold"] = int(args.threshold)
+        elif kind == "image":
+            options["threshold"] = args.threshold
+        else:
+            raise InvalidOptionError(f"--threshold: does not apply to {kind} maps ({args.map})")
+    if args.negate:
+        if kind != "image":
+            raise InvalidOptionError("--negate: for image maps only; ROS YAML has its own 'negate' key")
+        options["negate"] = True
+    return options
+
+
+def _endpoints(args: argparse.Namespace, gridmap: Any) -> tuple[tuple[int, int], tuple[int, int]]:
+    from .geometry import world_to_cell
+
+    cells = []
+    for name in ("start", "goal"):
+        cell_text, world_text = getattr(args, name), getattr(args, f"{name}_world")
+        if cell_text is not None and world_text is not None:
+            raise InvalidOptionError(f"give --{name} or --{name}-world, not both")
+        if cell_text is not None:
+            cells.append(parse_cell(cell_text, f"--{name}"))
+        elif world_text is not None:
+            xy = parse_point(world_text, f"--{name}-world")
+            try:
+                cells.append(world_to_cell(gridmap, xy))
+            except IndexError as exc:
+                raise type(exc)(f"--{name}-world: {exc}") from None
+        else:
+            raise InvalidOptionError(f"missing --{name} R,C (or --{name}-world X,Y)")
+    return cells[0], cells[1]
+
+
+def run(args: argparse.Namespace) -> int:
+    """Execute ``rmbcore plan``; return the exit status (0 found, 1 not)."""
+    from . import maps
+    from ._planning import plan
+    from .geometry import cell_to_world, inflate
+
+    kind = maps.map_format(args.map)
+    gridmap = maps.load_map(args.map, **_map_options(args, kind))
+    start, goal = _endpoints(args, gridmap)
+    result = plan(
+        gridmap, start, goal, algorithm=args.algorithm, n=args.n, alpha=args.alpha, heuristic=args.heuristic,
+        diagonal=args.diagonal, complete=not args.strict, robot_radius=args.robot_radius,
+        record_expanded=bool(args.plot),
+    )
+    raw_cost = result.cost
+    if args.smooth and result.found:
+        from .smooth import smooth
+
+        planned_on = inflate(gridmap, args.robot_radius) if args.robot_radius else gridmap
+        result = smooth(result, planned_on)
+    metric = gridmap.resolution != 1.0 or gridmap.origin != (0.0, 0.0, 0.0)
+    if args.plot:
+        _plot(gridmap, result, args, start, goal)
+    if args.json:
+        doc: dict[str, Any] = {
+            "map": str(args.map), "format": kind, "shape": list(gridmap.shape),
+            "resolution": gridmap.resolution, "origin": list(gridmap.origin),
+            "start": list(start), "goal": list(goal),
+            "status": result.status, "found": result.found,
+            "cost": result.cost if result.found else None,
+            "cost_m": result.cost * gridmap.resolution if result.found else None,
+            "cost_before_smoothing": (raw_cost if result.found else None) if args.smooth else None,
+            "expanded": result.expanded, "generated": result.generated, "checked": result.checked,
+            "time_s": result.time_s, "algorithm": result.algorithm, "options": result.options,
+            "robot_radius": args.robot_radius, "smoothed": bool(args.smooth),
+            "path": result.path.tolist(),
+            "path_world": cell_to_world(gridmap, result.path).tolist() if len(result.path) else [],
+            "plot": args.plot,
+        }
+        print(json.dumps(doc))
+    else:
+        unit = f"{gridmap.resolution:g} m/cell" if metric else "no resolution"
+        lines = [
+            ("map", f"{args.map} ({kind}, {gridmap.shape[0]} x {gridmap.shape[1]} cells, {unit})"),
+            ("start", _describe(gridmap, start, metric)),
+            ("goal", _describe(gridmap, goal, metric)),
+            ("algorithm", _algorithm_line(result, args)),
+            ("status", result.status),
+        ]
+        if result.found:
+            cost = f"{result.cost:.3f} cells"
+            if metric:
+                cost += f" = {result.cost * gridmap.resolution:.3f} m"
+            if args.smooth:
+                cost += f" (smoothed from {raw_cost:.3f}; {len(result.path)} waypoints)"
+            lines.append(("cost", cost))
+        lines += [
+            ("expanded", str(result.expanded)),
+            ("time", f"{result.time_s * 1e3:.3f} ms"),
+        ]
+        if args.plot:
+            lines.append(("plot", args.plot))
+        width = max(len(k) for k, _ in lines)
+        for key, value in lines:
+            print(f"{key:<{width}}  {value}")
+    return 0 if result.found else 1
+
+
+def _describe(gridmap: Any, cell: tuple[int, int], metric: bool) -> str:
+    from .geometry import cell_to_world
+
+    text = f"cell {cell[0]},{cell[1]}"
+    if metric:
+        x, y = cell_to_world(gridmap, cell)
+        text += f" (x {x:.3f} m, y {y:.3f} m)"
+    return text
+
+
+def _algorithm_line(result: Any, args: argparse.Namespace) -> str:
+    parts = [result.algorithm]
+    if result.algorithm == "rmb":
+        parts.append(f"n={args.n} alpha={args.alpha:g}" + (" strict" if args.strict else ""))
+    if args.robot_radius:
+        parts.append(f"robot radius {args.robot_radius:g}")
+    return ", ".join(parts)
+
+
+def _plot(gridmap: Any, result: Any, args: argparse.Namespace, start: Any, goal: Any) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .plot import plot_result
+
+    bits = [f"{gridmap.source}"]
+    if args.robot_radius:
+        bits.append(f"robot radius {args.robot_radius:g}")
+    if args.smooth:
+        bits.append("smoothed")
+    ax = plot_result(gridmap, result, caption=", ".join(bits))
+    try:
+        ax.figure.savefig(args.plot, dpi=120, bbox_inches="tight")
+    except (OSError, ValueError) as exc:
+        raise OSError(f"--plot: cannot write {args.plot!r} ({exc})") from None
+    finally:
+        plt.close(ax.figure)
