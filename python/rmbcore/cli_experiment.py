@@ -128,6 +128,8 @@ def _reproduce(args: argparse.Namespace) -> int:
     print(f"{summary.cases_run} maps planned now, {summary.cases_skipped} already done "
           f"({summary.cases_total} in all); {summary.rows} rows in {summary.db_path}; "
           f"{summary.wall_s:.1f} s")
+    if args.no_report:
+        return 0
     return _write_report(Path(args.out))
 
 
@@ -174,6 +176,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="Dask distributed scheduler (tcp://HOST:PORT) instead of local processes")
     p.add_argument("--configs", type=_names(tuple(CONFIGS_BY_NAME), "configuration"), metavar="LIST",
                    help="comma-separated subset of the configurations (default: all)")
+    p.add_argument("--no-report", action="store_true", help="only run the experiment; do not write the report")
     p.set_defaults(func=_reproduce)
 
     p = subparsers.add_parser("results", help="work with a results database")

@@ -23,6 +23,7 @@ function of ``(seed, family, i)``.
 
 from __future__ import annotations
 
+import functools
 import os
 from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
@@ -241,25 +242,34 @@ def tiles_per_map(size: str) -> int:
     return rows * cols
 
 
-def image_count(source: str | os.PathLike[str] | None, family: str, split: str = "train") -> int:
-    """How many images ``source/family/split`` holds (0.png .. N-1.png, no gaps).
+@functools.lru_cache(maxsize=64)
+def _image_files(folder: str) -> tuple[str, ...]:
+    path = Path(folder)
+    if not path.is_dir():
+        raise FileNotFoundError(f"{path}: no such dataset folder (expected DATASET/<family>/<split>/<number>.png)")
+    numbered = [(int(p.stem), p.name) for p in path.glob("*.png") if p.stem.isdigit()]
+    return tuple(name for _, name in sorted(numbered))
 
-    For the procedural source (``None``) it is the dataset's train count, 800.
+
+def image_files(source: str | os.PathLike[str], family: str, split: str = "train") -> list[Path]:
+    """The images of ``source/family/split``, in the order of their numbers.
+
+    The dataset numbers its images across splits (train 0..799, validation
+    800..899, test 900..999); image ``i`` of a split is the ``i``-th of them.
     """
     check_family(family)
     if split not in SPLITS:
         raise InvalidOptionError(f"unknown split {split!r}; expected one of: {', '.join(SPLITS)}")
-    if source is None:
-        return 800
     folder = Path(source) / family / split
-    if not folder.is_dir():
-        raise FileNotFoundError(
-            f"{folder}: no such dataset folder (expected DATASET/<family>/<split>/<index>.png)"
-        )
-    count = 0
-    while (folder / f"{count}.png").is_file():
-        count += 1
-    return count
+    return [folder / name for name in _image_files(str(folder))]
+
+
+def image_count(source: str | os.PathLike[str] | None, family: str, split: str = "train") -> int:
+    """How many images ``source/family/split`` holds; 800 for the procedural source (``None``)."""
+    if source is None:
+        check_family(family)
+        return 800
+    return len(image_files(source, family, split))
 
 
 def map_count(source: str | os.PathLike[str] | None, family: str, size: str, split: str = "train") -> int:
@@ -288,7 +298,8 @@ def _tile_images(
             tiles.append(generate(family, (IMAGE_SIDE, IMAGE_SIDE), seed=image_seed))
             names.append(f"procedural:{seed}/{family}/{i}")
         return tiles, tuple(names)
-    paths = [Path(source) / family / split / f"{i}.png" for i in image_indices]
+    files = image_files(source, family, split)
+    paths = [files[i] for i in image_indices]
     return [load_image(p) for p in paths], tuple(str(p) for p in paths)
 
 
@@ -438,6 +449,7 @@ __all__ = [
     "PreparedMap",
     "export_movingai",
     "image_count",
+    "image_files",
     "load_image",
     "map_count",
     "map_id_for",
