@@ -390,28 +390,29 @@ def map_path_for(out_dir: str | os.PathLike[str], map_id: str) -> Path:
 
 
 def write_prepared_map(
-    prepared: PreparedMap, out_dir: str | os.PathLike[str], optimal_length: float
+    prepared: PreparedMap, out_dir: str | os.PathLike[str], optimal_length: float | None
 ) -> Path:
-    """Write one prepared map and its query as MovingAI ``.map`` + ``.map.scen``."""
+    """Write one prepared map and its query as MovingAI ``.map`` + ``.map.scen``.
+
+    MovingAI scenario files have no notation for an unreachable query, so when
+    ``optimal_length`` is ``None`` (no path) the ``.scen`` holds no query line.
+    """
     from .movingai import write_map, write_scen
 
     path = map_path_for(out_dir, prepared.map_id)
     path.parent.mkdir(parents=True, exist_ok=True)
     _atomic_write(path, write_map, prepared.grid)
-    query = [(0, prepared.start, prepared.goal, float(optimal_length))]
+    query = [] if optimal_length is None else [(0, prepared.start, prepared.goal, float(optimal_length))]
     _atomic_write(Path(str(path) + ".scen"), write_scen, path.name, prepared.grid.shape, query)
     return path
 
 
-def optimal_length(prepared: PreparedMap, diagonal: str = "no_corner_cut") -> float:
-    """Length of the optimal path of the map's query (A*), ``-1.0`` when there is none.
-
-    MovingAI scenario files have no notation for "unreachable"; ``-1`` marks it.
-    """
+def optimal_length(prepared: PreparedMap, diagonal: str = "no_corner_cut") -> float | None:
+    """Length of the optimal path of the map's query (A*), ``None`` when there is none."""
     from ._planning import plan
 
     result = plan(prepared.grid, prepared.start, prepared.goal, algorithm="astar", diagonal=diagonal)
-    return float(result.cost) if result.found else -1.0
+    return float(result.cost) if result.found else None
 
 
 def export_movingai(
@@ -420,7 +421,7 @@ def export_movingai(
     """Write prepared maps as ``OUT/maps/<size>/<family>/<index:04d>.map`` + ``.map.scen``.
 
     The scenario's optimal-length column comes from A* (optimal) under the
-    ``diagonal`` rule; one query (bucket 0) per map. ``bench_rmb --maps
+    ``diagonal`` rule; one query (bucket 0) per map (none when it has no path). ``bench_rmb --maps
     OUT/maps/<size>/<family>`` then runs the same queries natively.
 
     Returns

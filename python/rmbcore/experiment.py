@@ -412,23 +412,69 @@ def _progress_bar(total: int, initial: int, enabled: bool | None) -> Any:
                 dynamic_ncols=True, smoothing=0.05)
 
 
-def _iter_completed(
-    executor: Any, cases: Iterator[Case], window: int
-) -> Iterator[tuple[Case, cf.Future]]:
-    """Submit cases keeping ``window`` in flight; yield each as it finishes."""
-    pending: dict[cf.Future, Case] = {}
-    for case in cases:
-        pending[executor.submit(run_case, case)] = case
-        if len(pending) >= window:
-            break
-    while pending:
-        done, _ = cf.wait(pending, return_when=cf.FIRST_COMPLETED)
-        for future in done:
-            case = pending.pop(future)
-            next_case = next(cases, None)
-            if next_case is not None:
-                pending[executor.submit(run_case, next_case)] = next_case
-            yield case, future
+class _CaseStream:
+    """Submits cases keeping ``window`` in flight and yields ``(case, future)`` as they finish.
+
+    Futures that finish together are yielded in submission order. After
+    :meth:`stop`, no new case is submitted; those in flight are still yielded,
+    so their results can be saved.
+    """
+
+    def __init__(self, executor: Any, cases: Iterable[Case], window: int) -> None:
+        self.executor, self.cases, self.window = executor, iter(cases), window
+        self.stopped = False
+
+    def stop(self) -> None:
+        self.stopped = True
+
+    def __iter__(self) -> Iterator[tuple[Case, cf.Future]]:
+        pending: dict[cf.Future, Case] = {}
+
+        def refill() -> None:
+            while not self.stopped and len(pending) < self.window:
+                case = next(self.cases, None)
+                if case is None:
+                    return
+                pending[self.executor.submit(run_case, case)] = case
+
+        refill()
+        while pending:
+            done, _ = cf.wait(pending, return_when=cf.FIRST_COMPLETED)
+            for future in [f for f in pending if f in done]:
+                yield pending.pop(future), future
+            refill()
+
+
+def _run_cases(
+    executor: Any,
+    cases: Sequence[Case],
+    window: int,
+    save: Callable[[CaseResult], None],
+    describe_saved: Callable[[], str],
+) -> None:
+    """Run ``cases``, calling ``save`` on each result as it arrives, in this process.
+
+    On the first failure no new case starts; the ones in flight are saved, then
+    :class:`ExperimentError` names the failed map.
+    """
+    stream = _CaseStream(executor, cases, window)
+    failure: tuple[Case, BaseException] | None = None
+    for case, future in stream:
+        try:
+            result = future.result()
+        except Exception as exc:  # a worker died, or planning raised: stop, keep what finished
+            if failure is None:
+                failure = (case, exc)
+                stream.stop()
+            continue
+        save(result)
+    if failure is not None:
+        case, exc = failure
+        what = (f"a worker process died while planning {case.map_id}" if isinstance(exc, cf.BrokenExecutor)
+                else f"planning {case.map_id} failed")
+        raise ExperimentError(
+            f"{what}: {type(exc).__name__}: {exc}; {describe_saved()}: rerun the same command to resume"
+        ) from exc
 
 
 def run_experiment(
@@ -527,39 +573,33 @@ def run_experiment(
         ran = 0
         own_executor = executor is None
         parallelism = 2
-        if todo:
-            if own_executor:
-                executor, parallelism = make_executor(workers, scheduler)
-            bar = _progress_bar(len(cases), skipped, progress)
-            try:
-                for case, future in _iter_completed(executor, iter(todo), window=max(4, 3 * parallelism)):
-                    try:
-                        result = future.result()
-                    except cf.BrokenExecutor as exc:
-                        raise ExperimentError(
-                            f"a worker process died while planning {case.map_id} ({exc}); {skipped + ran} of "
-                            f"{len(cases)} maps are saved in {db_path}: rerun the same command to resume"
-                        ) from exc
-                    except Exception as exc:
-                        raise ExperimentError(
-                            f"planning {case.map_id} failed: {type(exc).__name__}: {exc}; {skipped + ran} of "
-                            f"{len(cases)} maps are saved in {db_path}: rerun the same command to resume"
-                        ) from exc
-                    write_prepared_map(result.prepared(), out, -1.0 if result.optimal_cost is None
-                                       else result.optimal_cost)
+        try:
+            if todo:
+                if own_executor:
+                    executor, parallelism = make_executor(workers, scheduler)
+                bar = _progress_bar(len(cases), skipped, progress)
+
+                def save(result: CaseResult) -> None:
+                    nonlocal ran
+                    write_prepared_map(result.prepared(), out, result.optimal_cost)
                     store_case(con, result)
                     ran += 1
                     bar.update(1)
-            finally:
-                bar.close()
-                if own_executor and executor is not None:
-                    executor.shutdown(wait=False, cancel_futures=True)
-        wall = time.perf_counter() - began
-        previous_wall = float(read_meta(con).get("wall_s", 0.0))
-        with con:
-            _set_meta(con, {"wall_s": f"{previous_wall + wall:.3f}"})
-            if skipped + ran == len(cases):
-                _set_meta(con, {"finished_at": _now()})
+
+                try:
+                    _run_cases(executor, todo, max(4, 3 * parallelism), save,
+                               lambda: f"{skipped + ran} of {len(cases)} maps are saved in {db_path}")
+                finally:
+                    bar.close()
+                    if own_executor and executor is not None:
+                        executor.shutdown(wait=False, cancel_futures=True)
+        finally:  # also after an interruption: the time spent, and whether the run is complete
+            wall = time.perf_counter() - began
+            meta = read_meta(con)
+            with con:
+                _set_meta(con, {"wall_s": f"{float(meta.get('wall_s', 0.0)) + wall:.3f}"})
+                if skipped + ran == len(cases) and "finished_at" not in meta:
+                    _set_meta(con, {"finished_at": _now()})
         rows = con.execute("SELECT COUNT(*) FROM runs").fetchone()[0]
     finally:
         con.close()
@@ -590,12 +630,17 @@ def prepare_maps(
     cases = plan_cases(source, families, sizes, maps_per_family, configs_named(["astar"]), diagonal, split, seed)
     executor, parallelism = make_executor(workers)
     bar = _progress_bar(len(cases), 0, progress)
+    written = 0
+
+    def save(result: CaseResult) -> None:
+        nonlocal written
+        write_prepared_map(result.prepared(), out_dir, result.optimal_cost)
+        written += 1
+        bar.update(1)
+
     try:
-        for _case, future in _iter_completed(executor, iter(cases), window=max(4, 3 * parallelism)):
-            result = future.result()
-            write_prepared_map(result.prepared(), out_dir, -1.0 if result.optimal_cost is None
-                               else result.optimal_cost)
-            bar.update(1)
+        _run_cases(executor, cases, max(4, 3 * parallelism), save,
+                   lambda: f"{written} of {len(cases)} maps are written in {Path(out_dir) / 'maps'}")
     finally:
         bar.close()
         executor.shutdown(wait=False, cancel_futures=True)
