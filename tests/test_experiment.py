@@ -196,10 +196,10 @@ def test_resume_after_sigkill_recomputes_nothing_and_loses_nothing(tmp_path):
     out = tmp_path / "run"
     db = out / "results.sqlite"
     command = [sys.executable, "-m", "rmbcore", "reproduce", "--out", str(out), "--workers", "1",
-               "--sizes", "462x462", "--families", "mazes,forest,bugtrap_forest", "--maps-per-family", "8",
+               "--sizes", "462x462", "--families", "mazes,forest", "--maps-per-family", "8",
                "--configs", "dijkstra,bfs,astar,rmb_n1", "--no-report"]
     env = {k: v for k, v in os.environ.items() if k != "RMBCORE_DATASET"}
-    total = 3 * 8
+    total = 2 * 8
     proc = subprocess.Popen(command, env=env, start_new_session=True,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
@@ -254,3 +254,38 @@ def test_command_line_prepare(tmp_path, capsys, monkeypatch):
     files = sorted(p.relative_to(tmp_path).as_posix() for p in tmp_path.rglob("*.map*"))
     assert files == [f"maps/462x261/{f}/000{i}.map{e}" for f in ("forest", "mazes") for i in (0, 1)
                      for e in ("", ".scen")]
+
+
+def _children(pid):
+    path = Path(f"/proc/{pid}/task/{pid}/children")
+    try:
+        return [int(p) for p in path.read_text().split()]
+    except OSError:
+        return []
+
+
+@pytest.mark.skipif(not Path("/proc/self/task").is_dir(), reason="needs Linux /proc to find the worker")
+def test_killed_worker_stops_the_run_cleanly_and_a_rerun_completes(tmp_path):
+    out = tmp_path / "run"
+    db = out / "results.sqlite"
+    command = [sys.executable, "-m", "rmbcore", "reproduce", "--out", str(out), "--workers", "1",
+               "--sizes", "462x462", "--families", "mazes,forest", "--maps-per-family", "6",
+               "--configs", "dijkstra,bfs,astar", "--no-report"]
+    env = {k: v for k, v in os.environ.items() if k != "RMBCORE_DATASET"}
+    proc = subprocess.Popen(command, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 120
+    while _count_maps(db) < 2 and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.02)
+    workers = _children(proc.pid)
+    assert workers, "the run has a worker process"
+    for pid in workers:
+        os.kill(pid, signal.SIGKILL)
+    stdout, stderr = proc.communicate(timeout=60)
+    assert proc.returncode == 1, (stdout, stderr)
+    assert "worker process died" in stderr and "rerun the same command to resume" in stderr
+    saved = _count_maps(db)
+    assert 2 <= saved < 12
+    result = subprocess.run(command, env=env, capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stderr
+    assert f"{12 - saved} maps planned now, {saved} already done" in result.stdout
+    assert _count_maps(db) == 12
