@@ -192,13 +192,22 @@ def _count_maps(db):
         return 0
 
 
+def _reproduce_command(out, maps_per_family, configs):
+    """A run of a few seconds on one worker: procedural 462 x 462 mazes and forests."""
+    return [sys.executable, "-m", "rmbcore", "reproduce", "--out", str(out), "--workers", "1",
+            "--sizes", "462x462", "--families", "mazes,forest", "--maps-per-family", str(maps_per_family),
+            "--configs", configs, "--no-report"]
+
+
+def _procedural_env():
+    return {k: v for k, v in os.environ.items() if k != "RMBCORE_DATASET"}
+
+
 def test_resume_after_sigkill_recomputes_nothing_and_loses_nothing(tmp_path):
     out = tmp_path / "run"
     db = out / "results.sqlite"
-    command = [sys.executable, "-m", "rmbcore", "reproduce", "--out", str(out), "--workers", "1",
-               "--sizes", "462x462", "--families", "mazes,forest", "--maps-per-family", "8",
-               "--configs", "dijkstra,bfs,astar,rmb_n1", "--no-report"]
-    env = {k: v for k, v in os.environ.items() if k != "RMBCORE_DATASET"}
+    command = _reproduce_command(out, maps_per_family=8, configs="dijkstra,bfs,astar,rmb_n1")
+    env = _procedural_env()
     total = 2 * 8
     proc = subprocess.Popen(command, env=env, start_new_session=True,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
@@ -268,10 +277,8 @@ def _children(pid):
 def test_killed_worker_stops_the_run_cleanly_and_a_rerun_completes(tmp_path):
     out = tmp_path / "run"
     db = out / "results.sqlite"
-    command = [sys.executable, "-m", "rmbcore", "reproduce", "--out", str(out), "--workers", "1",
-               "--sizes", "462x462", "--families", "mazes,forest", "--maps-per-family", "6",
-               "--configs", "dijkstra,bfs,astar", "--no-report"]
-    env = {k: v for k, v in os.environ.items() if k != "RMBCORE_DATASET"}
+    command = _reproduce_command(out, maps_per_family=6, configs="dijkstra,bfs,astar")
+    env = _procedural_env()
     proc = subprocess.Popen(command, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 120
     while _count_maps(db) < 2 and proc.poll() is None and time.monotonic() < deadline:

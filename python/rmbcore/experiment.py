@@ -448,26 +448,36 @@ class _CaseStream:
 def _run_cases(
     executor: Any,
     cases: Sequence[Case],
+    *,
     window: int,
     save: Callable[[CaseResult], None],
     describe_saved: Callable[[], str],
+    bar: Any,
+    shutdown: bool,
 ) -> None:
     """Run ``cases``, calling ``save`` on each result as it arrives, in this process.
 
     On the first failure no new case starts; the ones in flight are saved, then
-    :class:`ExperimentError` names the failed map.
+    :class:`ExperimentError` names the failed map. The progress ``bar`` is
+    advanced per saved case and closed; ``shutdown`` also shuts the executor down.
     """
     stream = _CaseStream(executor, cases, window)
     failure: tuple[Case, BaseException] | None = None
-    for case, future in stream:
-        try:
-            result = future.result()
-        except Exception as exc:  # a worker died, or planning raised: stop, keep what finished
-            if failure is None:
-                failure = (case, exc)
-                stream.stop()
-            continue
-        save(result)
+    try:
+        for case, future in stream:
+            try:
+                result = future.result()
+            except Exception as exc:  # a worker died, or planning raised: stop, keep what finished
+                if failure is None:
+                    failure = (case, exc)
+                    stream.stop()
+                continue
+            save(result)
+            bar.update(1)
+    finally:
+        bar.close()
+        if shutdown:
+            executor.shutdown(wait=False, cancel_futures=True)
     if failure is not None:
         case, exc = failure
         what = (f"a worker process died while planning {case.map_id}" if isinstance(exc, cf.BrokenExecutor)
@@ -577,22 +587,16 @@ def run_experiment(
             if todo:
                 if own_executor:
                     executor, parallelism = make_executor(workers, scheduler)
-                bar = _progress_bar(len(cases), skipped, progress)
 
                 def save(result: CaseResult) -> None:
                     nonlocal ran
                     write_prepared_map(result.prepared(), out, result.optimal_cost)
                     store_case(con, result)
                     ran += 1
-                    bar.update(1)
 
-                try:
-                    _run_cases(executor, todo, max(4, 3 * parallelism), save,
-                               lambda: f"{skipped + ran} of {len(cases)} maps are saved in {db_path}")
-                finally:
-                    bar.close()
-                    if own_executor and executor is not None:
-                        executor.shutdown(wait=False, cancel_futures=True)
+                _run_cases(executor, todo, window=max(4, 3 * parallelism), save=save,
+                           describe_saved=lambda: f"{skipped + ran} of {len(cases)} maps are saved in {db_path}",
+                           bar=_progress_bar(len(cases), skipped, progress), shutdown=own_executor)
         finally:  # also after an interruption: the time spent, and whether the run is complete
             wall = time.perf_counter() - began
             meta = read_meta(con)
@@ -629,21 +633,16 @@ def prepare_maps(
     sizes = [check_size(s) for s in sizes]
     cases = plan_cases(source, families, sizes, maps_per_family, configs_named(["astar"]), diagonal, split, seed)
     executor, parallelism = make_executor(workers)
-    bar = _progress_bar(len(cases), 0, progress)
     written = 0
 
     def save(result: CaseResult) -> None:
         nonlocal written
         write_prepared_map(result.prepared(), out_dir, result.optimal_cost)
         written += 1
-        bar.update(1)
 
-    try:
-        _run_cases(executor, cases, max(4, 3 * parallelism), save,
-                   lambda: f"{written} of {len(cases)} maps are written in {Path(out_dir) / 'maps'}")
-    finally:
-        bar.close()
-        executor.shutdown(wait=False, cancel_futures=True)
+    _run_cases(executor, cases, window=max(4, 3 * parallelism), save=save,
+               describe_saved=lambda: f"{written} of {len(cases)} maps are written in {Path(out_dir) / 'maps'}",
+               bar=_progress_bar(len(cases), 0, progress), shutdown=True)
     return len(cases)
 
 
