@@ -14,11 +14,13 @@ import argparse
 import os
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 from . import DIAGONAL_RULES
 from .datasets import FAMILIES, SIZES
 from .experiment import (
+    CONFIGS,
     CONFIGS_BY_NAME,
     DB_NAME,
     DEFAULT_MAPS_PER_FAMILY,
@@ -33,7 +35,7 @@ DEFAULT_OUT = "rmb_results"
 DATASET_ENV = "RMBCORE_DATASET"
 
 
-def _names(allowed: tuple[str, ...], what: str):  # type: ignore[no-untyped-def]
+def _names(allowed: tuple[str, ...], what: str) -> Callable[[str], list[str]]:
     def parse(text: str) -> list[str]:
         names = [t for t in text.replace(",", " ").split() if t]
         for name in names:
@@ -111,14 +113,14 @@ def _write_report(out: Path) -> int:
 def _reproduce(args: argparse.Namespace) -> int:
     dataset = _dataset(args)
     maps_per_family = None if args.full else (args.maps_per_family or DEFAULT_MAPS_PER_FAMILY)
-    configs = configs_named(args.configs) if args.configs else None
+    configs = configs_named(args.configs) if args.configs else CONFIGS
     extent = "all maps" if maps_per_family is None else f"{maps_per_family} maps per family and size"
-    print(f"Running {extent}, {len(configs or CONFIGS_BY_NAME)} configurations, diagonal rule {args.diagonal}, "
+    print(f"Running {extent}, {len(configs)} configurations, diagonal rule {args.diagonal}, "
           f"into {args.out}")
     try:
         summary = run_experiment(
             args.out, dataset=dataset, families=args.families, sizes=args.sizes,
-            maps_per_family=maps_per_family, **({"configs": configs} if configs else {}),
+            maps_per_family=maps_per_family, configs=configs,
             diagonal=args.diagonal, seed=args.seed, split=args.split, workers=args.workers,
             scheduler=args.scheduler,
         )

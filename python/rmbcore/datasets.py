@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import functools
 import os
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -373,7 +373,7 @@ def prepared_maps(
         yield prepared_map(source, family, size, index, split=split, seed=seed)
 
 
-def _atomic_write(path: Path, writer, *args) -> None:  # type: ignore[no-untyped-def]
+def _atomic_write(path: Path, writer: Callable[..., None], *args: object) -> None:
     # Write beside the target then rename, so an interrupted export never leaves half a file.
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     try:

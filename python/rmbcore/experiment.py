@@ -202,7 +202,7 @@ def run_case(case: Case) -> CaseResult:
             "optimal_cost": optimal,
         })
     return CaseResult(
-        prepared.map_id, rows, np.packbits(prepared.grid).tobytes(), tuple(prepared.grid.shape),  # type: ignore[arg-type]
+        prepared.map_id, rows, np.packbits(prepared.grid).tobytes(), (prepared.grid.shape[0], prepared.grid.shape[1]),
         prepared.start, prepared.goal, prepared.direction, optimal,
     )
 
@@ -359,7 +359,7 @@ def plan_cases(
     seed: int,
 ) -> list[Case]:
     """Every case of a run: ``maps_per_family`` first maps (all if ``None``) per family and size."""
-    cases = []
+    cases: list[Case] = []
     for size in sizes:
         for family in families:
             count = map_count(source, family, size, split)
@@ -479,12 +479,12 @@ def _run_cases(
         if shutdown:
             executor.shutdown(wait=False, cancel_futures=True)
     if failure is not None:
-        case, exc = failure
-        what = (f"a worker process died while planning {case.map_id}" if isinstance(exc, cf.BrokenExecutor)
-                else f"planning {case.map_id} failed")
+        failed, error = failure
+        what = (f"a worker process died while planning {failed.map_id}" if isinstance(error, cf.BrokenExecutor)
+                else f"planning {failed.map_id} failed")
         raise ExperimentError(
-            f"{what}: {type(exc).__name__}: {exc}; {describe_saved()}: rerun the same command to resume"
-        ) from exc
+            f"{what}: {type(error).__name__}: {error}; {describe_saved()}: rerun the same command to resume"
+        ) from error
 
 
 def run_experiment(
