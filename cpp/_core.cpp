@@ -9,9 +9,14 @@
 
 #include <rmb/astar.hpp>
 
+#include <algorithm>
+#include <atomic>
+#include <exception>
 #include <memory>
 #include <string>
+#include <thread>
 #include <utility>
+#include <vector>
 
 namespace py = pybind11;
 
@@ -97,6 +102,121 @@ class PyPlanner {
     rmb::Planner planner_;
 };
 
+// plan() without a Planner object: each thread keeps the native planners of
+// the last `pool_size` grid sizes (by cell count) it planned on, so a query
+// allocates and clears nothing proportional to the grid — a new search only
+// bumps a generation counter. Grids above `pool_max_cells` (16 bytes of state
+// per cell) get temporary buffers, so one large query does not pin memory.
+constexpr std::size_t pool_size = 2;
+constexpr std::size_t pool_max_cells = std::size_t{1} << 24;
+
+rmb::Result plan_pooled(const py::array& grid, std::pair<long long, long long> start,
+                        std::pair<long long, long long> goal, const rmb::Options& options) {
+    const GridMap view = grid_view(grid);
+    py::gil_scoped_release release;
+    const std::size_t cells = static_cast<std::size_t>(view.rows()) * static_cast<std::size_t>(view.cols());
+    if (cells > pool_max_cells) return rmb::Planner(view).plan(to_cell(start), to_cell(goal), options);
+
+    struct Entry {
+        std::size_t cells;
+        std::unique_ptr<rmb::Planner> planner;
+    };
+    thread_local std::vector<Entry> pool;  // most recently used last
+    auto hit = std::find_if(pool.begin(), pool.end(), [&](const Entry& e) { return e.cells == cells; });
+    if (hit != pool.end()) {
+        std::rotate(hit, hit + 1, pool.end());
+        pool.back().planner->rebind(view);
+    } else {
+        auto planner = std::make_unique<rmb::Planner>(view);
+        if (pool.size() >= pool_size) pool.erase(pool.begin());
+        pool.push_back({cells, std::move(planner)});
+    }
+    return pool.back().planner->plan(to_cell(start), to_cell(goal), options);
+}
+
+std::vector<rmb::Cell> cells_of(const py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>& a,
+                                const char* what) {
+    if (a.ndim() != 2 || a.shape(1) != 2)
+        throw rmb::InvalidOption(std::string(what) + " must be an (N, 2) array of (row, col) cells");
+    std::vector<rmb::Cell> cells(static_cast<std::size_t>(a.shape(0)));
+    auto view = a.unchecked<2>();
+    for (std::size_t i = 0; i < cells.size(); ++i)
+        cells[i] = to_cell({view(i, 0), view(i, 1)});
+    return cells;
+}
+
+// Rethrows the exception of query `index` with "query <index>: " in front of
+// its message, keeping its type.
+[[noreturn]] void rethrow_for_query(std::exception_ptr error, std::size_t index) {
+    const std::string prefix = "query " + std::to_string(index) + ": ";
+    try {
+        std::rethrow_exception(error);
+    } catch (const rmb::OutOfGrid& e) {
+        throw rmb::OutOfGrid(prefix + e.what());
+    } catch (const rmb::BlockedCell& e) {
+        throw rmb::BlockedCell(prefix + e.what());
+    } catch (const rmb::InvalidOption& e) {
+        throw rmb::InvalidOption(prefix + e.what());
+    }
+}
+
+// Many queries on one grid across `threads` std::threads (0 = all cores), the
+// GIL released. Each thread owns one rmb::Planner, reused for every query it
+// takes; queries are handed out one at a time, so uneven queries balance.
+// A query's result does not depend on which thread ran it or what it ran
+// before, so the results equal one-by-one plan() calls.
+std::vector<rmb::Result> plan_many(const py::array& grid,
+                                   const py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>& starts,
+                                   const py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>& goals,
+                                   const rmb::Options& options, long long threads) {
+    const GridMap view = grid_view(grid);
+    const std::vector<rmb::Cell> from = cells_of(starts, "starts"), to = cells_of(goals, "goals");
+    if (from.size() != to.size())
+        throw rmb::InvalidOption("starts and goals differ in length: " + std::to_string(from.size()) + " and " +
+                                 std::to_string(to.size()));
+    if (threads < 0 || threads > 4096)
+        throw rmb::InvalidOption("threads must be between 0 (all cores) and 4096, got " + std::to_string(threads));
+    options.validate();
+    const std::size_t count = from.size();
+    std::vector<rmb::Result> results(count);
+    if (count == 0) return results;
+    std::size_t workers = threads > 0 ? static_cast<std::size_t>(threads) : std::thread::hardware_concurrency();
+    workers = std::max<std::size_t>(1, std::min(workers, count));
+
+    py::gil_scoped_release release;
+    std::atomic<std::size_t> next{0};
+    std::vector<std::exception_ptr> errors(count);
+    std::atomic<bool> failed{false};
+    const auto work = [&]() {
+        std::unique_ptr<rmb::Planner> planner;
+        try {
+            planner = std::make_unique<rmb::Planner>(view);
+        } catch (...) {
+            errors[0] = std::current_exception();
+            failed = true;
+            return;
+        }
+        for (;;) {
+            const std::size_t i = next.fetch_add(1);
+            if (i >= count || failed) return;
+            try {
+                results[i] = planner->plan(from[i], to[i], options);
+            } catch (...) {
+                errors[i] = std::current_exception();
+                failed = true;
+            }
+        }
+    };
+    std::vector<std::thread> pool;
+    pool.reserve(workers - 1);
+    for (std::size_t t = 1; t < workers; ++t) pool.emplace_back(work);
+    work();
+    for (auto& thread : pool) thread.join();
+    for (std::size_t i = 0; i < count; ++i)
+        if (errors[i]) rethrow_for_query(errors[i], i);
+    return results;
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_core, m) {
@@ -152,6 +272,11 @@ PYBIND11_MODULE(_core, m) {
         .def("plan", &PyPlanner::plan, py::arg("start"), py::arg("goal"), py::arg("options"))
         .def_property_readonly("shape", &PyPlanner::shape)
         .def_property_readonly("state_bytes_per_cell", &PyPlanner::state_bytes_per_cell);
+
+    m.def("plan", &plan_pooled, py::arg("grid"), py::arg("start"), py::arg("goal"), py::arg("options"),
+          "One query with this thread's pooled search buffers for the grid's size.");
+    m.def("plan_many", &plan_many, py::arg("grid"), py::arg("starts"), py::arg("goals"), py::arg("options"),
+          py::arg("threads") = 0, "Many queries on one grid across threads (0 = all cores), GIL released.");
 
     m.def(
         "densify",

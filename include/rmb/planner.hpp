@@ -22,13 +22,13 @@ namespace rmb {
 
 class Planner {
   public:
-    explicit Planner(const GridView& grid) : grid_(grid) {
-        if (grid_.rows() <= 0 || grid_.cols() <= 0)
-            throw InvalidOption("the grid is empty: shape (" + std::to_string(grid_.rows()) + ", " +
-                                std::to_string(grid_.cols()) + ")");
-        if (grid_.size() > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()))
-            throw InvalidOption("the grid has " + std::to_string(grid_.size()) +
-                                " cells; at most 2^31 - 1 are supported");
+    explicit Planner(const GridView& grid) : grid_(checked(grid)) { workspace_.prepare(grid_); }
+
+    // Points the planner at another grid, keeping its buffers: they are
+    // reallocated only when the number of cells changes. The new grid's
+    // memory must outlive the next queries.
+    void rebind(const GridView& grid) {
+        grid_ = checked(grid);
         workspace_.prepare(grid_);
     }
 
@@ -50,6 +50,17 @@ class Planner {
     }
 
   private:
+    static Grid checked(const GridView& view) {
+        const Grid grid(view);
+        if (grid.rows() <= 0 || grid.cols() <= 0)
+            throw InvalidOption("the grid is empty: shape (" + std::to_string(grid.rows()) + ", " +
+                                std::to_string(grid.cols()) + ")");
+        if (grid.size() > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()))
+            throw InvalidOption("the grid has " + std::to_string(grid.size()) +
+                                " cells; at most 2^31 - 1 are supported");
+        return grid;
+    }
+
     Result dispatch(Cell start, Cell goal, const Options& options) {
         switch (options.algorithm) {
             case Algorithm::astar: return astar_search(grid_, workspace_, start, goal, options);

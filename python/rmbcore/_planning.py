@@ -77,6 +77,13 @@ def _check_cell(grid: np.ndarray, cell: tuple[int, int], what: str) -> None:
         raise BlockedCellError(f"{what} {cell} is an obstacle")
 
 
+# Validated options by their exact arguments (values and types): the same
+# options, planned with again and again, are validated once. Bounded, so odd
+# callers cannot grow it without limit.
+_OPTIONS_CACHE: dict[tuple[Any, ...], _core.Options] = {}
+_OPTIONS_CACHE_SIZE = 256
+
+
 def make_options(
     *,
     algorithm: str = "rmb",
@@ -88,7 +95,39 @@ def make_options(
     weight: float = 1.0,
     record_expanded: bool = False,
 ) -> _core.Options:
-    """Validate planner options; errors name the value and the allowed ones."""
+    """Validate planner options; errors name the value and the allowed ones.
+
+    >>> make_options(algorithm="astar", n=1).algorithm
+    'astar'
+    """
+    values = (algorithm, n, alpha, heuristic, diagonal, complete, weight, record_expanded)
+    key = values + tuple(map(type, values))
+    try:
+        return _OPTIONS_CACHE[key]
+    except KeyError:
+        pass
+    except TypeError:  # an unhashable value; validation names it
+        key = None
+    options = _validated_options(
+        algorithm=algorithm, n=n, alpha=alpha, heuristic=heuristic, diagonal=diagonal,
+        complete=complete, weight=weight, record_expanded=record_expanded,
+    )
+    if key is not None and len(_OPTIONS_CACHE) < _OPTIONS_CACHE_SIZE:
+        _OPTIONS_CACHE[key] = options
+    return options
+
+
+def _validated_options(
+    *,
+    algorithm: str = "rmb",
+    n: int = 3,
+    alpha: float = 0.007,
+    heuristic: str = "euclidean",
+    diagonal: str = "no_corner_cut",
+    complete: bool = True,
+    weight: float = 1.0,
+    record_expanded: bool = False,
+) -> _core.Options:
     if not isinstance(algorithm, str):
         raise TypeError(f"algorithm must be a string, one of {sorted(ALGORITHMS)}; got {algorithm!r}")
     if algorithm not in ALGORITHMS:
@@ -158,10 +197,13 @@ class PlanResult:
     @classmethod
     def _from_raw(cls, raw: Any, options: _core.Options) -> PlanResult:
         status = raw.status
-        path = raw.waypoints
-        return cls(
+        # Filled in directly rather than through the frozen dataclass __init__
+        # (one object.__setattr__ per field): this is on every query's path and
+        # is most of the Python call overhead of a short query.
+        result = object.__new__(cls)
+        result.__dict__.update(
             status=status,
-            path=path,
+            path=raw.waypoints,
             cost=float(raw.cost) if status == "found" else math.inf,
             expanded=int(raw.expanded),
             generated=int(raw.generated),
@@ -171,9 +213,24 @@ class PlanResult:
             expanded_cells=raw.expanded_cells if options.record_expanded else None,
             options=_options_dict(options),
         )
+        return result
+
+
+# id(options) -> (options, its dict); the options object is kept alive so its id stays its own.
+_OPTIONS_DICTS: dict[int, tuple[_core.Options, dict[str, Any]]] = {}
 
 
 def _options_dict(options: _core.Options) -> dict[str, Any]:
+    hit = _OPTIONS_DICTS.get(id(options))
+    if hit is not None and hit[0] is options:
+        return dict(hit[1])  # a copy: each result owns its dict
+    values = _options_values(options)
+    if len(_OPTIONS_DICTS) < _OPTIONS_CACHE_SIZE:
+        _OPTIONS_DICTS[id(options)] = (options, values)
+    return dict(values)
+
+
+def _options_values(options: _core.Options) -> dict[str, Any]:
     return {
         "algorithm": options.algorithm,
         "n": options.n,
@@ -269,8 +326,8 @@ def plan(
     s, g = _as_cell(start, "start"), _as_cell(goal, "goal")
     _check_cell(array, s, "start")
     _check_cell(array, g, "goal")
-    planner = _core.Planner(array)
-    return PlanResult._from_raw(planner.plan(s, g, options), options)
+    # The native plan() reuses this thread's search buffers for the grid's size.
+    return PlanResult._from_raw(_core.plan(array, s, g, options), options)
 
 
 class Planner:
