@@ -327,6 +327,11 @@ def test_table_iv_and_eq8_hold_the_database_means(full_report):
     expected = (sum(astar) - sum(rmb3)) / sum(astar) * 100
     assert float(impact["rmb_n3"]["search cells (ours)"]) == pytest.approx(expected)
     assert float(impact["rmb_n3"]["search cells (paper)"]) == 93.98
+    # The report's headline sentence states the same Eq. 8 numbers, each under its own name.
+    sentence = next(line for line in (out / "report.md").read_text().splitlines() if "**Headline" in line)
+    for label, column in (("search cells", "search cells (ours)"), ("time", "time (s) (ours)"),
+                          ("path cost", "path cost (ours)")):
+        assert f"{label} {report._reduction(float(impact['rmb_n3'][column]))}" in sentence
 
 
 def test_table_iii_and_the_selection_follow_from_table_ii(full_report):

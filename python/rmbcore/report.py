@@ -769,15 +769,19 @@ def all_tables(results: Results) -> list[Table]:
 #: Families drawn in Fig. 8, per size, as in the paper (a: bugtrap_forest, b: gaps_and_forest, c: mazes).
 FIG8_FAMILIES: dict[str, str] = {"261x261": "bugtrap_forest", "462x261": "gaps_and_forest", "462x462": "mazes"}
 
+#: The map type drawn in Fig. 13 (the paper's map there is a forest-like 461 x 461 map; its family is not named).
+FIG13_FAMILY = "forest"
 
-def _new_figure(width: float, height: float, **adjust: float) -> Any:
+
+def _new_figure(width: float, height: float, top_in: float = 0.75, bottom_in: float = 0.45, **adjust: float) -> Any:
     # A bare Figure renders with Agg on savefig, whatever pyplot's backend is, and is never shown.
-    # Fixed margins rather than a layout engine: constrained layout costs more than the drawing.
+    # Fixed margins (in inches, so a one-row figure keeps room for its titles) rather than a layout
+    # engine: constrained layout costs more than the drawing.
     from matplotlib.figure import Figure
 
     figure = Figure(figsize=(width, height))
-    figure.subplots_adjust(**{"left": 0.06, "right": 0.98, "bottom": 0.08, "top": 0.88, "wspace": 0.25,
-                              "hspace": 0.45, **adjust})
+    figure.subplots_adjust(**{"left": 0.06, "right": 0.98, "bottom": bottom_in / height, "top": 1 - top_in / height,
+                              "wspace": 0.25, "hspace": 0.45, **adjust})
     return figure
 
 
@@ -871,7 +875,8 @@ def figure_8(results: Results, replanner: _Replanner, path: Path) -> str | None:
             picked.append((size, map_id))
     if not picked:
         return f"Fig. 8 needs the map files under {results.out_dir / 'maps'}; none were found for the RMB runs."
-    figure = _new_figure(2.4 * len(configs), 2.5 * len(picked))
+    figure = _new_figure(2.4 * len(configs), 2.4 * len(picked) + 0.6, top_in=0.9, bottom_in=0.1, left=0.02,
+                         hspace=0.3, wspace=0.1)
     axes = figure.subplots(len(picked), len(configs), squeeze=False)
     for i, (_, map_id) in enumerate(picked):
         for j, config in enumerate(configs):
@@ -955,7 +960,7 @@ def figure_13(results: Results, replanner: _Replanner, path: Path) -> str | None
         return "Fig. 13 needs at least two of dijkstra, bfs, dfs, astar and the selected RMB in the results."
     map_id = None
     for size in reversed(results.sizes):
-        map_id = _pick_map(results, size, configs, results.families)
+        map_id = _pick_map(results, size, configs, [FIG13_FAMILY] + results.families)
         if map_id:
             break
     if map_id is None:
@@ -963,13 +968,17 @@ def figure_13(results: Results, replanner: _Replanner, path: Path) -> str | None
     rows = _rows_by_map(results)[map_id]
     paper = paper_values()["fig_13"]["panels"]
     grid = replanner.grid(map_id)
-    figure = _new_figure(12, 8.5)
+    figure = _new_figure(12, 9, top_in=1.15, bottom_in=0.1, hspace=0.42)
     axes = figure.subplots(2, 3, squeeze=False).ravel()
     first = rows[configs[0]]
     from .plot import plot_result
 
     plot_result(grid, None, ax=axes[0], legend=False,
                 title=f"(a) {map_id}: {grid.size} cells, {int((~grid).sum())} free")
+    axes[0].set_xticks([])
+    axes[0].set_yticks([])
+    axes[0].set_xlabel("")
+    axes[0].set_ylabel("")
     axes[0].plot([first["start_col"]], [first["start_row"]], "o", color="green", markersize=6)
     axes[0].plot([first["goal_col"]], [first["goal_row"]], "o", color="blue", markersize=6)
     for k, config in enumerate(configs, start=1):
@@ -992,7 +1001,7 @@ def figure_13(results: Results, replanner: _Replanner, path: Path) -> str | None
 
 def figure_14(performance_table: Table, path: Path) -> None:
     """Fig. 14: Eq. 9 performance percentages, ours beside the paper's."""
-    figure = _new_figure(12, 4.2, bottom=0.2, top=0.84)
+    figure = _new_figure(12, 4.2, top_in=0.6, bottom_in=0.8)
     axes = figure.subplots(1, 3, squeeze=False)[0]
     labels = performance_table.column("algorithm")
     fig14_maxima = paper_values()["fig_14"]["maxima_used"]
@@ -1083,8 +1092,9 @@ def _differences(results: Results) -> list[str]:
         for n in sorted({ours_sel["overall"].n if "overall" in ours_sel else PAPER_OPTIMAL_N, PAPER_OPTIMAL_N}):
             config = rmb_config(n)
             if config in results.configs:
-                cells, time_s, cost = (_paired_impact(results, "astar", config, p) for p in PARAMETERS)
-                sentences.append(f"RMB n = {n} vs conventional A* (Eq. 8 over the {len(results.sizes)} sizes): "
+                cells, cost, time_s = (_paired_impact(results, "astar", config, p) for p in PARAMETERS)
+                over = f"the {len(results.sizes)} sizes" if len(results.sizes) > 1 else f"size {results.sizes[0]}"
+                sentences.append(f"RMB n = {n} vs conventional A* (Eq. 8 over {over}): "
                                  f"search cells {_reduction(cells)}, time {_reduction(time_s)}, path cost "
                                  f"{_reduction(cost)}")
         if sentences:
