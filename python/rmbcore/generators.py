@@ -6,22 +6,24 @@ them, from a seed, deterministically, so the experiment runs without the
 dataset (``rmbcore reproduce`` with no ``--dataset``) and planners can be tried
 on unlimited maps of any shape. Feature sizes are the dataset's, in cells (as
 measured on its 201 x 201 train images); the number of features grows with the
-map's area, so a 201 x 201 map has the obstacle density of the family:
+map's area. Obstacle densities (fraction of blocked cells) of the 800 train
+images and of 300 generated 201 x 201 maps (seeds 0..299), mean (min-max):
 
-==================  =====================================================  ========
-family              what it is                                             density
-==================  =====================================================  ========
-alternating_gaps    41-cell-thick walls, each with an 18-cell gap; the     0.185
-                    gaps of neighbouring walls alternate between the
-                    upper and lower half
-forest              21 x 21 blocks in a few clusters, and two 11-cell      0.13-0.22
-                    bars from the left and right edges
-bugtrap_forest      a U-shaped trap (121 x 71, 10 thick, any of four       0.08-0.24
-                    orientations) and scattered 21 x 21 blocks
-gaps_and_forest     31-cell-thick walls 80 cells apart, each with a        0.30-0.43
-                    19-cell gap, and scattered 21 x 21 blocks
-mazes               5-cell-thick corridor walls on a 66-cell lattice       0.07-0.08
-==================  =====================================================  ========
+================  ==================================================  ===================  ===================
+family            what it is                                          dataset              generated
+================  ==================================================  ===================  ===================
+alternating_gaps  41-cell-thick walls, each with an 18-cell gap; the  0.185 (0.185-0.185)  0.186 (0.186-0.186)
+                  gaps of neighbouring walls alternate between the
+                  upper and lower half
+forest            21 x 21 blocks in a few clusters, and two 11-cell   0.165 (0.127-0.216)  0.158 (0.101-0.206)
+                  bars from the left and right edges
+bugtrap_forest    a U-shaped trap (121 x 71, 10 thick, any of four    0.153 (0.078-0.235)  0.144 (0.057-0.229)
+                  orientations) and scattered 21 x 21 blocks
+gaps_and_forest   31-cell-thick walls 80 cells apart, each with a     0.357 (0.296-0.434)  0.342 (0.298-0.396)
+                  19-cell gap, and scattered 21 x 21 blocks
+mazes             5-cell-thick corridor walls on a 66-cell lattice,   0.076 (0.070-0.076)  0.080 (0.068-0.094)
+                  with gaps, and walls across the corridors
+================  ==================================================  ===================  ===================
 
 A grid is a bool array, ``True`` = obstacle, indexed ``(row, col)``.
 """
