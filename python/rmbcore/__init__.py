@@ -24,6 +24,7 @@ from ._planning import (
     plan,
     segment_free,
 )
+from .batch import plan_many
 from .generators import generate
 from .geometry import cell_to_world, inflate, plan_world, world_to_cell
 from .maps import GridMap, from_occupancy_grid, load_map, save_map
@@ -63,5 +64,6 @@ __all__ = [
     "generate",
     "path_cost",
     "plan",
+    "plan_many",
     "segment_free",
 ]
