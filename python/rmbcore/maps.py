@@ -40,6 +40,7 @@ from __future__ import annotations
 
 import math
 import os
+import reprlib
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -263,6 +264,8 @@ def _open_image(path: Path, source: object) -> Any:
         raise MapFormatError(f"{source}: the image file does not exist") from None
     except UnidentifiedImageError:
         raise MapFormatError(f"{source}: not an image Pillow can read") from None
+    except Image.DecompressionBombError as exc:  # a header claiming billions of pixels
+        raise MapFormatError(f"{source}: image too large ({exc})") from None
     except (OSError, ValueError, SyntaxError) as exc:  # truncated or corrupt files
         raise MapFormatError(f"{source}: cannot read the image ({exc})") from None
     return image
@@ -531,9 +534,14 @@ def _is_finite_number(value: Any) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
 
 
+_REPR = reprlib.Repr()
+_REPR.maxstring = _REPR.maxother = 60
+_REPR.maxlevel = 3
+
+
 def _short(value: Any) -> str:
-    text = repr(value)
-    return text if len(text) <= 60 else text[:57] + "..."
+    # reprlib bounds the work too: YAML aliases can make a small file a huge nested value.
+    return _REPR.repr(value)
 
 
 def write_ros_yaml(gridmap: GridMap, path: str | os.PathLike[str], image_name: str | None = None) -> Path:
