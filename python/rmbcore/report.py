@@ -48,6 +48,7 @@ from typing import Any, NamedTuple
 from urllib.parse import quote
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .datasets import FAMILIES, SIZES, map_path_for
 
@@ -107,7 +108,7 @@ def paper_values() -> dict[str, Any]:
 # ---------------------------------------------------------------------------------------------
 
 
-def ranged(values: Sequence[float], R: float = R_RANGE) -> np.ndarray:
+def ranged(values: ArrayLike, R: float = R_RANGE) -> np.ndarray:
     """Eq. 5: bring ``values`` (one parameter's means over n) into ``[0, R]``.
 
     ``Ra_j = R * (A_j - min A) / (max A - min A)``. When every value is equal
@@ -131,7 +132,7 @@ def ranged(values: Sequence[float], R: float = R_RANGE) -> np.ndarray:
     return result
 
 
-def ranged_average(rows: Sequence[Sequence[float]]) -> np.ndarray:
+def ranged_average(rows: ArrayLike) -> np.ndarray:
     """Eq. 6: the element-wise mean of the p ranged rows (p = 3: cells, cost, time).
 
     >>> ranged_average([[1000, 0], [0, 1000], [1000, 500]]).round(2).tolist()
@@ -151,7 +152,7 @@ class Selection(NamedTuple):
 
 
 def optimal_rmb(
-    per_map_type_averages: Mapping[str, Sequence[float]] | Sequence[Sequence[float]],
+    per_map_type_averages: Mapping[str, ArrayLike] | Sequence[ArrayLike],
     n_values: Sequence[int] = N_VALUES,
 ) -> Selection:
     """Eq. 7: the n whose Eq. 6 average, meaned over the q map types, is smallest.
@@ -181,7 +182,7 @@ def optimal_rmb(
     return Selection(int(n_values[best]), {int(n): float(s) for n, s in zip(n_values, scores)})
 
 
-def impact(conventional: float | Sequence[float], proposed: float | Sequence[float]) -> float:
+def impact(conventional: ArrayLike, proposed: ArrayLike) -> float:
     """Eq. 8: percentage reduction of the mean over the m sizes, conventional -> proposed.
 
     ``IE = (mean(x) - mean(y)) / mean(x) * 100``; positive means the proposed
@@ -200,7 +201,7 @@ def impact(conventional: float | Sequence[float], proposed: float | Sequence[flo
     return (mean_x - float(y.mean())) / mean_x * 100.0
 
 
-def performance(values: float | Sequence[float], maximum: float) -> float:
+def performance(values: ArrayLike, maximum: float) -> float:
     """Eq. 9: the mean of the per-size values as a percentage of ``maximum``.
 
     >>> round(performance([43440.25, 73496.51, 137696.72], 133654.33), 2)  # Dijkstra cells, Fig. 14
@@ -403,7 +404,9 @@ class Table:
         if value is None or (isinstance(value, float) and not math.isfinite(value)):
             return "—"
         if spec and isinstance(value, (int, float)) and not isinstance(value, bool):
-            return format(value, spec)
+            text = format(value, spec)
+            # A tiny negative difference rounds to "-0.00"; print it as the zero it is.
+            return text[1:] if text.startswith("-") and float(text) == 0 else text
         return str(value)
 
     def markdown(self) -> str:
@@ -819,7 +822,9 @@ class _Replanner:
 
     def __init__(self, results: Results) -> None:
         self.results = results
-        self.complete = bool(_protocol(results).get("complete", True))
+        protocol = _protocol(results)
+        self.complete = bool(protocol.get("complete", True))
+        self.heuristic = str(protocol.get("heuristic", "euclidean"))
         self.mismatches: list[str] = []
         self._grids: dict[str, np.ndarray] = {}
 
@@ -836,7 +841,7 @@ class _Replanner:
         result = plan(self.grid(row["map_id"]), (row["start_row"], row["start_col"]),
                       (row["goal_row"], row["goal_col"]), algorithm=row["algorithm"], n=int(row["n"]),
                       alpha=float(row["alpha"]), diagonal=row["diagonal"], complete=self.complete,
-                      record_expanded=True)
+                      heuristic=self.heuristic, record_expanded=True)
         if result.expanded != row["expanded"] or result.status != row["status"]:
             self.mismatches.append(
                 f"{row['config']} on {row['map_id']}: re-planned {result.status} with {result.expanded} "
@@ -914,7 +919,7 @@ def figure_9_11(results: Results, size: str, path: Path, number: int) -> None:
         ours = {n: [results.value(rmb_config(n), f, size, parameter) for f in results.families] for n in N_VALUES
                 if rmb_config(n) in results.configs}
         blocks = {f: _paper_block("table_II", f, size) for f in FAMILIES}
-        paper = {n: [blocks[f][parameter][n - 1] if blocks[f] else math.nan for f in FAMILIES] for n in N_VALUES}
+        paper = {n: [block[parameter][n - 1] if block else math.nan for block in blocks.values()] for n in N_VALUES}
         for i, (source, families, series) in enumerate((("ours", results.families, ours),
                                                          ("paper", FAMILIES, paper))):
             ax = axes[i][j]
