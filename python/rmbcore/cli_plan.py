@@ -244,6 +244,7 @@ def _plot(gridmap: Any, result: Any, args: argparse.Namespace, start: Any, goal:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from .geometry import inflate
     from .plot import plot_result
 
     bits = [f"{gridmap.source}"]
@@ -251,7 +252,8 @@ def _plot(gridmap: Any, result: Any, args: argparse.Namespace, start: Any, goal:
         bits.append(f"robot radius {args.robot_radius:g}")
     if args.smooth:
         bits.append("smoothed")
-    ax = plot_result(gridmap, result, caption=", ".join(bits))
+    inflated = inflate(gridmap, args.robot_radius) if args.robot_radius else None
+    ax = plot_result(gridmap, result, caption=", ".join(bits), inflated=inflated)
     try:
         ax.figure.savefig(args.plot, dpi=120, bbox_inches="tight")
     except (OSError, ValueError) as exc:

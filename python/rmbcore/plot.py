@@ -25,6 +25,7 @@ PATH_COLOUR = "red"
 START_COLOUR = "green"
 GOAL_COLOUR = "blue"
 UNKNOWN_GREY = 0.78  # drawn between white (free) and black (blocked)
+INFLATION_COLOUR = "#c6d4ea"  # free on the map, but within the robot's radius of an obstacle
 
 
 def _metric(grid: Any) -> bool:
@@ -46,6 +47,7 @@ def plot_result(
     legend: bool = True,
     path_width: float | None = None,
     marker_size: float | None = None,
+    inflated: Any = None,
 ) -> Any:
     """Draw a map and, optionally, one plan on it; return the matplotlib Axes.
 
@@ -70,6 +72,9 @@ def plot_result(
     path_width, marker_size : float, optional
         Line width of the path and size of the start/goal markers (points);
         scaled to the map size when omitted.
+    inflated : (H, W) bool array, optional
+        The grid the plan searched after inflation (:func:`rmbcore.inflate`);
+        cells it blocks beyond the map's own obstacles are tinted.
 
     Returns
     -------
@@ -102,12 +107,23 @@ def plot_result(
         width_in = 7.0
         _, ax = plt.subplots(figsize=(width_in, max(2.5, min(width_in * aspect + 0.8, 12.0))))
 
-    # Map: 0 free (white), 1 unknown (grey), 2 blocked (black).
+    # Map: 0 free (white), 1 unknown (grey), 2 blocked (black), 3 inflation (tint).
     shade = blocked.astype(np.uint8) * 2
     unknown = getattr(grid, "unknown", None)
     if unknown is not None:
         shade[unknown] = 1
-    cmap = ListedColormap([(1, 1, 1), (UNKNOWN_GREY,) * 3, (0, 0, 0)])
+    patches = []
+    from matplotlib.patches import Patch
+
+    if unknown is not None and unknown.any():
+        patches.append(Patch(facecolor=(UNKNOWN_GREY,) * 3, label="unknown"))
+    if inflated is not None:
+        inflated = np.asarray(inflated) != 0
+        if inflated.shape != blocked.shape:
+            raise ValueError(f"inflated has shape {inflated.shape}, the map {blocked.shape}")
+        shade[inflated & (shade == 0)] = 3
+        patches.append(Patch(facecolor=INFLATION_COLOUR, label="robot radius"))
+    cmap = ListedColormap([(1, 1, 1), (UNKNOWN_GREY,) * 3, (0, 0, 0), INFLATION_COLOUR])
     metric = _metric(grid)
     if metric:
         ox, oy, _ = grid.origin
@@ -127,7 +143,7 @@ def plot_result(
             c = np.asarray(cells).reshape(-1, 2)
             return c[:, 1], c[:, 0]
 
-    ax.imshow(shade, cmap=cmap, vmin=0, vmax=2, origin="upper", extent=extent, interpolation="nearest")
+    ax.imshow(shade, cmap=cmap, vmin=0, vmax=3, origin="upper", extent=extent, interpolation="nearest")
     scale = 300.0 / max(h, w)  # points per cell, roughly, on a 7-inch figure
     line_width = path_width if path_width is not None else float(np.clip(scale * 0.6, 1.0, 3.0))
     marker = marker_size if marker_size is not None else float(np.clip(scale * 2.5, 5.0, 11.0))
@@ -148,11 +164,17 @@ def plot_result(
         if title is None:
             opts = result.options
             name = result.algorithm + (f" (n={opts.get('n')})" if result.algorithm == "rmb" else "")
-            cost = f"cost {result.cost:.2f}" if result.found else "no path"
+            if not result.found:
+                cost = "no path"
+            elif metric:
+                cost = f"cost {result.cost * grid.resolution:.2f} m"
+            else:
+                cost = f"cost {result.cost:.2f}"
             title = f"{name}: {result.status}, {cost}, {result.expanded} searched cells"
         if legend:
-            ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small", frameon=False,
-                      borderaxespad=0.0)
+            handles, _ = ax.get_legend_handles_labels()
+            ax.legend(handles=handles + patches, loc="upper left", bbox_to_anchor=(1.01, 1.0),
+                      fontsize="small", frameon=False, borderaxespad=0.0)
     ax.set_xlim(extent[0], extent[1])
     ax.set_ylim(extent[2], extent[3])
     ax.set_aspect("equal")
