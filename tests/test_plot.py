@@ -116,3 +116,14 @@ def test_import_rmbcore_does_not_import_matplotlib() -> None:
     code = "import sys, rmbcore; assert 'matplotlib' not in sys.modules; rmbcore.plot_result; print('ok')"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "ok"
+
+
+def test_robot_radius_zone_is_tinted(wall_plan) -> None:
+    grid, result = wall_plan
+    inflated = rmbcore.inflate(grid, 2)
+    ax = plot_result(grid, result, inflated=inflated)
+    shade = np.asarray(ax.get_images()[0].get_array())
+    assert np.array_equal(shade == 3, inflated & ~grid) and np.array_equal(shade == 2, grid)
+    assert "robot radius" in [t.get_text() for t in ax.get_legend().get_texts()]
+    with pytest.raises(ValueError, match="shape"):
+        plot_result(grid, result, inflated=inflated[:-1])
