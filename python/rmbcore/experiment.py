@@ -605,6 +605,8 @@ def run_experiment(
                 if skipped + ran == len(cases) and "finished_at" not in meta:
                     _set_meta(con, {"finished_at": _now()})
         rows = con.execute("SELECT COUNT(*) FROM runs").fetchone()[0]
+        # Fold the write-ahead log into the database file, so results.sqlite alone holds every row.
+        con.execute("PRAGMA wal_checkpoint(TRUNCATE)")
     finally:
         con.close()
     return RunSummary(db_path, len(cases), skipped, ran, rows, wall, dataset_label, protocol)
