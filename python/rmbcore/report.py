@@ -772,8 +772,6 @@ def all_tables(results: Results) -> list[Table]:
 #: Families drawn in Fig. 8, per size, as in the paper (a: bugtrap_forest, b: gaps_and_forest, c: mazes).
 FIG8_FAMILIES: dict[str, str] = {"261x261": "bugtrap_forest", "462x261": "gaps_and_forest", "462x462": "mazes"}
 
-#: The map type drawn in Fig. 13 (the paper's map there is a forest-like 461 x 461 map; its family is not named).
-FIG13_FAMILY = "forest"
 
 
 def _new_figure(width: float, height: float, top_in: float = 0.75, bottom_in: float = 0.45, **adjust: float) -> Any:
@@ -805,16 +803,23 @@ def _rows_by_map(results: Results) -> dict[str, dict[str, dict[str, Any]]]:
     return by_map
 
 
-def _pick_map(results: Results, size: str, configs: Sequence[str], families: Sequence[str]) -> str | None:
-    """The first map of ``size`` (families in the given order, then by index) that every config ran."""
+def _pick_map(results: Results, size: str, configs: Sequence[str], family: str | None = None) -> str | None:
+    """A typical map of ``size``: the one with the median search cells of ``configs[0]``.
+
+    Candidates are the maps that every config ran and whose map file exists,
+    of ``family`` when it has any (else of every family); ties go to the
+    lowest map id. A typical map rather than the first shows what the tables
+    average.
+    """
     by_map = _rows_by_map(results)
-    candidates = sorted(
-        (m for m, rows in by_map.items() if all(c in rows for c in configs) and rows[configs[0]]["size"] == size
-         and map_path_for(results.out_dir, m).is_file()),
-        key=lambda m: (list(families).index(by_map[m][configs[0]]["family"])
-                       if by_map[m][configs[0]]["family"] in families else len(families), m),
-    )
-    return candidates[0] if candidates else None
+    candidates = [m for m, rows in by_map.items()
+                  if all(c in rows for c in configs) and rows[configs[0]]["size"] == size]
+    of_family = [m for m in candidates if by_map[m][configs[0]]["family"] == family]
+    candidates = sorted(m for m in (of_family or candidates) if map_path_for(results.out_dir, m).is_file())
+    if not candidates:
+        return None
+    median = float(np.median([by_map[m][configs[0]]["expanded"] for m in candidates]))
+    return min(candidates, key=lambda m: (abs(by_map[m][configs[0]]["expanded"] - median), m))
 
 
 class _Replanner:
@@ -871,11 +876,12 @@ def figure_8(results: Results, replanner: _Replanner, path: Path) -> str | None:
     configs = [rmb_config(n) for n in N_VALUES if rmb_config(n) in results.configs]
     if not configs:
         return "Fig. 8 needs RMB runs (rmb_n1..rmb_n6); none are in the results."
+    # The map is picked by A*'s search cells when A* ran (as Fig. 13), so both show a typical map.
+    typical = ["astar"] if "astar" in results.configs else []
     by_map = _rows_by_map(results)
     picked = []
     for size in results.sizes:
-        preferred = [FIG8_FAMILIES.get(size, "")] + [f for f in results.families if f != FIG8_FAMILIES.get(size)]
-        map_id = _pick_map(results, size, configs, preferred)
+        map_id = _pick_map(results, size, typical + configs, FIG8_FAMILIES.get(size))
         if map_id is not None:
             picked.append((size, map_id))
     if not picked:
@@ -889,7 +895,8 @@ def figure_8(results: Results, replanner: _Replanner, path: Path) -> str | None:
             result = replanner.plan(row)
             title = f"{map_id}, n = {row['n']}\n" + _caption(row["expanded"], row["cost"], row["time_s"])
             _draw(axes[i][j], replanner.grid(map_id), result, title, 0.5)
-    figure.suptitle("Fig. 8 — RMB A* (alpha 0.007), n = 1..6; cyan = searched cells, red = path", fontsize=9)
+    figure.suptitle("Fig. 8 — RMB A* (alpha 0.007), n = 1..6, on the map with the median A* search cells of the "
+                    "paper's map type for each size; cyan = searched cells, red = path", fontsize=9)
     figure.savefig(path, dpi=110)
     return None
 
@@ -961,11 +968,13 @@ def figure_13(results: Results, replanner: _Replanner, path: Path) -> str | None
     chosen = selected_n(results) or PAPER_OPTIMAL_N
     proposed = rmb_config(chosen)
     configs = [c for c in ("dijkstra", "bfs", "dfs", "astar", proposed) if c in results.configs]
+    panels = dict(zip(("dijkstra", "bfs", "dfs", "astar", proposed), "bcdef"))
+    by_astar = (["astar"] if "astar" in configs else []) + configs
     if len(configs) < 2:
         return "Fig. 13 needs at least two of dijkstra, bfs, dfs, astar and the selected RMB in the results."
     map_id = None
     for size in reversed(results.sizes):
-        map_id = _pick_map(results, size, configs, [FIG13_FAMILY] + results.families)
+        map_id = _pick_map(results, size, by_astar)
         if map_id:
             break
     if map_id is None:
@@ -991,15 +1000,15 @@ def figure_13(results: Results, replanner: _Replanner, path: Path) -> str | None
         key = "proposed" if config.startswith("rmb") else config
         label = ALGORITHM_LABELS.get(config, f"RMB n = {row['n']}")
         printed = paper.get(key, {})
-        title = (f"({'bcdef'[k - 1]}) {label}\nours  " + _caption(row["expanded"], row["cost"], row["time_s"])
+        title = (f"({panels[config]}) {label}\nours  " + _caption(row["expanded"], row["cost"], row["time_s"])
                  + ("\npaper " + _caption(printed["expanded"], printed["cost"], printed["time_s"]) if printed else ""))
         _draw(axes[k], grid, replanner.plan(row), title, 0.8)
         axes[k].title.set_fontsize(8)
     for ax in axes[len(configs) + 1:]:
         ax.set_axis_off()
     axes[0].title.set_fontsize(8)
-    figure.suptitle("Fig. 13 — the algorithms on one map (CS search cells, PC path cost, TC time; the paper's on "
-                    "its own 461 x 461 map)", fontsize=9)
+    figure.suptitle(f"Fig. 13 — the algorithms on the {map_id.split('/')[0]} map with the median A* search cells "
+                    "(CS search cells, PC path cost, TC time; the paper's on its own 461 x 461 map)", fontsize=9)
     figure.savefig(path, dpi=110)
     return None
 
