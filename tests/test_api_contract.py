@@ -14,9 +14,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import rmbcore
 from hypothesis import given, settings
 from hypothesis import strategies as st
+
+import rmbcore
 from rmbcore import _core
 
 GRID = np.zeros((10, 12), dtype=bool)

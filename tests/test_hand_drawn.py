@@ -13,6 +13,7 @@ import math
 
 import numpy as np
 import pytest
+
 import rmbcore
 
 SQRT2 = math.sqrt(2.0)

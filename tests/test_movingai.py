@@ -17,6 +17,7 @@ import sys
 from pathlib import Path
 
 import pytest
+
 import rmbcore
 from rmbcore import movingai
 

@@ -15,6 +15,7 @@ import math
 
 import numpy as np
 import pytest
+
 import reference_rmb as ref
 import rmbcore
 from oracle import assert_legal_path, optimal_costs, random_free_cell, random_grid
