@@ -1125,7 +1125,8 @@ def _differences(results: Results) -> list[str]:
             b = _average_over_sizes(results.per_size(plain, "expanded"))
             changes.append(f"n = {n}: {a:.1f} vs {b:.1f} ({_percent_change(a, b)})")
         text = ("**What alpha does.** Mean search cells with alpha = 0.007 vs alpha = 0 (same n, same maps): "
-                + "; ".join(changes) + ".")
+                + "; ".join(changes) + ". (Eqs. 2-3 are read additively, SPEC section 3: alpha * h(q) is added "
+                "to g at every step, so it accumulates along a path.)")
         if "astar" in results.configs and "rmb_n1_a0" in results.configs:
             by_map = _rows_by_map(results)
             same = [m for m, r in by_map.items() if "astar" in r and "rmb_n1_a0" in r
