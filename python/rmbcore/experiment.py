@@ -63,7 +63,7 @@ PAPER_ALPHA = 0.007
 #: Database file inside the output folder.
 DB_NAME = "results.sqlite"
 #: Maps per family and size of ``rmbcore reproduce`` without ``--full``.
-DEFAULT_MAPS_PER_FAMILY = 32
+DEFAULT_MAPS_PER_FAMILY = 12
 
 SCHEMA = """
 CREATE TABLE IF NOT EXISTS runs (
