@@ -252,6 +252,9 @@ def test_command_line_reproduce_export_and_report(tmp_path, capsys, monkeypatch)
     assert main(["results", "export", "--out", str(tmp_path / "nothing"), "--csv", str(tmp_path / "x.csv")]) == 2
     assert main(["reproduce", "--dataset", str(tmp_path / "missing"), "--out", str(out)]) == 2
     assert "missing" in capsys.readouterr().err
+    assert main(["reproduce", "--seed", "-3", "--out", str(tmp_path / "neg")]) == 2
+    assert "seed must be an integer >= 0, got -3" in capsys.readouterr().err
+    assert main(["results"]) == 2
 
 
 def test_command_line_prepare(tmp_path, capsys, monkeypatch):

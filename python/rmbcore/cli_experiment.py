@@ -183,6 +183,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
     p = subparsers.add_parser("results", help="work with a results database")
     results = p.add_subparsers(dest="results_command", metavar="ACTION")
+    p.set_defaults(func=lambda args, parser=p: parser.print_help(sys.stderr) or 2)
     e = results.add_parser("export", help="write the results rows as CSV")
     e.add_argument("--csv", required=True, metavar="FILE", help="CSV file to write")
     e.add_argument("--out", default=DEFAULT_OUT, metavar="OUT", help=f"output folder (default: {DEFAULT_OUT})")

@@ -553,6 +553,8 @@ def run_experiment(
         raise InvalidOptionError(f"unknown diagonal rule {diagonal!r}; expected one of: {', '.join(DIAGONAL_RULES)}")
     if maps_per_family is not None and (isinstance(maps_per_family, bool) or maps_per_family < 1):
         raise InvalidOptionError(f"maps_per_family must be an integer >= 1 or None (all), got {maps_per_family!r}")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise InvalidOptionError(f"seed must be an integer >= 0, got {seed!r}")
     source = None if dataset is None else str(Path(dataset).resolve())
     dataset_label = f"procedural:{seed}" if source is None else source
     protocol = {
