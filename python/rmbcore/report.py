@@ -1184,6 +1184,12 @@ def _differences(results: Results) -> list[str]:
     return out
 
 
+def _matplotlib_version() -> str:
+    import matplotlib
+
+    return str(matplotlib.__version__)
+
+
 def _meta_block(results: Results) -> list[str]:
     lines = []
     for key in ("dataset", "machine", "started_at", "finished_at"):
@@ -1194,10 +1200,14 @@ def _meta_block(results: Results) -> list[str]:
             lines.append(f"- **{key}**: not recorded")
             continue
         try:
-            pretty = json.dumps(json.loads(value), indent=2, sort_keys=True)
+            parsed = json.loads(value)
         except json.JSONDecodeError:
+            parsed = None
+        if isinstance(parsed, dict):  # one line per setting: long lists stay on their line
+            pretty = "\n".join(f"{k}: {json.dumps(v)}" for k, v in sorted(parsed.items()))
+        else:
             pretty = value
-        lines += [f"- **{key}**:", "", "```json", pretty, "```", ""]
+        lines += [f"- **{key}**:", "", "```", pretty, "```", ""]
     return lines
 
 
@@ -1262,7 +1272,7 @@ def write_report(out_dir: str | os.PathLike[str]) -> Path:
         "Kabir et al., *Enhanced Robot Motion Block of A-star Algorithm for Robotic Path Planning*: Tables I–IV, "
         "Eqs. 5–9 and Figs. 8–14 from the runs in `results.sqlite`, each beside the paper's published value "
         "(from `rmbcore/data/paper_values.json`). Written by `rmbcore.report.write_report` "
-        f"(rmbcore {__version__}).",
+        f"(rmbcore {__version__}, numpy {np.__version__}, matplotlib {_matplotlib_version()}).",
         "",
         f"{len(results.rows)} runs: {len(results.configs)} configurations x "
         f"{results.total_queries - results.dropped_queries} queries ({', '.join(results.sizes)}; "
