@@ -477,7 +477,9 @@ def _run_cases(
     finally:
         bar.close()
         if shutdown:
-            executor.shutdown(wait=False, cancel_futures=True)
+            # Waiting is quick (nothing is left in flight, or the workers died with the interrupt) and avoids
+            # CPython's "Bad file descriptor" noise at exit after a pool shut down without waiting.
+            executor.shutdown(wait=True, cancel_futures=True)
     if failure is not None:
         failed, error = failure
         what = (f"a worker process died while planning {failed.map_id}" if isinstance(error, cf.BrokenExecutor)
