@@ -348,6 +348,7 @@ def prepared_maps(
         the train split). Map ``k`` is made of images
         ``k * t .. k * t + t - 1`` with ``t`` = 1, 2, 4 tiles.
     split : {"train", "validation", "test"}
+        Dataset split (the procedural source has one set of 800 images).
     seed : int
         Seed of the procedural images (ignored for a dataset).
 
