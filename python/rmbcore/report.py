@@ -912,6 +912,13 @@ def _grouped_bars(ax: Any, families: Sequence[str], series: Mapping[int, Sequenc
     ax.tick_params(labelsize=7)
 
 
+def _legend_above(figure: Any, ax: Any) -> None:
+    # One legend for the figure, under the title, where it hides no bar.
+    handles, labels = ax.get_legend_handles_labels()
+    figure.legend(handles, labels, loc="upper center", ncol=len(labels), fontsize=7, frameon=False,
+                  bbox_to_anchor=(0.5, 1 - 0.35 / figure.get_figheight()))
+
+
 def _cost_limits(ax: Any, values: Iterable[float]) -> None:
     finite = [v for v in values if math.isfinite(v)]
     if finite:
@@ -920,7 +927,7 @@ def _cost_limits(ax: Any, values: Iterable[float]) -> None:
 
 def figure_9_11(results: Results, size: str, path: Path, number: int) -> None:
     """Figs. 9-11: per-family bars of cells, cost and time vs n for one size; ours above, the paper's below."""
-    figure = _new_figure(12, 6.5)
+    figure = _new_figure(12, 6.8, top_in=0.95)
     axes = figure.subplots(2, 3, squeeze=False)
     for j, parameter in enumerate(PARAMETERS):
         ours = {n: [results.value(rmb_config(n), f, size, parameter) for f in results.families] for n in N_VALUES
@@ -934,7 +941,7 @@ def figure_9_11(results: Results, size: str, path: Path, number: int) -> None:
             if parameter == "cost":
                 _cost_limits(ax, [v for values in series.values() for v in values])
             ax.set_title(f"{source}: {PARAMETER_LABELS[parameter]}", fontsize=8)
-    axes[0][0].legend(fontsize=6, ncol=2)
+    _legend_above(figure, axes[0][0])
     missing = [f for f in FAMILIES if _paper_block("table_II", f, size) is None]
     note = f" (paper: no Table II block for {', '.join(missing)})" if missing else ""
     figure.suptitle(f"Fig. {number} — RMB A* per map type, size {size}{note}; "
@@ -945,7 +952,7 @@ def figure_9_11(results: Results, size: str, path: Path, number: int) -> None:
 def figure_12(results: Results, path: Path) -> None:
     """Fig. 12: the Eq. 6 averages per n, per family and size, with the Eq. 7 mean; ours above, the paper's below."""
     ours_blocks, ours_sel, paper_sel = our_table_iii(results), selections(results), paper_selections()
-    figure = _new_figure(12, 6.5)
+    figure = _new_figure(12, 6.8, top_in=0.95)
     axes = figure.subplots(2, len(SIZES), squeeze=False)
     for j, size in enumerate(SIZES):
         ours = {f: list(b["average"]) for (f, s), b in ours_blocks.items() if s == size}
@@ -958,7 +965,7 @@ def figure_12(results: Results, path: Path) -> None:
             chosen = f", Eq. 7: n = {selection.n}" if selection else ""
             ax.set_title(f"{source}: {size}{chosen}", fontsize=8)
             ax.set_ylim(0, 1050)
-    axes[0][0].legend(fontsize=6, ncol=2)
+    _legend_above(figure, axes[0][0])
     figure.suptitle("Fig. 12 — Eq. 6 ranged averages Ra' per n (lower is better)", fontsize=9)
     figure.savefig(path, dpi=110)
 
