@@ -8,6 +8,7 @@ them skip with the reason when they are absent.
 from __future__ import annotations
 
 import os
+import shutil
 from pathlib import Path
 
 import pytest
@@ -29,6 +30,25 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
     for item in items:
         if "slow" in item.keywords:
             item.add_marker(skip)
+
+
+@pytest.fixture(scope="session")
+def cxx_command() -> list[str]:
+    """A C++17 compiler command with the core's and Eigen's include paths, warnings as errors."""
+    cxx = shutil.which("g++") or shutil.which("c++")
+    if not cxx:
+        pytest.skip("no C++ compiler on this machine")
+    candidates = [Path("/usr/include/eigen3")]
+    try:
+        import cmeel  # the cmeel-eigen wheel (a test dependency) puts Eigen under cmeel.prefix
+
+        candidates.insert(0, Path(cmeel.__file__).resolve().parent.parent / "cmeel.prefix" / "include" / "eigen3")
+    except ImportError:
+        pass
+    eigen = next((p for p in candidates if (p / "Eigen" / "Core").exists()), None)
+    assert eigen, f"Eigen headers not found in {[str(p) for p in candidates]}: pip install '.[test]' brings them"
+    return [cxx, "-std=c++17", "-O1", "-Wall", "-Wextra", "-Wpedantic", "-Werror",
+            f"-I{ROOT / 'include'}", f"-isystem{eigen}"]
 
 
 @pytest.fixture(scope="session")

@@ -5,9 +5,7 @@ is released while a search runs; the C++ entry header compiles on its own.
 
 from __future__ import annotations
 
-import shutil
 import subprocess
-import sys
 import threading
 import time
 from pathlib import Path
@@ -212,22 +210,11 @@ int main() {
 """
 
 
-def test_cpp_entry_header_compiles_warning_free_and_plans(tmp_path: Path) -> None:
-    cxx = shutil.which("g++") or shutil.which("c++")
-    if not cxx:
-        pytest.skip("no C++ compiler on this machine")
-    root = Path(__file__).resolve().parent.parent
-    eigen = subprocess.run(
-        [sys.executable, "-c",
-         "import cmeel, pathlib; print(pathlib.Path(cmeel.__file__).parent.parent / 'cmeel.prefix/include/eigen3')"],
-        capture_output=True, text=True,
-    ).stdout.strip()
-    includes = [f"-I{root / 'include'}"] + ([f"-isystem{eigen}"] if eigen else ["-isystem/usr/include/eigen3"])
+def test_cpp_entry_header_compiles_warning_free_and_plans(tmp_path: Path, cxx_command: list[str]) -> None:
     source = tmp_path / "example.cpp"
     source.write_text(CPP_EXAMPLE)
     exe = tmp_path / "example"
-    build = subprocess.run([cxx, "-std=c++17", "-O1", "-Wall", "-Wextra", "-Wpedantic", "-Werror", *includes,
-                            str(source), "-o", str(exe)], capture_output=True, text=True)
+    build = subprocess.run([*cxx_command, str(source), "-o", str(exe)], capture_output=True, text=True)
     assert build.returncode == 0, build.stderr
     run = subprocess.run([str(exe)], capture_output=True, text=True, timeout=60)
     assert run.returncode == 0, run.stdout + run.stderr

@@ -4,12 +4,9 @@ the C++ block compiles warning-free inside a main() and plans."""
 from __future__ import annotations
 
 import re
-import shutil
 import subprocess
 import sys
 from pathlib import Path
-
-import pytest
 
 README = Path(__file__).resolve().parent.parent / "README.md"
 
@@ -35,10 +32,7 @@ def test_python_examples_run(capsys, tmp_path: Path, monkeypatch) -> None:
     assert "found" in out and "of A*'s nodes" in out
 
 
-def test_cpp_example_compiles_and_runs(tmp_path: Path) -> None:
-    cxx = shutil.which("g++") or shutil.which("c++")
-    if not cxx:
-        pytest.skip("no C++ compiler on this machine")
+def test_cpp_example_compiles_and_runs(tmp_path: Path, cxx_command: list[str]) -> None:
     (code,) = blocks("cpp")
     include, body = [], []
     for line in code.splitlines():
@@ -46,16 +40,8 @@ def test_cpp_example_compiles_and_runs(tmp_path: Path) -> None:
     source = tmp_path / "readme.cpp"
     source.write_text("\n".join(include + ["#include <cstdio>", "int main() {"] + body +
                                 ['  return r && a ? 0 : 1;', "}"]) + "\n")
-    root = Path(__file__).resolve().parent.parent
-    eigen = subprocess.run(
-        [sys.executable, "-c",
-         "import cmeel, pathlib; print(pathlib.Path(cmeel.__file__).parent.parent / 'cmeel.prefix/include/eigen3')"],
-        capture_output=True, text=True,
-    ).stdout.strip()
-    flags = [f"-I{root / 'include'}", f"-isystem{eigen}" if eigen else "-isystem/usr/include/eigen3"]
     exe = tmp_path / "readme"
-    build = subprocess.run([cxx, "-std=c++17", "-O1", "-Wall", "-Wextra", "-Wpedantic", "-Werror", *flags,
-                            str(source), "-o", str(exe)], capture_output=True, text=True)
+    build = subprocess.run([*cxx_command, str(source), "-o", str(exe)], capture_output=True, text=True)
     assert build.returncode == 0, build.stderr
     run = subprocess.run([str(exe)], capture_output=True, text=True, timeout=60)
     assert run.returncode == 0 and run.stdout.startswith("cost "), run.stdout + run.stderr
