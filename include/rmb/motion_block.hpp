@@ -65,10 +65,13 @@ inline Result motion_block_search(const Grid& grid, Workspace& ws, Cell start, C
     double current_g = 0.0;
     // The elbow cell of the goal's current parent link, when it came by goal capture.
     std::int32_t goal_elbow = SearchState::no_parent;
+    // With alpha = 0 the adaptive term adds exactly +0.0, so skipping it gives
+    // the same g bit for bit (and saves a square root per relaxation).
     const auto relax = [&](Cell q, double step, std::int32_t elbow) {
         const std::int32_t qi = grid.index(q);
         if (state.closed(qi)) return;
-        const double g = current_g + step + alpha * euclidean(q, goal);
+        double g = current_g + step;
+        if (alpha != 0.0) g += alpha * euclidean(q, goal);
         if (g < state.g(qi)) {
             state.set(qi, g, current);
             open.push(g + h(q), g, qi);
@@ -130,7 +133,10 @@ inline Result motion_block_search(const Grid& grid, Workspace& ws, Cell start, C
                 r += dr;
                 c += dc;
                 const bool is_goal = r == goal.row && c == goal.col;
-                if (is_goal || k == n || dense) relax({r, c}, euclidean(cn, {r, c}), SearchState::no_parent);
+                // A unit move's length is 1 or sqrt 2, exactly what euclidean() returns for it.
+                if (is_goal || k == n || dense)
+                    relax({r, c}, k > 1 ? euclidean(cn, {r, c}) : (dr != 0 && dc != 0 ? sqrt2 : 1.0),
+                          SearchState::no_parent);
                 if (is_goal) break;
             }
         }

@@ -4,7 +4,8 @@
 // The state is sized to the grid once and reused across queries: a generation
 // counter marks which cells the current search has touched, so starting a new
 // search costs O(1), not a full-grid clear. 16 bytes per cell: g (8),
-// parent (4), stamp (4).
+// parent (4), stamp (4), stored together so a cell's state is one memory
+// access (one cache line) in the hot loops.
 #pragma once
 
 #include <algorithm>
@@ -21,10 +22,8 @@ class SearchState {
     static constexpr std::int32_t no_parent = -1;
 
     void resize(std::size_t cells) {
-        if (g_.size() != cells) {
-            g_.assign(cells, 0.0);
-            parent_.assign(cells, no_parent);
-            stamp_.assign(cells, 0);
+        if (nodes_.size() != cells) {
+            nodes_.assign(cells, Node{0.0, no_parent, 0u});
             generation_ = 0;
         }
     }
@@ -32,42 +31,44 @@ class SearchState {
     // Starts a new search: every cell becomes unseen.
     void begin() {
         if (generation_ >= max_generation) {
-            std::fill(stamp_.begin(), stamp_.end(), 0u);
+            for (auto& node : nodes_) node.stamp = 0u;
             generation_ = 0;
         }
         ++generation_;
     }
 
-    bool seen(std::int32_t i) const { return (stamp_[i] >> 1) == generation_; }
-    bool closed(std::int32_t i) const { return stamp_[i] == ((generation_ << 1) | 1u); }
+    bool seen(std::int32_t i) const { return (nodes_[i].stamp >> 1) == generation_; }
+    bool closed(std::int32_t i) const { return nodes_[i].stamp == ((generation_ << 1) | 1u); }
     // g of a seen cell; +inf for an unseen one.
-    double g(std::int32_t i) const { return seen(i) ? g_[i] : std::numeric_limits<double>::infinity(); }
-    std::int32_t parent(std::int32_t i) const { return parent_[i]; }
+    double g(std::int32_t i) const { return seen(i) ? nodes_[i].g : std::numeric_limits<double>::infinity(); }
+    std::int32_t parent(std::int32_t i) const { return nodes_[i].parent; }
 
-    void set(std::int32_t i, double g, std::int32_t parent) {
-        g_[i] = g;
-        parent_[i] = parent;
-        stamp_[i] = generation_ << 1;
-    }
-    void close(std::int32_t i) { stamp_[i] = (generation_ << 1) | 1u; }
-    void reopen(std::int32_t i) { stamp_[i] = generation_ << 1; }
+    void set(std::int32_t i, double g, std::int32_t parent) { nodes_[i] = Node{g, parent, generation_ << 1}; }
+    void close(std::int32_t i) { nodes_[i].stamp = (generation_ << 1) | 1u; }
+    void reopen(std::int32_t i) { nodes_[i].stamp = generation_ << 1; }
 
-    std::size_t bytes_per_cell() const { return sizeof(double) + sizeof(std::int32_t) + sizeof(std::uint32_t); }
+    std::size_t bytes_per_cell() const { return sizeof(Node); }
 
   private:
+    struct Node {
+        double g;
+        std::int32_t parent;
+        std::uint32_t stamp;
+    };
+    static_assert(sizeof(Node) == 16, "search state: 16 bytes per cell");
     static constexpr std::uint32_t max_generation = (1u << 31) - 2;
-    std::vector<double> g_;
-    std::vector<std::int32_t> parent_;
-    std::vector<std::uint32_t> stamp_;
+    std::vector<Node> nodes_;
     std::uint32_t generation_ = 0;
 };
 
-// One OPEN entry. Ties on f go to the larger g (the deeper node), then to the
-// earlier push, so the order is fully deterministic.
+// One OPEN entry (24 bytes). Ties on f go to the larger g (the deeper node),
+// then to the earlier push, so the order is fully deterministic. `seq` counts
+// the pushes of one search; 2^32 of them would need 96 GiB of OPEN, so 32
+// bits never wrap.
 struct OpenEntry {
     double f;
     double g;
-    std::uint64_t seq;
+    std::uint32_t seq;
     std::int32_t index;
 };
 
@@ -105,7 +106,7 @@ class OpenList {
         std::vector<OpenEntry> take() && { return std::move(this->c); }
     };
     Queue queue_;
-    std::uint64_t seq_ = 0;
+    std::uint32_t seq_ = 0;
 };
 
 }  // namespace rmb
