@@ -269,7 +269,8 @@ def plan(
         Free cells inside the grid.
     algorithm : str
         One of :data:`ALGORITHMS`: ``"rmb"`` (robot motion block A*, default),
-        ``"astar"``, ``"dijkstra"``, ``"bfs"``, ``"dfs"``.
+        ``"astar"``, ``"dijkstra"``, ``"bfs"``, ``"dfs"``, ``"jps"`` (Jump Point
+        Search: optimal, fast on open maps; ``diagonal="no_corner_cut"`` only).
     n : int
         Motion block size of RMB A* (Eq. 1 of the paper); ignored by the others.
     alpha : float
@@ -282,7 +283,9 @@ def plan(
         short moves, so a path is found whenever one exists. ``False`` keeps
         the paper's strict behaviour and may answer ``"not_found"``.
     weight : float
-        Heuristic weight ``>= 1`` (weighted A*): ``f = g + weight * h``.
+        Heuristic weight ``>= 1`` (weighted A*): ``f = g + weight * h``; for
+        astar the cost is then at most ``weight`` times the optimum. Used by
+        astar and rmb; ignored by the others.
     record_expanded : bool
         Also return the expanded cells (``PlanResult.expanded_cells``), e.g. to
         draw the searched area.
