@@ -6,8 +6,9 @@ import math
 
 import numpy as np
 import pytest
-import rmbcore
 from PIL import Image
+
+import rmbcore
 from rmbcore.datasets import (
     FAMILIES,
     SIZES,

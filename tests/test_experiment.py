@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
 import rmbcore.experiment as experiment
 from rmbcore.cli import main
 from rmbcore.datasets import PreparedMap, prepared_map

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 import rmbcore
 from rmbcore.datasets import FAMILIES, SIZES, load_image, prepared_maps
 from rmbcore.errors import InvalidOptionError
