@@ -43,6 +43,7 @@ from pathlib import Path
 from typing import Any, Callable
 
 import numpy as np
+
 import rmbcore
 from rmbcore import datasets, movingai
 

@@ -31,6 +31,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+
 import rmbcore
 
 PLANNERS = {"astar": {"algorithm": "astar"}, "jps": {"algorithm": "jps"}, "rmb n=3": {"algorithm": "rmb", "n": 3}}
