@@ -29,6 +29,7 @@ import signal
 import sys
 import tempfile
 import time
+import traceback
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -38,6 +39,7 @@ import yaml
 from hypothesis import HealthCheck, Phase, given, settings
 from hypothesis import seed as hypothesis_seed
 from hypothesis import strategies as st
+
 from rmbcore import maps, movingai
 from rmbcore.cli_plan import parse_cell, parse_point
 from rmbcore.errors import InvalidOptionError, MapFormatError
@@ -206,7 +208,8 @@ _ROS_GOOD = {
 }
 _YAML_PIECES = ["image: ", "resolution: ", "origin: ", "mode: ", "&a ", "*a ", "[", "]", "{", "}", ", ", "\n",
                 "  ", "- ", "!!python/object:os.system ", "!!binary ", "? ", "|", ">", "'", '"', "0.1", "ok.pgm",
-                "[0, 0, 0]", "%YAML 1.1\n", "---\n", "...\n", "\t", "#", "<<: *a\n", "!!float ", "0o17", "1e3"]
+                "[0, 0, 0]", "%YAML 1.1\n", "---\n", "...\n", "\t", "#", "<<: *a\n", "!!float ", "0o17", "1e3",
+                "!!int ", "!!bool ", "!!timestamp ", "!!str ", "!!null ", "!!map ", "!!seq ", "0x", "2001-13-45"]
 
 
 def gen_ros_yaml(rng: random.Random, noise: bytes) -> bytes:
@@ -359,6 +362,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         summary = run(args.examples, args.seed, args.budget, verbose=True)
     except Exception as exc:  # noqa: BLE001 - the point is to report any escape
+        traceback.print_exc()  # with hypothesis's note naming the (shrunk) seed and noise
         print(f"FAILED: {type(exc).__name__}: {exc}", file=sys.stderr)
         return 1
     print(f"total {summary['inputs']} inputs in {summary['wall_s']:.1f} s; "

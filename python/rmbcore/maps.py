@@ -468,7 +468,9 @@ def _read_ros_meta(path: str | os.PathLike[str]) -> dict[str, Any]:
         where = f"{mark.line + 1}:" if mark is not None else ""
         problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
         raise MapFormatError(f"{path}:{where} not valid YAML ({problem})") from None
-    except (ValueError, RecursionError) as exc:  # e.g. decoding errors, absurd nesting
+    except (ValueError, IndexError, KeyError, AttributeError, TypeError, OverflowError, RecursionError) as exc:
+        # PyYAML's constructors raise these for bad explicit tags ("!!float ''", "!!bool",
+        # "!!timestamp x"; found by bench/fuzz_parsers.py), and absurd nesting recurses too deep.
         raise MapFormatError(f"{path}: not valid YAML ({type(exc).__name__}: {str(exc)[:80]})") from None
     if not isinstance(doc, dict):
         raise MapFormatError(f"{path}: expected a YAML mapping of map_server keys, got {_short(doc)}")
