@@ -25,6 +25,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+
 import rmbcore
 from rmbcore import datasets
 

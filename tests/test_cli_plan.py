@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
 import rmbcore
 from rmbcore import maps
 from rmbcore.cli import main

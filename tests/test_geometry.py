@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+
 import rmbcore
 from rmbcore import cell_to_world, inflate, plan_world, world_to_cell
 from rmbcore.errors import BlockedCellError, InvalidOptionError, OutOfGridError

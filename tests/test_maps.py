@@ -7,8 +7,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import rmbcore
 from PIL import Image
+
+import rmbcore
 from rmbcore import maps, movingai
 from rmbcore.errors import InvalidOptionError, MapFormatError
 from rmbcore.maps import GridMap, from_occupancy_grid, load_map, save_map, to_occupancy_grid
@@ -279,7 +280,14 @@ def test_ros_yaml_errors_name_file_key_and_value(tmp_path: Path, text: str, key:
     assert value in message, message
 
 
-@pytest.mark.parametrize("text", ["image: [unclosed\n", "- just\n- a list\n", "", "image: a\n  bad: indent\n"])
+@pytest.mark.parametrize(
+    "text",
+    [
+        "image: [unclosed\n", "- just\n- a list\n", "", "image: a\n  bad: indent\n",
+        # PyYAML's own constructors fail on these with IndexError / KeyError / AttributeError / ValueError.
+        "resolution: !!float\n", "negate: !!bool\n", "origin: !!timestamp x\n", "image: !!int 0x\n",
+    ],
+)
 def test_ros_yaml_that_is_not_a_mapping(tmp_path: Path, text: str) -> None:
     path = write_yaml(tmp_path / "bad.yaml", text)
     with pytest.raises(MapFormatError, match=str(path)):

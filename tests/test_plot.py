@@ -12,8 +12,9 @@ import pytest
 matplotlib = pytest.importorskip("matplotlib")
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-import rmbcore  # noqa: E402
 from matplotlib.colors import to_rgba  # noqa: E402
+
+import rmbcore  # noqa: E402
 from rmbcore.maps import GridMap  # noqa: E402
 from rmbcore.plot import plot_result  # noqa: E402
 

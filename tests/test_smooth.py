@@ -6,9 +6,10 @@ import math
 
 import numpy as np
 import pytest
+from rmbcore._core import densify
+
 import rmbcore
 from rmbcore import smooth
-from rmbcore._core import densify
 from rmbcore.errors import InvalidOptionError
 
 
