@@ -138,7 +138,9 @@ class GridMap:
         return self.shape[0] * self.resolution
 
     def __array__(self, dtype: Any = None, copy: Any = None) -> np.ndarray:
-        return self.occupancy if dtype is None else self.occupancy.astype(dtype)
+        if dtype is not None and np.dtype(dtype) != self.occupancy.dtype:
+            return self.occupancy.astype(dtype)
+        return self.occupancy.copy() if copy else self.occupancy
 
     def __repr__(self) -> str:
         where = f", source={self.source!r}" if self.source else ""
