@@ -74,6 +74,9 @@ class Grid {
     }
     bool inside(Cell c) const { return inside(c.row, c.col); }
     bool blocked(int r, int c) const { return data_[r * stride_ + c] != 0; }
+    // The cells of row r (0 <= r < rows()), contiguous; for scans along a row or column.
+    const std::uint8_t* row_data(int r) const { return data_ + r * stride_; }
+    std::ptrdiff_t stride() const { return stride_; }
     // Inside and free.
     bool free(int r, int c) const { return inside(r, c) && !blocked(r, c); }
     bool free(Cell c) const { return free(c.row, c.col); }

@@ -37,23 +37,40 @@ inline constexpr std::int32_t none = -1;
 
 // Cardinal jump from (r, c), free, in direction (dr, dc) with one of them 0.
 // Returns the index of the first jump point (or the goal), or `none` when the
-// ray runs into an obstacle or the grid edge.
+// ray runs into an obstacle or the grid edge. The scan walks raw row memory:
+// this loop is where JPS spends its time.
 inline std::int32_t jump_cardinal(const Grid& grid, int r, int c, int dr, int dc, Cell goal,
                                   std::int64_t& checked) {
-    // The two sides perpendicular to the move.
-    const int sr = dc != 0 ? 1 : 0, sc = dr != 0 ? 1 : 0;
-    for (;;) {
-        const int nr = r + dr, nc = c + dc;
-        if (!grid.inside(nr, nc)) return none;
-        ++checked;
-        if (grid.blocked(nr, nc)) return none;
-        if (nr == goal.row && nc == goal.col) return grid.index(nr, nc);
-        if ((grid.free(nr + sr, nc + sc) && !grid.free(r + sr, c + sc)) ||
-            (grid.free(nr - sr, nc - sc) && !grid.free(r - sr, c - sc)))
-            return grid.index(nr, nc);
-        r = nr;
-        c = nc;
+    if (dr == 0) {  // along row r; the sides are rows r - 1 and r + 1
+        const std::uint8_t* row = grid.row_data(r);
+        const std::uint8_t* above = r > 0 ? grid.row_data(r - 1) : nullptr;
+        const std::uint8_t* below = r + 1 < grid.rows() ? grid.row_data(r + 1) : nullptr;
+        const int end = dc > 0 ? grid.cols() : -1;
+        for (int x = c + dc; x != end; x += dc) {
+            ++checked;
+            if (row[x]) return none;
+            if (r == goal.row && x == goal.col) return grid.index(r, x);
+            // Forced: a side cell is free but the one beside it behind us is blocked.
+            if ((above && !above[x] && above[x - dc]) || (below && !below[x] && below[x - dc]))
+                return grid.index(r, x);
+        }
+        return none;
     }
+    // Along column c; the sides are columns c - 1 and c + 1.
+    const bool has_left = c > 0, has_right = c + 1 < grid.cols();
+    const std::ptrdiff_t step = dr * grid.stride();
+    const int end = dr > 0 ? grid.rows() : -1;
+    const std::uint8_t* previous = grid.row_data(r) + c;
+    for (int y = r + dr; y != end; y += dr) {
+        const std::uint8_t* cell = previous + step;
+        ++checked;
+        if (*cell) return none;
+        if (y == goal.row && c == goal.col) return grid.index(y, c);
+        if ((has_left && !cell[-1] && previous[-1]) || (has_right && !cell[1] && previous[1]))
+            return grid.index(y, c);
+        previous = cell;
+    }
+    return none;
 }
 
 // Diagonal jump from (r, c), free, in direction (dr, dc), both non-zero.
