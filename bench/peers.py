@@ -302,6 +302,7 @@ def summary(planners: list[Planner], suite: str) -> list[dict[str, Any]]:
         rows.append({
             "planner": p.name, "rule": p.rule, "optimal": p.optimal, "queries": len(outs),
             "median_ms": 1e3 * statistics.median(times), "p90_ms": 1e3 * pct(times, 90),
+            "mean_ms": 1e3 * statistics.mean(times),
             "vs_astar": statistics.median(times) / ref_median,
             "cost_mean": statistics.mean(r for r in ratios if math.isfinite(r)) if ratios else math.nan,
             "cost_max": max(ratios) if ratios else math.nan, "missed": missed,
@@ -317,16 +318,16 @@ def markdown(planners: list[Planner], suites: list[str]) -> str:
     for suite in suites:
         rows = summary(planners, suite)
         lines += [f"#### {suite}", "",
-                  "| planner | diagonal rule | optimal | queries | median ms | p90 ms | median / rmbcore astar "
-                  "| cost / optimum (mean, max) | expanded (mean) | expanded / astar |",
-                  "|---|---|---|--:|--:|--:|--:|--:|--:|--:|"]
+                  "| planner | diagonal rule | optimal | queries | median ms | p90 ms | mean ms "
+                  "| median / rmbcore astar | cost / optimum (mean, max) | expanded (mean) | expanded / astar |",
+                  "|---|---|---|--:|--:|--:|--:|--:|--:|--:|--:|"]
         for r in rows:
             exp = "—" if r["expanded"] is None else f"{r['expanded']:.0f}"
             exp_ratio = "—" if r["exp_vs_astar"] is None else f"{r['exp_vs_astar']:.3f}"
             missed = f", {r['missed']} missed" if r["missed"] else ""
             lines.append(
                 f"| {r['planner']} | {r['rule']} | {'yes' if r['optimal'] else 'no'} | {r['queries']} | "
-                f"{r['median_ms']:.3f} | {r['p90_ms']:.3f} | {r['vs_astar']:.3f} | "
+                f"{r['median_ms']:.3f} | {r['p90_ms']:.3f} | {r['mean_ms']:.3f} | {r['vs_astar']:.3f} | "
                 f"{r['cost_mean']:.4f}, {r['cost_max']:.4f}{missed} | {exp} | {exp_ratio} |")
         lines.append("")
     return "\n".join(lines)
@@ -338,6 +339,9 @@ def targets(planners: list[Planner], suites: list[str]) -> str:
     def med(name: str, suite: str) -> float:
         return statistics.median(o.seconds for o in by_name[name].results[suite])
 
+    def mean(name: str, suite: str) -> float:
+        return statistics.mean(o.seconds for o in by_name[name].results[suite])
+
     lines = ["| target | suite | measured | met |", "|---|---|---|---|"]
     peers = [p for p in planners if p.optimal and not p.name.startswith("rmbcore") and p.name != "scipy.dijkstra"]
     for suite in [s for s in suites if s.startswith("paper")]:
@@ -346,10 +350,15 @@ def targets(planners: list[Planner], suites: list[str]) -> str:
             fastest = min(times, key=times.get)
             a = med("rmbcore astar", suite) / times[fastest]
             j = med("rmbcore jps", suite) / times[fastest]
+            means = {p.name: mean(p.name, suite) for p in peers if p.results.get(suite)}
+            fastest_mean = min(means, key=means.get)
+            am = mean("rmbcore astar", suite) / means[fastest_mean]
+            jm = mean("rmbcore jps", suite) / means[fastest_mean]
             lines.append(f"| astar median <= 0.5 x fastest optimal peer | {suite} | {a:.3f} x {fastest} "
-                         f"({1e3 * times[fastest]:.3f} ms) | {'yes' if a <= 0.5 else 'no'} |")
-            lines.append(f"| jps median <= 0.1 x fastest optimal peer | {suite} | {j:.3f} x {fastest} | "
-                         f"{'yes' if j <= 0.1 else 'no'} |")
+                         f"({1e3 * times[fastest]:.3f} ms); by mean time {am:.3f} x {fastest_mean} | "
+                         f"{'yes' if a <= 0.5 else 'no'} |")
+            lines.append(f"| jps median <= 0.1 x fastest optimal peer | {suite} | {j:.3f} x {fastest}; "
+                         f"by mean time {jm:.3f} x {fastest_mean} | {'yes' if j <= 0.1 else 'no'} |")
         astar, rmb3 = by_name["rmbcore astar"].results[suite], by_name["rmbcore rmb n=3"].results[suite]
         saved = 1 - sum(o.expanded for o in rmb3) / sum(o.expanded for o in astar)
         worst = max(b.cost / a.cost for a, b in zip(astar, rmb3) if a.cost > 0)
@@ -392,7 +401,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--paper-dir", type=Path, default=SHARED / "motion_planning_datasets")
     parser.add_argument("--movingai-dir", type=Path, default=SHARED / "movingai")
-    parser.add_argument("--per-family", type=int, default=4, help="paper maps per family and size (default 4)")
+    parser.add_argument("--per-family", type=int, default=8, help="paper maps per family and size (default 8)")
     parser.add_argument("--per-map", type=int, default=12, help="MovingAI scenarios per map (default 12)")
     parser.add_argument("--repeat", type=int, default=3, help="runs per query; the fastest counts (default 3)")
     parser.add_argument("--skip", nargs="*", default=[], help="peer names to leave out")
