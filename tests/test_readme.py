@@ -26,8 +26,9 @@ def test_python_examples_run(capsys, tmp_path: Path, monkeypatch) -> None:
                 command = line.split("#")[0].strip()
                 code = re.match(r'python -c "(.*)"$', command).group(1)
                 subprocess.run([sys.executable, "-c", code], check=True, cwd=tmp_path)
+    namespace: dict = {}  # a reader runs the blocks in order, in one session
     for code in found:
-        exec(compile(code, str(README), "exec"), {})
+        exec(compile(code, str(README), "exec"), namespace)
     out = capsys.readouterr().out
     assert "found" in out and "of A*'s nodes" in out
 
