@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 import rmbcore
 from oracle import random_free_cell, random_grid
 

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
 import rmbcore
 from oracle import assert_legal_path, optimal_costs, random_free_cell, random_grid
 from rmbcore import movingai

@@ -11,6 +11,7 @@ import math
 
 import numpy as np
 import pytest
+
 import rmbcore
 from oracle import assert_legal_path, optimal_costs, random_free_cell, random_grid
 
