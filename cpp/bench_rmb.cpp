@@ -4,7 +4,7 @@
 //   ./bench_rmb --maps DIR [--algorithms astar,rmb,...] [--n 1..6] [--alpha A]
 //               [--diagonal RULE] [--heuristic H] [--limit K] [--check] [--out FILE.csv]
 //
-// --check exits non-zero when an optimal planner (astar, dijkstra) differs from
+// --check exits non-zero when an optimal planner (astar, dijkstra, jps) differs from
 // the scenario's optimal length by more than max(1e-3 * ref, 0.006).
 #include <rmb/astar.hpp>
 #include <rmb/movingai.hpp>
@@ -47,7 +47,7 @@ const char* usage =
     "  --n SIZES         motion block sizes for rmb: 3, 1,3,5 or 1..6 (default 1..6)\n"
     "  --alpha A         adaptive-cost weight for rmb (default 0.007)\n"
     "  --limit K         first K scenarios of each map, spread evenly over the file (default: all)\n"
-    "  --check           exit 1 if astar/dijkstra differ from the optimal length\n"
+    "  --check           exit 1 if astar/dijkstra/jps differ from the optimal length\n"
     "  --out FILE.csv    write rows there (default: standard output)\n";
 
 std::vector<std::string> split(const std::string& text, char sep) {
@@ -88,6 +88,7 @@ std::vector<int> parse_sizes(const std::string& text) {
 
 Config parse_args(int argc, char** argv) {
     Config config;
+    bool algorithms_given = false;
     config.base.heuristic = rmb::Heuristic::euclidean;
     for (int i = 1; i < argc; ++i) {
         const std::string flag = argv[i];
@@ -102,6 +103,7 @@ Config parse_args(int argc, char** argv) {
         } else if (flag == "--maps") {
             config.maps = value();
         } else if (flag == "--algorithms") {
+            algorithms_given = true;
             config.algorithms.clear();
             for (const auto& name : split(value(), ',')) config.algorithms.push_back(rmb::from_string<rmb::Algorithm>(name));
             if (config.algorithms.empty()) throw UsageError("--algorithms needs at least one name");
@@ -135,6 +137,14 @@ Config parse_args(int argc, char** argv) {
     if (!fs::is_directory(config.maps)) throw UsageError("--maps: '" + config.maps.string() + "' is not a directory");
     if (config.check && config.base.diagonal != rmb::DiagonalRule::no_corner_cut)
         throw UsageError("--check compares with MovingAI optimal lengths, which use --diagonal no_corner_cut");
+    if (config.base.diagonal != rmb::DiagonalRule::no_corner_cut) {
+        // jps is defined for no corner cutting only: leave it out of the default list.
+        auto& a = config.algorithms;
+        const bool has_jps = std::find(a.begin(), a.end(), rmb::Algorithm::jps) != a.end();
+        if (has_jps && algorithms_given) throw UsageError("jps supports --diagonal no_corner_cut only");
+        a.erase(std::remove(a.begin(), a.end(), rmb::Algorithm::jps), a.end());
+        if (a.empty()) throw UsageError("--algorithms needs at least one name");
+    }
     config.base.validate();
     return config;
 }
@@ -212,7 +222,8 @@ int run(const Config& config) {
                     s.found += r.found();
                     s.time_ms.push_back(r.time_s * 1e3);
                     s.expanded.push_back(static_cast<double>(r.expanded));
-                    const bool optimal = algorithm == rmb::Algorithm::astar || algorithm == rmb::Algorithm::dijkstra;
+                    const bool optimal = algorithm == rmb::Algorithm::astar || algorithm == rmb::Algorithm::dijkstra ||
+                                         algorithm == rmb::Algorithm::jps;
                     if (config.check && optimal) {
                         const double tolerance = std::max(1e-3 * q.optimal_length, 0.006);
                         if (!r.found() || std::abs(r.cost - q.optimal_length) > tolerance) {
