@@ -113,3 +113,14 @@ def test_bad_options_are_refused_before_running() -> None:
         rmbcore.plan_many(np.zeros((3, 3)), [(0, 0)], [(2, 2)], algorithm="nope")
     with pytest.raises(rmbcore.InvalidOptionError, match="jps supports diagonal='no_corner_cut' only"):
         rmbcore.plan_many(np.zeros((3, 3)), [(0, 0)], [(2, 2)], algorithm="jps", diagonal="allow", threads=2)
+
+
+def test_views_and_non_native_dtypes_plan_like_plan() -> None:
+    rng = np.random.default_rng(3)
+    big = random_grid(rng, (80, 90), 0.2)
+    for grid in (big[10:60, 5:70], big[::2, ::3], big.astype(np.float32) * 7):
+        starts = [random_free_cell(rng, np.asarray(grid) != 0) for _ in range(8)]
+        goals = [random_free_cell(rng, np.asarray(grid) != 0) for _ in range(8)]
+        batch = rmbcore.plan_many(grid, starts, goals, algorithm="jps", threads=2)
+        assert [fields(r) for r in batch] == [fields(rmbcore.plan(grid, s, g, algorithm="jps"))
+                                              for s, g in zip(starts, goals)]
