@@ -18,8 +18,8 @@
 // `densify` yields a chain of legal single moves.
 //
 // Metrics: expanded = jump points taken from OPEN and expanded (the goal, once
-// taken, ends the search and is not counted); generated = pushes onto OPEN;
-// checked = cells stepped onto while jumping.
+// taken or settled, ends the search and is not counted); generated = pushes
+// onto OPEN; checked = cells stepped onto while jumping.
 #pragma once
 
 #include <cstdint>
@@ -111,8 +111,14 @@ inline Result jps_search(const Grid& grid, Workspace& ws, Cell start, Cell goal,
     const auto h = [&](Cell q) { return heuristic_distance(heuristic, q, goal); };
 
     std::int32_t current = grid.index(start);
-    double current_g = 0.0;
+    double current_g = 0.0, current_f = 0.0;
     Cell cn = start;
+    // The goal is settled once its g is no more than the f of the node being
+    // expanded: that f was the least in OPEN and, the heuristic being
+    // consistent, no node found later has a smaller one, so no path can be
+    // shorter. The search then ends without scanning cn's other directions
+    // (on a straight, open query that is most of the work).
+    bool goal_settled = false;
     // Relaxes the jump point `j`, reached from `cn` by a straight segment.
     const auto relax = [&](std::int32_t j) {
         if (j == none || state.closed(j)) return;
@@ -124,11 +130,35 @@ inline Result jps_search(const Grid& grid, Workspace& ws, Cell start, Cell goal,
             state.set(j, g, current);
             open.push(g + h(q), g, j);
             ++result.generated;
+            if (j == goal_index && g <= current_f) goal_settled = true;
         }
     };
+    // Jumps from cn in direction (dr, dc); true once the goal is settled.
     const auto jump = [&](int dr, int dc) {
         relax(dr != 0 && dc != 0 ? jump_diagonal(grid, cn.row, cn.col, dr, dc, goal, result.checked)
                                  : jump_cardinal(grid, cn.row, cn.col, dr, dc, goal, result.checked));
+        return goal_settled;
+    };
+    // The pruned successors of cn (the start has all eight directions).
+    const auto expand = [&]() {
+        const std::int32_t parent = state.parent(current);
+        if (parent == SearchState::no_parent) {
+            for (const auto& [dr, dc] : motion_model)
+                if (jump(dr, dc)) return true;
+            return false;
+        }
+        const Cell p = grid.cell(parent);
+        const int dr = sign(cn.row - p.row), dc = sign(cn.col - p.col);
+        if (dr != 0 && dc != 0) return jump(dr, 0) || jump(0, dc) || jump(dr, dc);
+        if (jump(dr, dc)) return true;
+        const int sr = dc != 0 ? 1 : 0, sc = dr != 0 ? 1 : 0;
+        for (const int side : {+1, -1}) {
+            const int ar = side * sr, ac = side * sc;
+            // Forced: the diagonal from the cell behind to cn + side would cut a corner.
+            if (grid.free(cn.row + ar, cn.col + ac) && !grid.free(cn.row - dr + ar, cn.col - dc + ac))
+                if (jump(ar, ac) || jump(dr + ar, dc + ac)) return true;
+        }
+        return false;
     };
 
     state.set(current, 0.0, SearchState::no_parent);
@@ -138,41 +168,19 @@ inline Result jps_search(const Grid& grid, Workspace& ws, Cell start, Cell goal,
     while (!open.empty()) {
         const OpenEntry entry = open.pop();
         if (state.closed(entry.index) || entry.g != state.g(entry.index)) continue;  // stale
-        if (entry.index == goal_index) {
-            result.status = Status::found;
-            result.waypoints = reconstruct(grid, state, goal_index);
-            return result;
+        if (entry.index != goal_index) {
+            current = entry.index;
+            current_g = entry.g;
+            current_f = entry.f;
+            state.close(current);
+            ++result.expanded;
+            cn = grid.cell(current);
+            if (options.record_expanded) result.expanded_cells.push_back(cn);
+            if (!expand()) continue;
         }
-        current = entry.index;
-        current_g = entry.g;
-        state.close(current);
-        ++result.expanded;
-        cn = grid.cell(current);
-        if (options.record_expanded) result.expanded_cells.push_back(cn);
-
-        const std::int32_t parent = state.parent(current);
-        if (parent == SearchState::no_parent) {
-            for (const auto& [dr, dc] : motion_model) jump(dr, dc);
-            continue;
-        }
-        const Cell p = grid.cell(parent);
-        const int dr = sign(cn.row - p.row), dc = sign(cn.col - p.col);
-        if (dr != 0 && dc != 0) {
-            jump(dr, 0);
-            jump(0, dc);
-            jump(dr, dc);
-            continue;
-        }
-        jump(dr, dc);
-        const int sr = dc != 0 ? 1 : 0, sc = dr != 0 ? 1 : 0;
-        for (const int side : {+1, -1}) {
-            const int ar = side * sr, ac = side * sc;
-            // Forced: the diagonal from the cell behind to cn + side would cut a corner.
-            if (grid.free(cn.row + ar, cn.col + ac) && !grid.free(cn.row - dr + ar, cn.col - dc + ac)) {
-                jump(ar, ac);
-                jump(dr + ar, dc + ac);
-            }
-        }
+        result.status = Status::found;
+        result.waypoints = reconstruct(grid, state, goal_index);
+        return result;
     }
     result.status = Status::no_path;  // JPS is complete: OPEN ran dry, so no path exists
     return result;
