@@ -47,6 +47,17 @@ def test_open_row_is_one_jump() -> None:
     assert r.expanded == 1  # only the start is expanded; the goal ends the search
 
 
+def test_goal_settled_on_a_straight_line_ends_the_search() -> None:
+    # From (2, 0) the start's directions run in motion-model order: south scans
+    # (3, 0) and (4, 0) and finds nothing; east reaches the goal with g = 9,
+    # equal to the start's f = h = 9, so no shorter path can exist and the
+    # other six directions are never scanned: 2 + 9 cells checked.
+    grid = np.zeros((5, 10), bool)
+    r = rmbcore.plan(grid, (2, 0), (2, 9), algorithm="jps")
+    assert r.path.tolist() == [[2, 0], [2, 9]]
+    assert (r.expanded, r.generated, r.checked) == (1, 2, 11)
+
+
 def test_open_diagonal_is_one_jump() -> None:
     grid = np.zeros((8, 8), bool)
     r = rmbcore.plan(grid, (0, 0), (7, 7), algorithm="jps")
