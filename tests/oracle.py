@@ -13,6 +13,19 @@ CARDINAL = [(1, 0), (0, 1), (-1, 0), (0, -1)]
 DIAGONAL = [(-1, -1), (-1, 1), (1, -1), (1, 1)]
 
 
+def movingai_tolerance(ref: float) -> float:
+    """How far a cost may be from a MovingAI optimal length: the files print lengths
+    to 2 decimals (bg512) or about 6 significant digits (the 2011 files)."""
+    return max(1e-3 * ref, 0.006)
+
+
+def spread(scenarios, count: int, offset: float = 0.0):
+    """``count`` scenarios spread evenly over the file's buckets, starting ``offset`` of a step in."""
+    ordered = sorted(scenarios, key=lambda s: (s.bucket, s.line))
+    step = max(1, len(ordered) // count)
+    return ordered[int(step * offset) :: step][:count]
+
+
 def grid_graph(grid: np.ndarray, diagonal: str):
     """The 8-connected (or 4-connected) move graph of a grid as a scipy CSR matrix."""
     from scipy.sparse import csr_matrix

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 import rmbcore
-from oracle import assert_legal_path, optimal_costs, random_free_cell, random_grid
+from oracle import assert_legal_path, movingai_tolerance, optimal_costs, random_free_cell, random_grid, spread
 from rmbcore import movingai
 
 SQRT2 = math.sqrt(2.0)
@@ -217,24 +217,12 @@ def test_mazes_and_rooms_against_the_oracle() -> None:
 PER_MAP = 50
 
 
-def tolerance(ref: float) -> float:
-    # The files print lengths to 2 decimals (bg512) or ~6 significant digits (2011 files).
-    return max(1e-3 * ref, 0.006)
-
-
-def spread(scenarios, count):
-    """``count`` scenarios spread evenly over the buckets, offset by half a step."""
-    ordered = sorted(scenarios, key=lambda s: (s.bucket, s.line))
-    step = max(1, len(ordered) // count)
-    return ordered[step // 2 :: step][:count]
-
-
 def test_movingai_optimal_lengths(movingai_dir: Path) -> None:
     maps = sorted(p for p in movingai_dir.glob("*.map") if Path(f"{p}.scen").exists())
     assert maps
     for map_path in maps:
         grid, scenarios = movingai.read_map_and_scen(map_path)
-        sample = spread(scenarios, PER_MAP)
+        sample = spread(scenarios, PER_MAP, offset=0.5)  # other lines than test_movingai's
         assert len(sample) >= 50, map_path.name
         assert len({s.bucket for s in sample}) >= min(10, len({s.bucket for s in scenarios}))
         planner = rmbcore.Planner(grid)
@@ -242,7 +230,8 @@ def test_movingai_optimal_lengths(movingai_dir: Path) -> None:
             r = planner.plan(s.start, s.goal, algorithm="jps")
             where = f"{map_path.name}:{s.line}"
             assert r.found, where
-            assert abs(r.cost - s.optimal_length) <= tolerance(s.optimal_length), (where, r.cost, s.optimal_length)
+            error = abs(r.cost - s.optimal_length)
+            assert error <= movingai_tolerance(s.optimal_length), (where, r.cost, s.optimal_length)
             assert_straight_segments(r.path)
         # The legality check is slow in Python: do it for a few long queries per map.
         for s in sample[-3:]:

@@ -19,20 +19,10 @@ from pathlib import Path
 import pytest
 
 import rmbcore
+from oracle import movingai_tolerance, spread
 from rmbcore import movingai
 
 PER_MAP = 60
-
-
-def tolerance(ref: float) -> float:
-    return max(1e-3 * ref, 0.006)
-
-
-def spread(scenarios, count):
-    """`count` scenarios spread evenly over the file, so every bucket range is sampled."""
-    ordered = sorted(scenarios, key=lambda s: (s.bucket, s.line))
-    step = max(1, len(ordered) // count)
-    return ordered[::step][:count]
 
 
 def map_files(directory: Path):
@@ -56,7 +46,7 @@ def test_every_map_matches_published_optimal_lengths(movingai_dir: Path) -> None
                     r = planner.plan(s.start, s.goal, algorithm=algorithm, heuristic=heuristic)
                     where = f"{map_path.name}:{s.line} {algorithm}/{heuristic}"
                     assert r.found, where
-                    assert abs(r.cost - s.optimal_length) <= tolerance(s.optimal_length), (
+                    assert abs(r.cost - s.optimal_length) <= movingai_tolerance(s.optimal_length), (
                         where, r.cost, s.optimal_length)
 
 
@@ -68,7 +58,7 @@ def test_rmb_on_movingai_is_valid_and_never_below_optimal(movingai_dir: Path) ->
             for n in (2, 3, 6):
                 r = planner.plan(s.start, s.goal, algorithm="rmb", n=n)
                 assert r.found, (map_path.name, s.line, n)
-                assert r.cost >= s.optimal_length - tolerance(s.optimal_length)
+                assert r.cost >= s.optimal_length - movingai_tolerance(s.optimal_length)
 
 
 def bench_rmb_executable(tmp_path_factory) -> str:
@@ -103,7 +93,7 @@ def test_bench_rmb_check_passes(movingai_dir: Path, tmp_path: Path, tmp_path_fac
     assert len(rows) == n_maps * 50 * 3
     for row in rows:
         if row["algorithm"] in ("astar", "dijkstra"):
-            assert abs(float(row["cost"]) - float(row["ref_cost"])) <= tolerance(float(row["ref_cost"]))
+            assert abs(float(row["cost"]) - float(row["ref_cost"])) <= movingai_tolerance(float(row["ref_cost"]))
 
 
 def test_bench_rmb_check_catches_a_wrong_reference(tmp_path: Path, tmp_path_factory) -> None:

@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
 import rmbcore
 from rmbcore import report
 from rmbcore.movingai import write_map, write_scen
