@@ -46,6 +46,7 @@ import numpy as np
 
 import rmbcore
 from rmbcore import datasets, movingai
+from rmbcore.experiment import machine_description
 
 ROOT = Path(__file__).resolve().parent.parent
 SHARED = Path(os.environ.get("RMBCORE_SHARED_DATASETS", ROOT.parent / "shared" / "datasets"))
@@ -385,16 +386,7 @@ def versions() -> str:
             found.append(f"{n} {metadata.version(n)}")
         except metadata.PackageNotFoundError:
             pass
-    cpu = platform.processor() or platform.machine()
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    return (f"{cpu}, {os.cpu_count()} cores; Python {platform.python_version()}; "
-            + ", ".join(found))
+    return f"{machine_description()}; Python {platform.python_version()}; " + ", ".join(found)
 
 
 def main(argv: list[str] | None = None) -> int:
