@@ -124,3 +124,18 @@ def test_views_and_non_native_dtypes_plan_like_plan() -> None:
         batch = rmbcore.plan_many(grid, starts, goals, algorithm="jps", threads=2)
         assert [fields(r) for r in batch] == [fields(rmbcore.plan(grid, s, g, algorithm="jps"))
                                               for s, g in zip(starts, goals)]
+
+
+def test_robot_radius_is_applied_once_and_checked_per_query() -> None:
+    grid = np.zeros((30, 30), bool)
+    grid[10:20, 15] = True
+    starts, goals = [(0, 0), (29, 0), (15, 5)], [(29, 29), (0, 29), (15, 25)]
+    batch = rmbcore.plan_many(grid, starts, goals, algorithm="astar", robot_radius=2.5, threads=2)
+    for r, s, g in zip(batch, starts, goals):
+        one = rmbcore.plan(grid, s, g, algorithm="astar", robot_radius=2.5)
+        assert (r.status, r.expanded, r.path.tolist()) == (one.status, one.expanded, one.path.tolist())
+    # (15, 13) is free but 2 cells from the wall: inside a 2.5-cell radius
+    with pytest.raises(rmbcore.BlockedCellError, match=r"query 1: goal \(15, 13\) is free, but within the robot"):
+        rmbcore.plan_many(grid, [(0, 0), (1, 1)], [(2, 2), (15, 13)], robot_radius=2.5)
+    with pytest.raises(rmbcore.OutOfGridError, match=r"query 0: start \(40, 0\) is outside"):
+        rmbcore.plan_many(grid, [(40, 0)], [(2, 2)], robot_radius=2.5)

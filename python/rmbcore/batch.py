@@ -59,7 +59,9 @@ def _check_queries(grid: np.ndarray, cells: np.ndarray, what: str) -> None:
         raise BlockedCellError(f"query {i}: {what} {tuple(cells[i].tolist())} is an obstacle")
 
 
-def plan_many(grid: Any, starts: Any, goals: Any, *, threads: int = 0, **options: Any) -> list[PlanResult]:
+def plan_many(
+    grid: Any, starts: Any, goals: Any, *, threads: int = 0, robot_radius: float = 0.0, **options: Any
+) -> list[PlanResult]:
     """Plan many queries on one grid across threads.
 
     Parameters
@@ -71,6 +73,10 @@ def plan_many(grid: Any, starts: Any, goals: Any, *, threads: int = 0, **options
     threads : int
         Number of worker threads; ``0`` (default) uses every core
         (``std::thread::hardware_concurrency``). Never more than ``K`` are started.
+    robot_radius : float
+        As for :func:`rmbcore.plan`: the obstacles are grown once by this radius
+        (metres for a GridMap, cells for an array) and every start and goal is
+        checked against the grown grid.
     **options
         The planner options of :func:`rmbcore.plan` (``algorithm``, ``n``,
         ``alpha``, ``heuristic``, ``diagonal``, ``complete``, ``weight``,
@@ -107,12 +113,20 @@ def plan_many(grid: Any, starts: Any, goals: Any, *, threads: int = 0, **options
         raise TypeError(f"threads must be an integer >= 0 (0 = all cores), got {threads!r}")
     if threads < 0:
         raise InvalidOptionError(f"threads must be >= 0 (0 = all cores), got {threads}")
-    array = as_grid(grid)
     opts = make_options(**options)
     s = _as_cells(starts, "starts")
     g = _as_cells(goals, "goals")
     if len(s) != len(g):
         raise InvalidOptionError(f"starts and goals differ in length: {len(s)} and {len(g)}")
+    if robot_radius:
+        from .geometry import inflated_for_queries
+
+        _check_queries(as_grid(grid), s, "start")
+        _check_queries(as_grid(grid), g, "goal")
+        labelled = [(f"query {i}: {what}", cell) for i in range(len(s)) for what, cell in
+                    (("start", s[i].tolist()), ("goal", g[i].tolist()))]
+        grid = inflated_for_queries(grid, robot_radius, labelled)
+    array = as_grid(grid)
     _check_queries(array, s, "start")
     _check_queries(array, g, "goal")
     raws = _core.plan_many(array, s, g, opts, int(threads))

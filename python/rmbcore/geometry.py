@@ -173,15 +173,26 @@ def inflated_for_planning(
     then on the inflated one, where being blocked raises
     :class:`InflatedCellError`.
     """
+    return inflated_for_queries(grid, robot_radius, [("start", start), ("goal", goal)])
+
+
+def inflated_for_queries(
+    grid: Any, robot_radius: float, labelled_cells: Sequence[tuple[str, Sequence[int]]]
+) -> np.ndarray:
+    """Inflate ``grid`` once for many cells, checked as :func:`inflated_for_planning` checks its two.
+
+    ``labelled_cells`` are ``(label, cell)`` pairs; the label starts the error
+    message (``"start"``, ``"query 3: goal"``).
+    """
     resolution = grid.resolution if isinstance(grid, GridMap) else 1.0
     unit = "m" if isinstance(grid, GridMap) else "cells"
     r = _radius(robot_radius)
     base = as_grid(grid)
-    cells = {what: _as_cell(c, what) for what, c in (("start", start), ("goal", goal))}
-    for what, cell in cells.items():
+    cells = [(what, _as_cell(c, what)) for what, c in labelled_cells]
+    for what, cell in cells:
         _check_cell(base, cell, what)
     inflated = inflate(base, r, resolution)
-    for what, cell in cells.items():
+    for what, cell in cells:
         if inflated[cell]:
             d = nearest_obstacle_distance(base, cell, r / resolution + 1) * resolution
             raise InflatedCellError(
