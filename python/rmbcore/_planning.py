@@ -108,26 +108,17 @@ def make_options(
         pass
     except TypeError:  # an unhashable value; validation names it
         key = None
-    options = _validated_options(
-        algorithm=algorithm, n=n, alpha=alpha, heuristic=heuristic, diagonal=diagonal,
-        complete=complete, weight=weight, record_expanded=record_expanded,
-    )
+    options = _validated_options(*values)
     if key is not None and len(_OPTIONS_CACHE) < _OPTIONS_CACHE_SIZE:
         _OPTIONS_CACHE[key] = options
     return options
 
 
 def _validated_options(
-    *,
-    algorithm: str = "rmb",
-    n: int = 3,
-    alpha: float = 0.007,
-    heuristic: str = "euclidean",
-    diagonal: str = "no_corner_cut",
-    complete: bool = True,
-    weight: float = 1.0,
-    record_expanded: bool = False,
+    algorithm: Any, n: Any, alpha: Any, heuristic: Any, diagonal: Any, complete: Any, weight: Any,
+    record_expanded: Any,
 ) -> _core.Options:
+    # The defaults live in make_options alone; this checks the values it was given.
     if not isinstance(algorithm, str):
         raise TypeError(f"algorithm must be a string, one of {sorted(ALGORITHMS)}; got {algorithm!r}")
     if algorithm not in ALGORITHMS:
