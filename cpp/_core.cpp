@@ -163,6 +163,7 @@ std::vector<rmb::Cell> cells_of(const py::array_t<std::int64_t, py::array::c_sty
 // Many queries on one grid across `threads` std::threads (0 = all cores), the
 // GIL released. Each thread owns one rmb::Planner, reused for every query it
 // takes; queries are handed out one at a time, so uneven queries balance.
+// jps_plus builds its jump table once for the batch; the threads share it.
 // A query's result does not depend on which thread ran it or what it ran
 // before, so the results equal one-by-one plan() calls.
 std::vector<rmb::Result> plan_many(const py::array& grid,
@@ -184,6 +185,10 @@ std::vector<rmb::Result> plan_many(const py::array& grid,
     workers = std::max<std::size_t>(1, std::min(workers, count));
 
     py::gil_scoped_release release;
+    // jps_plus: one jump table for the batch, shared read-only by every thread's planner.
+    std::shared_ptr<const rmb::JumpTable> jump_table;
+    if (options.algorithm == rmb::Algorithm::jps_plus && options.diagonal == rmb::DiagonalRule::no_corner_cut)
+        jump_table = std::make_shared<const rmb::JumpTable>(rmb::Grid(view));
     std::atomic<std::size_t> next{0};
     std::vector<std::exception_ptr> errors(count);
     std::atomic<bool> failed{false};
@@ -191,6 +196,7 @@ std::vector<rmb::Result> plan_many(const py::array& grid,
         std::unique_ptr<rmb::Planner> planner;
         try {
             planner = std::make_unique<rmb::Planner>(view);
+            if (jump_table) planner->share_jump_table(jump_table);
         } catch (...) {
             errors[0] = std::current_exception();
             failed = true;

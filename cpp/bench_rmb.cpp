@@ -4,12 +4,16 @@
 //   ./bench_rmb --maps DIR [--algorithms astar,rmb,...] [--n 1..6] [--alpha A]
 //               [--diagonal RULE] [--heuristic H] [--limit K] [--check] [--out FILE.csv]
 //
-// --check exits non-zero when an optimal planner (astar, dijkstra, jps) differs from
-// the scenario's optimal length by more than max(1e-3 * ref, 0.006).
+// --check exits non-zero when an optimal planner (astar, dijkstra, jps, jps_plus)
+// differs from the scenario's optimal length by more than max(1e-3 * ref, 0.006).
+// Per-grid tables (jps's bit-packed grid, jps_plus's jump table) are built
+// before a map's queries, untimed; their build time and size go to stderr as
+// "bench_rmb: table MAP NAME build_ms X bytes_per_cell Y".
 #include <rmb/astar.hpp>
 #include <rmb/movingai.hpp>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -47,7 +51,7 @@ const char* usage =
     "  --n SIZES         motion block sizes for rmb: 3, 1,3,5 or 1..6 (default 1..6)\n"
     "  --alpha A         adaptive-cost weight for rmb (default 0.007)\n"
     "  --limit K         first K scenarios of each map, spread evenly over the file (default: all)\n"
-    "  --check           exit 1 if astar/dijkstra/jps differ from the optimal length\n"
+    "  --check           exit 1 if astar/dijkstra/jps/jps_plus differ from the optimal length\n"
     "  --out FILE.csv    write rows there (default: standard output)\n";
 
 std::vector<std::string> split(const std::string& text, char sep) {
@@ -138,11 +142,14 @@ Config parse_args(int argc, char** argv) {
     if (config.check && config.base.diagonal != rmb::DiagonalRule::no_corner_cut)
         throw UsageError("--check compares with MovingAI optimal lengths, which use --diagonal no_corner_cut");
     if (config.base.diagonal != rmb::DiagonalRule::no_corner_cut) {
-        // jps is defined for no corner cutting only: leave it out of the default list.
+        // jps and jps_plus are defined for no corner cutting only: leave them out of the default list.
         auto& a = config.algorithms;
-        const bool has_jps = std::find(a.begin(), a.end(), rmb::Algorithm::jps) != a.end();
-        if (has_jps && algorithms_given) throw UsageError("jps supports --diagonal no_corner_cut only");
-        a.erase(std::remove(a.begin(), a.end(), rmb::Algorithm::jps), a.end());
+        for (const auto jps : {rmb::Algorithm::jps, rmb::Algorithm::jps_plus}) {
+            const bool has_jps = std::find(a.begin(), a.end(), jps) != a.end();
+            if (has_jps && algorithms_given)
+                throw UsageError(rmb::to_string(jps) + " supports --diagonal no_corner_cut only");
+            a.erase(std::remove(a.begin(), a.end(), jps), a.end());
+        }
         if (a.empty()) throw UsageError("--algorithms needs at least one name");
     }
     config.base.validate();
@@ -197,6 +204,22 @@ int run(const Config& config) {
         const auto queries = sample(rmb::movingai::read_scen(scen_path.string(), &map), config.limit);
         rmb::Planner planner(map.cells);
         const std::string map_name = map_path.filename().string();
+        const auto uses = [&](rmb::Algorithm a) {
+            return std::find(config.algorithms.begin(), config.algorithms.end(), a) != config.algorithms.end();
+        };
+        const double cells = static_cast<double>(planner.grid().size());
+        if (uses(rmb::Algorithm::jps)) {
+            const auto t0 = std::chrono::steady_clock::now();
+            const auto bytes = static_cast<double>(planner.bit_grids().bytes());
+            const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+            std::fprintf(stderr, "bench_rmb: table %s jps build_ms %.3f bytes_per_cell %.3f\n", map_name.c_str(), ms,
+                         bytes / cells);
+        }
+        if (uses(rmb::Algorithm::jps_plus)) {
+            const auto& table = *planner.jump_table();
+            std::fprintf(stderr, "bench_rmb: table %s jps_plus build_ms %.3f bytes_per_cell %zu\n", map_name.c_str(),
+                         table.build_seconds() * 1e3, table.bytes_per_cell());
+        }
         for (std::size_t id = 0; id < queries.size(); ++id) {
             const auto& q = queries[id];
             for (const auto algorithm : config.algorithms) {
@@ -223,7 +246,7 @@ int run(const Config& config) {
                     s.time_ms.push_back(r.time_s * 1e3);
                     s.expanded.push_back(static_cast<double>(r.expanded));
                     const bool optimal = algorithm == rmb::Algorithm::astar || algorithm == rmb::Algorithm::dijkstra ||
-                                         algorithm == rmb::Algorithm::jps;
+                                         algorithm == rmb::Algorithm::jps || algorithm == rmb::Algorithm::jps_plus;
                     if (config.check && optimal) {
                         const double tolerance = std::max(1e-3 * q.optimal_length, 0.006);
                         if (!r.found() || std::abs(r.cost - q.optimal_length) > tolerance) {

@@ -13,8 +13,10 @@
 // See types.hpp for the registry and options, planner.hpp for Planner.
 #pragma once
 
+#include "bitgrid.hpp"
 #include "grid.hpp"
 #include "jps.hpp"
+#include "jps_plus.hpp"
 #include "motion_block.hpp"
 #include "planner.hpp"
 #include "search_state.hpp"

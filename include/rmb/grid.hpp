@@ -21,6 +21,7 @@ using GridMatrix = Eigen::Matrix<std::uint8_t, Eigen::Dynamic, Eigen::Dynamic, E
 using GridView = Eigen::Ref<const GridMatrix, 0, Eigen::OuterStride<>>;
 
 inline constexpr double sqrt2 = 1.41421356237309504880;
+inline constexpr double search_sqrt2 = static_cast<double>(1.41421356237309504880f);
 
 // The motion model of Eq. 1, in the paper's order, as (d_row, d_col):
 // four cardinal moves, then four diagonal ones.

@@ -17,6 +17,22 @@
 // jump points joined by straight cardinal or diagonal segments, so
 // `densify` yields a chain of legal single moves.
 //
+// Jumps are bit-parallel (Harabor & Grastien, "Improving Jump Point Search",
+// ICAPS 2014): the grid is packed one bit per cell, with a transposed copy for
+// vertical jumps (bitgrid.hpp, built once per grid by the Planner), and a
+// cardinal jump looks at 64 cells per word. The search itself is
+// `jump_point_search`, shared with JPS+ (jps_plus.hpp), which answers the same
+// jumps from a precomputed table.
+//
+// Search costs: a diagonal step costs `search_sqrt2` (sqrt 2 rounded to float
+// precision), so sums of moves and the octile heuristic are exact in double
+// and nodes of equal f compare equal; the larger-g tie-break then decides
+// them, not rounding noise. The path's reported cost is still its exact
+// Euclidean length. With the Euclidean heuristic (exact sqrt) h may exceed the
+// search distance by at most 1.7e-8 of it; a path found is then within that
+// much of the search optimum, far below the gap between two paths of different
+// length on any grid of fewer than about 2,500 moves per path.
+//
 // Metrics: expanded = jump points taken from OPEN and expanded (the goal, once
 // taken or settled, ends the search and is not counted); generated = pushes
 // onto OPEN; checked = cells stepped onto while jumping.
@@ -26,6 +42,7 @@
 #include <cstdlib>
 #include <string>
 
+#include "bitgrid.hpp"
 #include "grid.hpp"
 #include "workspace.hpp"
 
@@ -35,80 +52,91 @@ namespace jps_detail {
 
 inline constexpr std::int32_t none = -1;
 
-// Cardinal jump from (r, c), free, in direction (dr, dc) with one of them 0.
-// Returns the index of the first jump point (or the goal), or `none` when the
-// ray runs into an obstacle or the grid edge. The scan walks raw row memory:
-// this loop is where JPS spends its time.
-inline std::int32_t jump_cardinal(const Grid& grid, int r, int c, int dr, int dc, Cell goal,
-                                  std::int64_t& checked) {
-    if (dr == 0) {  // along row r; the sides are rows r - 1 and r + 1
-        const std::uint8_t* row = grid.row_data(r);
-        const std::uint8_t* above = r > 0 ? grid.row_data(r - 1) : nullptr;
-        const std::uint8_t* below = r + 1 < grid.rows() ? grid.row_data(r + 1) : nullptr;
-        const int end = dc > 0 ? grid.cols() : -1;
-        for (int x = c + dc; x != end; x += dc) {
-            ++checked;
-            if (row[x]) return none;
-            if (r == goal.row && x == goal.col) return grid.index(r, x);
-            // Forced: a side cell is free but the one beside it behind us is blocked.
-            if ((above && !above[x] && above[x - dc]) || (below && !below[x] && below[x - dc]))
-                return grid.index(r, x);
-        }
-        return none;
-    }
-    // Along column c; the sides are columns c - 1 and c + 1.
-    const bool has_left = c > 0, has_right = c + 1 < grid.cols();
-    const std::ptrdiff_t step = dr * grid.stride();
-    const int end = dr > 0 ? grid.rows() : -1;
-    const std::uint8_t* previous = grid.row_data(r) + c;
-    for (int y = r + dr; y != end; y += dr) {
-        const std::uint8_t* cell = previous + step;
-        ++checked;
-        if (*cell) return none;
-        if (y == goal.row && c == goal.col) return grid.index(y, c);
-        if ((has_left && !cell[-1] && previous[-1]) || (has_right && !cell[1] && previous[1]))
-            return grid.index(y, c);
-        previous = cell;
-    }
-    return none;
-}
-
-// Diagonal jump from (r, c), free, in direction (dr, dc), both non-zero.
-inline std::int32_t jump_diagonal(const Grid& grid, int r, int c, int dr, int dc, Cell goal,
-                                  std::int64_t& checked) {
-    for (;;) {
-        if (!grid.free(r + dr, c) || !grid.free(r, c + dc)) return none;
-        const int nr = r + dr, nc = c + dc;
-        if (!grid.inside(nr, nc)) return none;
-        ++checked;
-        if (grid.blocked(nr, nc)) return none;
-        if (nr == goal.row && nc == goal.col) return grid.index(nr, nc);
-        if (jump_cardinal(grid, nr, nc, dr, 0, goal, checked) != none ||
-            jump_cardinal(grid, nr, nc, 0, dc, goal, checked) != none)
-            return grid.index(nr, nc);
-        r = nr;
-        c = nc;
-    }
-}
-
 inline int sign(int v) { return (v > 0) - (v < 0); }
+
+// The octile distance with diagonal steps of search_sqrt2: exact in double.
+inline double search_octile(Cell a, Cell b) {
+    const int dr = std::abs(a.row - b.row), dc = std::abs(a.col - b.col);
+    const int lo = dr < dc ? dr : dc, hi = dr < dc ? dc : dr;
+    return (search_sqrt2 - 1.0) * lo + hi;
+}
+
+inline void require_no_corner_cut(const char* algorithm, const Options& options) {
+    if (options.diagonal != DiagonalRule::no_corner_cut)
+        throw InvalidOption(std::string(algorithm) + " supports diagonal='no_corner_cut' only, got diagonal='" +
+                            to_string(options.diagonal) + "'");
+}
 
 }  // namespace jps_detail
 
-inline Result jps_search(const Grid& grid, Workspace& ws, Cell start, Cell goal, const Options& options) {
+// The jumps of online JPS on a bit-packed grid. A jump from a free cell
+// returns the index of the first jump point (or the goal) in its direction,
+// or jps_detail::none when the ray runs into an obstacle or the grid edge.
+class OnlineJumps {
+  public:
+    OnlineJumps(const Grid& grid, const BitGrids& bits, Cell goal) : grid_(grid), bits_(bits), goal_(goal) {}
+
+    bool free(int r, int c) const { return bits_.cells.free(r, c); }
+
+    // (dr, dc) cardinal: one of them is 0.
+    std::int32_t cardinal(int r, int c, int dr, int dc, std::int64_t& checked) const {
+        bool free_cell = false;
+        if (dr == 0) {
+            const BitGrid& b = bits_.cells;
+            const int target = goal_.row == r ? goal_.col : no_target;
+            const int i = dc > 0 ? scan_line<true>(b.row(r), b.row(r - 1), b.row(r + 1), c, target, &free_cell)
+                                 : scan_line<false>(b.row(r), b.row(r - 1), b.row(r + 1), c, target, &free_cell);
+            const int x = c + dc * i;
+            checked += i - (x < 0 || x >= grid_.cols());  // the edge is not a cell
+            return free_cell ? grid_.index(r, x) : jps_detail::none;
+        }
+        const BitGrid& t = bits_.transposed;
+        const int target = goal_.col == c ? goal_.row : no_target;
+        const int i = dr > 0 ? scan_line<true>(t.row(c), t.row(c - 1), t.row(c + 1), r, target, &free_cell)
+                             : scan_line<false>(t.row(c), t.row(c - 1), t.row(c + 1), r, target, &free_cell);
+        const int y = r + dr * i;
+        checked += i - (y < 0 || y >= grid_.rows());
+        return free_cell ? grid_.index(y, c) : jps_detail::none;
+    }
+
+    // (dr, dc) diagonal: both non-zero. Stops at a cell from which a cardinal
+    // jump along either component finds a jump point or the goal.
+    std::int32_t diagonal(int r, int c, int dr, int dc, std::int64_t& checked) const {
+        for (;;) {
+            if (!free(r + dr, c) || !free(r, c + dc)) return jps_detail::none;
+            r += dr;
+            c += dc;
+            ++checked;
+            if (!free(r, c)) return jps_detail::none;
+            if (r == goal_.row && c == goal_.col) return grid_.index(r, c);
+            if (cardinal(r, c, dr, 0, checked) != jps_detail::none ||
+                cardinal(r, c, 0, dc, checked) != jps_detail::none)
+                return grid_.index(r, c);
+        }
+    }
+
+  private:
+    const Grid& grid_;
+    const BitGrids& bits_;
+    Cell goal_;
+};
+
+// Best-first search over jump points, generic over the jumps (OnlineJumps,
+// or JPS+'s TableJumps): `jumps.free(r, c)`, `jumps.cardinal(...)` and
+// `jumps.diagonal(...)` as in OnlineJumps. The caller has checked the options.
+template <class Jumps>
+Result jump_point_search(const Grid& grid, Workspace& ws, const Jumps& jumps, Cell start, Cell goal,
+                         const Options& options) {
     using namespace jps_detail;
-    if (options.diagonal != DiagonalRule::no_corner_cut)
-        throw InvalidOption("jps supports diagonal='no_corner_cut' only, got diagonal='" +
-                            to_string(options.diagonal) + "'");
     Result result;
     auto& state = ws.state;
     auto& open = ws.open;
     state.begin();
     open.clear();
 
-    const Heuristic heuristic = options.heuristic;
+    const bool octile_h = options.heuristic == Heuristic::octile;
     const std::int32_t goal_index = grid.index(goal);
-    const auto h = [&](Cell q) { return heuristic_distance(heuristic, q, goal); };
+    const auto h = [&](Cell q) { return octile_h ? search_octile(q, goal) : euclidean(q, goal); };
 
     std::int32_t current = grid.index(start);
     double current_g = 0.0, current_f = 0.0;
@@ -124,7 +152,7 @@ inline Result jps_search(const Grid& grid, Workspace& ws, Cell start, Cell goal,
         if (j == none || state.closed(j)) return;
         const Cell q = grid.cell(j);
         const int lr = std::abs(q.row - cn.row), lc = std::abs(q.col - cn.col);
-        const double step = lr == 0 ? lc : (lc == 0 ? lr : sqrt2 * lr);  // lr == lc on a diagonal
+        const double step = lr == 0 ? lc : (lc == 0 ? lr : search_sqrt2 * lr);  // lr == lc on a diagonal
         const double g = current_g + step;
         if (g < state.g(j)) {
             state.set(j, g, current);
@@ -135,8 +163,8 @@ inline Result jps_search(const Grid& grid, Workspace& ws, Cell start, Cell goal,
     };
     // Jumps from cn in direction (dr, dc); true once the goal is settled.
     const auto jump = [&](int dr, int dc) {
-        relax(dr != 0 && dc != 0 ? jump_diagonal(grid, cn.row, cn.col, dr, dc, goal, result.checked)
-                                 : jump_cardinal(grid, cn.row, cn.col, dr, dc, goal, result.checked));
+        relax(dr != 0 && dc != 0 ? jumps.diagonal(cn.row, cn.col, dr, dc, result.checked)
+                                 : jumps.cardinal(cn.row, cn.col, dr, dc, result.checked));
         return goal_settled;
     };
     // The pruned successors of cn (the start has all eight directions).
@@ -155,7 +183,7 @@ inline Result jps_search(const Grid& grid, Workspace& ws, Cell start, Cell goal,
         for (const int side : {+1, -1}) {
             const int ar = side * sr, ac = side * sc;
             // Forced: the diagonal from the cell behind to cn + side would cut a corner.
-            if (grid.free(cn.row + ar, cn.col + ac) && !grid.free(cn.row - dr + ar, cn.col - dc + ac))
+            if (jumps.free(cn.row + ar, cn.col + ac) && !jumps.free(cn.row - dr + ar, cn.col - dc + ac))
                 if (jump(ar, ac) || jump(dr + ar, dc + ac)) return true;
         }
         return false;
@@ -184,6 +212,13 @@ inline Result jps_search(const Grid& grid, Workspace& ws, Cell start, Cell goal,
     }
     result.status = Status::no_path;  // JPS is complete: OPEN ran dry, so no path exists
     return result;
+}
+
+// JPS on the bit-packed grid `bits` of `grid` (BitGrids(grid)).
+inline Result jps_search(const Grid& grid, Workspace& ws, const BitGrids& bits, Cell start, Cell goal,
+                         const Options& options) {
+    jps_detail::require_no_corner_cut("jps", options);
+    return jump_point_search(grid, ws, OnlineJumps(grid, bits, goal), start, goal, options);
 }
 
 }  // namespace rmb

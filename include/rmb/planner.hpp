@@ -6,13 +6,20 @@
 // A Planner keeps its buffers between queries on the same grid, so a query
 // allocates nothing proportional to the grid. The grid's memory must outlive
 // the Planner. A Planner is not thread-safe; use one per thread.
+//
+// Per-grid tables are built on the first query that needs them and kept
+// until `rebind`: the bit-packed grid of jps (bitgrid.hpp) and the jump table
+// of jps_plus (jps_plus.hpp). Planners on one grid can share one jump table
+// (`share_jump_table`), read-only.
 #pragma once
 
 #include <chrono>
 #include <limits>
+#include <memory>
 
 #include "grid.hpp"
 #include "jps.hpp"
+#include "jps_plus.hpp"
 #include "motion_block.hpp"
 #include "types.hpp"
 #include "uninformed.hpp"
@@ -30,6 +37,25 @@ class Planner {
     void rebind(const GridView& grid) {
         grid_ = checked(grid);
         workspace_.prepare(grid_);
+        bits_.reset();
+        jump_table_.reset();
+    }
+
+    // The bit-packed grid of jps, built on first use.
+    const BitGrids& bit_grids() {
+        if (!bits_) bits_ = std::make_unique<const BitGrids>(grid_);
+        return *bits_;
+    }
+    // The jump table of jps_plus, built on first use.
+    const std::shared_ptr<const JumpTable>& jump_table() {
+        if (!jump_table_) jump_table_ = std::make_shared<const JumpTable>(grid_);
+        return jump_table_;
+    }
+    // Uses `table`, built for this planner's grid (same shape), until `rebind`.
+    void share_jump_table(std::shared_ptr<const JumpTable> table) {
+        if (!table || table->rows() != grid_.rows() || table->cols() != grid_.cols())
+            throw InvalidOption("share_jump_table: the table was built for another grid shape");
+        jump_table_ = std::move(table);
     }
 
     const Grid& grid() const { return grid_; }
@@ -68,13 +94,16 @@ class Planner {
             case Algorithm::bfs: return bfs_search(grid_, workspace_, start, goal, options);
             case Algorithm::dfs: return dfs_search(grid_, workspace_, start, goal, options);
             case Algorithm::rmb: return rmb_search(grid_, workspace_, start, goal, options);
-            case Algorithm::jps: return jps_search(grid_, workspace_, start, goal, options);
+            case Algorithm::jps: return jps_search(grid_, workspace_, bit_grids(), start, goal, options);
+            case Algorithm::jps_plus: return jps_plus_search(grid_, workspace_, *jump_table(), start, goal, options);
         }
         throw InvalidOption("unknown algorithm");
     }
 
     Grid grid_;
     Workspace workspace_;
+    std::unique_ptr<const BitGrids> bits_;
+    std::shared_ptr<const JumpTable> jump_table_;
 };
 
 // One query on a grid, with fresh buffers. For many queries on one grid,

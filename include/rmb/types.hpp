@@ -29,10 +29,11 @@ struct Cell {
 
 // The algorithm registry. The bindings, the command line and bench_rmb read
 // this list instead of keeping their own.
-enum class Algorithm { astar, dijkstra, bfs, dfs, rmb, jps };
+enum class Algorithm { astar, dijkstra, bfs, dfs, rmb, jps, jps_plus };
 
-inline constexpr std::array<Algorithm, 6> all_algorithms{
-    Algorithm::astar, Algorithm::dijkstra, Algorithm::bfs, Algorithm::dfs, Algorithm::rmb, Algorithm::jps};
+inline constexpr std::array<Algorithm, 7> all_algorithms{
+    Algorithm::astar, Algorithm::dijkstra, Algorithm::bfs, Algorithm::dfs, Algorithm::rmb, Algorithm::jps,
+    Algorithm::jps_plus};
 
 enum class Heuristic { euclidean, octile };
 
@@ -87,13 +88,14 @@ struct NameTable {
     }
 };
 
-inline constexpr NameTable<Algorithm, 6> algorithm_names{
+inline constexpr NameTable<Algorithm, 7> algorithm_names{
     {{{Algorithm::astar, "astar"},
       {Algorithm::dijkstra, "dijkstra"},
       {Algorithm::bfs, "bfs"},
       {Algorithm::dfs, "dfs"},
       {Algorithm::rmb, "rmb"},
-      {Algorithm::jps, "jps"}}},
+      {Algorithm::jps, "jps"},
+      {Algorithm::jps_plus, "jps_plus"}}},
     "algorithm"};
 inline constexpr NameTable<Heuristic, 2> heuristic_names{
     {{{Heuristic::euclidean, "euclidean"}, {Heuristic::octile, "octile"}}}, "heuristic"};
@@ -148,6 +150,9 @@ inline std::string describe(Algorithm a) {
         case Algorithm::jps:
             return "jump point search (Harabor & Grastien): long straight jumps, only jump points "
                    "enter OPEN; optimal, diagonal='no_corner_cut' only";
+        case Algorithm::jps_plus:
+            return "JPS+ (Rabin & Sturtevant): jump point search with jump distances precomputed once per "
+                   "grid (16 bytes per cell); optimal, diagonal='no_corner_cut' only";
     }
     return "";
 }
