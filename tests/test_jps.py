@@ -48,14 +48,38 @@ def test_open_row_is_one_jump() -> None:
 
 
 def test_goal_settled_on_a_straight_line_ends_the_search() -> None:
-    # From (2, 0) the start's directions run in motion-model order: south scans
-    # (3, 0) and (4, 0) and finds nothing; east reaches the goal with g = 9,
-    # equal to the start's f = h = 9, so no shorter path can exist and the
-    # other six directions are never scanned: 2 + 9 cells checked.
+    # The goal lies east of the start, a direction the start expands, so the
+    # start first looks for it along the octile path (here the row itself):
+    # 9 cells stepped onto, the goal reached with g = 9, equal to the start's
+    # f = h = 9, so no shorter path can exist and no direction is scanned.
     grid = np.zeros((5, 10), bool)
     r = rmbcore.plan(grid, (2, 0), (2, 9), algorithm="jps")
     assert r.path.tolist() == [[2, 0], [2, 9]]
-    assert (r.expanded, r.generated, r.checked) == (1, 2, 11)
+    assert (r.expanded, r.generated, r.checked) == (1, 2, 9)
+
+
+def test_goal_in_view_along_an_octile_elbow() -> None:
+    # From (0, 0) the goal (3, 7) is seen along 3 diagonal steps to (3, 3),
+    # then 4 east: the goal is the start's only successor, the turn a
+    # waypoint; 3 + 4 cells checked, cost 3 sqrt 2 + 4.
+    grid = np.zeros((6, 9), bool)
+    r = rmbcore.plan(grid, (0, 0), (3, 7), algorithm="jps", heuristic="octile")
+    assert r.path.tolist() == [[0, 0], [3, 3], [3, 7]]
+    assert (r.expanded, r.generated, r.checked) == (1, 2, 7)
+    assert r.cost == pytest.approx(3 * SQRT2 + 4)
+
+
+def test_goal_out_of_view_behind_a_wall_on_the_elbow() -> None:
+    # An obstacle on the cardinal run of the octile elbow: the goal is not in
+    # view from the start and must be reached through jump points.
+    grid = np.zeros((6, 9), bool)
+    grid[3, 5] = True
+    r = rmbcore.plan(grid, (0, 0), (3, 7), algorithm="jps", heuristic="octile")
+    assert r.found and r.expanded > 1
+    costs = optimal_costs(grid, (0, 0), "no_corner_cut")
+    assert r.cost == pytest.approx(costs[3, 7])
+    assert_straight_segments(r.path)
+    assert_legal_path(grid, r.cells(), (0, 0), (3, 7), "no_corner_cut")
 
 
 def test_open_diagonal_is_one_jump() -> None:

@@ -38,6 +38,7 @@
 // onto OPEN; checked = cells stepped onto while jumping.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdlib>
 #include <string>
@@ -115,6 +116,32 @@ class OnlineJumps {
         }
     }
 
+    // Is the octile path from (r, c) to the goal, its diagonal run first,
+    // free? Sets `elbow` to the cell where it turns.
+    bool goal_in_view(int r, int c, Cell& elbow, std::int64_t& checked) const {
+        const int sr = jps_detail::sign(goal_.row - r), sc = jps_detail::sign(goal_.col - c);
+        for (int k = std::min(std::abs(goal_.row - r), std::abs(goal_.col - c)); k > 0; --k) {
+            if (!free(r + sr, c) || !free(r, c + sc) || !free(r + sr, c + sc)) return false;
+            r += sr;
+            c += sc;
+            ++checked;
+        }
+        elbow = {r, c};
+        if (r == goal_.row && c == goal_.col) return true;
+        // A scan whose side rows are the line itself stops at obstacles and the goal only.
+        bool reached = false;
+        if (r == goal_.row) {
+            const std::uint64_t* line = bits_.cells.row(r);
+            checked += sc > 0 ? scan_line<true>(line, line, line, c, goal_.col, &reached)
+                              : scan_line<false>(line, line, line, c, goal_.col, &reached);
+        } else {
+            const std::uint64_t* line = bits_.transposed.row(c);
+            checked += sr > 0 ? scan_line<true>(line, line, line, r, goal_.row, &reached)
+                              : scan_line<false>(line, line, line, r, goal_.row, &reached);
+        }
+        return reached;
+    }
+
   private:
     const Grid& grid_;
     const BitGrids& bits_;
@@ -122,8 +149,15 @@ class OnlineJumps {
 };
 
 // Best-first search over jump points, generic over the jumps (OnlineJumps,
-// or JPS+'s TableJumps): `jumps.free(r, c)`, `jumps.cardinal(...)` and
-// `jumps.diagonal(...)` as in OnlineJumps. The caller has checked the options.
+// or JPS+'s TableJumps): `jumps.free(r, c)`, `jumps.cardinal(...)`,
+// `jumps.diagonal(...)` and `jumps.goal_in_view(...)` as in OnlineJumps. The
+// caller has checked the options.
+//
+// Goal in view (as warthog's JPS does): when the goal lies in one of the
+// pruned successor directions of the node expanded and the octile path to it
+// (diagonal run first, then a cardinal run) is free, the goal is its only
+// successor: no path through the node can be shorter than that octile
+// distance. The turn of that path is inserted as a waypoint.
 template <class Jumps>
 Result jump_point_search(const Grid& grid, Workspace& ws, const Jumps& jumps, Cell start, Cell goal,
                          const Options& options) {
@@ -147,18 +181,24 @@ Result jump_point_search(const Grid& grid, Workspace& ws, const Jumps& jumps, Ce
     // shorter. The search then ends without scanning cn's other directions
     // (on a straight, open query that is most of the work).
     bool goal_settled = false;
-    // Relaxes the jump point `j`, reached from `cn` by a straight segment.
-    const auto relax = [&](std::int32_t j) {
+    // The turn of the goal's current parent link, when it came into view.
+    Cell goal_elbow{-1, -1};
+    // Relaxes the jump point `j`, reached from `cn` by a straight segment
+    // (or, for the goal, by an octile path turning at `elbow`).
+    const auto relax = [&](std::int32_t j, Cell elbow = Cell{-1, -1}) {
         if (j == none || state.closed(j)) return;
         const Cell q = grid.cell(j);
         const int lr = std::abs(q.row - cn.row), lc = std::abs(q.col - cn.col);
-        const double step = lr == 0 ? lc : (lc == 0 ? lr : search_sqrt2 * lr);  // lr == lc on a diagonal
-        const double g = current_g + step;
+        const int lo = std::min(lr, lc);  // lr == lc on a diagonal, lo == 0 on a cardinal segment
+        const double g = current_g + (search_sqrt2 * lo + (lr + lc - 2 * lo));
         if (g < state.g(j)) {
             state.set(j, g, current);
             open.push(g + h(q), g, j);
             ++result.generated;
-            if (j == goal_index && g <= current_f) goal_settled = true;
+            if (j == goal_index) {
+                goal_elbow = elbow;
+                if (g <= current_f) goal_settled = true;
+            }
         }
     };
     // Jumps from cn in direction (dr, dc); true once the goal is settled.
@@ -167,25 +207,46 @@ Result jump_point_search(const Grid& grid, Workspace& ws, const Jumps& jumps, Ce
                                  : jumps.cardinal(cn.row, cn.col, dr, dc, result.checked));
         return goal_settled;
     };
-    // The pruned successors of cn (the start has all eight directions).
+    // The pruned successors of cn (the start has all eight directions);
+    // true once the goal is settled.
     const auto expand = [&]() {
+        Direction directions[8];
+        int count = 0;
         const std::int32_t parent = state.parent(current);
         if (parent == SearchState::no_parent) {
-            for (const auto& [dr, dc] : motion_model)
-                if (jump(dr, dc)) return true;
-            return false;
+            for (const Direction d : motion_model) directions[count++] = d;
+        } else {
+            const Cell p = grid.cell(parent);
+            const int dr = sign(cn.row - p.row), dc = sign(cn.col - p.col);
+            if (dr != 0 && dc != 0) {
+                directions[count++] = {dr, 0};
+                directions[count++] = {0, dc};
+                directions[count++] = {dr, dc};
+            } else {
+                directions[count++] = {dr, dc};
+                const int sr = dc != 0 ? 1 : 0, sc = dr != 0 ? 1 : 0;
+                for (const int side : {+1, -1}) {
+                    const int ar = side * sr, ac = side * sc;
+                    // Forced: the diagonal from the cell behind to cn + side would cut a corner.
+                    if (jumps.free(cn.row + ar, cn.col + ac) && !jumps.free(cn.row - dr + ar, cn.col - dc + ac)) {
+                        directions[count++] = {ar, ac};
+                        directions[count++] = {dr + ar, dc + ac};
+                    }
+                }
+            }
         }
-        const Cell p = grid.cell(parent);
-        const int dr = sign(cn.row - p.row), dc = sign(cn.col - p.col);
-        if (dr != 0 && dc != 0) return jump(dr, 0) || jump(0, dc) || jump(dr, dc);
-        if (jump(dr, dc)) return true;
-        const int sr = dc != 0 ? 1 : 0, sc = dr != 0 ? 1 : 0;
-        for (const int side : {+1, -1}) {
-            const int ar = side * sr, ac = side * sc;
-            // Forced: the diagonal from the cell behind to cn + side would cut a corner.
-            if (jumps.free(cn.row + ar, cn.col + ac) && !jumps.free(cn.row - dr + ar, cn.col - dc + ac))
-                if (jump(ar, ac) || jump(dr + ar, dc + ac)) return true;
-        }
+        const int tr = sign(goal.row - cn.row), tc = sign(goal.col - cn.col);
+        for (int i = 0; i < count; ++i)
+            if (directions[i].dr == tr && directions[i].dc == tc) {
+                Cell elbow;
+                if (jumps.goal_in_view(cn.row, cn.col, elbow, result.checked)) {
+                    relax(goal_index, elbow == cn || elbow == goal ? Cell{-1, -1} : elbow);
+                    return goal_settled;
+                }
+                break;
+            }
+        for (int i = 0; i < count; ++i)
+            if (jump(directions[i].dr, directions[i].dc)) return true;
         return false;
     };
 
@@ -208,6 +269,7 @@ Result jump_point_search(const Grid& grid, Workspace& ws, const Jumps& jumps, Ce
         }
         result.status = Status::found;
         result.waypoints = reconstruct(grid, state, goal_index);
+        if (goal_elbow.row >= 0) result.waypoints.insert(result.waypoints.end() - 1, goal_elbow);
         return result;
     }
     result.status = Status::no_path;  // JPS is complete: OPEN ran dry, so no path exists

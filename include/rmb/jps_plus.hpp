@@ -22,6 +22,7 @@
 // and keeps it until `rebind`; one-off `plan()` calls build it every time.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cstdint>
@@ -147,7 +148,36 @@ class TableJumps {
         return stop <= reach ? grid_.index(r + dr * stop, c + dc * stop) : jps_detail::none;
     }
 
+    // Is the octile path from (r, c) to the goal, its diagonal run first,
+    // free? Sets `elbow` to the cell where it turns. Walks from jump point to
+    // jump point along each run.
+    bool goal_in_view(int r, int c, Cell& elbow, std::int64_t& checked) const {
+        const int sr = jps_detail::sign(goal_.row - r), sc = jps_detail::sign(goal_.col - c);
+        const int k = std::min(std::abs(goal_.row - r), std::abs(goal_.col - c));
+        if (!run_free(r, c, sr, sc, k, checked)) return false;
+        r += sr * k;
+        c += sc * k;
+        elbow = {r, c};
+        return r == goal_.row ? run_free(r, c, 0, sc, std::abs(goal_.col - c), checked)
+                              : run_free(r, c, sr, 0, std::abs(goal_.row - r), checked);
+    }
+
   private:
+    // Are `steps` moves from (r, c) in direction (dr, dc) free?
+    bool run_free(int r, int c, int dr, int dc, int steps, std::int64_t& checked) const {
+        const int d = JumpTable::direction_index(dr, dc);
+        while (steps > 0) {
+            ++checked;
+            const int value = table_.distance(grid_.index(r, c), d);
+            if (steps <= (value > 0 ? value : -value)) return true;
+            if (value <= 0) return false;
+            r += dr * value;  // on to the jump point, which is free
+            c += dc * value;
+            steps -= value;
+        }
+        return true;
+    }
+
     // From (r, c), on the goal's row or column: is the goal (r, c) itself, or
     // ahead in direction (dr, dc) with every cell up to it free?
     bool sees_goal(int r, int c, int dr, int dc, std::int64_t& checked) const {
