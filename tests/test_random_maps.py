@@ -20,12 +20,12 @@ import reference_rmb as ref
 import rmbcore
 from oracle import assert_legal_path, optimal_costs, random_free_cell, random_grid
 
-OPTIMAL = {"astar", "dijkstra", "jps"}
+OPTIMAL = {"astar", "dijkstra", "jps", "jps_plus"}
 RULES = ("no_corner_cut", "allow", "never")
 
 
 def supports(algorithm: str, diagonal: str) -> bool:
-    return algorithm != "jps" or diagonal == "no_corner_cut"
+    return algorithm not in ("jps", "jps_plus") or diagonal == "no_corner_cut"
 
 
 def cases(count: int, seed: int):
