@@ -51,7 +51,8 @@ namespace rmb {
 
 namespace jps_detail {
 
-inline constexpr std::int32_t none = -1;
+// "No jump point": a row no cell has.
+inline constexpr Cell no_cell{-1, -1};
 
 inline int sign(int v) { return (v > 0) - (v < 0); }
 
@@ -71,8 +72,10 @@ inline void require_no_corner_cut(const char* algorithm, const Options& options)
 }  // namespace jps_detail
 
 // The jumps of online JPS on a bit-packed grid. A jump from a free cell
-// returns the index of the first jump point (or the goal) in its direction,
-// or jps_detail::none when the ray runs into an obstacle or the grid edge.
+// returns the first jump point (or the goal) in its direction, or
+// jps_detail::no_cell when the ray runs into an obstacle or the grid edge.
+// The directions are template arguments, so each of the eight loops is
+// compiled on its own with its steps and scan directions fixed.
 class OnlineJumps {
   public:
     OnlineJumps(const Grid& grid, const BitGrids& bits, Cell goal) : grid_(grid), bits_(bits), goal_(goal) {}
@@ -80,40 +83,20 @@ class OnlineJumps {
     bool free(int r, int c) const { return bits_.cells.free(r, c); }
 
     // (dr, dc) cardinal: one of them is 0.
-    std::int32_t cardinal(int r, int c, int dr, int dc, std::int64_t& checked) const {
-        bool free_cell = false;
-        if (dr == 0) {
-            const BitGrid& b = bits_.cells;
-            const int target = goal_.row == r ? goal_.col : no_target;
-            const int i = dc > 0 ? scan_line<true>(b.row(r), b.row(r - 1), b.row(r + 1), c, target, &free_cell)
-                                 : scan_line<false>(b.row(r), b.row(r - 1), b.row(r + 1), c, target, &free_cell);
-            const int x = c + dc * i;
-            checked += i - (x < 0 || x >= grid_.cols());  // the edge is not a cell
-            return free_cell ? grid_.index(r, x) : jps_detail::none;
-        }
-        const BitGrid& t = bits_.transposed;
-        const int target = goal_.col == c ? goal_.row : no_target;
-        const int i = dr > 0 ? scan_line<true>(t.row(c), t.row(c - 1), t.row(c + 1), r, target, &free_cell)
-                             : scan_line<false>(t.row(c), t.row(c - 1), t.row(c + 1), r, target, &free_cell);
-        const int y = r + dr * i;
-        checked += i - (y < 0 || y >= grid_.rows());
-        return free_cell ? grid_.index(y, c) : jps_detail::none;
+    Cell cardinal(int r, int c, int dr, int dc, std::int64_t& checked) const {
+        Cell found = jps_detail::no_cell;
+        if (dr == 0)
+            checked += dc > 0 ? along_row<+1>(r, c, found) : along_row<-1>(r, c, found);
+        else
+            checked += dr > 0 ? along_column<+1>(r, c, found) : along_column<-1>(r, c, found);
+        return found;
     }
 
     // (dr, dc) diagonal: both non-zero. Stops at a cell from which a cardinal
     // jump along either component finds a jump point or the goal.
-    std::int32_t diagonal(int r, int c, int dr, int dc, std::int64_t& checked) const {
-        for (;;) {
-            if (!free(r + dr, c) || !free(r, c + dc)) return jps_detail::none;
-            r += dr;
-            c += dc;
-            ++checked;
-            if (!free(r, c)) return jps_detail::none;
-            if (r == goal_.row && c == goal_.col) return grid_.index(r, c);
-            if (cardinal(r, c, dr, 0, checked) != jps_detail::none ||
-                cardinal(r, c, 0, dc, checked) != jps_detail::none)
-                return grid_.index(r, c);
-        }
+    Cell diagonal(int r, int c, int dr, int dc, std::int64_t& checked) const {
+        if (dr > 0) return dc > 0 ? walk_diagonal<+1, +1>(r, c, checked) : walk_diagonal<+1, -1>(r, c, checked);
+        return dc > 0 ? walk_diagonal<-1, +1>(r, c, checked) : walk_diagonal<-1, -1>(r, c, checked);
     }
 
     // Is the octile path from (r, c) to the goal, its diagonal run first,
@@ -143,6 +126,59 @@ class OnlineJumps {
     }
 
   private:
+    // Cardinal scans from (r, c): the cells stepped onto (the grid edge is
+    // not a cell); `found` is set to the jump point or goal, if any.
+    template <int dc>
+    int along_row(int r, int c, Cell& found) const {
+        const BitGrid& b = bits_.cells;
+        const std::size_t words = b.words_per_row();
+        const std::uint64_t* line = b.row(r);
+        bool free_cell = false;
+        const int target = goal_.row == r ? goal_.col : no_target;
+        const int i = scan_line<(dc > 0)>(line, line - words, line + words, c, target, &free_cell);
+        const int x = c + dc * i;
+        if (free_cell) found = {r, x};
+        return i - (dc > 0 ? x >= grid_.cols() : x < 0);
+    }
+    template <int dr>
+    int along_column(int r, int c, Cell& found) const {
+        const BitGrid& t = bits_.transposed;
+        const std::size_t words = t.words_per_row();
+        const std::uint64_t* line = t.row(c);
+        bool free_cell = false;
+        const int target = goal_.col == c ? goal_.row : no_target;
+        const int i = scan_line<(dr > 0)>(line, line - words, line + words, r, target, &free_cell);
+        const int y = r + dr * i;
+        if (free_cell) found = {y, c};
+        return i - (dr > 0 ? y >= grid_.rows() : y < 0);
+    }
+
+    template <int dr, int dc>
+    Cell walk_diagonal(int r, int c, std::int64_t& checked) const {
+        std::int64_t steps = 0;  // counted here, not through the reference, so it stays in a register
+        Cell found = jps_detail::no_cell;
+        for (;;) {
+            if (!free(r + dr, c) || !free(r, c + dc)) break;
+            r += dr;
+            c += dc;
+            ++steps;
+            if (!free(r, c)) break;
+            if (r == goal_.row && c == goal_.col) {
+                found = {r, c};
+                break;
+            }
+            Cell ahead = jps_detail::no_cell;
+            steps += along_column<dr>(r, c, ahead);
+            if (ahead.row < 0) steps += along_row<dc>(r, c, ahead);
+            if (ahead.row >= 0) {
+                found = {r, c};
+                break;
+            }
+        }
+        checked += steps;
+        return found;
+    }
+
     const Grid& grid_;
     const BitGrids& bits_;
     Cell goal_;
@@ -182,12 +218,13 @@ Result jump_point_search(const Grid& grid, Workspace& ws, const Jumps& jumps, Ce
     // (on a straight, open query that is most of the work).
     bool goal_settled = false;
     // The turn of the goal's current parent link, when it came into view.
-    Cell goal_elbow{-1, -1};
-    // Relaxes the jump point `j`, reached from `cn` by a straight segment
+    Cell goal_elbow = no_cell;
+    // Relaxes the jump point `q`, reached from `cn` by a straight segment
     // (or, for the goal, by an octile path turning at `elbow`).
-    const auto relax = [&](std::int32_t j, Cell elbow = Cell{-1, -1}) {
-        if (j == none || state.closed(j)) return;
-        const Cell q = grid.cell(j);
+    const auto relax = [&](Cell q, Cell elbow = no_cell) {
+        if (q.row < 0) return;
+        const std::int32_t j = grid.index(q);
+        if (state.closed(j)) return;
         const int lr = std::abs(q.row - cn.row), lc = std::abs(q.col - cn.col);
         const int lo = std::min(lr, lc);  // lr == lc on a diagonal, lo == 0 on a cardinal segment
         const double g = current_g + (search_sqrt2 * lo + (lr + lc - 2 * lo));
@@ -240,7 +277,7 @@ Result jump_point_search(const Grid& grid, Workspace& ws, const Jumps& jumps, Ce
             if (directions[i].dr == tr && directions[i].dc == tc) {
                 Cell elbow;
                 if (jumps.goal_in_view(cn.row, cn.col, elbow, result.checked)) {
-                    relax(goal_index, elbow == cn || elbow == goal ? Cell{-1, -1} : elbow);
+                    relax(goal, elbow == cn || elbow == goal ? no_cell : elbow);
                     return goal_settled;
                 }
                 break;

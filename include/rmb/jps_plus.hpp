@@ -124,17 +124,17 @@ class TableJumps {
 
     bool free(int r, int c) const { return grid_.free(r, c); }
 
-    std::int32_t cardinal(int r, int c, int dr, int dc, std::int64_t& checked) const {
+    Cell cardinal(int r, int c, int dr, int dc, std::int64_t& checked) const {
         ++checked;
         const int value = table_.distance(grid_.index(r, c), JumpTable::direction_index(dr, dc));
         // The goal on this ray, ahead: its distance, else 0.
         const int to_goal = dr == 0 ? (goal_.row == r ? (goal_.col - c) * dc : 0)
                                     : (goal_.col == c ? (goal_.row - r) * dr : 0);
-        if (to_goal > 0 && to_goal <= (value > 0 ? value : -value)) return grid_.index(goal_);
-        return value > 0 ? grid_.index(r + dr * value, c + dc * value) : jps_detail::none;
+        if (to_goal > 0 && to_goal <= (value > 0 ? value : -value)) return goal_;
+        return value > 0 ? Cell{r + dr * value, c + dc * value} : jps_detail::no_cell;
     }
 
-    std::int32_t diagonal(int r, int c, int dr, int dc, std::int64_t& checked) const {
+    Cell diagonal(int r, int c, int dr, int dc, std::int64_t& checked) const {
         ++checked;
         const int value = table_.distance(grid_.index(r, c), JumpTable::direction_index(dr, dc));
         const int reach = value > 0 ? value : -value;
@@ -145,7 +145,7 @@ class TableJumps {
             stop = to_row;
         if (to_col >= 1 && to_col < stop && sees_goal(r + dr * to_col, c + dc * to_col, dr, 0, checked))
             stop = to_col;
-        return stop <= reach ? grid_.index(r + dr * stop, c + dc * stop) : jps_detail::none;
+        return stop <= reach ? Cell{r + dr * stop, c + dc * stop} : jps_detail::no_cell;
     }
 
     // Is the octile path from (r, c) to the goal, its diagonal run first,
