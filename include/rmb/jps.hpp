@@ -238,12 +238,6 @@ Result jump_point_search(const Grid& grid, Workspace& ws, const Jumps& jumps, Ce
             }
         }
     };
-    // Jumps from cn in direction (dr, dc); true once the goal is settled.
-    const auto jump = [&](int dr, int dc) {
-        relax(dr != 0 && dc != 0 ? jumps.diagonal(cn.row, cn.col, dr, dc, result.checked)
-                                 : jumps.cardinal(cn.row, cn.col, dr, dc, result.checked));
-        return goal_settled;
-    };
     // The pruned successors of cn (the start has all eight directions);
     // true once the goal is settled.
     const auto expand = [&]() {
@@ -282,8 +276,19 @@ Result jump_point_search(const Grid& grid, Workspace& ws, const Jumps& jumps, Ce
                 }
                 break;
             }
-        for (int i = 0; i < count; ++i)
-            if (jump(directions[i].dr, directions[i].dc)) return true;
+        // All jumps first, then the relaxations: the successors' states,
+        // prefetched, arrive from memory together rather than one by one.
+        Cell found[8];
+        for (int i = 0; i < count; ++i) {
+            const auto [dr, dc] = directions[i];
+            found[i] = dr != 0 && dc != 0 ? jumps.diagonal(cn.row, cn.col, dr, dc, result.checked)
+                                          : jumps.cardinal(cn.row, cn.col, dr, dc, result.checked);
+            if (found[i].row >= 0) state.prefetch(grid.index(found[i]));
+        }
+        for (int i = 0; i < count; ++i) {
+            relax(found[i]);
+            if (goal_settled) return true;
+        }
         return false;
     };
 

@@ -48,6 +48,14 @@ class SearchState {
     void reopen(std::int32_t i) { nodes_[i].stamp = generation_ << 1; }
 
     std::size_t bytes_per_cell() const { return sizeof(Node); }
+    // A hint that cell i's state is needed soon.
+    void prefetch(std::int32_t i) const {
+#if defined(__GNUC__) || defined(__clang__)
+        __builtin_prefetch(&nodes_[static_cast<std::size_t>(i)]);
+#else
+        (void)i;
+#endif
+    }
 
   private:
     struct Node {
