@@ -17,9 +17,10 @@
 // counts table look-ups).
 //
 // Memory: 8 x 2 bytes = 16 bytes per cell (grids of at most 32,767 rows and
-// columns). Building it is two passes over the grid per direction: about
-// 1-3 ms on a 512 x 512 map. A Planner builds it on the first jps_plus query
-// and keeps it until `rebind`; one-off `plan()` calls build it every time.
+// columns). Building it takes two passes over the grid (bench/README.md,
+// "warthog" section, has the build times: a few milliseconds for a 512 x 512
+// map). A Planner builds it on the first jps_plus query and keeps it until
+// `rebind`; a one-off `plan()` builds it every time.
 #pragma once
 
 #include <algorithm>
@@ -46,9 +47,7 @@ class JumpTable {
                                 " rows and columns, got shape (" + std::to_string(rows_) + ", " +
                                 std::to_string(cols_) + ")");
         const auto t0 = std::chrono::steady_clock::now();
-        distances_.assign(grid.size(), Distances{});
-        for (int d = 0; d < 4; ++d) build_cardinal(grid, d);
-        for (int d = 4; d < 8; ++d) build_diagonal(grid, d);
+        build(grid);
         build_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     }
 
@@ -69,46 +68,65 @@ class JumpTable {
   private:
     using Distances = std::array<std::int16_t, 8>;
 
-    // Cells in the order that visits q + dir before q: rows against dr,
-    // columns against dc.
-    template <class Visit>
-    void against(int dr, int dc, Visit&& visit) const {
-        for (int k = 0; k < rows_; ++k) {
-            const int r = dr > 0 ? rows_ - 1 - k : k;
-            for (int m = 0; m < cols_; ++m) visit(r, dc > 0 ? cols_ - 1 - m : m);
+    // Two passes over the rows: bottom-up for the directions that look at the
+    // row below (south, south-west, south-east) with east and west, whose
+    // scans stay in the row; then top-down for those that look at the row
+    // above. A cell's value needs only its neighbour's in the same direction
+    // (and, diagonally, the neighbour's cardinal values, done by then).
+    void build(const Grid& grid) {
+        distances_.assign(grid.size(), Distances{});
+        // Free cells, with a blocked border: no bounds tests below.
+        const int width = cols_ + 2;
+        std::vector<std::uint8_t> open(static_cast<std::size_t>(rows_ + 2) * static_cast<std::size_t>(width), 0);
+        for (int r = 0; r < rows_; ++r) {
+            const std::uint8_t* row = grid.row_data(r);
+            for (int c = 0; c < cols_; ++c) open[static_cast<std::size_t>(r + 1) * width + c + 1] = row[c] == 0;
         }
-    }
-
-    void build_cardinal(const Grid& grid, int d) {
-        const auto [dr, dc] = motion_model[d];
-        const int sr = dc != 0 ? 1 : 0, sc = dr != 0 ? 1 : 0;  // a side of the ray
-        against(dr, dc, [&](int r, int c) {
-            if (grid.blocked(r, c)) return;
+        const auto free = [&](int r, int c) { return open[static_cast<std::size_t>(r + 1) * width + c + 1] != 0; };
+        const auto at = [&](int r, int c) -> Distances& {
+            return distances_[static_cast<std::size_t>(r) * static_cast<std::size_t>(cols_) + c];
+        };
+        // The value at (r, c) in direction d = (dr, dc), from the next cell's.
+        const auto cardinal = [&](int r, int c, int d) {
+            const auto [dr, dc] = motion_model[d];
             const int nr = r + dr, nc = c + dc;
-            int value = 0;
-            if (grid.free(nr, nc)) {
-                // Forced at the next cell: a side cell is free, the one beside it behind is blocked.
-                const bool forced = (grid.free(nr + sr, nc + sc) && !grid.free(r + sr, c + sc)) ||
-                                    (grid.free(nr - sr, nc - sc) && !grid.free(r - sr, c - sc));
-                const int next = distances_[static_cast<std::size_t>(grid.index(nr, nc))][d];
-                value = forced ? 1 : (next > 0 ? next + 1 : next - 1);
+            if (!free(nr, nc)) return 0;
+            const int sr = dc, sc = dr;  // a side of the ray; the other is (-sr, -sc)
+            // Forced at the next cell: a side cell is free, the one beside it behind is blocked.
+            if ((free(nr + sr, nc + sc) && !free(r + sr, c + sc)) || (free(nr - sr, nc - sc) && !free(r - sr, c - sc)))
+                return 1;
+            const int next = at(nr, nc)[d];
+            return next > 0 ? next + 1 : next - 1;
+        };
+        const auto diagonal = [&](int r, int c, int d) {
+            const auto [dr, dc] = motion_model[d];
+            if (!free(r + dr, c) || !free(r, c + dc) || !free(r + dr, c + dc)) return 0;
+            const Distances& next = at(r + dr, c + dc);
+            if (next[direction_index(dr, 0)] > 0 || next[direction_index(0, dc)] > 0) return 1;
+            return next[d] > 0 ? next[d] + 1 : next[d] - 1;
+        };
+        const auto set = [&](int r, int c, int d, int value) { at(r, c)[d] = static_cast<std::int16_t>(value); };
+        const int south = 0, east = 1, north = 2, west = 3, north_west = 4, north_east = 5, south_west = 6,
+                  south_east = 7;
+        for (int r = rows_ - 1; r >= 0; --r) {
+            for (int c = cols_ - 1; c >= 0; --c)
+                if (free(r, c)) set(r, c, east, cardinal(r, c, east));
+            for (int c = 0; c < cols_; ++c)
+                if (free(r, c)) set(r, c, west, cardinal(r, c, west));
+            for (int c = 0; c < cols_; ++c) {
+                if (!free(r, c)) continue;
+                set(r, c, south, cardinal(r, c, south));
+                set(r, c, south_west, diagonal(r, c, south_west));
+                set(r, c, south_east, diagonal(r, c, south_east));
             }
-            distances_[static_cast<std::size_t>(grid.index(r, c))][d] = static_cast<std::int16_t>(value);
-        });
-    }
-
-    void build_diagonal(const Grid& grid, int d) {
-        const auto [dr, dc] = motion_model[d];
-        const int vertical = direction_index(dr, 0), horizontal = direction_index(0, dc);
-        against(dr, dc, [&](int r, int c) {
-            if (grid.blocked(r, c)) return;
-            int value = 0;
-            if (grid.step_allowed(r, c, dr, dc, DiagonalRule::no_corner_cut)) {
-                const Distances& next = distances_[static_cast<std::size_t>(grid.index(r + dr, c + dc))];
-                value = next[vertical] > 0 || next[horizontal] > 0 ? 1 : (next[d] > 0 ? next[d] + 1 : next[d] - 1);
+        }
+        for (int r = 0; r < rows_; ++r)
+            for (int c = 0; c < cols_; ++c) {
+                if (!free(r, c)) continue;
+                set(r, c, north, cardinal(r, c, north));
+                set(r, c, north_west, diagonal(r, c, north_west));
+                set(r, c, north_east, diagonal(r, c, north_east));
             }
-            distances_[static_cast<std::size_t>(grid.index(r, c))][d] = static_cast<std::int16_t>(value);
-        });
     }
 
     int rows_;
