@@ -24,9 +24,11 @@ struct Workspace {
 // Waypoints from start to `goal_index` through the parent links of the
 // current search.
 inline std::vector<Cell> reconstruct(const Grid& grid, const SearchState& state, std::int32_t goal_index) {
-    std::vector<Cell> path;
-    for (std::int32_t i = goal_index; i != SearchState::no_parent; i = state.parent(i)) path.push_back(grid.cell(i));
-    return {path.rbegin(), path.rend()};
+    std::size_t length = 0;
+    for (std::int32_t i = goal_index; i != SearchState::no_parent; i = state.parent(i)) ++length;
+    std::vector<Cell> path(length);  // one allocation, filled from the goal back
+    for (std::int32_t i = goal_index; i != SearchState::no_parent; i = state.parent(i)) path[--length] = grid.cell(i);
+    return path;
 }
 
 // Is `goal` reachable from `start` by single moves under the diagonal rule?
