@@ -11,7 +11,8 @@ For every map of ``--maps`` (default ../shared/datasets/movingai), the same
 scratch folder and solved by ``bench_rmb`` (rmbcore astar with the octile
 heuristic, jps, jps_plus; per-grid tables built before the queries, untimed)
 and by warthog's astar, jps, jps2, jps+ and jps2+ (octile heuristic; its
-tables are built when the program loads the map, untimed). Both report the
+tables are built when the program loads the map, untimed), one process per
+planner, so a planner's queries run back to back on warm caches. Both report the
 time of each query from their own in-process timer (bench_rmb: steady_clock
 around ``Planner::plan``, path reconstruction included; warthog: its search
 timer, the ``nanos`` column). Each program runs ``--runs`` times per map, the
@@ -82,19 +83,15 @@ def run(cmd: list[str]) -> subprocess.CompletedProcess:
     return done
 
 
-def run_ours(bench_rmb: Path, folder: Path) -> tuple[dict, dict]:
-    """{algorithm: [(ns, expanded, cost)] by query}, {algorithm: (build_ms, bytes_per_cell)}."""
-    done = run([str(bench_rmb), "--maps", str(folder), "--algorithms", ",".join(OURS), "--heuristic", "octile",
-                "--check"])
-    out: dict[str, list] = defaultdict(list)
-    for row in csv.DictReader(io.StringIO(done.stdout)):
-        out[row["algorithm"]].append((int(row["time_ns"]), int(row["expanded"]), float(row["cost"])))
-    tables = {}
+def run_ours(bench_rmb: Path, alg: str, folder: Path, tables: dict) -> list:
+    """[(ns, expanded, cost)] by query; the table line, if any, goes to ``tables[alg]``."""
+    done = run([str(bench_rmb), "--maps", str(folder), "--algorithms", alg, "--heuristic", "octile", "--check"])
+    rows = csv.DictReader(io.StringIO(done.stdout))
     for line in done.stderr.splitlines():
         parts = line.split()
         if parts[:2] == ["bench_rmb:", "table"]:
             tables[parts[3]] = (float(parts[5]), float(parts[7]))
-    return out, tables
+    return [(int(r["time_ns"]), int(r["expanded"]), float(r["cost"])) for r in rows]
 
 
 def run_theirs(program: Path, alg: str, scen: Path, map_file: Path) -> list:
@@ -138,17 +135,19 @@ def main() -> None:
             map_file.symlink_to(map_path.resolve())
             scen = folder / f"{map_path.name}.scen"
             scen.write_text("\n".join(sample_scen(Path(f"{map_path}.scen"), args.limit)) + "\n")
-            jobs: list[str | None] = [None, *THEIRS]  # None: bench_rmb
+            # One process per planner and run, for both: a planner's queries
+            # run back to back, none evicting another planner's data.
+            jobs = [f"rmbcore {a}" for a in OURS] + [f"warthog {a}" for a in THEIRS]
             results: dict[str, list] = defaultdict(list)  # planner -> per run -> rows
+            tables[map_path.name] = {}
             for run_index in range(args.runs):
-                for alg in jobs if run_index % 2 == 0 else jobs[::-1]:
-                    if alg is None:
-                        ours, tables[map_path.name] = run_ours(bench_rmb, folder)
-                        for a in OURS:
-                            results[f"rmbcore {a}"].append(ours[a])
+                for job in jobs if run_index % 2 == 0 else jobs[::-1]:
+                    who, alg = job.split()
+                    if who == "rmbcore":
+                        results[job].append(run_ours(bench_rmb, alg, folder, tables[map_path.name]))
                     else:
                         program = core_program if alg == "astar" else jps_program
-                        results[f"warthog {alg}"].append(run_theirs(program, alg, scen, map_file))
+                        results[job].append(run_theirs(program, alg, scen, map_file))
             n = len(results["rmbcore astar"][0])
             counts[map_path.name] = n
             per_map = {}
