@@ -1,19 +1,23 @@
 // rmb/bitgrid.hpp — a grid packed one bit per cell (1 = free), for scans that
-// look at 64 cells per machine word (the bit-parallel jumps of JPS; Harabor &
-// Grastien, "Improving Jump Point Search", ICAPS 2014, section "Block-based
-// symmetry breaking").
+// look at a machine word of cells at a time (the bit-parallel jumps of JPS;
+// Harabor & Grastien, "Improving Jump Point Search", ICAPS 2014, section
+// "Block-based symmetry breaking").
 //
 // Layout: each row is `words_per_row()` 64-bit words; cell (r, c) is bit
 // (64 + c) of row r, so one word of zero bits pads the row on the left and at
 // least one on the right, and rows -1 and rows() are stored too, all zero.
 // Everything outside the grid therefore reads as blocked, and a scan needs no
 // bounds test: it stops at the edge as it stops at an obstacle.
+// A scan reads windows of 64 bits starting at any cell: on little-endian
+// machines one unaligned load and a shift (56 new cells per window), else two
+// aligned words (63 new cells per window).
 // `BitGrids` holds the grid and its transpose (column c of the grid is row c
 // of the transpose), so a vertical scan is a horizontal scan of the transpose
 // and walks contiguous memory.
 #pragma once
 
 #include <cstdint>
+#include <cstring>
 #include <vector>
 
 #include "grid.hpp"
@@ -74,7 +78,22 @@ class BitGrid {
         return (row(r)[bit / 64] >> (bit % 64)) & 1u;
     }
 
-    // Bits of cells c .. c + 63 of a row (bit 0 = cell c); -1 <= c <= cols().
+    // A window of a row: the bits of cells c .. c + window_span (bit 0 = cell
+    // c) for `ahead`, of cells c - window_span .. c (bit 63 = cell c) for
+    // `behind`; the other bits are not to be used. 0 <= c <= cols().
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+    // Little-endian: one unaligned 8-byte load and a shift of under 8 bits.
+    static constexpr int window_span = 56;
+    static std::uint64_t ahead(const std::uint64_t* row, int c) {
+        const unsigned bit = static_cast<unsigned>(c + 64);
+        return load(row, bit / 8) >> (bit % 8);
+    }
+    static std::uint64_t behind(const std::uint64_t* row, int c) {
+        const unsigned bit = static_cast<unsigned>(c + 64);
+        return load(row, bit / 8 - 7) << (7 - bit % 8);
+    }
+#else
+    static constexpr int window_span = 63;
     static std::uint64_t ahead(const std::uint64_t* row, int c) {
         const unsigned bit = static_cast<unsigned>(c + 64);
         const unsigned shift = bit % 64;
@@ -82,11 +101,16 @@ class BitGrid {
         // (x << 1) << (63 - shift) is x << (64 - shift), and 0 when shift is 0.
         return (w[0] >> shift) | ((w[1] << 1) << (63 - shift));
     }
-
-    // Bits of cells c - 63 .. c of a row (bit 63 = cell c); 0 <= c <= cols().
     static std::uint64_t behind(const std::uint64_t* row, int c) { return ahead(row, c - 63); }
+#endif
 
   private:
+    static std::uint64_t load(const std::uint64_t* row, unsigned byte) {
+        std::uint64_t v;
+        std::memcpy(&v, reinterpret_cast<const unsigned char*>(row) + byte, sizeof v);
+        return v;
+    }
+
     int rows_ = 0;
     int cols_ = 0;
     std::size_t words_ = 0;
@@ -125,34 +149,38 @@ inline constexpr int no_target = -(1 << 30);
 template <bool forward>
 inline int scan_line(const std::uint64_t* line, const std::uint64_t* side_a, const std::uint64_t* side_b, int x,
                      int goal_x, bool* free) {
+    constexpr int span = BitGrid::window_span;
+    // The cells a window answers for: offsets 1 .. span.
+    constexpr std::uint64_t low_bits = (std::uint64_t{2} << (span - 1)) - 1u;  // bits 0 .. span - 1
+    constexpr std::uint64_t valid = forward ? (low_bits << 1) : (low_bits << (63 - span));
     int travelled = 0;
     for (;;) {
         if (forward) {
             const std::uint64_t l = BitGrid::ahead(line, x), a = BitGrid::ahead(side_a, x),
                                 b = BitGrid::ahead(side_b, x);
-            std::uint64_t stop = (~l | (a & ~(a << 1)) | (b & ~(b << 1))) & ~std::uint64_t{1};
+            std::uint64_t stop = (~l | (a & ~(a << 1)) | (b & ~(b << 1))) & valid;
             const unsigned to_goal = static_cast<unsigned>(goal_x - x);
-            if (to_goal - 1u < 63u) stop |= std::uint64_t{1} << to_goal;
+            if (to_goal - 1u < static_cast<unsigned>(span)) stop |= std::uint64_t{1} << to_goal;
             if (stop) {
                 const int i = count_trailing_zeros(stop);
                 *free = (l >> i) & 1u;
                 return travelled + i;
             }
-            x += 63;
+            x += span;
         } else {
             const std::uint64_t l = BitGrid::behind(line, x), a = BitGrid::behind(side_a, x),
                                 b = BitGrid::behind(side_b, x);
-            std::uint64_t stop = (~l | (a & ~(a >> 1)) | (b & ~(b >> 1))) & ~(std::uint64_t{1} << 63);
+            std::uint64_t stop = (~l | (a & ~(a >> 1)) | (b & ~(b >> 1))) & valid;
             const unsigned to_goal = static_cast<unsigned>(x - goal_x);
-            if (to_goal - 1u < 63u) stop |= std::uint64_t{1} << (63 - to_goal);
+            if (to_goal - 1u < static_cast<unsigned>(span)) stop |= std::uint64_t{1} << (63 - to_goal);
             if (stop) {
                 const int i = count_leading_zeros(stop);
                 *free = (l >> (63 - i)) & 1u;
                 return travelled + i;
             }
-            x -= 63;
+            x -= span;
         }
-        travelled += 63;
+        travelled += span;
     }
 }
 
