@@ -155,22 +155,42 @@ class OnlineJumps {
 
     template <int dr, int dc>
     Cell walk_diagonal(int r, int c, std::int64_t& checked) const {
+        const BitGrid& b = bits_.cells;
+        const BitGrid& t = bits_.transposed;
+        const auto row_step = static_cast<std::ptrdiff_t>(b.words_per_row());
+        const auto column_step = static_cast<std::ptrdiff_t>(t.words_per_row());
+        const std::uint64_t* row = b.row(r);     // row r of the grid, moved along with r
+        const std::uint64_t* column = t.row(c);  // column c, moved along with c
+        const auto bit = [](const std::uint64_t* line, int x) {
+            const unsigned at = static_cast<unsigned>(x + 64);
+            return (line[at / 64] >> (at % 64)) & 1u;
+        };
         std::int64_t steps = 0;  // counted here, not through the reference, so it stays in a register
         Cell found = jps_detail::no_cell;
         for (;;) {
-            if (!free(r + dr, c) || !free(r, c + dc)) break;
+            if (!bit(row + dr * row_step, c) || !bit(row, c + dc)) break;
             r += dr;
             c += dc;
+            row += dr * row_step;
+            column += dc * column_step;
             ++steps;
-            if (!free(r, c)) break;
+            if (!bit(row, c)) break;
             if (r == goal_.row && c == goal_.col) {
                 found = {r, c};
                 break;
             }
-            Cell ahead = jps_detail::no_cell;
-            steps += along_column<dr>(r, c, ahead);
-            if (ahead.row < 0) steps += along_row<dc>(r, c, ahead);
-            if (ahead.row >= 0) {
+            bool stop = false;
+            // Along the column (dr), then along the row (dc); either finding a
+            // jump point or the goal makes (r, c) a jump point.
+            int i = scan_line<(dr > 0)>(column, column - column_step, column + column_step, r,
+                                        goal_.col == c ? goal_.row : no_target, &stop);
+            steps += i - (dr > 0 ? r + i >= grid_.rows() : r - i < 0);
+            if (!stop) {
+                i = scan_line<(dc > 0)>(row, row - row_step, row + row_step, c, goal_.row == r ? goal_.col : no_target,
+                                        &stop);
+                steps += i - (dc > 0 ? c + i >= grid_.cols() : c - i < 0);
+            }
+            if (stop) {
                 found = {r, c};
                 break;
             }
