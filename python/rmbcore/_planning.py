@@ -261,7 +261,11 @@ def plan(
     algorithm : str
         One of :data:`ALGORITHMS`: ``"rmb"`` (robot motion block A*, default),
         ``"astar"``, ``"dijkstra"``, ``"bfs"``, ``"dfs"``, ``"jps"`` (Jump Point
-        Search: optimal, fast on open maps; ``diagonal="no_corner_cut"`` only).
+        Search: optimal, fast on open maps; ``diagonal="no_corner_cut"`` only),
+        ``"jps_plus"`` (JPS+: JPS with its jumps precomputed per grid, 16
+        bytes per cell; this one-off call builds that table, milliseconds on a
+        512 x 512 grid, so for many queries keep a :class:`Planner`, which
+        builds it once, or use :func:`plan_many`).
     n : int
         Motion block size of RMB A* (Eq. 1 of the paper); ignored by the others.
     alpha : float
@@ -328,7 +332,9 @@ class Planner:
     """Plans many queries on one grid, reusing its search buffers.
 
     A query then allocates nothing proportional to the grid: starting a search
-    touches only a generation counter. The grid is viewed, not copied, when it
+    touches only a generation counter. The per-grid tables of ``jps`` (the
+    bit-packed grid) and ``jps_plus`` (the jump table) are built on the first
+    query that needs them and kept. The grid is viewed, not copied, when it
     is bool/uint8/int8 and row-major; do not modify it while planning.
 
     >>> import numpy as np

@@ -5,7 +5,9 @@ released. Each worker owns one native planner (16 bytes of search state per
 cell) and reuses it for every query it takes, so a query allocates nothing
 proportional to the grid. The result of a query does not depend on the thread
 that ran it: ``plan_many`` returns exactly what one-by-one :func:`rmbcore.plan`
-calls return (``time_s`` aside, which is measured per query).
+calls return (``time_s`` aside, which is measured per query). With
+``algorithm="jps_plus"`` the jump table is built once for the batch and the
+workers share it, read-only.
 
 Conventions are those of :func:`rmbcore.plan`: cells are ``(row, col)``,
 non-zero cells are obstacles, a path's cost is its polyline length.
