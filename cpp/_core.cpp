@@ -11,8 +11,12 @@
 
 #include <algorithm>
 #include <atomic>
+#include <climits>
 #include <exception>
 #include <memory>
+#include <mutex>
+#include <optional>
+#include <system_error>
 #include <string>
 #include <thread>
 #include <utility>
@@ -23,6 +27,7 @@ namespace py = pybind11;
 namespace {
 
 using GridMap = Eigen::Map<const rmb::GridMatrix, 0, Eigen::OuterStride<>>;
+using CostMap = Eigen::Map<const rmb::CostMatrix, 0, Eigen::OuterStride<>>;
 
 // Checks a numpy array is a 2-D one-byte grid with unit column stride and
 // returns a view over its memory.
@@ -39,8 +44,33 @@ GridMap grid_view(const py::array& array) {
                    Eigen::OuterStride<>(array.strides(0)));
 }
 
+// Checks `costs` is None or a 2-D float32 array with unit column stride and
+// returns a view over its memory (the Python layer converts other dtypes).
+std::optional<CostMap> cost_view(const py::object& costs) {
+    if (costs.is_none()) return std::nullopt;
+    if (!py::isinstance<py::array>(costs))
+        throw rmb::InvalidOption("costs must be a numpy array or None, got " +
+                                 std::string(py::str(py::type::of(costs).attr("__name__"))));
+    const auto array = py::reinterpret_borrow<py::array>(costs);
+    if (array.ndim() != 2)
+        throw rmb::InvalidOption("the costs must be 2-D, got " + std::to_string(array.ndim()) + " dimensions");
+    if (!array.dtype().is(py::dtype::of<float>()))
+        throw rmb::InvalidOption("the native costs must be float32, got dtype " + std::string(py::str(array.dtype())));
+    if (array.strides(1) != static_cast<py::ssize_t>(sizeof(float)) || array.strides(0) % sizeof(float) != 0 ||
+        array.strides(0) < array.shape(1) * static_cast<py::ssize_t>(sizeof(float)))
+        throw rmb::InvalidOption("the native costs must be row-major with unit column stride");
+    return CostMap(static_cast<const float*>(array.data()), array.shape(0), array.shape(1),
+                   Eigen::OuterStride<>(array.strides(0) / static_cast<py::ssize_t>(sizeof(float))));
+}
+
+std::unique_ptr<rmb::Planner> make_planner(const GridMap& grid, const std::optional<CostMap>& costs) {
+    if (costs) return std::make_unique<rmb::Planner>(grid, *costs);
+    return std::make_unique<rmb::Planner>(grid);
+}
+
 rmb::Options make_options(const std::string& algorithm, int n, double alpha, const std::string& heuristic,
-                          const std::string& diagonal, bool complete, double weight, bool record_expanded) {
+                          const std::string& diagonal, bool complete, double weight, bool record_expanded,
+                          const std::string& successors) {
     rmb::Options options;
     options.algorithm = rmb::from_string<rmb::Algorithm>(algorithm);
     options.motion_block_size = n;
@@ -50,6 +80,7 @@ rmb::Options make_options(const std::string& algorithm, int n, double alpha, con
     options.complete = complete;
     options.weight = weight;
     options.record_expanded = record_expanded;
+    options.successors = rmb::from_string<rmb::SuccessorRule>(successors);
     options.validate();
     return options;
 }
@@ -74,48 +105,91 @@ std::vector<rmb::Cell> array_to_cells(const py::array_t<std::int64_t, py::array:
     return cells;
 }
 
+// A coordinate pair as a cell. A value beyond int range is outside every grid
+// (a grid has at most 2^31 - 1 cells): it maps to INT_MIN or INT_MAX, both
+// outside, so the grid's own check refuses it; nothing is clamped into range.
 rmb::Cell to_cell(const std::pair<long long, long long>& rc) {
-    // Coordinates beyond int range are outside any grid; clamp so the grid's
-    // own check reports them (with the clamped value visible in the message
-    // only when that large).
-    const auto clamp = [](long long v) {
-        return static_cast<int>(v < -(1LL << 30) ? -(1LL << 30) : (v > (1LL << 30) ? (1LL << 30) : v));
+    const auto narrow = [](long long v) {
+        return static_cast<int>(v < INT_MIN ? INT_MIN : (v > INT_MAX ? INT_MAX : v));
     };
-    return {clamp(rc.first), clamp(rc.second)};
+    return {narrow(rc.first), narrow(rc.second)};
 }
 
-// A planner bound to one numpy grid, keeping the array alive.
+// A planner bound to one numpy grid (and its costs), keeping the arrays
+// alive. Safe to share between Python threads: the GIL is released during a
+// search, and each concurrent call takes a Workspace of its own from a small
+// pool (the grid and costs are only read), so calls run in parallel and never
+// share buffers.
 class PyPlanner {
   public:
-    explicit PyPlanner(py::array grid) : array_(std::move(grid)), planner_(grid_view(array_)) {}
+    PyPlanner(py::array grid, py::object costs) : array_(std::move(grid)), costs_(std::move(costs)) {
+        planner_ = make_planner(grid_view(array_), cost_view(costs_));
+    }
 
     rmb::Result plan(std::pair<long long, long long> start, std::pair<long long, long long> goal,
                      const rmb::Options& options) {
         py::gil_scoped_release release;
-        return planner_.plan(to_cell(start), to_cell(goal), options);
+        std::unique_ptr<rmb::Workspace> workspace = take();
+        struct Return {
+            PyPlanner* self;
+            std::unique_ptr<rmb::Workspace>& workspace;
+            ~Return() { self->give_back(std::move(workspace)); }
+        } give_back_on_exit{this, workspace};
+        return planner_->plan(to_cell(start), to_cell(goal), options, *workspace);
     }
-    py::tuple shape() const { return py::make_tuple(planner_.grid().rows(), planner_.grid().cols()); }
-    std::size_t state_bytes_per_cell() const { return planner_.state_bytes_per_cell(); }
+    py::tuple shape() const { return py::make_tuple(planner_->grid().rows(), planner_->grid().cols()); }
+    bool has_costs() const { return planner_->has_costs(); }
+    std::size_t state_bytes_per_cell() const { return rmb::Planner::state_bytes_per_cell(); }
+    std::size_t state_allocated_bytes() {
+        std::lock_guard<std::mutex> lock(mutex_);
+        std::size_t total = 0;
+        for (const auto& w : idle_) total += w->state.allocated_bytes();
+        return total;
+    }
 
   private:
+    // Workspaces kept idle; more than this are freed when returned.
+    static constexpr std::size_t max_idle = 4;
+
+    std::unique_ptr<rmb::Workspace> take() {
+        {
+            std::lock_guard<std::mutex> lock(mutex_);
+            if (!idle_.empty()) {
+                auto w = std::move(idle_.back());
+                idle_.pop_back();
+                return w;
+            }
+        }
+        return std::make_unique<rmb::Workspace>();
+    }
+    void give_back(std::unique_ptr<rmb::Workspace> workspace) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (idle_.size() < max_idle) idle_.push_back(std::move(workspace));
+    }
+
     py::array array_;
-    rmb::Planner planner_;
+    py::object costs_;
+    std::unique_ptr<rmb::Planner> planner_;
+    std::mutex mutex_;
+    std::vector<std::unique_ptr<rmb::Workspace>> idle_;
 };
 
 // plan() without a Planner object: each thread keeps the native planners of
 // the last `pool_size` grid sizes (by cell count) it planned on, so a query
 // allocates and clears nothing proportional to the grid — a new search only
-// bumps a generation counter. Grids above `pool_max_cells` (16 bytes of state
-// per cell) get temporary buffers, so one large query does not pin memory.
+// bumps a generation counter. The search state grows with what a query
+// touches; past `pool_max_state_bytes` it is freed after the query, so one
+// large query does not pin memory.
 constexpr std::size_t pool_size = 2;
-constexpr std::size_t pool_max_cells = std::size_t{1} << 24;
+constexpr std::size_t pool_max_state_bytes = std::size_t{64} << 20;
 
 rmb::Result plan_pooled(const py::array& grid, std::pair<long long, long long> start,
-                        std::pair<long long, long long> goal, const rmb::Options& options) {
+                        std::pair<long long, long long> goal, const rmb::Options& options, const py::object& costs) {
     const GridMap view = grid_view(grid);
+    const std::optional<CostMap> cost = cost_view(costs);
     py::gil_scoped_release release;
+    if (cost) return rmb::Planner(view, *cost).plan(to_cell(start), to_cell(goal), options);
     const std::size_t cells = static_cast<std::size_t>(view.rows()) * static_cast<std::size_t>(view.cols());
-    if (cells > pool_max_cells) return rmb::Planner(view).plan(to_cell(start), to_cell(goal), options);
 
     struct Entry {
         std::size_t cells;
@@ -131,7 +205,10 @@ rmb::Result plan_pooled(const py::array& grid, std::pair<long long, long long> s
         if (pool.size() >= pool_size) pool.erase(pool.begin());
         pool.push_back({cells, std::move(planner)});
     }
-    return pool.back().planner->plan(to_cell(start), to_cell(goal), options);
+    rmb::Planner& planner = *pool.back().planner;
+    rmb::Result result = planner.plan(to_cell(start), to_cell(goal), options);
+    if (planner.state_allocated_bytes() > pool_max_state_bytes) planner.release_buffers();
+    return result;
 }
 
 std::vector<rmb::Cell> cells_of(const py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>& a,
@@ -161,14 +238,19 @@ std::vector<rmb::Cell> cells_of(const py::array_t<std::int64_t, py::array::c_sty
 }
 
 // Many queries on one grid across `threads` std::threads (0 = all cores), the
-// GIL released. Each thread owns one rmb::Planner, reused for every query it
-// takes; queries are handed out one at a time, so uneven queries balance.
-// A query's result does not depend on which thread ran it or what it ran
-// before, so the results equal one-by-one plan() calls.
+// GIL released. The threads share one rmb::Planner (read-only) and each owns
+// one Workspace, reused for every query it takes; queries are handed out one
+// at a time, so uneven queries balance. A query's result does not depend on
+// which thread ran it or what it ran before, so the results equal one-by-one
+// plan() calls. Threads are capped at `max_threads_per_core` per core; a
+// thread the system cannot start is simply not used (at least the calling
+// thread runs), and every started thread is joined before returning.
+constexpr std::size_t max_threads_per_core = 4;
+
 std::vector<rmb::Result> plan_many(const py::array& grid,
                                    const py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>& starts,
                                    const py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>& goals,
-                                   const rmb::Options& options, long long threads) {
+                                   const rmb::Options& options, long long threads, const py::object& costs) {
     const GridMap view = grid_view(grid);
     const std::vector<rmb::Cell> from = cells_of(starts, "starts"), to = cells_of(goals, "goals");
     if (from.size() != to.size())
@@ -177,43 +259,53 @@ std::vector<rmb::Result> plan_many(const py::array& grid,
     if (threads < 0 || threads > 4096)
         throw rmb::InvalidOption("threads must be between 0 (all cores) and 4096, got " + std::to_string(threads));
     options.validate();
+    const std::unique_ptr<rmb::Planner> planner = make_planner(view, cost_view(costs));
     const std::size_t count = from.size();
     std::vector<rmb::Result> results(count);
     if (count == 0) return results;
-    std::size_t workers = threads > 0 ? static_cast<std::size_t>(threads) : std::thread::hardware_concurrency();
-    workers = std::max<std::size_t>(1, std::min(workers, count));
+    const std::size_t cores = std::max(1u, std::thread::hardware_concurrency());
+    std::size_t workers = threads > 0 ? static_cast<std::size_t>(threads) : cores;
+    workers = std::max<std::size_t>(1, std::min({workers, count, max_threads_per_core * cores}));
 
     py::gil_scoped_release release;
     std::atomic<std::size_t> next{0};
-    std::vector<std::exception_ptr> errors(count);
     std::atomic<bool> failed{false};
-    const auto work = [&]() {
-        std::unique_ptr<rmb::Planner> planner;
+    std::vector<std::exception_ptr> errors(count);       // one slot per query
+    std::vector<std::exception_ptr> worker_errors(workers);  // one slot per thread
+    const auto work = [&](std::size_t worker) {
         try {
-            planner = std::make_unique<rmb::Planner>(view);
-        } catch (...) {
-            errors[0] = std::current_exception();
-            failed = true;
-            return;
-        }
-        for (;;) {
-            const std::size_t i = next.fetch_add(1);
-            if (i >= count || failed) return;
-            try {
-                results[i] = planner->plan(from[i], to[i], options);
-            } catch (...) {
-                errors[i] = std::current_exception();
-                failed = true;
+            rmb::Workspace workspace;
+            for (;;) {
+                const std::size_t i = next.fetch_add(1);
+                if (i >= count || failed) return;
+                try {
+                    results[i] = planner->plan(from[i], to[i], options, workspace);
+                } catch (...) {
+                    errors[i] = std::current_exception();
+                    failed = true;
+                }
             }
+        } catch (...) {  // e.g. std::bad_alloc outside a query
+            worker_errors[worker] = std::current_exception();
+            failed = true;
         }
     };
     std::vector<std::thread> pool;
     pool.reserve(workers - 1);
-    for (std::size_t t = 1; t < workers; ++t) pool.emplace_back(work);
-    work();
+    for (std::size_t t = 1; t < workers; ++t) {
+        try {
+            pool.emplace_back(work, t);
+        } catch (const std::system_error&) {
+            break;  // no more threads to be had: run with those started
+        }
+    }
+    work(0);
     for (auto& thread : pool) thread.join();
     for (std::size_t i = 0; i < count; ++i)
         if (errors[i]) rethrow_for_query(errors[i], i);
+    for (const auto& error : worker_errors)
+        if (error) std::rethrow_exception(error);
+    // Failed with no error recorded cannot happen; keep the results whole regardless.
     return results;
 }
 
@@ -242,11 +334,12 @@ PYBIND11_MODULE(_core, m) {
     m.attr("ALGORITHMS") = algorithms;
     m.attr("HEURISTICS") = py::make_tuple("euclidean", "octile");
     m.attr("DIAGONAL_RULES") = py::make_tuple("no_corner_cut", "allow", "never");
+    m.attr("SUCCESSOR_RULES") = py::make_tuple("paper", "openings");
 
     py::class_<rmb::Options>(m, "Options")
         .def(py::init(&make_options), py::arg("algorithm") = "rmb", py::arg("n") = 3, py::arg("alpha") = 0.007,
              py::arg("heuristic") = "euclidean", py::arg("diagonal") = "no_corner_cut", py::arg("complete") = true,
-             py::arg("weight") = 1.0, py::arg("record_expanded") = false)
+             py::arg("weight") = 1.0, py::arg("record_expanded") = false, py::arg("successors") = "openings")
         .def_property_readonly("algorithm", [](const rmb::Options& o) { return rmb::to_string(o.algorithm); })
         .def_readonly("n", &rmb::Options::motion_block_size)
         .def_readonly("alpha", &rmb::Options::alpha)
@@ -254,7 +347,8 @@ PYBIND11_MODULE(_core, m) {
         .def_property_readonly("diagonal", [](const rmb::Options& o) { return rmb::to_string(o.diagonal); })
         .def_readonly("complete", &rmb::Options::complete)
         .def_readonly("weight", &rmb::Options::weight)
-        .def_readonly("record_expanded", &rmb::Options::record_expanded);
+        .def_readonly("record_expanded", &rmb::Options::record_expanded)
+        .def_property_readonly("successors", [](const rmb::Options& o) { return rmb::to_string(o.successors); });
 
     py::class_<rmb::Result>(m, "RawResult")
         .def_property_readonly("status", [](const rmb::Result& r) { return rmb::to_string(r.status); })
@@ -265,18 +359,23 @@ PYBIND11_MODULE(_core, m) {
         .def_readonly("expanded", &rmb::Result::expanded)
         .def_readonly("generated", &rmb::Result::generated)
         .def_readonly("checked", &rmb::Result::checked)
+        .def_readonly("fallbacks", &rmb::Result::fallbacks)
+        .def_readonly("weighted_cost", &rmb::Result::weighted_cost)
         .def_readonly("time_s", &rmb::Result::time_s);
 
     py::class_<PyPlanner>(m, "Planner")
-        .def(py::init<py::array>(), py::arg("grid"))
+        .def(py::init<py::array, py::object>(), py::arg("grid"), py::arg("costs") = py::none())
         .def("plan", &PyPlanner::plan, py::arg("start"), py::arg("goal"), py::arg("options"))
         .def_property_readonly("shape", &PyPlanner::shape)
-        .def_property_readonly("state_bytes_per_cell", &PyPlanner::state_bytes_per_cell);
+        .def_property_readonly("has_costs", &PyPlanner::has_costs)
+        .def_property_readonly("state_bytes_per_cell", &PyPlanner::state_bytes_per_cell)
+        .def_property_readonly("state_allocated_bytes", &PyPlanner::state_allocated_bytes);
 
     m.def("plan", &plan_pooled, py::arg("grid"), py::arg("start"), py::arg("goal"), py::arg("options"),
+          py::arg("costs") = py::none(),
           "One query with this thread's pooled search buffers for the grid's size.");
     m.def("plan_many", &plan_many, py::arg("grid"), py::arg("starts"), py::arg("goals"), py::arg("options"),
-          py::arg("threads") = 0, "Many queries on one grid across threads (0 = all cores), GIL released.");
+          py::arg("threads") = 0, py::arg("costs") = py::none(), "Many queries on one grid across threads (0 = all cores), GIL released.");
 
     m.def(
         "densify",

@@ -41,11 +41,12 @@ struct Config {
 const char* usage =
     "usage: bench_rmb --maps DIR [--algorithms LIST] [--n SIZES] [--alpha A]\n"
     "                 [--diagonal no_corner_cut|allow|never] [--heuristic euclidean|octile]\n"
-    "                 [--limit K] [--check] [--out FILE.csv]\n"
+    "                 [--successors paper|openings] [--limit K] [--check] [--out FILE.csv]\n"
     "  --maps DIR        directory of MovingAI *.map files with their *.map.scen\n"
     "  --algorithms LIST comma-separated (default: all)\n"
     "  --n SIZES         motion block sizes for rmb: 3, 1,3,5 or 1..6 (default 1..6)\n"
     "  --alpha A         adaptive-cost weight for rmb (default 0.007)\n"
+    "  --successors R    rmb successor rule: paper (SPEC section 3) or openings (default)\n"
     "  --limit K         first K scenarios of each map, spread evenly over the file (default: all)\n"
     "  --check           exit 1 if astar/dijkstra/jps differ from the optimal length\n"
     "  --out FILE.csv    write rows there (default: standard output)\n";
@@ -68,6 +69,14 @@ int parse_int_arg(const std::string& flag, const std::string& text) {
     throw UsageError(flag + " expects an integer, got '" + text + "'");
 }
 
+constexpr long long max_sizes = 1000;
+
+void check_size(int v) {
+    if (v < 1 || v > rmb::Options::max_motion_block_size)
+        throw UsageError("--n sizes must be between 1 and " + std::to_string(rmb::Options::max_motion_block_size) +
+                         ", got " + std::to_string(v));
+}
+
 std::vector<int> parse_sizes(const std::string& text) {
     std::vector<int> sizes;
     for (const auto& part : split(text, ',')) {
@@ -77,12 +86,18 @@ std::vector<int> parse_sizes(const std::string& text) {
         } else {
             const int lo = parse_int_arg("--n", part.substr(0, dots)), hi = parse_int_arg("--n", part.substr(dots + 2));
             if (hi < lo) throw UsageError("--n range '" + part + "' is empty");
+            check_size(lo);
+            check_size(hi);  // hi <= max_motion_block_size: the loop below cannot overflow
+            if (static_cast<long long>(hi) - lo + 1 > max_sizes)
+                throw UsageError("--n range '" + part + "' has " + std::to_string(static_cast<long long>(hi) - lo + 1) +
+                                 " sizes; at most " + std::to_string(max_sizes));
             for (int v = lo; v <= hi; ++v) sizes.push_back(v);
         }
+        if (static_cast<long long>(sizes.size()) > max_sizes)
+            throw UsageError("--n lists more than " + std::to_string(max_sizes) + " sizes");
     }
     if (sizes.empty()) throw UsageError("--n needs at least one size");
-    for (int v : sizes)
-        if (v < 1) throw UsageError("--n sizes must be >= 1, got " + std::to_string(v));
+    for (int v : sizes) check_size(v);
     return sizes;
 }
 
@@ -118,6 +133,8 @@ Config parse_args(int argc, char** argv) {
             } catch (const std::exception&) {
                 throw UsageError("--alpha expects a number, got '" + text + "'");
             }
+        } else if (flag == "--successors") {
+            config.base.successors = rmb::from_string<rmb::SuccessorRule>(value());
         } else if (flag == "--diagonal") {
             config.base.diagonal = rmb::from_string<rmb::DiagonalRule>(value());
         } else if (flag == "--heuristic") {
@@ -177,7 +194,7 @@ int run(const Config& config) {
         if (!file) throw UsageError("--out: cannot write '" + config.out + "'");
     }
     std::ostream& out = config.out.empty() ? std::cout : file;
-    out << "map,id,bucket,algorithm,n,status,cost,ref_cost,expanded,generated,checked,time_ns\n";
+    out << "map,id,bucket,algorithm,n,status,cost,ref_cost,expanded,generated,checked,time_ns,fallbacks\n";
     out.precision(10);
 
     struct Summary {
@@ -185,7 +202,7 @@ int run(const Config& config) {
         long found = 0, rows = 0;
     };
     std::map<std::string, Summary> summary;
-    long mismatches = 0;
+    long mismatches = 0, queries_run = 0;
 
     for (const auto& map_path : map_files) {
         const fs::path scen_path = map_path.string() + ".scen";
@@ -197,6 +214,7 @@ int run(const Config& config) {
         const auto queries = sample(rmb::movingai::read_scen(scen_path.string(), &map), config.limit);
         rmb::Planner planner(map.cells);
         const std::string map_name = map_path.filename().string();
+        queries_run += static_cast<long>(queries.size());
         for (std::size_t id = 0; id < queries.size(); ++id) {
             const auto& q = queries[id];
             for (const auto algorithm : config.algorithms) {
@@ -216,7 +234,7 @@ int run(const Config& config) {
                     out << map_name << ',' << id << ',' << q.bucket << ',' << rmb::to_string(algorithm) << ',' << n
                         << ',' << rmb::to_string(r.status) << ',' << r.cost << ',' << q.optimal_length << ','
                         << r.expanded << ',' << r.generated << ',' << r.checked << ','
-                        << static_cast<long long>(std::llround(r.time_s * 1e9)) << '\n';
+                        << static_cast<long long>(std::llround(r.time_s * 1e9)) << ',' << r.fallbacks << '\n';
                     auto& s = summary[label];
                     ++s.rows;
                     s.found += r.found();
@@ -237,6 +255,8 @@ int run(const Config& config) {
             }
         }
     }
+    if (queries_run == 0)
+        throw UsageError("no scenarios in '" + config.maps.string() + "': every *.map needs its *.map.scen beside it");
     std::fprintf(stderr, "%-14s %8s %8s %14s %14s\n", "algorithm", "queries", "found", "median ms", "median expanded");
     for (const auto& [label, s] : summary)
         std::fprintf(stderr, "%-14s %8ld %8ld %14.4f %14.0f\n", label.c_str(), s.rows, s.found, median(s.time_ms),

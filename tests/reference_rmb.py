@@ -7,7 +7,13 @@ checks that the core agrees with it on status, cost and expansions.
 
 Order of OPEN: smallest f, then largest g, then earliest push — the tie rule
 the core documents. Floating-point expressions are written in the same order
-as the core's so that ties break identically.
+as the core's so that ties break identically. A diagonal step counts
+``SEARCH_SQRT2`` (sqrt 2 rounded to float precision, so sums of moves are
+exact); a path's reported cost is its exact Euclidean length.
+
+Both successor rules are here: ``"paper"`` (SPEC section 3) and
+``"openings"`` (the local rule beyond the paper, described at the top of
+``include/rmb/motion_block.hpp``), written from that description.
 """
 
 from __future__ import annotations
@@ -20,6 +26,7 @@ import numpy as np
 
 MOTION_MODEL = [(1, 0), (0, 1), (-1, 0), (0, -1), (-1, -1), (-1, 1), (1, -1), (1, 1)]
 SQRT2 = math.sqrt(2.0)
+SEARCH_SQRT2 = float(np.float32(SQRT2))
 
 
 def free(grid: np.ndarray, r: int, c: int) -> bool:
@@ -78,7 +85,7 @@ def euclid(a, b) -> float:
 
 def octile(a, b) -> float:
     dr, dc = abs(a[0] - b[0]), abs(a[1] - b[1])
-    return (SQRT2 - 1.0) * min(dr, dc) + max(dr, dc)
+    return SEARCH_SQRT2 * min(dr, dc) + (max(dr, dc) - min(dr, dc))
 
 
 def reachable(grid: np.ndarray, start, goal, rule: str) -> bool:
@@ -97,6 +104,10 @@ def reachable(grid: np.ndarray, start, goal, rule: str) -> bool:
     return False
 
 
+def _sign(v: int) -> int:
+    return (v > 0) - (v < 0)
+
+
 def rmb_astar(
     grid: np.ndarray,
     start: tuple[int, int],
@@ -108,22 +119,31 @@ def rmb_astar(
     diagonal: str = "no_corner_cut",
     complete: bool = True,
     weight: float = 1.0,
+    successors: str = "paper",
 ) -> dict:
-    """Run RMB A*; returns status, waypoints, cost (polyline length), expanded, generated, checked."""
+    """Run RMB A*; returns status, waypoints, cost (polyline length), expanded, generated, checked, fallbacks."""
     grid = np.asarray(grid) != 0
     hfun = octile if heuristic == "octile" else euclid
+    openings = successors == "openings"
+    LATTICE, OPENING = 0, 1
 
     def h(q):
         return 0.0 if weight == 0.0 else weight * hfun(q, goal)
 
+    def inside(r, c):
+        return 0 <= r < grid.shape[0] and 0 <= c < grid.shape[1]
+
     ndir = 4 if diagonal == "never" else 8
     g = {start: 0.0}
     parent = {start: None}
+    tag = {start: LATTICE}
     closed: set = set()
     expanded_order: list = []
     heap: list = []
     seq = 0
-    stats = {"expanded": 0, "generated": 0, "checked": 0}
+    stats = {"expanded": 0, "generated": 0, "checked": 0, "fallbacks": 0}
+    deferred: list = []  # (cell, parent, g): openings met while the lattice alone searches
+    mode = {"dense": False, "openings_on": False}
 
     def push(q, gq):
         nonlocal seq
@@ -133,33 +153,98 @@ def rmb_astar(
 
     elbow_of_goal = [None]
 
-    def relax(cn, q, g_cn, step, elbow=None):
-        if q in closed:
-            return
-        gq = g_cn + step + alpha * euclid(q, goal)
-        if gq < g.get(q, math.inf):
-            g[q] = gq
-            parent[q] = cn
-            push(q, gq)
-            if q == goal:
-                elbow_of_goal[0] = elbow
+    def relax(cn, q, gq, q_tag=LATTICE, elbow=None):
+        if q in closed or not gq < g.get(q, math.inf):
+            return False
+        g[q] = gq
+        parent[q] = cn
+        tag[q] = q_tag
+        push(q, gq)
+        if q == goal:
+            elbow_of_goal[0] = elbow
+        return True
+
+    def g_of(g_cn, q, run):
+        gq = g_cn + run
+        if alpha != 0.0:
+            gq += alpha * euclid(q, goal)
+        return gq
+
+    def unit(d):
+        return SEARCH_SQRT2 if d[0] and d[1] else 1.0
 
     def run_free(p, d, k):
-        # k single steps of direction d from p, each legal under the rule
+        # k single steps of direction d from p, each legal under the rule; returns (free, search length)
+        length = 0.0
         for i in range(k):
             stats["checked"] += 1
             r, c = p[0] + i * d[0], p[1] + i * d[1]
             if not step_allowed(grid, r, c, d[0], d[1], diagonal):
-                return False
-        return True
+                return False, length
+            length += unit(d)
+        return True, length
+
+    def side_opens(r, c, dr, dc):
+        sr, sc = (1 if dc else 0), (1 if dr else 0)
+        return (free(grid, r + sr, c + sc) and not free(grid, r - dr + sr, c - dc + sc)) or (
+            free(grid, r - sr, c - sc) and not free(grid, r - dr - sr, c - dc - sc))
+
+    def open_at(cn, g_cn, q, run):
+        gq = g_of(g_cn, q, run)
+        if mode["openings_on"]:
+            relax(cn, q, gq, OPENING)
+        else:
+            deferred.append((q, cn, gq))
+
+    def sweep(cn, g_cn, d, successor_tag):
+        dr, dc = d
+        cardinal = dr == 0 or dc == 0
+        local = openings and not mode["dense"]
+        r, c = cn
+        run = 0.0
+        last_taken = False
+        k = 1
+        while k <= n:
+            if not inside(r + dr, c + dc):
+                break
+            stats["checked"] += 1
+            if not step_allowed(grid, r, c, dr, dc, diagonal):
+                break
+            r, c = r + dr, c + dc
+            run += unit(d)
+            is_goal = (r, c) == goal
+            last_taken = True
+            if is_goal or k == n or mode["dense"]:
+                relax(cn, (r, c), g_of(g_cn, (r, c), run), LATTICE if is_goal else successor_tag)
+                if is_goal:
+                    return
+            elif local and cardinal and side_opens(r, c, dr, dc):
+                open_at(cn, g_cn, (r, c), run)
+            else:
+                last_taken = False
+            k += 1
+        if local and 1 < k <= n and not last_taken:  # stopped early: the last free cell
+            open_at(cn, g_cn, (r, c), run)
 
     push(start, 0.0)
-    dense = False
     while True:
         if not heap:
-            if not complete or n == 1 or dense or not expanded_order:
+            if openings and not mode["openings_on"] and not mode["dense"]:
+                mode["openings_on"] = True
+                refilled = False
+                for q, p, gq in deferred:
+                    if q in closed or not gq < g.get(q, math.inf):
+                        continue
+                    g[q], parent[q], tag[q] = gq, p, OPENING
+                    push(q, gq)
+                    refilled = True
+                deferred.clear()
+                if refilled:
+                    continue
+            if not complete or n == 1 or mode["dense"] or not expanded_order:
                 break
-            dense = True
+            mode["dense"] = True
+            stats["fallbacks"] += 1
             for q in list(expanded_order):
                 closed.discard(q)
                 push(q, g[q])
@@ -180,20 +265,27 @@ def rmb_astar(
         closed.add(cn)
         expanded_order.append(cn)
         stats["expanded"] += 1
-        for dr, dc in MOTION_MODEL[:ndir]:
-            r, c = cn
-            for k in range(1, n + 1):
-                if not (0 <= r + dr < grid.shape[0] and 0 <= c + dc < grid.shape[1]):
-                    break
-                stats["checked"] += 1
-                if not step_allowed(grid, r, c, dr, dc, diagonal):
-                    break
-                r, c = r + dr, c + dc
-                is_goal = (r, c) == goal
-                if is_goal or k == n or dense:
-                    relax(cn, (r, c), g_cn, euclid(cn, (r, c)))
-                if is_goal:
-                    break
+        if tag[cn] == LATTICE or mode["dense"]:
+            for d in MOTION_MODEL[:ndir]:
+                sweep(cn, g_cn, d, LATTICE)
+        else:
+            # An opening node: on along its ray, into opened sides, or along the wall that stopped it.
+            p = parent[cn]
+            dr, dc = _sign(cn[0] - p[0]), _sign(cn[1] - p[1])
+            cardinal = dr == 0 or dc == 0
+            if step_allowed(grid, cn[0], cn[1], dr, dc, diagonal):
+                sweep(cn, g_cn, (dr, dc), OPENING)
+                if cardinal:
+                    for side in (1, -1):
+                        sr, sc = side * (dc != 0), side * (dr != 0)
+                        if free(grid, cn[0] + sr, cn[1] + sc) and not free(grid, cn[0] - dr + sr, cn[1] - dc + sc):
+                            sweep(cn, g_cn, (sr, sc), LATTICE)
+            elif cardinal:
+                sweep(cn, g_cn, (int(dc != 0), int(dr != 0)), OPENING)
+                sweep(cn, g_cn, (-int(dc != 0), -int(dr != 0)), OPENING)
+            else:
+                sweep(cn, g_cn, (dr, 0), OPENING)
+                sweep(cn, g_cn, (0, dc), OPENING)
         if n > 1 and diagonal != "never":
             # Goal capture by an octile elbow: a diagonal run and a cardinal run.
             dr, dc = goal[0] - cn[0], goal[1] - cn[1]
@@ -202,13 +294,17 @@ def rmb_astar(
                 nd = min(abs(dr), abs(dc))
                 ns = max(abs(dr), abs(dc)) - nd
                 card = (diag[0], 0) if abs(dr) > abs(dc) else (0, diag[1])
-                step = SQRT2 * nd + ns
                 corner1 = (cn[0] + nd * diag[0], cn[1] + nd * diag[1])
                 corner2 = (cn[0] + ns * card[0], cn[1] + ns * card[1])
-                if run_free(cn, diag, nd) and run_free(corner1, card, ns):
-                    relax(cn, goal, g_cn, step, corner1)
-                elif run_free(cn, card, ns) and run_free(corner2, diag, nd):
-                    relax(cn, goal, g_cn, step, corner2)
+                ok1, l1 = run_free(cn, diag, nd)
+                ok2, l2 = run_free(corner1, card, ns) if ok1 else (False, 0.0)
+                if ok1 and ok2:
+                    relax(cn, goal, g_of(g_cn, goal, l1 + l2), LATTICE, corner1)
+                else:
+                    ok3, l3 = run_free(cn, card, ns)
+                    ok4, l4 = run_free(corner2, diag, nd) if ok3 else (False, 0.0)
+                    if ok3 and ok4:
+                        relax(cn, goal, g_of(g_cn, goal, l3 + l4), LATTICE, corner2)
     exhaustive = complete or n == 1
     status = "no_path" if exhaustive or not reachable(grid, start, goal, diagonal) else "not_found"
     return {"status": status, "path": [], "cost": math.inf, **stats}

@@ -127,13 +127,28 @@ def test_goal_capture_by_octile_elbow():
 def test_strict_rmb_gives_up_where_complete_rmb_does_not():
     # "...#" / "##.#" / "##.#", n = 3, (0,0) -> (2,2). The only ray of (0,0) is
     # blocked at k = 3 and the goal is on its diagonal ray (blocked at (1,1)).
-    strict = rmbcore.plan(L_TURN, (0, 0), (2, 2), algorithm="rmb", n=3, complete=False)
+    strict = rmbcore.plan(L_TURN, (0, 0), (2, 2), algorithm="rmb", n=3, complete=False, successors="paper")
     expect(strict, "not_found", [], math.inf, expanded=1, generated=1, checked=5)
     # The fallback reopens (0,0) and takes every swept cell: (0,1), (0,2); (0,1)
     # finds nothing new; (0,2) sweeps down to the goal. 5 + 5 + 8 + 7 checks.
-    full = rmbcore.plan(L_TURN, (0, 0), (2, 2), algorithm="rmb", n=3)
+    full = rmbcore.plan(L_TURN, (0, 0), (2, 2), algorithm="rmb", n=3, successors="paper")
     expect(full, "found", [(0, 0), (0, 2), (2, 2)], 4.0, expanded=4, generated=6, checked=25)
+    assert full.fallbacks == 1
     assert full.cells().tolist() == [[0, 0], [0, 1], [0, 2], [1, 2], [2, 2]]
+
+
+def test_openings_turn_the_corner_without_the_fallback():
+    # The same L turn under the openings rule. On (0,0)'s east sweep a side opens
+    # at (0,2): (1,2) below it is free, (1,1) below (0,1) is blocked. (0,2) is an
+    # opening, recorded in phase 1 (the paper's search: 1 expansion, 5 checks,
+    # 1 push); the sweep then stops at (0,3). OPEN runs dry,
+    # (0,2) enters OPEN (push 2) as an opening node; reached eastward and blocked
+    # there, it follows the wall both ways: down (1,2), (2,2) = the goal (push 3,
+    # 2 checks), up: off the grid (0 checks). 2 expansions, no fallback.
+    for complete in (True, False):
+        r = rmbcore.plan(L_TURN, (0, 0), (2, 2), algorithm="rmb", n=3, complete=complete, successors="openings")
+        expect(r, "found", [(0, 0), (0, 2), (2, 2)], 4.0, expanded=2, generated=3, checked=7)
+        assert r.fallbacks == 0
 
 
 def test_start_is_goal():

@@ -88,7 +88,7 @@ def test_bench_rmb_check_passes(movingai_dir: Path, tmp_path: Path, tmp_path_fac
     assert "check passed" in proc.stderr
     rows = list(csv.DictReader(out.open()))
     assert set(rows[0]) == {"map", "id", "bucket", "algorithm", "n", "status", "cost", "ref_cost", "expanded",
-                            "generated", "checked", "time_ns"}
+                            "generated", "checked", "time_ns", "fallbacks"}
     n_maps = len(map_files(movingai_dir))
     assert len(rows) == n_maps * 50 * 3
     for row in rows:

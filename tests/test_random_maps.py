@@ -69,12 +69,13 @@ def test_every_planner_against_the_oracle(chunk: int) -> None:
     assert checked > 300 and unreachable > 0
 
 
-def test_strict_rmb_never_claims_a_missing_path() -> None:
+@pytest.mark.parametrize("successors", ["paper", "openings"])
+def test_strict_rmb_never_claims_a_missing_path(successors: str) -> None:
     seen = {"found": 0, "not_found": 0, "no_path": 0}
     for _, grid, start, goal, diagonal in cases(150, seed=7):
         reachable = math.isfinite(optimal_costs(grid, start, diagonal)[goal])
         for n in (2, 4, 6):
-            r = rmbcore.plan(grid, start, goal, n=n, diagonal=diagonal, complete=False)
+            r = rmbcore.plan(grid, start, goal, n=n, diagonal=diagonal, complete=False, successors=successors)
             seen[r.status] += 1
             if r.status == "found":
                 assert reachable
@@ -95,20 +96,21 @@ def test_rmb_n1_alpha0_is_astar(heuristic: str) -> None:
         assert np.array_equal(r.path, a.path)
 
 
+@pytest.mark.parametrize("successors", ["paper", "openings"])
 @pytest.mark.parametrize("n", range(1, 7))
-def test_core_agrees_with_python_reference(n: int) -> None:
+def test_core_agrees_with_python_reference(n: int, successors: str) -> None:
     agreed = 0
     for i, grid, start, goal, diagonal in cases(40, seed=1000 + n):
         for alpha, complete in ((0.007, True), (0.0, True), (0.007, False)):
             heuristic = "octile" if i % 4 == 0 else "euclidean"
             got = rmbcore.plan(grid, start, goal, n=n, alpha=alpha, complete=complete, diagonal=diagonal,
-                               heuristic=heuristic)
+                               heuristic=heuristic, successors=successors)
             want = ref.rmb_astar(grid, start, goal, n=n, alpha=alpha, complete=complete, diagonal=diagonal,
-                                 heuristic=heuristic)
-            where = f"n={n} alpha={alpha} complete={complete} {diagonal} {start}->{goal}"
+                                 heuristic=heuristic, successors=successors)
+            where = f"n={n} alpha={alpha} complete={complete} {diagonal} {successors} {start}->{goal}"
             assert got.status == want["status"], where
-            assert (got.expanded, got.generated, got.checked) == (
-                want["expanded"], want["generated"], want["checked"]), where
+            assert (got.expanded, got.generated, got.checked, got.fallbacks) == (
+                want["expanded"], want["generated"], want["checked"], want["fallbacks"]), where
             if want["status"] == "found":
                 assert got.path.tolist() == [list(p) for p in want["path"]], where
                 assert got.cost == want["cost"], where

@@ -13,6 +13,7 @@
 // See types.hpp for the registry and options, planner.hpp for Planner.
 #pragma once
 
+#include "best_first.hpp"
 #include "grid.hpp"
 #include "jps.hpp"
 #include "motion_block.hpp"

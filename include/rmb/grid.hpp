@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,12 @@ using GridMatrix = Eigen::Matrix<std::uint8_t, Eigen::Dynamic, Eigen::Dynamic, E
 using GridView = Eigen::Ref<const GridMatrix, 0, Eigen::OuterStride<>>;
 
 inline constexpr double sqrt2 = 1.41421356237309504880;
+// The length of a diagonal step as the searches count it: sqrt 2 rounded to
+// float precision. Its multiples and sums with whole numbers stay exact in
+// double (24 + 29 bits < 53), so paths of equal length get bit-equal g and f
+// and ties are decided by the tie-break rule, not by rounding noise. A path's
+// reported cost is still its exact Euclidean length (polyline_cost).
+inline constexpr double search_sqrt2 = static_cast<double>(1.41421356237309504880f);
 
 // The motion model of Eq. 1, in the paper's order, as (d_row, d_col):
 // four cardinal moves, then four diagonal ones.
@@ -38,10 +45,12 @@ inline double euclidean(Cell a, Cell b) {
     return std::sqrt(dr * dr + dc * dc);
 }
 
+// Octile distance in search units (diagonal = search_sqrt2): exact, so it
+// ties exactly with g along octile-optimal paths.
 inline double octile(Cell a, Cell b) {
     const int dr = std::abs(a.row - b.row), dc = std::abs(a.col - b.col);
     const int lo = dr < dc ? dr : dc, hi = dr < dc ? dc : dr;
-    return (sqrt2 - 1.0) * lo + hi;
+    return search_sqrt2 * lo + (hi - lo);
 }
 
 inline double heuristic_distance(Heuristic h, Cell a, Cell b) {
@@ -59,11 +68,17 @@ inline std::string cell_text(Cell c) {
 }
 
 // Flat-index access to a grid view; the hot loops of every planner go through it.
+//
+// Sizes: flat indices are 32-bit, so a grid has at most 2^31 - 1 cells. The
+// shape is checked in 64 bits before anything is narrowed: a side of 2^32 + 5
+// is refused, never read as 5.
 class Grid {
   public:
+    static constexpr std::int64_t max_cells = std::numeric_limits<std::int32_t>::max();
+
     explicit Grid(const GridView& view)
-        : data_(view.data()), rows_(static_cast<int>(view.rows())),
-          cols_(static_cast<int>(view.cols())), stride_(static_cast<std::ptrdiff_t>(view.outerStride())) {}
+        : data_(view.data()), rows_(checked_side(view.rows(), view.cols())), cols_(static_cast<int>(view.cols())),
+          stride_(static_cast<std::ptrdiff_t>(view.outerStride())) {}
 
     int rows() const { return rows_; }
     int cols() const { return cols_; }
@@ -104,11 +119,50 @@ class Grid {
     }
 
   private:
+    // Throws InvalidOption for an empty grid or one with more cells than a
+    // 32-bit index can name; returns the row count.
+    static int checked_side(std::int64_t rows, std::int64_t cols) {
+        const std::string shape = "(" + std::to_string(rows) + ", " + std::to_string(cols) + ")";
+        if (rows <= 0 || cols <= 0) throw InvalidOption("the grid is empty: shape " + shape);
+        if (rows > max_cells || cols > max_cells || rows * cols > max_cells)
+            throw InvalidOption("the grid of shape " + shape + " has " +
+                                std::to_string(static_cast<unsigned long long>(rows) *
+                                               static_cast<unsigned long long>(cols)) +
+                                " cells; at most 2^31 - 1 = " + std::to_string(max_cells) + " are supported");
+        return static_cast<int>(rows);
+    }
+
     const std::uint8_t* data_;
     int rows_;
     int cols_;
     std::ptrdiff_t stride_;
 };
+
+// Per-cell traversal costs (SPEC: costmaps). A move's search cost is its
+// length (1, or search_sqrt2 for a diagonal) times the cost of the cell it
+// enters; costs are >= 1, so the distance heuristics stay admissible.
+// UniformCosts is the occupancy-only case and compiles to no load at all.
+struct UniformCosts {
+    static constexpr bool uniform = true;
+    double at(int, int) const { return 1.0; }
+};
+struct GridCosts {
+    static constexpr bool uniform = false;
+    const float* data = nullptr;
+    std::ptrdiff_t stride = 0;  // in floats
+    double at(int r, int c) const { return data[r * stride + c]; }
+};
+
+// The cost of the move (dr, dc) into cell (r, c) under `costs`.
+template <class Costs>
+double move_cost(const Costs& costs, int r, int c, int dr, int dc) {
+    const double length = dr != 0 && dc != 0 ? search_sqrt2 : 1.0;
+    if constexpr (Costs::uniform) {
+        return length;
+    } else {
+        return length * costs.at(r, c);
+    }
+}
 
 // Walks the cells a straight segment between two cell centres passes through,
 // in order, as a chain of moves: a cardinal step each time the segment crosses

@@ -1,9 +1,9 @@
-// rmb/motion_block.hpp — best-first search over a robot motion block: RMB A*
-// (Kabir, Watanobe, Islam, Naruse, "Enhanced Robot Motion Block of A-star
-// Algorithm for Robotic Path Planning", Section III), with conventional A*
-// (n = 1, alpha = 0) and Dijkstra (n = 1, alpha = 0, h = 0) as special cases.
+// rmb/motion_block.hpp — the successor policies of RMB A* (Kabir, Watanobe,
+// Islam, Naruse, "Enhanced Robot Motion Block of A-star Algorithm for Robotic
+// Path Planning", Section III) and of its special cases, conventional A*
+// (n = 1, alpha = 0) and Dijkstra (h = 0), for the engine of best_first.hpp.
 //
-// How the paper is read (SPEC section 3):
+// How the paper is read (SPEC section 3; successors = "paper"):
 //  * Motion block of size n (Eq. 1): from node cn, in each of the 8 directions
 //    of the motion model, sweep p_k = cn + k * dir for k = 1..n. The sweep
 //    stops at the grid edge, an obstacle, or a step the diagonal rule forbids.
@@ -11,7 +11,9 @@
 //    p_n is the successor. Only successors enter OPEN; swept cells are "checked".
 //  * Adaptive cost (Eqs. 2-4), read additively:
 //      g(q) = g(cn) + |q - cn| + alpha * |goal - q|,  f = g + weight * h(q).
-//    |q - cn| already carries d = 1 / d' = sqrt(2) of Eq. 4.
+//    |q - cn| already carries d = 1 / d' = sqrt(2) of Eq. 4 (search_sqrt2).
+//    With cell costs, |q - cn| is the sum over the swept moves of length x
+//    the cost of the cell entered.
 //  * Goal capture (beyond the paper): for n >= 4 the goal can lie on no ray of
 //    any reachable node. When the goal is within the motion block's square
 //    (Chebyshev distance <= n) of cn but off every ray, it is a successor if
@@ -23,161 +25,339 @@
 //    path exists (a gap narrower than the lattice). With `complete`, the search
 //    then reopens every node it expanded and continues with every swept cell as
 //    a successor (the 8-neighbourhood included), so it finds a path whenever
-//    one exists. Without it, the search answers `not_found` (or `no_path` when
-//    a flood fill shows the goal is truly unreachable).
+//    one exists. That global fallback is counted in Result::fallbacks. Without
+//    `complete`, the search answers `not_found` (or `no_path` when a flood fill
+//    shows the goal is truly unreachable).
+//
+// The local rule beyond the paper (successors = "openings"): where the
+// lattice of motion blocks cannot pass a door or turn into a corridor, the
+// search continues from the doors and corridor mouths it has seen instead of
+// restarting densely. An *opening cell* is a swept cell where the free space
+// changes along a sweep:
+//  (a) the last free cell p_(k-1) (k - 1 >= 1) of a sweep stopped before n by
+//      an obstacle, the grid edge or the diagonal rule — the end of a
+//      corridor, the cell in front of a wall;
+//  (b) on a cardinal sweep, p_k when a side neighbour opens: p_k + s is free
+//      and p_(k-1) + s is blocked, s either perpendicular unit step (the
+//      forced-neighbour test of Jump Point Search, Harabor & Grastien 2011,
+//      for grids without corner cutting) — the cell beside a door.
+// Phase 1 is the paper's search, recording the opening cells it sweeps over
+// (with their g and parent) but not pushing them: where the lattice reaches
+// the goal, as on open maps, the result is exactly the paper rule's. When
+// OPEN runs dry, phase 2 starts: the recorded opening cells enter OPEN as
+// *opening nodes*, and from then on every opening cell met does. An opening
+// node does not sweep all eight directions (that would lay a second lattice
+// over the room): it sweeps on along the ray that reached it, turns into each
+// side that opens beside it (those sweeps give lattice nodes again: new
+// territory behind a door), and where its ray is blocked it follows the wall
+// both ways (a diagonal ray: along its two cardinal components).
+// What it guarantees: every successor is reached by a straight free run, so
+// paths stay on the move graph and cost >= optimum. It is not complete by
+// itself (a gap that no sweep ends at or opens beside, e.g. a diagonal-only
+// gap crossed by no cardinal sweep, can leave OPEN dry again); the global
+// fallback above stays as the last safety net, so `complete` keeps its
+// promise, and Result::fallbacks counts it (bench/README.md: how rarely).
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cstdlib>
 
+#include "best_first.hpp"
 #include "grid.hpp"
 #include "workspace.hpp"
 
 namespace rmb {
 
-struct MotionBlockParams {
-    int motion_block_size = 1;
-    double alpha = 0.0;
-    double heuristic_weight = 1.0;  // 0 gives Dijkstra
-    bool complete = false;
+// Conventional A* and Dijkstra: the 8-neighbourhood (4 with diagonal =
+// never) in motion-model order. The free cells around the expanded node are
+// read once into a 3 x 3 mask; each move then tests bits. Same successors,
+// order and counters as the motion block with n = 1 and alpha = 0.
+template <class H, class Costs>
+struct NeighbourSuccessors {
+    static constexpr bool keeps_closed_list = false;
+    const Grid& grid;
+    DiagonalRule rule;
+    H heuristic;
+    Costs costs;
+
+    double h(Cell q) const { return heuristic(q); }
+
+    // Bit (dr + 1) * 3 + (dc + 1) of a 3 x 3 mask.
+    static constexpr unsigned bit(int dr, int dc) { return 1u << ((dr + 1) * 3 + (dc + 1)); }
+
+    template <class Relax>
+    bool expand(const Expansion& node, Relax& relax, Result& result) const {
+        const int r = node.cell.row, c = node.cell.col;
+        unsigned inside = 0, free = 0;
+        for (int dr = -1; dr <= 1; ++dr) {
+            if (static_cast<unsigned>(r + dr) >= static_cast<unsigned>(grid.rows())) continue;
+            const std::uint8_t* row = grid.row_data(r + dr);
+            for (int dc = -1; dc <= 1; ++dc) {
+                if (static_cast<unsigned>(c + dc) >= static_cast<unsigned>(grid.cols())) continue;
+                inside |= bit(dr, dc);
+                if (!row[c + dc]) free |= bit(dr, dc);
+            }
+        }
+        const int directions = direction_count(rule);
+        for (int d = 0; d < directions; ++d) {
+            const auto [dr, dc] = motion_model[d];
+            if (!(inside & bit(dr, dc))) continue;
+            ++result.checked;
+            unsigned needed = bit(dr, dc);
+            if (dr != 0 && dc != 0 && rule == DiagonalRule::no_corner_cut) needed |= bit(dr, 0) | bit(0, dc);
+            if ((free & needed) != needed) continue;
+            const Cell q{r + dr, c + dc};
+            relax(grid.index(q), q, node.g + move_cost(costs, q.row, q.col, dr, dc));
+        }
+        return false;
+    }
+
+    bool exhausted(Workspace&, Result&) const { return false; }
+    void finish(std::vector<Cell>&) const {}
+    Status unreached(Workspace&) const { return Status::no_path; }  // every move was tried
 };
 
-inline Result motion_block_search(const Grid& grid, Workspace& ws, Cell start, Cell goal, const Options& options,
-                                  const MotionBlockParams& params) {
-    Result result;
-    auto& state = ws.state;
-    auto& open = ws.open;
-    auto& expanded_nodes = ws.expanded_nodes;
-    state.begin();
-    open.clear();
-    expanded_nodes.clear();
+// RMB A*: the motion block of size n, the paper's rule or the openings rule,
+// goal capture and the completeness fallback (see the top of this file).
+template <class H, class Costs>
+struct MotionBlockSuccessors {
+    static constexpr bool keeps_closed_list = true;
+    // Node tags: a lattice node sweeps in all directions; an opening node
+    // (made by the openings rule) sweeps on from where it was reached.
+    static constexpr unsigned lattice = 0, opening = 1;
 
-    const int n = params.motion_block_size;
-    const double alpha = params.alpha;
-    const double weight = params.heuristic_weight;
-    const DiagonalRule rule = options.diagonal;
-    const Heuristic heuristic = options.heuristic;
-    const int directions = direction_count(rule);
-    const std::int32_t goal_index = grid.index(goal);
-    const auto h = [&](Cell q) { return weight == 0.0 ? 0.0 : weight * heuristic_distance(heuristic, q, goal); };
-
-    std::int32_t current = grid.index(start);
-    double current_g = 0.0;
+    const Grid& grid;
+    DiagonalRule rule;
+    H heuristic;
+    Costs costs;
+    Cell start;
+    Cell goal;
+    int n;
+    double alpha;
+    bool complete;
+    bool openings;                            // the openings rule is asked for
+    std::vector<DeferredSuccessor>& deferred;  // openings met while the lattice alone searches
+    bool openings_on = false;                 // phase 2: openings enter OPEN as they are met
+    bool dense = false;                       // the completeness fallback is on
     // The elbow cell of the goal's current parent link, when it came by goal capture.
     std::int32_t goal_elbow = SearchState::no_parent;
-    // With alpha = 0 the adaptive term adds exactly +0.0, so skipping it gives
-    // the same g bit for bit (and saves a square root per relaxation).
-    const auto relax = [&](Cell q, double step, std::int32_t elbow) {
-        const std::int32_t qi = grid.index(q);
-        if (state.closed(qi)) return;
-        double g = current_g + step;
+
+    double h(Cell q) const { return heuristic(q); }
+
+    // g of q reached from the expanded node by a run of search cost `run`.
+    double g_of(const Expansion& node, Cell q, double run) const {
+        double g = node.g + run;
+        // With alpha = 0 the adaptive term adds exactly +0.0: skipping it gives
+        // the same g bit for bit (and saves a square root per relaxation).
         if (alpha != 0.0) g += alpha * euclidean(q, goal);
-        if (g < state.g(qi)) {
-            state.set(qi, g, current);
-            open.push(g + h(q), g, qi);
-            ++result.generated;
-            if (qi == goal_index) goal_elbow = elbow;
-        }
-    };
-    // Is the straight run from `from` by k steps of (dr, dc) free?
-    const auto run_free = [&](Cell from, int dr, int dc, int k) {
+        return g;
+    }
+
+    // Is the straight run from `from` by k steps of (dr, dc) free? Adds the
+    // run's search cost to `run`.
+    bool run_free(Cell from, int dr, int dc, int k, double& run, Result& result) const {
         for (int i = 0; i < k; ++i, from.row += dr, from.col += dc) {
             ++result.checked;
             if (!grid.step_allowed(from.row, from.col, dr, dc, rule)) return false;
+            run += move_cost(costs, from.row + dr, from.col + dc, dr, dc);
         }
         return true;
-    };
-
-    state.set(current, 0.0, SearchState::no_parent);
-    open.push(h(start), 0.0, current);
-    ++result.generated;
-    bool dense = false;  // the completeness fallback is on
-
-    for (;;) {
-        if (open.empty()) {
-            // With n = 1 every swept cell is already a successor: nothing to fall back to.
-            if (!params.complete || n == 1 || dense || expanded_nodes.empty()) break;
-            dense = true;
-            for (const std::int32_t i : expanded_nodes) {
-                state.reopen(i);
-                const double g = state.g(i);
-                open.push(g + h(grid.cell(i)), g, i);
-                ++result.generated;
-            }
-            continue;
-        }
-        const OpenEntry entry = open.pop();
-        if (state.closed(entry.index) || entry.g != state.g(entry.index)) continue;  // stale
-        if (entry.index == goal_index) {
-            result.status = Status::found;
-            result.waypoints = reconstruct(grid, state, goal_index);
-            if (goal_elbow != SearchState::no_parent)
-                result.waypoints.insert(result.waypoints.end() - 1, grid.cell(goal_elbow));
-            return result;
-        }
-        current = entry.index;
-        current_g = entry.g;
-        state.close(current);
-        expanded_nodes.push_back(current);
-        ++result.expanded;
-
-        const Cell cn = grid.cell(current);
-        if (options.record_expanded) result.expanded_cells.push_back(cn);
-        for (int d = 0; d < directions; ++d) {
-            const auto [dr, dc] = motion_model[d];
-            int r = cn.row, c = cn.col;
-            for (int k = 1; k <= n; ++k) {
-                if (!grid.inside(r + dr, c + dc)) break;
-                ++result.checked;
-                if (!grid.step_allowed(r, c, dr, dc, rule)) break;
-                r += dr;
-                c += dc;
-                const bool is_goal = r == goal.row && c == goal.col;
-                // A unit move's length is 1 or sqrt 2, exactly what euclidean() returns for it.
-                if (is_goal || k == n || dense)
-                    relax({r, c}, k > 1 ? euclidean(cn, {r, c}) : (dr != 0 && dc != 0 ? sqrt2 : 1.0),
-                          SearchState::no_parent);
-                if (is_goal) break;
-            }
-        }
-        if (n > 1 && rule != DiagonalRule::never) {
-            const int gr = goal.row - cn.row, gc = goal.col - cn.col;
-            const int ar = std::abs(gr), ac = std::abs(gc);
-            const bool on_ray = ar == 0 || ac == 0 || ar == ac;
-            if (!on_ray && std::max(ar, ac) <= n) {
-                const int sr = gr > 0 ? 1 : -1, sc = gc > 0 ? 1 : -1;
-                const int diagonal_steps = std::min(ar, ac), straight_steps = std::max(ar, ac) - diagonal_steps;
-                const int cr = ar > ac ? sr : 0, cc = ar > ac ? 0 : sc;  // the cardinal direction
-                const double step = sqrt2 * diagonal_steps + straight_steps;
-                // Diagonal run first, then the cardinal run; else the other way round.
-                const Cell diagonal_first{cn.row + sr * diagonal_steps, cn.col + sc * diagonal_steps};
-                const Cell straight_first{cn.row + cr * straight_steps, cn.col + cc * straight_steps};
-                if (run_free(cn, sr, sc, diagonal_steps) && run_free(diagonal_first, cr, cc, straight_steps))
-                    relax(goal, step, grid.index(diagonal_first));
-                else if (run_free(cn, cr, cc, straight_steps) && run_free(straight_first, sr, sc, diagonal_steps))
-                    relax(goal, step, grid.index(straight_first));
-            }
-        }
     }
 
-    // OPEN ran dry. Only a strict search on a lattice (n > 1) can miss a goal
-    // that is reachable; a flood fill tells the two cases apart.
-    const bool exhaustive = params.complete || n == 1;
-    result.status = exhaustive || !reachable(grid, ws, start, goal, rule) ? Status::no_path : Status::not_found;
-    return result;
+    // Does a side neighbour open at (r, c), reached by the cardinal step (dr, dc)?
+    bool side_opens(int r, int c, int dr, int dc) const {
+        const int sr = dc != 0 ? 1 : 0, sc = dr != 0 ? 1 : 0;  // perpendicular unit steps
+        return (grid.free(r + sr, c + sc) && !grid.free(r - dr + sr, c - dc + sc)) ||
+               (grid.free(r - sr, c - sc) && !grid.free(r - dr - sr, c - dc - sc));
+    }
+
+    static int sign(int v) { return (v > 0) - (v < 0); }
+
+    template <class Relax>
+    bool expand(const Expansion& node, Relax& relax, Result& result) {
+        const Cell x = node.cell;
+        if (node.tag == lattice || dense) {
+            const int directions = direction_count(rule);
+            for (int d = 0; d < directions; ++d) sweep(node, motion_model[d].dr, motion_model[d].dc, lattice, relax, result);
+        } else {
+            // An opening node sweeps on from where it was reached, not in all
+            // eight directions, so it spawns no second lattice over the same room.
+            const Cell p = grid.cell(node.parent);
+            const int dr = sign(x.row - p.row), dc = sign(x.col - p.col);
+            const bool cardinal = dr == 0 || dc == 0;
+            if (grid.step_allowed(x.row, x.col, dr, dc, rule)) {
+                // Moving on: along its ray (still an opening node), and into
+                // every side that opens here, as a lattice node's sweep.
+                sweep(node, dr, dc, opening, relax, result);
+                if (cardinal)
+                    for (const int side : {+1, -1}) {
+                        const int sr = side * (dc != 0), sc = side * (dr != 0);
+                        if (grid.free(x.row + sr, x.col + sc) && !grid.free(x.row - dr + sr, x.col - dc + sc))
+                            sweep(node, sr, sc, lattice, relax, result);
+                    }
+            } else if (cardinal) {  // stopped by a wall across the ray: follow it both ways
+                sweep(node, dc != 0, dr != 0, opening, relax, result);
+                sweep(node, -(dc != 0), -(dr != 0), opening, relax, result);
+            } else {  // stopped on a diagonal: along its two cardinal components
+                sweep(node, dr, 0, opening, relax, result);
+                sweep(node, 0, dc, opening, relax, result);
+            }
+        }
+        if (n > 1 && rule != DiagonalRule::never) capture_goal(node, relax, result);
+        return false;
+    }
+
+    // An opening cell: relaxed now in phase 2, held back in phase 1.
+    template <class Relax>
+    void open_at(const Expansion& node, int r, int c, double run, Relax& relax) {
+        const double g = g_of(node, {r, c}, run);
+        if (openings_on)
+            relax(grid.index(r, c), Cell{r, c}, g, opening);
+        else
+            deferred.push_back({grid.index(r, c), node.index, g});
+    }
+
+    // The sweep of Eq. 1 from `node` in direction (dr, dc), k = 1..n. Its n-th
+    // cell (or the goal) is a successor with tag `tag`; under the openings
+    // rule, the cells where a side opens and the last free cell of a sweep
+    // stopped early are opening cells.
+    template <class Relax>
+    void sweep(const Expansion& node, int dr, int dc, unsigned tag, Relax& relax, Result& result) {
+        const bool cardinal = dr == 0 || dc == 0;
+        const bool local = openings && !dense;
+        int r = node.cell.row, c = node.cell.col, k = 1;
+        double run = 0.0;
+        bool last_taken = false;  // was the last free cell a successor or an opening?
+        for (; k <= n; ++k) {
+            if (!grid.inside(r + dr, c + dc)) break;
+            ++result.checked;
+            if (!grid.step_allowed(r, c, dr, dc, rule)) break;
+            r += dr;
+            c += dc;
+            run += move_cost(costs, r, c, dr, dc);
+            const bool is_goal = r == goal.row && c == goal.col;
+            last_taken = true;
+            if (is_goal || k == n || dense) {
+                // A goal reached along a ray has no elbow, whatever came before.
+                if (relax(grid.index(r, c), Cell{r, c}, g_of(node, {r, c}, run), is_goal ? lattice : tag) && is_goal)
+                    goal_elbow = SearchState::no_parent;
+                if (is_goal) return;
+            } else if (local && cardinal && side_opens(r, c, dr, dc)) {
+                open_at(node, r, c, run, relax);
+            } else {
+                last_taken = false;
+            }
+        }
+        if (local && k <= n && k > 1 && !last_taken) open_at(node, r, c, run, relax);  // stopped early
+    }
+
+    template <class Relax>
+    void capture_goal(const Expansion& node, Relax& relax, Result& result) {
+        const Cell cn = node.cell;
+        const int gr = goal.row - cn.row, gc = goal.col - cn.col;
+        const int ar = std::abs(gr), ac = std::abs(gc);
+        const bool on_ray = ar == 0 || ac == 0 || ar == ac;
+        if (on_ray || std::max(ar, ac) > n) return;
+        const int sr = gr > 0 ? 1 : -1, sc = gc > 0 ? 1 : -1;
+        const int diagonal_steps = std::min(ar, ac), straight_steps = std::max(ar, ac) - diagonal_steps;
+        const int cr = ar > ac ? sr : 0, cc = ar > ac ? 0 : sc;  // the cardinal direction
+        // Diagonal run first, then the cardinal run; else the other way round.
+        const Cell diagonal_first{cn.row + sr * diagonal_steps, cn.col + sc * diagonal_steps};
+        const Cell straight_first{cn.row + cr * straight_steps, cn.col + cc * straight_steps};
+        const std::int32_t goal_index = grid.index(goal);
+        double run = 0.0;
+        if (run_free(cn, sr, sc, diagonal_steps, run, result) &&
+            run_free(diagonal_first, cr, cc, straight_steps, run, result)) {
+            if (relax(goal_index, goal, g_of(node, goal, run))) goal_elbow = grid.index(diagonal_first);
+            return;
+        }
+        run = 0.0;
+        if (run_free(cn, cr, cc, straight_steps, run, result) &&
+            run_free(straight_first, sr, sc, diagonal_steps, run, result))
+            if (relax(goal_index, goal, g_of(node, goal, run))) goal_elbow = grid.index(straight_first);
+    }
+
+    bool exhausted(Workspace& ws, Result& result) {
+        if (openings && !openings_on && !dense) {
+            // Phase 2 of the openings rule: the lattice alone ran dry; the
+            // openings it met enter OPEN (where they improve), and from now on
+            // openings enter as they are met.
+            openings_on = true;
+            bool refilled = false;
+            for (const DeferredSuccessor& s : deferred) {
+                if (ws.state.closed(s.index) || !(s.g < ws.state.g(s.index))) continue;
+                ws.state.set(s.index, s.g, s.parent, opening);
+                ws.open.push(s.g + h(grid.cell(s.index)), s.g, s.index);
+                ++result.generated;
+                refilled = true;
+            }
+            deferred.clear();
+            if (refilled) return true;
+        }
+        // With n = 1 every swept cell is already a successor: nothing to fall back to.
+        if (!complete || n == 1 || dense || ws.expanded_nodes.empty()) return false;
+        dense = true;
+        ++result.fallbacks;
+        for (const std::int32_t i : ws.expanded_nodes) {
+            ws.state.reopen(i);
+            const double g = ws.state.g(i);
+            ws.open.push(g + h(grid.cell(i)), g, i);
+            ++result.generated;
+        }
+        return true;
+    }
+
+    void finish(std::vector<Cell>& waypoints) const {
+        if (goal_elbow != SearchState::no_parent) waypoints.insert(waypoints.end() - 1, grid.cell(goal_elbow));
+    }
+
+    Status unreached(Workspace& ws) const {
+        // Only a strict search on a lattice (n > 1) can miss a goal that is
+        // reachable; a flood fill tells the two cases apart.
+        if (complete || n == 1) return Status::no_path;
+        return reachable(grid, ws, start, goal, rule) ? Status::not_found : Status::no_path;
+    }
+};
+
+// Runs `search(costs)` with the cost functor of the planner's cost view.
+template <class Search>
+Result with_costs(const GridCosts& costs, Search&& search) {
+    if (costs.data == nullptr) return search(UniformCosts{});
+    return search(costs);
 }
 
-inline Result astar_search(const Grid& grid, Workspace& ws, Cell start, Cell goal, const Options& options) {
-    return motion_block_search(grid, ws, start, goal, options, {1, 0.0, options.weight, false});
+inline Result astar_search(const Grid& grid, Workspace& ws, Cell start, Cell goal, const Options& options,
+                           const GridCosts& cell_costs = {}) {
+    return with_heuristic(options, goal, options.weight, [&](auto heuristic) {
+        return with_costs(cell_costs, [&](auto costs) {
+            NeighbourSuccessors<decltype(heuristic), decltype(costs)> successors{grid, options.diagonal, heuristic,
+                                                                                costs};
+            return best_first_search(grid, ws, start, goal, options, successors);
+        });
+    });
 }
 
-inline Result dijkstra_search(const Grid& grid, Workspace& ws, Cell start, Cell goal, const Options& options) {
-    return motion_block_search(grid, ws, start, goal, options, {1, 0.0, 0.0, false});
+inline Result dijkstra_search(const Grid& grid, Workspace& ws, Cell start, Cell goal, const Options& options,
+                              const GridCosts& cell_costs = {}) {
+    return with_costs(cell_costs, [&](auto costs) {
+        NeighbourSuccessors<ZeroHeuristic, decltype(costs)> successors{grid, options.diagonal, ZeroHeuristic{}, costs};
+        return best_first_search(grid, ws, start, goal, options, successors);
+    });
 }
 
-inline Result rmb_search(const Grid& grid, Workspace& ws, Cell start, Cell goal, const Options& options) {
-    return motion_block_search(grid, ws, start, goal, options,
-                               {options.motion_block_size, options.alpha, options.weight, options.complete});
+inline Result rmb_search(const Grid& grid, Workspace& ws, Cell start, Cell goal, const Options& options,
+                         const GridCosts& cell_costs = {}) {
+    return with_heuristic(options, goal, options.weight, [&](auto heuristic) {
+        return with_costs(cell_costs, [&](auto costs) {
+            MotionBlockSuccessors<decltype(heuristic), decltype(costs)> successors{
+                grid,  options.diagonal,          heuristic,        costs,
+                start, goal,                      options.motion_block_size,
+                options.alpha, options.complete, options.successors == SuccessorRule::openings, ws.deferred};
+            ws.deferred.clear();
+            return best_first_search(grid, ws, start, goal, options, successors);
+        });
+    });
 }
 
 }  // namespace rmb

@@ -2,15 +2,22 @@
 //
 //   rmb::Planner planner(grid);               // owns the search buffers
 //   rmb::Result r = planner.plan(start, goal, options);
+//   rmb::Planner weighted(grid, costs);       // per-cell traversal costs (float, >= 1)
 //
 // A Planner keeps its buffers between queries on the same grid, so a query
-// allocates nothing proportional to the grid. The grid's memory must outlive
-// the Planner. A Planner is not thread-safe; use one per thread.
+// allocates nothing proportional to the grid, and its search state grows with
+// what the searches touch (search_state.hpp). The grid's (and costs') memory
+// must outlive the Planner.
+//
+// Threads: plan(start, goal, options) uses the Planner's own buffers and is
+// not thread-safe. plan(start, goal, options, workspace) only reads the
+// Planner, so threads may share one Planner, each with its own Workspace.
 #pragma once
 
 #include <chrono>
 #include <limits>
 
+#include "best_first.hpp"
 #include "grid.hpp"
 #include "jps.hpp"
 #include "motion_block.hpp"
@@ -20,60 +27,109 @@
 
 namespace rmb {
 
+using CostMatrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+// A read-only view of per-cell traversal costs over caller memory.
+using CostView = Eigen::Ref<const CostMatrix, 0, Eigen::OuterStride<>>;
+
 class Planner {
   public:
-    explicit Planner(const GridView& grid) : grid_(checked(grid)) { workspace_.prepare(grid_); }
+    explicit Planner(const GridView& grid) : grid_(grid) { workspace_.prepare(grid_); }
+    Planner(const GridView& grid, const CostView& costs) : grid_(grid) {
+        costs_ = checked_costs(grid_, costs);
+        workspace_.prepare(grid_);
+    }
 
-    // Points the planner at another grid, keeping its buffers: they are
-    // reallocated only when the number of cells changes. The new grid's
-    // memory must outlive the next queries.
+    // Points the planner at another grid (and drops any costs), keeping its
+    // buffers. The new grid's memory must outlive the next queries.
     void rebind(const GridView& grid) {
-        grid_ = checked(grid);
+        grid_ = Grid(grid);
+        costs_ = {};
+        workspace_.prepare(grid_);
+    }
+    void rebind(const GridView& grid, const CostView& costs) {
+        Grid next(grid);
+        costs_ = checked_costs(next, costs);
+        grid_ = next;
         workspace_.prepare(grid_);
     }
 
     const Grid& grid() const { return grid_; }
-    std::size_t state_bytes_per_cell() const { return workspace_.state.bytes_per_cell(); }
+    bool has_costs() const { return costs_.data != nullptr; }
+    static constexpr std::size_t state_bytes_per_cell() { return SearchState::bytes_per_cell(); }
+    // Bytes of search state the Planner's own workspace holds now.
+    std::size_t state_allocated_bytes() const { return workspace_.state.allocated_bytes(); }
+    // Frees the search state the Planner's own workspace allocated so far.
+    void release_buffers() { workspace_.state.release(); }
 
     // Throws OutOfGrid, BlockedCell or InvalidOption for bad input; "no path"
     // is a result, not an exception.
-    Result plan(Cell start, Cell goal, const Options& options) {
+    Result plan(Cell start, Cell goal, const Options& options) { return plan(start, goal, options, workspace_); }
+
+    // The same with the caller's buffers: safe to call from several threads
+    // at once, each with its own Workspace.
+    Result plan(Cell start, Cell goal, const Options& options, Workspace& workspace) const {
         options.validate();
         grid_.require_free(start, "start");
         grid_.require_free(goal, "goal");
+        if (has_costs() && options.algorithm == Algorithm::jps)
+            throw InvalidOption("jps requires uniform costs; plan with astar, dijkstra or rmb over a cost grid");
+        workspace.prepare(grid_);
         const auto t0 = std::chrono::steady_clock::now();
-        Result result = dispatch(start, goal, options);
+        Result result = dispatch(start, goal, options, workspace);
         const auto t1 = std::chrono::steady_clock::now();
         result.time_s = std::chrono::duration<double>(t1 - t0).count();
-        result.cost = result.found() ? polyline_cost(result.waypoints) : std::numeric_limits<double>::infinity();
+        if (result.found()) {
+            result.cost = polyline_cost(result.waypoints);
+            result.weighted_cost = has_costs() ? path_cost_over(result.waypoints) : result.cost;
+        } else {
+            result.cost = result.weighted_cost = std::numeric_limits<double>::infinity();
+        }
         return result;
     }
 
   private:
-    static Grid checked(const GridView& view) {
-        const Grid grid(view);
-        if (grid.rows() <= 0 || grid.cols() <= 0)
-            throw InvalidOption("the grid is empty: shape (" + std::to_string(grid.rows()) + ", " +
-                                std::to_string(grid.cols()) + ")");
-        if (grid.size() > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()))
-            throw InvalidOption("the grid has " + std::to_string(grid.size()) +
-                                " cells; at most 2^31 - 1 are supported");
-        return grid;
+    // Costs must match the grid's shape and be finite and >= 1 on free cells
+    // (obstacle cells are never entered; their values are not read).
+    static GridCosts checked_costs(const Grid& grid, const CostView& costs) {
+        if (costs.rows() != grid.rows() || costs.cols() != grid.cols())
+            throw InvalidOption("the costs have shape (" + std::to_string(costs.rows()) + ", " +
+                                std::to_string(costs.cols()) + "), the grid (" + std::to_string(grid.rows()) +
+                                ", " + std::to_string(grid.cols()) + ")");
+        for (int r = 0; r < grid.rows(); ++r)
+            for (int c = 0; c < grid.cols(); ++c) {
+                const float v = costs(r, c);
+                if (!grid.blocked(r, c) && !(v >= 1.0f && v <= std::numeric_limits<float>::max()))
+                    throw InvalidOption("cost " + number_text(v) + " at " + cell_text({r, c}) +
+                                        " is not a finite number >= 1");
+            }
+        return GridCosts{costs.data(), static_cast<std::ptrdiff_t>(costs.outerStride())};
     }
 
-    Result dispatch(Cell start, Cell goal, const Options& options) {
+    // Sum over the path's single moves of length x the cost of the cell entered.
+    double path_cost_over(const std::vector<Cell>& waypoints) const {
+        double total = 0.0;
+        for (std::size_t i = 1; i < waypoints.size(); ++i)
+            walk_segment(waypoints[i - 1], waypoints[i], [&](Cell, Cell next, int dr, int dc) {
+                total += (dr != 0 && dc != 0 ? sqrt2 : 1.0) * costs_.at(next.row, next.col);
+                return true;
+            });
+        return total;
+    }
+
+    Result dispatch(Cell start, Cell goal, const Options& options, Workspace& ws) const {
         switch (options.algorithm) {
-            case Algorithm::astar: return astar_search(grid_, workspace_, start, goal, options);
-            case Algorithm::dijkstra: return dijkstra_search(grid_, workspace_, start, goal, options);
-            case Algorithm::bfs: return bfs_search(grid_, workspace_, start, goal, options);
-            case Algorithm::dfs: return dfs_search(grid_, workspace_, start, goal, options);
-            case Algorithm::rmb: return rmb_search(grid_, workspace_, start, goal, options);
-            case Algorithm::jps: return jps_search(grid_, workspace_, start, goal, options);
+            case Algorithm::astar: return astar_search(grid_, ws, start, goal, options, costs_);
+            case Algorithm::dijkstra: return dijkstra_search(grid_, ws, start, goal, options, costs_);
+            case Algorithm::bfs: return bfs_search(grid_, ws, start, goal, options);
+            case Algorithm::dfs: return dfs_search(grid_, ws, start, goal, options);
+            case Algorithm::rmb: return rmb_search(grid_, ws, start, goal, options, costs_);
+            case Algorithm::jps: return jps_search(grid_, ws, start, goal, options);
         }
         throw InvalidOption("unknown algorithm");
     }
 
     Grid grid_;
+    GridCosts costs_;
     Workspace workspace_;
 };
 

@@ -1,53 +1,96 @@
 // rmb/search_state.hpp — per-cell search state (g, parent, seen/closed) and the
 // OPEN list, written once for every planner.
 //
-// The state is sized to the grid once and reused across queries: a generation
-// counter marks which cells the current search has touched, so starting a new
-// search costs O(1), not a full-grid clear. 16 bytes per cell: g (8),
-// parent (4), stamp (4), stored together so a cell's state is one memory
-// access (one cache line) in the hot loops.
+// Memory grows with the search, not with the map. The state of a cell is 16
+// bytes — g (8), parent (4), stamp (4: generation, a tag bit, closed), together so a cell's state is one
+// memory access in the hot loops — kept in tiles of 1,024 consecutive cells
+// (16 KiB) that are allocated the first time a search writes into them. Until
+// then a tile reads as "unseen" through one shared blank tile, so reads never
+// branch on allocation. A 20000 x 20000 map costs 3 MiB of tile pointers up
+// front; a query that touches 1 % of it allocates about what it touches.
+//
+// Tiles are kept between queries: a generation counter marks which cells the
+// current search has touched, so starting a new search is O(1), not a clear.
 #pragma once
 
 #include <algorithm>
 #include <cstdint>
 #include <limits>
+#include <memory>
+#include <new>
 #include <queue>
+#include <string>
 #include <utility>
 #include <vector>
+
+#include "types.hpp"
 
 namespace rmb {
 
 class SearchState {
   public:
     static constexpr std::int32_t no_parent = -1;
+    static constexpr int tile_shift = 10;
+    static constexpr std::size_t tile_cells = std::size_t{1} << tile_shift;
 
+    SearchState() = default;
+    SearchState(const SearchState&) = delete;
+    SearchState& operator=(const SearchState&) = delete;
+    SearchState(SearchState&&) = default;
+    SearchState& operator=(SearchState&&) = default;
+
+    // Sizes the state for a grid of `cells` cells. Keeps the tiles when the
+    // tile count does not change (rebinding to a grid of the same size).
     void resize(std::size_t cells) {
-        if (nodes_.size() != cells) {
-            nodes_.assign(cells, Node{0.0, no_parent, 0u});
-            generation_ = 0;
-        }
+        const std::size_t tiles = (cells + tile_cells - 1) / tile_cells;
+        if (tiles == tiles_.size() && blank_) return;
+        release();
+        if (!blank_) blank_ = std::make_unique<Node[]>(tile_cells);  // zero stamps: never seen
+        tiles_.assign(tiles, blank_.get());
+        generation_ = 0;
     }
 
     // Starts a new search: every cell becomes unseen.
     void begin() {
         if (generation_ >= max_generation) {
-            for (auto& node : nodes_) node.stamp = 0u;
+            for (auto& tile : owned_)
+                for (std::size_t k = 0; k < tile_cells; ++k) tile[k].stamp = 0u;
             generation_ = 0;
         }
         ++generation_;
     }
 
-    bool seen(std::int32_t i) const { return (nodes_[i].stamp >> 1) == generation_; }
-    bool closed(std::int32_t i) const { return nodes_[i].stamp == ((generation_ << 1) | 1u); }
+    // stamp = generation << 2 | tag << 1 | closed.
+    bool seen(std::int32_t i) const { return (node(i).stamp >> 2) == generation_; }
+    bool closed(std::int32_t i) const { return (node(i).stamp & ~2u) == ((generation_ << 2) | 1u); }
+    // A planner's one-bit mark of how the cell was reached (RMB's openings rule).
+    unsigned tag(std::int32_t i) const { return (node(i).stamp >> 1) & 1u; }
     // g of a seen cell; +inf for an unseen one.
-    double g(std::int32_t i) const { return seen(i) ? nodes_[i].g : std::numeric_limits<double>::infinity(); }
-    std::int32_t parent(std::int32_t i) const { return nodes_[i].parent; }
+    double g(std::int32_t i) const {
+        const Node& n = node(i);
+        return (n.stamp >> 2) == generation_ ? n.g : std::numeric_limits<double>::infinity();
+    }
+    std::int32_t parent(std::int32_t i) const { return node(i).parent; }
 
-    void set(std::int32_t i, double g, std::int32_t parent) { nodes_[i] = Node{g, parent, generation_ << 1}; }
-    void close(std::int32_t i) { nodes_[i].stamp = (generation_ << 1) | 1u; }
-    void reopen(std::int32_t i) { nodes_[i].stamp = generation_ << 1; }
+    void set(std::int32_t i, double g, std::int32_t parent, unsigned tag = 0) {
+        Node*& tile = tiles_[static_cast<std::uint32_t>(i) >> tile_shift];
+        if (tile == blank_.get()) tile = allocate_tile();
+        tile[static_cast<std::uint32_t>(i) & (tile_cells - 1)] = Node{g, parent, (generation_ << 2) | (tag << 1)};
+    }
+    // close and reopen apply to seen cells, whose tile exists.
+    void close(std::int32_t i) { mutable_node(i).stamp |= 1u; }
+    void reopen(std::int32_t i) { mutable_node(i).stamp &= ~1u; }
 
-    std::size_t bytes_per_cell() const { return sizeof(Node); }
+    static constexpr std::size_t bytes_per_cell() { return sizeof(Node); }
+    // Bytes held now: the tiles allocated so far and the tile table.
+    std::size_t allocated_bytes() const {
+        return owned_.size() * tile_cells * sizeof(Node) + tiles_.size() * sizeof(Node*);
+    }
+    // Frees every tile (a Planner can shed the memory of a long query).
+    void release() {
+        owned_.clear();
+        std::fill(tiles_.begin(), tiles_.end(), blank_.get());
+    }
 
   private:
     struct Node {
@@ -56,15 +99,32 @@ class SearchState {
         std::uint32_t stamp;
     };
     static_assert(sizeof(Node) == 16, "search state: 16 bytes per cell");
-    static constexpr std::uint32_t max_generation = (1u << 31) - 2;
-    std::vector<Node> nodes_;
+    static constexpr std::uint32_t max_generation = (1u << 30) - 2;
+
+    const Node& node(std::int32_t i) const {
+        return tiles_[static_cast<std::uint32_t>(i) >> tile_shift][static_cast<std::uint32_t>(i) & (tile_cells - 1)];
+    }
+    Node& mutable_node(std::int32_t i) {
+        return tiles_[static_cast<std::uint32_t>(i) >> tile_shift][static_cast<std::uint32_t>(i) & (tile_cells - 1)];
+    }
+    Node* allocate_tile() {
+        // Zero stamps: every cell of a new tile is unseen in every generation >= 1.
+        owned_.push_back(std::make_unique<Node[]>(tile_cells));
+        return owned_.back().get();
+    }
+
+    std::vector<Node*> tiles_;                  // blank_ until first written
+    std::vector<std::unique_ptr<Node[]>> owned_;
+    std::unique_ptr<Node[]> blank_;
     std::uint32_t generation_ = 0;
 };
 
 // One OPEN entry (24 bytes). Ties on f go to the larger g (the deeper node),
-// then to the earlier push, so the order is fully deterministic. `seq` counts
-// the pushes of one search; 2^32 of them would need 96 GiB of OPEN, so 32
-// bits never wrap.
+// then to the earlier push, so the order is fully deterministic. With the
+// search's step lengths (search_sqrt2) and the octile heuristic, equal-length
+// paths have bit-equal f and g, so the tie rule decides, not rounding. `seq`
+// counts the pushes of one search; 2^32 of them would need 96 GiB of OPEN, so
+// 32 bits never wrap.
 struct OpenEntry {
     double f;
     double g;
@@ -92,6 +152,7 @@ class OpenList {
     }
     void push(double f, double g, std::int32_t index) { queue_.push({f, g, seq_++, index}); }
     bool empty() const { return queue_.empty(); }
+    std::size_t size() const { return queue_.size(); }
     OpenEntry pop() {
         OpenEntry top = queue_.top();
         queue_.pop();

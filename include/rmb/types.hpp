@@ -13,6 +13,7 @@
 
 #include <array>
 #include <cstdint>
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -45,6 +46,14 @@ enum class DiagonalRule { no_corner_cut, allow, never };
 
 enum class Status { found, no_path, not_found };
 
+// Which swept cells of RMB's motion block become successors (motion_block.hpp):
+//  paper    — the paper's reading (SPEC section 3): the n-th cell of each
+//             sweep, and the goal; what `rmbcore reproduce` runs;
+//  openings — beyond the paper: also the last free cell of a sweep stopped
+//             early and the cells where a side neighbour opens, so RMB passes
+//             doors and corridors without its global fallback.
+enum class SuccessorRule { paper, openings };
+
 // Thrown for a start or goal outside the grid.
 class OutOfGrid : public std::out_of_range {
   public:
@@ -62,6 +71,13 @@ class InvalidOption : public std::invalid_argument {
   public:
     using std::invalid_argument::invalid_argument;
 };
+
+// A number as a message shows it: shortest round-trip form, never 300 digits.
+inline std::string number_text(double value) {
+    char buffer[32];
+    std::snprintf(buffer, sizeof buffer, "%.17g", value);
+    return buffer;
+}
 
 namespace detail {
 template <class Enum, std::size_t N>
@@ -102,6 +118,8 @@ inline constexpr NameTable<DiagonalRule, 3> diagonal_names{
       {DiagonalRule::allow, "allow"},
       {DiagonalRule::never, "never"}}},
     "diagonal rule"};
+inline constexpr NameTable<SuccessorRule, 2> successor_names{
+    {{{SuccessorRule::paper, "paper"}, {SuccessorRule::openings, "openings"}}}, "successor rule"};
 inline constexpr NameTable<Status, 3> status_names{
     {{{Status::found, "found"}, {Status::no_path, "no_path"}, {Status::not_found, "not_found"}}},
     "status"};
@@ -111,6 +129,7 @@ inline std::string to_string(Algorithm a) { return detail::algorithm_names.to_st
 inline std::string to_string(Heuristic h) { return detail::heuristic_names.to_string(h); }
 inline std::string to_string(DiagonalRule d) { return detail::diagonal_names.to_string(d); }
 inline std::string to_string(Status s) { return detail::status_names.to_string(s); }
+inline std::string to_string(SuccessorRule s) { return detail::successor_names.to_string(s); }
 
 template <class Enum>
 Enum from_string(std::string_view text);
@@ -125,6 +144,10 @@ inline Heuristic from_string<Heuristic>(std::string_view t) {
 template <>
 inline DiagonalRule from_string<DiagonalRule>(std::string_view t) {
     return detail::diagonal_names.from_string(t);
+}
+template <>
+inline SuccessorRule from_string<SuccessorRule>(std::string_view t) {
+    return detail::successor_names.from_string(t);
 }
 template <>
 inline Status from_string<Status>(std::string_view t) {
@@ -153,23 +176,29 @@ inline std::string describe(Algorithm a) {
 }
 
 struct Options {
+    static constexpr int max_motion_block_size = 1000000;
+    static constexpr double max_factor = 1e6;  // the largest alpha and weight
     Algorithm algorithm = Algorithm::rmb;
     int motion_block_size = 3;   // n of Eq. 1; used by rmb only
     double alpha = 0.007;        // adaptive-cost weight of Eq. 3; used by rmb only
     Heuristic heuristic = Heuristic::euclidean;
     DiagonalRule diagonal = DiagonalRule::no_corner_cut;
     bool complete = true;        // rmb: fall back to short moves so a path is found whenever one exists
+    SuccessorRule successors = SuccessorRule::openings;  // rmb: which swept cells are successors
     double weight = 1.0;         // weighted A*: f = g + weight * h (astar, rmb); cost <= weight * optimal for astar
     bool record_expanded = false;  // fill Result::expanded_cells (for plots)
 
     void validate() const {
-        if (motion_block_size < 1)
-            throw InvalidOption("motion block size n must be >= 1, got " +
+        if (motion_block_size < 1 || motion_block_size > max_motion_block_size)
+            throw InvalidOption("motion block size n must be between 1 and " +
+                                std::to_string(max_motion_block_size) + ", got " +
                                 std::to_string(motion_block_size));
-        if (!(alpha >= 0.0) || alpha > 1e300)
-            throw InvalidOption("alpha must be a finite number >= 0, got " + std::to_string(alpha));
-        if (!(weight >= 1.0) || weight > 1e300)
-            throw InvalidOption("weight must be a finite number >= 1, got " + std::to_string(weight));
+        // Beyond max_factor, g and f overflow to infinity on large maps and
+        // every relaxation would compare equal: refuse instead of answering wrongly.
+        if (!(alpha >= 0.0 && alpha <= max_factor))
+            throw InvalidOption("alpha must be a number between 0 and 1e6, got " + number_text(alpha));
+        if (!(weight >= 1.0 && weight <= max_factor))
+            throw InvalidOption("weight must be a number between 1 and 1e6, got " + number_text(weight));
     }
 };
 
@@ -178,9 +207,14 @@ struct Result {
     std::vector<Cell> waypoints;  // start first, goal last; empty when none
     std::vector<Cell> expanded_cells;  // in expansion order, when Options::record_expanded
     double cost = 0.0;            // polyline length; +inf when no path
+    // The path's cost under the cell costs (each move's length times the cost
+    // of the cell it enters); equal to `cost` on a grid without costs. +inf
+    // when no path.
+    double weighted_cost = 0.0;
     std::int64_t expanded = 0;
     std::int64_t generated = 0;
     std::int64_t checked = 0;
+    std::int64_t fallbacks = 0;   // rmb: times the global completeness fallback ran (0 or 1)
     double time_s = 0.0;          // wall time of the search alone (steady_clock)
 
     bool found() const { return status == Status::found; }

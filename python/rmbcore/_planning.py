@@ -29,6 +29,9 @@ from .errors import BlockedCellError, InvalidOptionError, OutOfGridError
 ALGORITHMS: dict[str, str] = dict(_core.ALGORITHMS)
 HEURISTICS: tuple[str, ...] = tuple(_core.HEURISTICS)
 DIAGONAL_RULES: tuple[str, ...] = tuple(_core.DIAGONAL_RULES)
+#: RMB's successor rules: ``"paper"`` (the paper's reading, SPEC section 3) and
+#: ``"openings"`` (beyond the paper: doors and corridors without the global fallback).
+SUCCESSOR_RULES: tuple[str, ...] = tuple(_core.SUCCESSOR_RULES)
 
 _NATIVE_DTYPES = (np.dtype(np.bool_), np.dtype(np.uint8), np.dtype(np.int8))
 
@@ -94,13 +97,14 @@ def make_options(
     complete: bool = True,
     weight: float = 1.0,
     record_expanded: bool = False,
+    successors: str = "openings",
 ) -> _core.Options:
     """Validate planner options; errors name the value and the allowed ones.
 
     >>> make_options(algorithm="astar", n=1).algorithm
     'astar'
     """
-    values = (algorithm, n, alpha, heuristic, diagonal, complete, weight, record_expanded)
+    values = (algorithm, n, alpha, heuristic, diagonal, complete, weight, record_expanded, successors)
     key = values + tuple(map(type, values))
     try:
         return _OPTIONS_CACHE[key]
@@ -116,7 +120,7 @@ def make_options(
 
 def _validated_options(
     algorithm: Any, n: Any, alpha: Any, heuristic: Any, diagonal: Any, complete: Any, weight: Any,
-    record_expanded: Any,
+    record_expanded: Any, successors: Any,
 ) -> _core.Options:
     # The defaults live in make_options alone; this checks the values it was given.
     if not isinstance(algorithm, str):
@@ -129,6 +133,10 @@ def _validated_options(
         raise InvalidOptionError(
             f"unknown diagonal rule {diagonal!r}; expected one of: {', '.join(DIAGONAL_RULES)}"
         )
+    if not isinstance(successors, str) or successors not in SUCCESSOR_RULES:
+        raise InvalidOptionError(
+            f"unknown successor rule {successors!r}; expected one of: {', '.join(SUCCESSOR_RULES)}"
+        )
     if isinstance(n, (bool, np.bool_)) or not isinstance(n, (int, np.integer)):
         raise TypeError(f"n (motion block size) must be an integer >= 1, got {n!r}")
     if n < 1 or n > 1_000_000:
@@ -139,7 +147,8 @@ def _validated_options(
         if not math.isfinite(value) or value < low:
             raise InvalidOptionError(f"{name} must be a finite number >= {low:g}, got {value!r}")
     return _core.Options(
-        algorithm, int(n), float(alpha), heuristic, diagonal, bool(complete), float(weight), bool(record_expanded)
+        algorithm, int(n), float(alpha), heuristic, diagonal, bool(complete), float(weight), bool(record_expanded),
+        successors,
     )
 
 
@@ -168,6 +177,8 @@ class PlanResult:
     algorithm: str = ""
     expanded_cells: np.ndarray | None = field(default=None, repr=False, compare=False)
     options: dict[str, Any] = field(default_factory=dict, repr=False, compare=False)
+    fallbacks: int = 0
+    weighted_cost: float = math.inf
 
     @property
     def found(self) -> bool:
@@ -200,6 +211,8 @@ class PlanResult:
             generated=int(raw.generated),
             checked=int(raw.checked),
             time_s=float(raw.time_s),
+            fallbacks=int(raw.fallbacks),
+            weighted_cost=float(raw.weighted_cost) if status == "found" else math.inf,
             algorithm=options.algorithm,
             expanded_cells=raw.expanded_cells if options.record_expanded else None,
             options=_options_dict(options),
@@ -231,6 +244,7 @@ def _options_values(options: _core.Options) -> dict[str, Any]:
         "complete": options.complete,
         "weight": options.weight,
         "record_expanded": options.record_expanded,
+        "successors": options.successors,
     }
 
 
@@ -248,6 +262,7 @@ def plan(
     weight: float = 1.0,
     record_expanded: bool = False,
     robot_radius: float = 0.0,
+    successors: str = "openings",
 ) -> PlanResult:
     """Plan a path on an occupancy grid.
 
@@ -273,6 +288,14 @@ def plan(
         RMB only: when the strict motion-block search runs dry, fall back to
         short moves, so a path is found whenever one exists. ``False`` keeps
         the paper's strict behaviour and may answer ``"not_found"``.
+        ``PlanResult.fallbacks`` counts the times that global fallback ran.
+    successors : {"openings", "paper"}
+        RMB only: which swept cells become successors. ``"paper"`` is the
+        paper's reading (SPEC section 3), what ``rmbcore reproduce`` runs;
+        ``"openings"`` also keeps the last free cell of a sweep stopped early
+        and the cells where a side opens (doors, corridor mouths), and lets
+        them into OPEN when the motion-block lattice runs dry, before the
+        global fallback. See the README for the measurements behind the default.
     weight : float
         Heuristic weight ``>= 1`` (weighted A*): ``f = g + weight * h``; for
         astar the cost is then at most ``weight`` times the optimum. Used by
@@ -315,7 +338,7 @@ def plan(
     array = as_grid(grid)
     options = make_options(
         algorithm=algorithm, n=n, alpha=alpha, heuristic=heuristic, diagonal=diagonal,
-        complete=complete, weight=weight, record_expanded=record_expanded,
+        complete=complete, weight=weight, record_expanded=record_expanded, successors=successors,
     )
     s, g = _as_cell(start, "start"), _as_cell(goal, "goal")
     _check_cell(array, s, "start")
@@ -328,8 +351,14 @@ class Planner:
     """Plans many queries on one grid, reusing its search buffers.
 
     A query then allocates nothing proportional to the grid: starting a search
-    touches only a generation counter. The grid is viewed, not copied, when it
-    is bool/uint8/int8 and row-major; do not modify it while planning.
+    touches only a generation counter, and the search state grows with the
+    cells a search touches (16 bytes each), not with the map. The grid is
+    viewed, not copied, when it is bool/uint8/int8 and row-major; do not
+    modify it while planning.
+
+    One Planner may be shared by several threads: the search runs with the GIL
+    released and each concurrent call gets search buffers of its own, so calls
+    proceed in parallel and never see each other's state.
 
     >>> import numpy as np
     >>> p = Planner(np.zeros((4, 4)))

@@ -86,6 +86,8 @@ def register(subparsers: Any) -> None:
     planner.add_argument("--alpha", type=float, default=0.007, help="RMB adaptive-cost weight (0.007)")
     planner.add_argument("--heuristic", default="euclidean", help="euclidean or octile")
     planner.add_argument("--diagonal", default="no_corner_cut", help="no_corner_cut, allow or never")
+    planner.add_argument("--successors", default="openings", choices=("openings", "paper"),
+                         help="RMB successor rule: openings (default) or paper (the paper's reading)")
     planner.add_argument("--strict", action="store_true",
                          help="RMB: the paper's strict search, which may give up (status not_found)")
     robot = p.add_argument_group("robot and map")
@@ -163,6 +165,7 @@ def run(args: argparse.Namespace) -> int:
     result = plan(
         gridmap, start, goal, algorithm=args.algorithm, n=args.n, alpha=args.alpha, heuristic=args.heuristic,
         diagonal=args.diagonal, complete=not args.strict, robot_radius=args.robot_radius,
+        successors=args.successors,
         record_expanded=bool(args.plot),
     )
     raw_cost = result.cost

@@ -104,7 +104,9 @@ class Config:
     alpha: float = 0.0
 
     def options(self, diagonal: str) -> dict[str, Any]:
-        return {"algorithm": self.algorithm, "n": self.n, "alpha": self.alpha, "diagonal": diagonal}
+        # The paper's reading of RMB (SPEC section 3), whatever plan()'s default rule is.
+        return {"algorithm": self.algorithm, "n": self.n, "alpha": self.alpha, "diagonal": diagonal,
+                "successors": "paper"}
 
 
 #: Every configuration of the experiment: the paper's baselines, RMB A* n = 1..6
@@ -563,7 +565,10 @@ def run_experiment(
         "dataset": dataset_label, "split": split, "families": families, "sizes": sizes,
         "maps_per_family": "all" if maps_per_family is None else int(maps_per_family),
         "configs": [asdict(c) for c in configs], "diagonal": diagonal, "queries_per_map": 1,
-        "heuristic": "euclidean", "complete": True,
+        "heuristic": "euclidean", "complete": True, "successors": "paper",
+        # Searches count a diagonal step as sqrt 2 rounded to float (exact ties);
+        # results of searches with full-precision sqrt 2 are not mixed in.
+        "diagonal_step": "float32-sqrt2",
     }
     cases = plan_cases(source, families, sizes, maps_per_family, configs, diagonal, split, seed)
 

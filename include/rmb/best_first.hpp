@@ -1,0 +1,123 @@
+// rmb/best_first.hpp — the one best-first search loop every informed planner
+// runs: OPEN, search state, the stopping rule and path reconstruction, written
+// once. What differs between planners — which cells are successors of an
+// expanded node and what a move costs — is a *successor policy* the loop is
+// templated on (the design of warthog's unidirectional_search), so A* pays for
+// no sweep, goal capture or fallback branch of RMB's, and a new successor rule
+// or cell costs plug in at one place.
+//
+// A successor policy provides:
+//   double h(Cell q) const                    — the heuristic term of f = g + h;
+//   bool expand(Expansion&, Relax&)           — relax the successors of the node
+//                                               being expanded; true ends the
+//                                               search with the goal (settled);
+//   bool exhausted(Workspace&, Result&)       — OPEN ran dry: refill it and
+//                                               return true to go on (RMB's
+//                                               completeness fallback), or false;
+//   void finish(std::vector<Cell>& waypoints) — adjust the found path (RMB's
+//                                               goal-capture elbow);
+//   Status unreached(Workspace&)              — the status when OPEN is dry;
+//   static constexpr bool keeps_closed_list   — record the expanded nodes in
+//                                               Workspace::expanded_nodes.
+// `Relax` is relax(index, cell, g, tag = 0) -> bool: pushes the cell with that
+// g (and a one-bit tag the policy reads back when it expands the cell) when it
+// improves on the cell's g and the cell is not closed.
+//
+// Order of OPEN: least f, then greatest g, then earliest push (search_state.hpp).
+// Counting (types.hpp): expanded = nodes taken from OPEN and expanded, the goal
+// excluded; generated = pushes onto OPEN, the start included.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "grid.hpp"
+#include "workspace.hpp"
+
+namespace rmb {
+
+// The node being expanded, as a policy sees it.
+struct Expansion {
+    std::int32_t index;
+    Cell cell;
+    double g;
+    double f;
+    unsigned tag;          // the tag the node was relaxed with
+    std::int32_t parent;   // SearchState::no_parent for the start
+};
+
+template <class Successors>
+Result best_first_search(const Grid& grid, Workspace& ws, Cell start, Cell goal, const Options& options,
+                         Successors& successors) {
+    Result result;
+    auto& state = ws.state;
+    auto& open = ws.open;
+    state.begin();
+    open.clear();
+    ws.expanded_nodes.clear();
+
+    const std::int32_t goal_index = grid.index(goal);
+    std::int32_t current = grid.index(start);
+    const auto relax = [&](std::int32_t qi, Cell q, double g, unsigned tag = 0) {
+        if (state.closed(qi) || !(g < state.g(qi))) return false;
+        state.set(qi, g, current, tag);
+        open.push(g + successors.h(q), g, qi);
+        ++result.generated;
+        return true;
+    };
+    const auto found = [&]() {
+        result.status = Status::found;
+        result.waypoints = reconstruct(grid, state, goal_index);
+        successors.finish(result.waypoints);
+        return result;
+    };
+
+    state.set(current, 0.0, SearchState::no_parent);
+    open.push(successors.h(start), 0.0, current);
+    ++result.generated;
+
+    for (;;) {
+        if (open.empty()) {
+            if (successors.exhausted(ws, result)) continue;
+            break;
+        }
+        const OpenEntry entry = open.pop();
+        if (state.closed(entry.index) || entry.g != state.g(entry.index)) continue;  // stale
+        if (entry.index == goal_index) return found();
+        current = entry.index;
+        state.close(current);
+        if constexpr (Successors::keeps_closed_list) ws.expanded_nodes.push_back(current);
+        ++result.expanded;
+        Expansion node{current, grid.cell(current), entry.g, entry.f, state.tag(current), state.parent(current)};
+        if (options.record_expanded) result.expanded_cells.push_back(node.cell);
+        if (successors.expand(node, relax, result)) return found();
+    }
+    result.status = successors.unreached(ws);
+    return result;
+}
+
+// Heuristic terms f - g, each scaled by the weight of weighted A*.
+struct ZeroHeuristic {
+    double operator()(Cell) const { return 0.0; }
+};
+struct EuclideanHeuristic {
+    Cell goal;
+    double weight;
+    double operator()(Cell q) const { return weight * euclidean(q, goal); }
+};
+struct OctileHeuristic {
+    Cell goal;
+    double weight;
+    double operator()(Cell q) const { return weight * octile(q, goal); }
+};
+
+// Calls `run(heuristic)` with the heuristic functor the options ask for, so
+// the search loop is compiled once per heuristic with no branch in it.
+template <class Run>
+Result with_heuristic(const Options& options, Cell goal, double weight, Run&& run) {
+    if (weight == 0.0) return run(ZeroHeuristic{});
+    if (options.heuristic == Heuristic::octile) return run(OctileHeuristic{goal, weight});
+    return run(EuclideanHeuristic{goal, weight});
+}
+
+}  // namespace rmb
