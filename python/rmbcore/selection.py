@@ -1,0 +1,130 @@
+"""Optimal robot-motion-block selection (Eqs. 5-7) and the paper's evaluation measures (Eqs. 8-9).
+
+Kabir et al., "Enhanced Robot Motion Block of A-star Algorithm for Robotic Path
+Planning", Section III-C: the means of p = 3 parameters (search cells, path
+cost, time) per motion block n are brought into [0, R] (Eq. 5, R = 1000),
+averaged over the parameters (Eq. 6), averaged over the q map types, and the
+n with the smallest score is the optimal RMB (Eq. 7). Section IV-B: the impact
+of Eq. 8 and the performance percentage of Eq. 9.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import NamedTuple
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+#: Range of Eq. 5's ranged values.
+R_RANGE = 1000.0
+#: The motion-block sizes of the paper's experiment.
+N_VALUES: tuple[int, ...] = (1, 2, 3, 4, 5, 6)
+#: The p = 3 parameters of Eq. 6, as ``runs`` columns.
+PARAMETERS: tuple[str, ...] = ("expanded", "cost", "time_s")
+PARAMETER_LABELS: dict[str, str] = {"expanded": "search cells", "cost": "path cost", "time_s": "time (s)"}
+
+
+def ranged(values: ArrayLike, R: float = R_RANGE) -> np.ndarray:
+    """Eq. 5: bring ``values`` (one parameter's means over n) into ``[0, R]``.
+
+    ``Ra_j = R * (A_j - min A) / (max A - min A)``. When every value is equal
+    (max = min) the ranged values are 0. NaN entries (a motion block that was
+    not run) stay NaN and do not take part in the min and max.
+
+    >>> ranged([10.0, 20.0, 30.0]).tolist()
+    [0.0, 500.0, 1000.0]
+    >>> ranged([5.0, 5.0]).tolist()
+    [0.0, 0.0]
+    """
+    array = np.asarray(values, dtype=float)
+    if array.ndim != 1:
+        raise ValueError(f"ranged() takes a 1-D sequence, got shape {array.shape}")
+    result = np.full(array.shape, np.nan)
+    finite = np.isfinite(array)
+    if not finite.any():
+        return result
+    low, high = array[finite].min(), array[finite].max()
+    result[finite] = 0.0 if high == low else R * (array[finite] - low) / (high - low)
+    return result
+
+
+def ranged_average(rows: ArrayLike) -> np.ndarray:
+    """Eq. 6: the element-wise mean of the p ranged rows (p = 3: cells, cost, time).
+
+    >>> ranged_average([[1000, 0], [0, 1000], [1000, 500]]).round(2).tolist()
+    [666.67, 500.0]
+    """
+    array = np.asarray(rows, dtype=float)
+    if array.ndim != 2 or array.shape[0] == 0:
+        raise ValueError(f"ranged_average() takes p rows of equal length, got shape {array.shape}")
+    return array.mean(axis=0)
+
+
+class Selection(NamedTuple):
+    """The outcome of Eq. 7: the selected motion block ``n`` and the score of each n."""
+
+    n: int
+    scores: dict[int, float]
+
+
+def optimal_rmb(
+    per_map_type_averages: Mapping[str, ArrayLike] | Sequence[ArrayLike],
+    n_values: Sequence[int] = N_VALUES,
+) -> Selection:
+    """Eq. 7: the n whose Eq. 6 average, meaned over the q map types, is smallest.
+
+    ``per_map_type_averages`` holds one Eq. 6 row per map type (q = 5 in the
+    paper), as a mapping or a sequence; entry ``j`` of each row belongs to
+    ``n_values[j]``. An n whose score is NaN (not run for some map type) is
+    not selectable.
+
+    >>> selection = optimal_rmb({"forest": [600, 100, 300], "mazes": [700, 200, 100]}, n_values=(1, 2, 3))
+    >>> selection.n, selection.scores
+    (2, {1: 650.0, 2: 150.0, 3: 200.0})
+    """
+    rows = list(per_map_type_averages.values()) if isinstance(per_map_type_averages, Mapping) else list(
+        per_map_type_averages
+    )
+    array = np.asarray(rows, dtype=float)
+    if array.ndim != 2 or array.shape[0] == 0 or array.shape[1] != len(n_values):
+        raise ValueError(
+            f"optimal_rmb() takes q rows of {len(n_values)} values (one per n in {tuple(n_values)}), "
+            f"got shape {array.shape}"
+        )
+    scores = array.mean(axis=0)
+    if not np.isfinite(scores).any():
+        raise ValueError("optimal_rmb(): no motion block has a score for every map type")
+    best = int(np.nanargmin(np.where(np.isfinite(scores), scores, np.nan)))
+    return Selection(int(n_values[best]), {int(n): float(s) for n, s in zip(n_values, scores)})
+
+
+def impact(conventional: ArrayLike, proposed: ArrayLike) -> float:
+    """Eq. 8: percentage reduction of the mean over the m sizes, conventional -> proposed.
+
+    ``IE = (mean(x) - mean(y)) / mean(x) * 100``; positive means the proposed
+    value is smaller. A scalar is a single size.
+
+    >>> round(impact([46878.88], [2824.45]), 2)  # Table IV averages: A* vs proposed
+    93.98
+    """
+    x = np.atleast_1d(np.asarray(conventional, dtype=float))
+    y = np.atleast_1d(np.asarray(proposed, dtype=float))
+    if x.shape != y.shape or x.ndim != 1:
+        raise ValueError(f"impact() needs the same sizes on both sides, got {x.shape} and {y.shape}")
+    mean_x = float(x.mean())
+    if mean_x == 0:
+        raise ValueError("impact(): the conventional mean is 0; the reduction is undefined")
+    return (mean_x - float(y.mean())) / mean_x * 100.0
+
+
+def performance(values: ArrayLike, maximum: float) -> float:
+    """Eq. 9: the mean of the per-size values as a percentage of ``maximum``.
+
+    >>> round(performance([43440.25, 73496.51, 137696.72], 133654.33), 2)  # Dijkstra cells, Fig. 14
+    63.51
+    """
+    if not maximum > 0:
+        raise ValueError(f"performance(): the maximum must be > 0, got {maximum!r}")
+    return float(np.mean(np.atleast_1d(np.asarray(values, dtype=float)))) / float(maximum) * 100.0
+
