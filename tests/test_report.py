@@ -20,6 +20,7 @@ import numpy as np
 import pytest
 
 import rmbcore
+import rmbcore.cli
 from rmbcore import report
 from rmbcore.movingai import write_map, write_scen
 
@@ -389,3 +390,24 @@ def test_absent_or_foreign_database_is_a_clear_error(tmp_path):
     connection.close()
     with pytest.raises(ValueError, match="holds no rows"):
         report.write_report(tmp_path)
+
+
+@pytest.mark.parametrize("configs", [("astar",), ("dijkstra", "bfs"), ("rmb_n3",), ("rmb_n1_a0",), ("dfs",)])
+def test_report_on_a_few_configurations_names_what_is_missing(tmp_path, configs):
+    # Issue 8 item 15: 'rmbcore report' after 'reproduce --configs astar' died in matplotlib
+    # ("number sections must be larger than 0."); now the figures that need RMB runs are skipped, saying why.
+    out = build_results_folder(tmp_path, configs=configs, maps_per_family=1)
+    assert rmbcore.cli.main(["report", str(out)]) == 0
+    text = (out / "report.md").read_text()
+    absent = [c for c in report.EXPECTED_CONFIGS if c not in configs]
+    assert f"Configurations not in the results: {', '.join(absent)}." in text
+    has_rmb = any(c.startswith("rmb_n") and not c.endswith("_a0") for c in configs)
+    for number, size in zip((9, 10, 11), report.SIZES):
+        if has_rmb:
+            assert (out / "figures" / f"fig{number:02d}_{size}.png").is_file()
+        else:
+            assert f"Fig. {number} ({size}) needs RMB runs (rmb_n1, " in text
+            assert not (out / "figures" / f"fig{number:02d}_{size}.png").exists()
+    if not has_rmb:
+        assert "Fig. 12 needs RMB runs" in text
+        assert "No rows: this table needs rmb_n1, rmb_n2, rmb_n3, rmb_n4, rmb_n5, rmb_n6" in text

@@ -404,11 +404,11 @@ def make_executor(workers: int | None = None, scheduler: str | None = None) -> t
     return cf.ProcessPoolExecutor(max_workers=count), count
 
 
-def _progress_bar(total: int, initial: int, enabled: bool | None) -> Any:
+def _progress_bar(total: int, initial: int, enabled: bool | None, unit: str = "map") -> Any:
     from tqdm import tqdm
 
     show = sys.stderr.isatty() if enabled is None else enabled
-    return tqdm(total=total, initial=initial, unit="map", desc="maps", file=sys.stderr, disable=not show,
+    return tqdm(total=total, initial=initial, unit=unit, desc=f"{unit}s", file=sys.stderr, disable=not show,
                 dynamic_ncols=True, smoothing=0.05)
 
 
@@ -417,11 +417,13 @@ class _CaseStream:
 
     Futures that finish together are yielded in submission order. After
     :meth:`stop`, no new case is submitted; those in flight are still yielded,
-    so their results can be saved.
+    so their results can be saved. ``work`` is the function a worker runs on
+    a case (picklable: a module-level function).
     """
 
-    def __init__(self, executor: Any, cases: Iterable[Case], window: int) -> None:
-        self.executor, self.cases, self.window = executor, iter(cases), window
+    def __init__(self, executor: Any, cases: Iterable[Any], window: int,
+                 work: Callable[[Any], Any] = run_case) -> None:
+        self.executor, self.cases, self.window, self.work = executor, iter(cases), window, work
         self.stopped = False
 
     def stop(self) -> None:
@@ -435,7 +437,7 @@ class _CaseStream:
                 case = next(self.cases, None)
                 if case is None:
                     return
-                pending[self.executor.submit(run_case, case)] = case
+                pending[self.executor.submit(self.work, case)] = case
 
         refill()
         while pending:
@@ -447,21 +449,24 @@ class _CaseStream:
 
 def _run_cases(
     executor: Any,
-    cases: Sequence[Case],
+    cases: Sequence[Any],
     *,
     window: int,
     save: Callable[[CaseResult], None],
     describe_saved: Callable[[], str],
     bar: Any,
     shutdown: bool,
+    work: Callable[[Any], Any] = run_case,
 ) -> None:
     """Run ``cases``, calling ``save`` on each result as it arrives, in this process.
 
     On the first failure no new case starts; the ones in flight are saved, then
     :class:`ExperimentError` names the failed map. The progress ``bar`` is
     advanced per saved case and closed; ``shutdown`` also shuts the executor down.
+    ``work`` is what a worker runs on a case (default :func:`run_case`); any
+    case with a ``map_id`` works.
     """
-    stream = _CaseStream(executor, cases, window)
+    stream = _CaseStream(executor, cases, window, work)
     failure: tuple[Case, BaseException] | None = None
     try:
         for case, future in stream:

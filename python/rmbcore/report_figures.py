@@ -166,8 +166,19 @@ def _cost_limits(ax: Any, values: Iterable[float]) -> None:
         ax.set_ylim(0.97 * min(finite), 1.02 * max(finite))
 
 
-def figure_9_11(results: Results, size: str, path: Path, number: int) -> None:
+def _missing_rmb(results: Results, what: str) -> str | None:
+    """The note for a figure of the RMB runs when none of rmb_n1..rmb_n6 ran, else None."""
+    if any(rmb_config(n) in results.configs for n in N_VALUES):
+        return None
+    return (f"{what} needs RMB runs ({', '.join(rmb_config(n) for n in N_VALUES)}); none are in the results "
+            f"(present: {', '.join(results.configs)}).")
+
+
+def figure_9_11(results: Results, size: str, path: Path, number: int) -> str | None:
     """Figs. 9-11: per-family bars of cells, cost and time vs n for one size; ours above, the paper's below."""
+    problem = _missing_rmb(results, f"Fig. {number} ({size})")
+    if problem:
+        return problem
     figure = _new_figure(12, 6.8, top_in=0.95)
     axes = figure.subplots(2, 3, squeeze=False)
     for j, parameter in enumerate(PARAMETERS):
@@ -188,10 +199,14 @@ def figure_9_11(results: Results, size: str, path: Path, number: int) -> None:
     figure.suptitle(f"Fig. {number} — RMB A* per map type, size {size}{note}; "
                     "AG alternating_gaps, Fr forest, BF bugtrap_forest, GF gaps_and_forest, Mz mazes", fontsize=9)
     figure.savefig(path, dpi=110)
+    return None
 
 
-def figure_12(results: Results, path: Path) -> None:
+def figure_12(results: Results, path: Path) -> str | None:
     """Fig. 12: the Eq. 6 averages per n, per family and size, with the Eq. 7 mean; ours above, the paper's below."""
+    problem = _missing_rmb(results, "Fig. 12")
+    if problem:
+        return problem
     ours_blocks, ours_sel, paper_sel = our_table_iii(results), selections(results), paper_selections()
     figure = _new_figure(12, 6.8, top_in=0.95)
     axes = figure.subplots(2, len(SIZES), squeeze=False)
@@ -209,6 +224,7 @@ def figure_12(results: Results, path: Path) -> None:
     _legend_above(figure, axes[0][0])
     figure.suptitle("Fig. 12 — Eq. 6 ranged averages Ra' per n (lower is better)", fontsize=9)
     figure.savefig(path, dpi=110)
+    return None
 
 
 def figure_13(results: Results, replanner: _Replanner, path: Path) -> str | None:
@@ -261,8 +277,11 @@ def figure_13(results: Results, replanner: _Replanner, path: Path) -> str | None
     return None
 
 
-def figure_14(performance_table: Table, path: Path) -> None:
+def figure_14(performance_table: Table, path: Path) -> str | None:
     """Fig. 14: Eq. 9 performance percentages, ours beside the paper's."""
+    if not performance_table.rows:
+        return ("Fig. 14 needs at least one of dijkstra, dfs, bfs, astar or rmb_n3 in the results; "
+                "none are there.")
     figure = _new_figure(12, 4.2, top_in=0.6, bottom_in=0.8)
     axes = figure.subplots(1, 3, squeeze=False)[0]
     labels = performance_table.column("algorithm")
@@ -279,4 +298,5 @@ def figure_14(performance_table: Table, path: Path) -> None:
     axes[0].legend(fontsize=7)
     figure.suptitle("Fig. 14 — Eq. 9 performance (lower is better)", fontsize=9)
     figure.savefig(path, dpi=110)
+    return None
 

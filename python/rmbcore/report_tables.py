@@ -35,8 +35,7 @@ from .selection import (
     impact,
     optimal_rmb,
     performance,
-    ranged,
-    ranged_average,
+    ranged_block,
 )
 
 #: Markdown number formats per parameter (CSV files keep full precision).
@@ -188,9 +187,7 @@ def our_table_iii(results: Results) -> dict[tuple[str, str], dict[str, np.ndarra
             means = {p: [results.value(rmb_config(n), family, size, p) for n in N_VALUES] for p in PARAMETERS}
             if not any(math.isfinite(v) for v in means["expanded"]):
                 continue
-            block = {p: ranged(means[p]) for p in PARAMETERS}
-            block["average"] = ranged_average([block[p] for p in PARAMETERS])
-            blocks[(family, size)] = block
+            blocks[(family, size)] = ranged_block(means)
     return blocks
 
 
@@ -402,7 +399,19 @@ def table_alpha(results: Results) -> Table:
 
 
 def all_tables(results: Results) -> list[Table]:
-    """Every table of the report, in the report's order."""
-    return [table_i(results), table_ii(results), table_iii(results), table_optimal(results), table_iv(results),
-            table_impact(results), table_performance(results), table_alpha(results)]
+    """Every table of the report, in the report's order; an empty one says which configurations it needs."""
+    tables = [table_i(results), table_ii(results), table_iii(results), table_optimal(results), table_iv(results),
+              table_impact(results), table_performance(results), table_alpha(results)]
+    rmb = ", ".join(rmb_config(n) for n in N_VALUES)
+    baselines = f"{', '.join(BASELINES)} or {rmb_config(PAPER_OPTIMAL_N)}"
+    needs = {
+        "table_1": "astar, rmb_n1 or rmb_n1_a0", "table_2": rmb, "table_3": rmb, "table_optimal_rmb": rmb,
+        "table_4": baselines, "table_impact": f"astar and any of {rmb}", "table_performance": baselines,
+        "table_alpha": "an RMB configuration with both alphas (rmb_nK and rmb_nK_a0)",
+    }
+    for table in tables:
+        if not table.rows and table.name in needs:
+            table.notes.insert(0, f"No rows: this table needs {needs[table.name]}; the results hold "
+                                  f"{', '.join(results.configs)}.")
+    return tables
 
