@@ -290,8 +290,10 @@ def _run_batch(batch: _Batch) -> list[dict[str, Any]]:
         for n in batch.n_values:
             r = planner.plan(start, goal, algorithm="rmb", n=n, **options)
             rows.append({
-                "map_type": batch.map_type, "map": batch.map_id, "query": index, "n": n, "status": r.status,
-                "expanded": r.expanded, "cost": float(r.cost) if r.found else None, "time_s": r.time_s,
+                "map_type": batch.map_type, "map": batch.map_id, "query": index, "n": n,
+                "start_row": start[0], "start_col": start[1], "goal_row": goal[0], "goal_col": goal[1],
+                "status": r.status, "expanded": r.expanded, "cost": float(r.cost) if r.found else None,
+                "time_s": r.time_s,
             })
     return rows
 
@@ -306,7 +308,9 @@ class SelectionTable:
     parameter (``expanded`` and ``time_s`` over all queries, ``cost`` over the
     queries that every n found), their Eq. 5 ranged values ``Ra <parameter>``
     and the Eq. 6 average ``Ra'``. ``excluded`` names map types left out (no
-    query found by every n); ``settings`` records how it was run.
+    query found by every n); ``settings`` records how it was run; ``runs``
+    holds one dict per (map, query, n) planned (``query`` is the scenario's
+    index in its ``.scen`` file, or the random query's number).
     """
 
     n: int
@@ -316,6 +320,7 @@ class SelectionTable:
     parameters: tuple[str, ...]
     settings: dict[str, Any] = field(default_factory=dict)
     excluded: list[str] = field(default_factory=list)
+    runs: list[dict[str, Any]] = field(default_factory=list, repr=False)
 
     @property
     def selection(self) -> Selection:
@@ -595,4 +600,4 @@ def select_n(
                 "scenarios_per_map": "all" if scenarios is None else scenarios,
                 "random_queries_per_map": queries, "seed": seed, "group": group,
                 "options": {k: v for k, v in plan_options.items()}}
-    return SelectionTable(selection.n, selection.scores, table, n_values, parameters, settings, excluded)
+    return SelectionTable(selection.n, selection.scores, table, n_values, parameters, settings, excluded, rows)
