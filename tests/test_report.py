@@ -411,3 +411,54 @@ def test_report_on_a_few_configurations_names_what_is_missing(tmp_path, configs)
     if not has_rmb:
         assert "Fig. 12 needs RMB runs" in text
         assert "No rows: this table needs rmb_n1, rmb_n2, rmb_n3, rmb_n4, rmb_n5, rmb_n6" in text
+
+
+def test_search_cells_against_table_iv_per_size(full_report):
+    out, _ = full_report
+    rows = {(r["algorithm"], r["size"]): r for r in _csv(out, "table_cells_vs_paper")}
+    table_iv = PAPER["table_IV"]["rows"]
+    for config, key, label in (("dijkstra", "dijkstra", "Dijkstra"), ("bfs", "bfs", "BFS"), ("astar", "astar", "A*"),
+                               ("rmb_n3", "proposed", "RMB n = 3")):
+        for size, ours in zip(TINY_SHAPES, _size_means(out, config, "expanded")):
+            row = rows[(label, size)]
+            paper = table_iv[key][size]["expanded"]
+            assert float(row["search cells (ours)"]) == pytest.approx(ours)
+            assert float(row["search cells (paper)"]) == paper
+            assert float(row["ours / paper"]) == pytest.approx(ours / paper)
+            off = abs(ours - paper) / paper
+            assert row["reproduced"] == ("within 1 %" if off <= 0.01 else "within 10 %" if off <= 0.1
+                                         else "not reproduced")
+    text = (out / "report.md").read_text()
+    sentence = next(line for line in text.splitlines() if "**Where the paper's gap comes from.**" in line)
+    assert "This run uses the procedural maps" in sentence  # the tiny maps are not the paper's
+
+
+def _gap_line(out: Path) -> str:
+    text = report.write_report(out).read_text()
+    return next(line for line in text.splitlines() if "**Where the paper's gap comes from.**" in line)
+
+
+def test_the_gap_sentence_says_what_agreement_of_dijkstra_and_bfs_means(tmp_path):
+    out = build_results_folder(tmp_path, configs=("dijkstra", "bfs", "astar"), maps_per_family=1)
+    table_iv = PAPER["table_IV"]["rows"]
+    connection = sqlite3.connect(out / "results.sqlite")
+    connection.execute("UPDATE meta SET value = '/data/motion_planning_datasets' WHERE key = 'dataset'")
+    for config in ("dijkstra", "bfs"):  # every map of a size at the paper's mean, +0.5 %: within 1 %
+        for size in TINY_SHAPES:
+            connection.execute("UPDATE runs SET expanded = ? WHERE config = ? AND size = ?",
+                               (round(table_iv[config][size]["expanded"] * 1.005), config, size))
+    connection.commit()
+    line = _gap_line(out)
+    assert "Reproduced within 10 % on every size: Dijkstra, BFS." in line
+    assert "261x261 43657 vs 43440 (+0.5 %, within 1 %)" in line  # 43440.25 * 1.005 = 43657.45
+    assert "they say the maps and queries are the paper's" in line
+    assert "Not reproduced: A* (ours / paper" in line
+    # Dijkstra 30 % above the paper at 462x261, where the run has 1 of the paper's 400 maps per map type.
+    connection.execute("UPDATE runs SET expanded = ? WHERE config = 'dijkstra' AND size = '462x261'",
+                       (round(table_iv["dijkstra"]["462x261"]["expanded"] * 1.3),))
+    connection.commit()
+    connection.close()
+    line = _gap_line(out)
+    assert "462x261 95545 vs 73497 (ours is 1.30 times the paper's)" in line  # 73496.51 * 1.3 = 95545.46
+    assert "Not reproduced: Dijkstra on 462x261 (ours / paper 1.30)" in line
+    assert "where this run has fewer maps per map type than the paper (462x261: 1 of the paper's 400)" in line

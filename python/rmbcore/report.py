@@ -75,6 +75,7 @@ from .report_figures import (
     figure_14,
 )
 from .report_tables import (
+    REPRODUCED_PERCENT,
     Table,
     all_tables,
     our_table_iii,
@@ -82,6 +83,7 @@ from .report_tables import (
     selected_n,
     selections,
     table_alpha,
+    table_cells_vs_paper,
     table_i,
     table_ii,
     table_iii,
@@ -135,7 +137,7 @@ def _missing_section(results: Results, replanner: _Replanner, skipped: Sequence[
             f"- {results.dropped_queries} of {results.total_queries} queries were not run by every configuration "
             "(an interrupted or partial run) and are left out of every table and figure."
         )
-    full = {"261x261": 800, "462x261": 400, "462x462": 200}
+    full = PAPER_MAPS_PER_FAMILY
     reference = results.configs[0]
     short = [f"{f} {s}: {results.get(reference, f, s).queries}"  # type: ignore[union-attr]
              for f in results.families for s in results.sizes
@@ -237,21 +239,82 @@ def _differences(results: Results) -> list[str]:
     if optimal:
         out.append("**Path cost vs the optimum.** Mean path cost / optimal length (the scenario's A* length, "
                    "averaged per map type and size): " + ", ".join(optimal) + ".")
-    if "astar" in results.configs:
-        compared = []
-        for size in results.sizes:
-            printed = paper["table_IV"]["rows"]["astar"].get(size)
-            if printed:
-                ours = results.size_mean("astar", size, "expanded")
-                compared.append(f"{size}: {ours:.0f} vs {printed['expanded']:.0f}")
-        if compared:
-            out.append("**Conventional A* search cells per size, ours vs the paper's Table IV** (the baseline of "
-                       "every reduction): " + "; ".join(compared) + ".")
+    gap = _gap_sentence(results)
+    if gap:
+        out.append(gap)
     out.append("**The paper's own numbers.** " + " ".join(
         [paper["table_II"]["note"], *(n + "." for n in paper["table_IV"]["inconsistencies"]),
          *(f"Fig. 14 {i['algorithm']} {i['parameter']}: {i['note']}." for i in paper["fig_14"]["inconsistent"]),
          paper["fig_14"]["maxima_note"]]))
     return out
+
+
+#: Maps per map type and size of the paper's experiment (the train split, SPEC section 6).
+PAPER_MAPS_PER_FAMILY: dict[str, int] = {"261x261": 800, "462x261": 400, "462x462": 200}
+
+
+def _fewest_maps(results: Results, size: str) -> int:
+    """The smallest number of queries of any (configuration, map type) at ``size``."""
+    counts = [s.queries for (_, _, z), s in results.summaries.items() if z == size]
+    return min(counts) if counts else 0
+
+
+def _gap_sentence(results: Results) -> str | None:
+    """Which of Table IV's search cells this run reproduces, per algorithm and size, and what that says."""
+    table = table_cells_vs_paper(results)
+    if not table.rows:
+        return None
+    by_algorithm: dict[str, list[list[Any]]] = {}
+    for row in table.rows:
+        by_algorithm.setdefault(row[0], []).append(row)
+    parts, reproduced, not_reproduced = [], [], []
+    for label, rows in by_algorithm.items():
+        cells = []
+        for _, size, _, ours, printed, ratio, difference, verdict in rows:
+            if verdict != "not reproduced":
+                cells.append(f"{size} {ours:.0f} vs {printed:.0f} ({difference:+.1f} %, {verdict})")
+            else:
+                times = (f"the paper's is {1 / ratio:.2f} times ours" if ratio < 1
+                         else f"ours is {ratio:.2f} times the paper's")
+                cells.append(f"{size} {ours:.0f} vs {printed:.0f} ({times})")
+        parts.append(f"{label}: " + "; ".join(cells))
+        missed = [r for r in rows if r[7] == "not reproduced"]
+        if not missed:
+            reproduced.append(label)
+        else:
+            ratios = sorted(r[5] for r in missed)
+            span = f"{ratios[0]:.2f}" if len(ratios) == 1 else f"{ratios[0]:.2f}-{ratios[-1]:.2f}"
+            sizes = "" if len(missed) == len(rows) else " on " + ", ".join(r[1] for r in missed)
+            not_reproduced.append(f"{label}{sizes} (ours / paper {span})")
+    text = ("**Where the paper's gap comes from.** Search cells per size, ours vs the paper's Table IV "
+            "(`tables/table_cells_vs_paper.csv`): " + ". ".join(parts) + ". ")
+    if reproduced:
+        text += f"Reproduced within {REPRODUCED_PERCENT:g} % on every size: {', '.join(reproduced)}. "
+    if not_reproduced:
+        text += f"Not reproduced: {', '.join(not_reproduced)}. "
+    exhaustive = [label for label in ("Dijkstra", "BFS") if label in by_algorithm]
+    dataset = results.meta.get("dataset", "")
+    if dataset.startswith("procedural"):
+        text += (f"This run uses the procedural maps ({dataset}), not the paper's images, so these counts are "
+                 "not expected to match; run with --dataset to compare.")
+    elif exhaustive and all(label in reproduced for label in exhaustive):
+        text += (f"{' and '.join(exhaustive)} expand nearly every cell reachable before the goal, so their counts "
+                 "depend on the maps and queries alone: agreeing with the paper's, they say the maps and queries "
+                 "are the paper's, and what differs elsewhere comes from the planners, not from the data.")
+    elif exhaustive:
+        off = sorted({r[1] for r in table.rows if r[0] in exhaustive and r[7] == "not reproduced"}, key=SIZES.index)
+        sampled = [f"{size}: {_fewest_maps(results, size)} of the paper's {PAPER_MAPS_PER_FAMILY[size]}"
+                   for size in off if _fewest_maps(results, size) < PAPER_MAPS_PER_FAMILY[size]]
+        if sampled:
+            text += (f"{' or '.join(exhaustive)} differ from the paper by more than {REPRODUCED_PERCENT:g} % on "
+                     f"{', '.join(off)}, where this run has fewer maps per map type than the paper ("
+                     + "; ".join(sampled) + "): a sample of the paper's maps, so its means carry sampling error; "
+                     "`rmbcore reproduce --full` compares like with like.")
+        else:
+            text += (f"{' or '.join(exhaustive)} differ from the paper by more than {REPRODUCED_PERCENT:g} % on "
+                     f"{', '.join(off)} with all of the paper's maps, so the maps or queries there differ from the "
+                     "paper's, and every other comparison at that size carries that difference too.")
+    return text.rstrip()
 
 
 def _matplotlib_version() -> str:
@@ -415,6 +478,7 @@ __all__ = [
     "selected_n",
     "selections",
     "table_alpha",
+    "table_cells_vs_paper",
     "table_i",
     "table_ii",
     "table_iii",

@@ -314,6 +314,54 @@ def table_iv(results: Results) -> Table:
     return table
 
 
+#: Relative differences of search cells that count as reproducing the paper (ours vs Table IV).
+CLOSE_PERCENT, REPRODUCED_PERCENT = 1.0, 10.0
+#: The configurations compared with Table IV's search cells, with the paper's row for each.
+CELLS_VS_PAPER: tuple[tuple[str, str], ...] = (
+    ("dijkstra", "dijkstra"), ("bfs", "bfs"), ("dfs", "dfs"), ("astar", "astar"),
+    (rmb_config(PAPER_OPTIMAL_N), "proposed"),
+)
+
+
+def cells_verdict(ours: float, paper: float) -> str:
+    """``"within 1 %"``, ``"within 10 %"`` or ``"not reproduced"``, by ``|ours - paper| / paper``.
+
+    >>> cells_verdict(101.0, 100.0), cells_verdict(95.0, 100.0), cells_verdict(50.0, 100.0)
+    ('within 1 %', 'within 10 %', 'not reproduced')
+    """
+    difference = abs(ours - paper) / paper * 100.0
+    if difference <= CLOSE_PERCENT:
+        return f"within {CLOSE_PERCENT:g} %"
+    return f"within {REPRODUCED_PERCENT:g} %" if difference <= REPRODUCED_PERCENT else "not reproduced"
+
+
+def table_cells_vs_paper(results: Results) -> Table:
+    """Search cells per algorithm and size, ours against Table IV: which of the paper's counts we reproduce."""
+    rows = paper_values()["table_IV"]["rows"]
+    table = Table("table_cells_vs_paper", "Search cells per size, ours vs the paper's Table IV: what we reproduce",
+                  ["algorithm", "size", "queries", "search cells (ours)", "search cells (paper)", "ours / paper",
+                   "difference %", "reproduced"], [None, None, "d", ".2f", ".2f", ".3f", "+.2f", None])
+    for config, key in CELLS_VS_PAPER:
+        if config not in results.configs:
+            continue
+        for size in results.sizes:
+            printed = rows[key].get(size)
+            ours = results.size_mean(config, size, "expanded")
+            if not printed or not math.isfinite(ours):
+                continue
+            paper = float(printed["expanded"])
+            table.rows.append([rows[key]["label"] if key != "proposed" else f"RMB n = {PAPER_OPTIMAL_N}", size,
+                               results.queries(config, size), ours, paper, ours / paper,
+                               (ours - paper) / paper * 100.0, cells_verdict(ours, paper)])
+    table.notes += [
+        f"Reproduced: within {CLOSE_PERCENT:g} % or {REPRODUCED_PERCENT:g} % of the paper's per-size mean "
+        "(|ours - paper| / paper). Dijkstra and BFS expand nearly every cell reachable before the goal, so "
+        "their counts depend on the maps and queries alone, not on how a planner breaks ties.",
+        f"Paper: {paper_values()['table_IV']['source']}.",
+    ]
+    return table
+
+
 def table_impact(results: Results) -> Table:
     """Eq. 8 impact of every RMB configuration vs conventional A* (cells, cost, time)."""
     paper_values_ = paper_values()
@@ -401,12 +449,14 @@ def table_alpha(results: Results) -> Table:
 def all_tables(results: Results) -> list[Table]:
     """Every table of the report, in the report's order; an empty one says which configurations it needs."""
     tables = [table_i(results), table_ii(results), table_iii(results), table_optimal(results), table_iv(results),
-              table_impact(results), table_performance(results), table_alpha(results)]
+              table_cells_vs_paper(results), table_impact(results), table_performance(results),
+              table_alpha(results)]
     rmb = ", ".join(rmb_config(n) for n in N_VALUES)
     baselines = f"{', '.join(BASELINES)} or {rmb_config(PAPER_OPTIMAL_N)}"
     needs = {
         "table_1": "astar, rmb_n1 or rmb_n1_a0", "table_2": rmb, "table_3": rmb, "table_optimal_rmb": rmb,
         "table_4": baselines, "table_impact": f"astar and any of {rmb}", "table_performance": baselines,
+        "table_cells_vs_paper": f"dijkstra, bfs, dfs, astar or {rmb_config(PAPER_OPTIMAL_N)}",
         "table_alpha": "an RMB configuration with both alphas (rmb_nK and rmb_nK_a0)",
     }
     for table in tables:
