@@ -451,14 +451,22 @@ def test_the_gap_sentence_says_what_agreement_of_dijkstra_and_bfs_means(tmp_path
     line = _gap_line(out)
     assert "Reproduced within 10 % on every size: Dijkstra, BFS." in line
     assert "261x261 43657 vs 43440 (+0.5 %, within 1 %)" in line  # 43440.25 * 1.005 = 43657.45
-    assert "they say the maps and queries are the paper's" in line
+    assert "the maps and queries match the paper's" in line
     assert "Not reproduced: A* (ours / paper" in line
-    # Dijkstra 30 % above the paper at 462x261, where the run has 1 of the paper's 400 maps per map type.
+    # Dijkstra 30 % above the paper at 462x261 while BFS agrees there: the gap is Dijkstra's own.
     connection.execute("UPDATE runs SET expanded = ? WHERE config = 'dijkstra' AND size = '462x261'",
                        (round(table_iv["dijkstra"]["462x261"]["expanded"] * 1.3),))
     connection.commit()
-    connection.close()
     line = _gap_line(out)
     assert "462x261 95545 vs 73497 (ours is 1.30 times the paper's)" in line  # 73496.51 * 1.3 = 95545.46
     assert "Not reproduced: Dijkstra on 462x261 (ours / paper 1.30)" in line
-    assert "where this run has fewer maps per map type than the paper (462x261: 1 of the paper's 400)" in line
+    assert ("Dijkstra on 462x261 is +30.0 % from the paper's while BFS on the same maps is +0.5 %: that gap is "
+            "Dijkstra's own, not the data's.") in line
+    # Both off at 462x261, where the run has 1 of the paper's 400 maps per map type: a sample.
+    connection.execute("UPDATE runs SET expanded = ? WHERE config = 'bfs' AND size = '462x261'",
+                       (round(table_iv["bfs"]["462x261"]["expanded"] * 0.8),))
+    connection.commit()
+    connection.close()
+    line = _gap_line(out)
+    assert ("Dijkstra and BFS differ from the paper by more than 10 % on 462x261, where this run has fewer maps "
+            "per map type than the paper (462x261: 1 of the paper's 400)") in line

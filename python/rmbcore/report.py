@@ -297,23 +297,35 @@ def _gap_sentence(results: Results) -> str | None:
     if dataset.startswith("procedural"):
         text += (f"This run uses the procedural maps ({dataset}), not the paper's images, so these counts are "
                  "not expected to match; run with --dataset to compare.")
-    elif exhaustive and all(label in reproduced for label in exhaustive):
-        text += (f"{' and '.join(exhaustive)} expand nearly every cell reachable before the goal, so their counts "
-                 "depend on the maps and queries alone: agreeing with the paper's, they say the maps and queries "
-                 "are the paper's, and what differs elsewhere comes from the planners, not from the data.")
     elif exhaustive:
-        off = sorted({r[1] for r in table.rows if r[0] in exhaustive and r[7] == "not reproduced"}, key=SIZES.index)
-        sampled = [f"{size}: {_fewest_maps(results, size)} of the paper's {PAPER_MAPS_PER_FAMILY[size]}"
-                   for size in off if _fewest_maps(results, size) < PAPER_MAPS_PER_FAMILY[size]]
-        if sampled:
-            text += (f"{' or '.join(exhaustive)} differ from the paper by more than {REPRODUCED_PERCENT:g} % on "
-                     f"{', '.join(off)}, where this run has fewer maps per map type than the paper ("
-                     + "; ".join(sampled) + "): a sample of the paper's maps, so its means carry sampling error; "
-                     "`rmbcore reproduce --full` compares like with like.")
+        verdicts = {(r[0], r[1]): r for r in table.rows if r[0] in exhaustive}
+        sizes = sorted({size for _, size in verdicts}, key=SIZES.index)
+        agreeing = {size: [label for label in exhaustive if (label, size) in verdicts
+                           and verdicts[(label, size)][7] != "not reproduced"] for size in sizes}
+        off = [size for size in sizes if not agreeing[size]]
+        if not off:
+            both = " and ".join(exhaustive) if len(exhaustive) > 1 else exhaustive[0]
+            text += (f"{both} expand nearly every cell reachable before the goal, so their counts depend on the "
+                     f"maps and queries alone; at every size {'one of them' if len(exhaustive) > 1 else 'it'} "
+                     f"agrees with the paper within {REPRODUCED_PERCENT:g} %: the maps and queries match the "
+                     "paper's, and what differs elsewhere comes from the planners, not from the data.")
+            for (label, size), row in verdicts.items():
+                if row[7] == "not reproduced":
+                    other = verdicts[(agreeing[size][0], size)]
+                    text += (f" {label} on {size} is {row[6]:+.1f} % from the paper's while {other[0]} on the same "
+                             f"maps is {other[6]:+.1f} %: that gap is {label}'s own, not the data's.")
         else:
-            text += (f"{' or '.join(exhaustive)} differ from the paper by more than {REPRODUCED_PERCENT:g} % on "
-                     f"{', '.join(off)} with all of the paper's maps, so the maps or queries there differ from the "
-                     "paper's, and every other comparison at that size carries that difference too.")
+            sampled = [f"{size}: {_fewest_maps(results, size)} of the paper's {PAPER_MAPS_PER_FAMILY[size]}"
+                       for size in off if _fewest_maps(results, size) < PAPER_MAPS_PER_FAMILY[size]]
+            if sampled:
+                text += (f"{' and '.join(exhaustive)} differ from the paper by more than {REPRODUCED_PERCENT:g} % "
+                         f"on {', '.join(off)}, where this run has fewer maps per map type than the paper ("
+                         + "; ".join(sampled) + "): a sample of the paper's maps, so its means carry sampling "
+                         "error; `rmbcore reproduce --full` compares like with like.")
+            else:
+                text += (f"{' and '.join(exhaustive)} differ from the paper by more than {REPRODUCED_PERCENT:g} % "
+                         f"on {', '.join(off)} with all of the paper's maps, so the maps or queries there differ "
+                         "from the paper's, and every other comparison at that size carries that difference too.")
     return text.rstrip()
 
 
