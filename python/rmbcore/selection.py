@@ -161,9 +161,9 @@ def ranged_block(means: Mapping[str, ArrayLike], parameters: Sequence[str] = PAR
 
 #: Largest motion block tried by default (the paper's n = 1..6).
 DEFAULT_MAX_N = 6
-#: Scenarios per MovingAI map by default (a seeded spread over the buckets); about a minute for the
+#: Scenarios per MovingAI map by default (a seeded spread over the buckets): about a minute for the
 #: ten maps of ``../shared/datasets/movingai`` with n = 1..6 on two cores.
-DEFAULT_SCENARIOS = 20
+DEFAULT_SCENARIOS = 100
 #: Queries per batch sent to a worker.
 _BATCH = 10
 _MAP_SUFFIXES = (".map", ".yaml", ".yml", ".npy")
@@ -504,7 +504,7 @@ def select_n(
         have no ``.scen`` (required for those).
     scenarios : int or None
         At most this many scenarios per ``.scen``, a seeded spread over its
-        buckets (default 20); None takes every scenario.
+        buckets (default 100); None takes every scenario.
     seed : int
         Seed of the scenario spread and the random queries (per map, from the
         seed and the map's name).
