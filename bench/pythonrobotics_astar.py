@@ -34,6 +34,7 @@ import argparse
 import heapq
 import math
 import time
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -50,9 +51,17 @@ def _h(goal: tuple[int, int], x: int, y: int) -> float:
     return 1.0 * math.hypot(goal[0] - x, goal[1] - y)
 
 
+def _successors(current: tuple[int, int], blocked: list[list[bool]],
+                closed: set[tuple[int, int]]) -> Iterator[tuple[tuple[int, int], float]]:
+    """The neighbours in the motion order: inside the grid, free (only the destination is checked), not closed."""
+    for dx, dy, step in MOTION:
+        x, y = current[0] + dx, current[1] + dy
+        if 0 <= x < len(blocked) and 0 <= y < len(blocked[0]) and not blocked[x][y] and (x, y) not in closed:
+            yield (x, y), step
+
+
 def pythonrobotics_literal(grid: np.ndarray, start: tuple[int, int], goal: tuple[int, int]) -> tuple[int, float]:
     """The dict-OPEN loop as written there; returns (cells expanded, path cost), cost inf when none."""
-    height, width = grid.shape
     blocked = grid.tolist()
     open_set: dict[tuple[int, int], float] = {start: 0.0}
     closed: set[tuple[int, int]] = set()
@@ -63,13 +72,7 @@ def pythonrobotics_literal(grid: np.ndarray, start: tuple[int, int], goal: tuple
             return len(closed), cost
         del open_set[current]
         closed.add(current)
-        for dx, dy, step in MOTION:
-            x, y = current[0] + dx, current[1] + dy
-            if x < 0 or y < 0 or x >= height or y >= width or blocked[x][y]:
-                continue
-            node = (x, y)
-            if node in closed:
-                continue
+        for node, step in _successors(current, blocked, closed):
             if node not in open_set or open_set[node] > cost + step:
                 open_set[node] = cost + step
     return len(closed), math.inf
@@ -77,7 +80,6 @@ def pythonrobotics_literal(grid: np.ndarray, start: tuple[int, int], goal: tuple
 
 def pythonrobotics_heap(grid: np.ndarray, start: tuple[int, int], goal: tuple[int, int]) -> tuple[int, float]:
     """The same rule with a heap: the least (f, first insertion into OPEN) is the dict scan's first minimum."""
-    height, width = grid.shape
     blocked = grid.tolist()
     best: dict[tuple[int, int], float] = {start: 0.0}
     order: dict[tuple[int, int], int] = {start: 0}
@@ -91,18 +93,12 @@ def pythonrobotics_heap(grid: np.ndarray, start: tuple[int, int], goal: tuple[in
         if current == goal:
             return len(closed), cost
         closed.add(current)
-        for dx, dy, step in MOTION:
-            x, y = current[0] + dx, current[1] + dy
-            if x < 0 or y < 0 or x >= height or y >= width or blocked[x][y]:
-                continue
-            node = (x, y)
-            if node in closed:
-                continue
+        for node, step in _successors(current, blocked, closed):
             new = cost + step
             if node not in best or best[node] > new:
                 best[node] = new
                 order.setdefault(node, len(order))  # a replaced value keeps the key's place
-                heapq.heappush(heap, (new + _h(goal, x, y), order[node], node))
+                heapq.heappush(heap, (new + _h(goal, *node), order[node], node))
     return len(closed), math.inf
 
 
