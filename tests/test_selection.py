@@ -59,23 +59,34 @@ def _hand_rows():
 
 
 def test_eqs_5_to_7_on_a_table_computed_by_hand():
+    # Every mean is over the queries that every n found: A both, B only query 0 (query 1 fails at n = 3).
     # A: cells 100, 40, 10 -> Ra 1000, 333.33, 0; cost 10, 10.5, 12 -> 0, 250, 1000; time .3 .2 .1 -> 1000, 500, 0
     #    Ra' = 666.67, 361.11, 333.33.
-    # B: cells 50, 30, 20 -> 1000, 333.33, 0; cost over the queries every n found (query 0 only) 20, 20, 20 ->
-    #    0, 0, 0 (max = min); time .5 .4 .45 -> 1000, 0, 500.   Ra' = 666.67, 111.11, 166.67.
-    # Eq. 7: 666.67, 236.11, 250.00 -> n = 2.
+    # B: cells 60, 30, 20 -> 1000, 250, 0; cost 20, 20, 20 -> 0, 0, 0 (max = min); time .5 .4 .5 -> 1000, 0, 1000.
+    #    Ra' = 666.67, 83.33, 333.33.
+    # Eq. 7: 666.67, 222.22, 333.33 -> n = 2.
     table, chosen, excluded = selection.select_from_rows(_hand_rows(), (1, 2, 3))
     assert excluded == []
     assert chosen.n == 2
-    assert [chosen.scores[n] for n in (1, 2, 3)] == pytest.approx([2000 / 3, 236.1111, 250.0], abs=1e-3)
+    assert [chosen.scores[n] for n in (1, 2, 3)] == pytest.approx([2000 / 3, 222.2222, 1000 / 3], abs=1e-3)
     by_key = {(r["map_type"], r["n"]): r for r in table}
-    assert by_key[("B", 3)]["cost"] == 20.0 and by_key[("B", 3)]["found"] == 1
+    assert (by_key[("B", 3)]["found"], by_key[("B", 3)]["compared"], by_key[("B", 2)]["found"]) == (1, 1, 2)
+    assert by_key[("B", 1)]["expanded"] == 60 and by_key[("A", 1)]["expanded"] == 100
     assert [by_key[("A", n)]["Ra'"] for n in (1, 2, 3)] == pytest.approx([666.667, 361.111, 333.333], abs=1e-3)
-    assert [by_key[("B", n)]["Ra time_s"] for n in (1, 2, 3)] == pytest.approx([1000, 0, 500])
-    # Without the path cost, the same runs select n = 3: A 1000, 416.67, 0; B 1000, 166.67, 250.
+    assert [by_key[("B", n)]["Ra time_s"] for n in (1, 2, 3)] == pytest.approx([1000, 0, 1000])
+    # Without the path cost, the same runs select n = 3: A 1000, 416.67, 0; B 1000, 125, 500.
     _, chosen, _ = selection.select_from_rows(_hand_rows(), (1, 2, 3), ("expanded", "time_s"))
     assert chosen.n == 3
-    assert [chosen.scores[n] for n in (1, 2, 3)] == pytest.approx([1000, 291.667, 125], abs=1e-3)
+    assert [chosen.scores[n] for n in (1, 2, 3)] == pytest.approx([1000, 270.833, 250], abs=1e-3)
+
+
+def test_a_spread_at_rounding_level_ranges_to_zero():
+    # One path's length summed over other waypoints differs in the last bits; Eq. 5 must not blow that up.
+    rows = [_row("A", 0, n, e, c, t) for n, e, c, t in ((1, 30, 46.899, 0.3), (2, 20, 46.899 + 1e-13, 0.2),
+                                                       (3, 10, 46.899, 0.1))]
+    table, _, _ = selection.select_from_rows(rows, (1, 2, 3))
+    assert [r["Ra cost"] for r in table] == [0.0, 0.0, 0.0]
+    assert [r["Ra expanded"] for r in table] == [1000.0, 500.0, 0.0]
 
 
 def test_a_map_type_with_no_query_found_by_every_n_is_left_out():
@@ -83,7 +94,7 @@ def test_a_map_type_with_no_query_found_by_every_n_is_left_out():
     _, chosen, excluded = selection.select_from_rows(rows, (1, 2, 3))
     assert excluded == ["C"] and chosen.n == 2
     only_c = [r for r in rows if r["map_type"] == "C"]
-    with pytest.raises(InvalidOptionError, match=r"no map type has a query that every n = 1, 2, 3 found"):
+    with pytest.raises(InvalidOptionError, match=r"no map type has a query that every n = 1, 2, 3 found, so no n"):
         selection.select_from_rows(only_c, (1, 2, 3))
 
 
@@ -151,7 +162,7 @@ def test_select_n_on_a_folder_gives_the_selection_computed_by_hand(tmp_path):
     assert [got.scores[k] for k in (1, 2, 3, 4)] == pytest.approx(scores)
     for row in got.rows:
         j = row["n"] - 1
-        assert row["queries"] == 4 and row["found"] == 4
+        assert row["queries"] == row["found"] == row["compared"] == 4
         assert row["expanded"] == pytest.approx(means[row["map_type"]]["expanded"][j])
         assert row["cost"] == pytest.approx(means[row["map_type"]]["cost"][j])
     assert got.settings["maps"] == ["a.map", "b.map"] and got.settings["queries"] == 8
@@ -193,7 +204,7 @@ def test_the_command_and_the_function_agree(tmp_path, capsys):
                              "--out", str(tmp_path / "both")]) == 0
     with open(tmp_path / "both" / "selection.csv", newline="") as handle:
         lines = list(csv.reader(handle))
-    assert lines[0][:4] == ["map_type", "n", "queries", "found"]
+    assert lines[0][:5] == ["map_type", "n", "queries", "found", "compared"]
     assert [line[1] for line in lines if line[0] == "Eq. 7 score"] == ["1", "2", "3"]
     assert len(lines) == 1 + 2 * 3 + 3
     assert json.loads((tmp_path / "both" / "selection.json").read_text())["n_values"] == [1, 2, 3]
@@ -298,6 +309,10 @@ def test_successors_is_passed_only_when_given(tmp_path, capsys):
     _write_folder(tmp_path / "maps", maps=(("a.map", (16, 16), 1),), queries=2)
     got = selection.select_n(tmp_path / "maps", max_n=2, workers=1)
     assert "successors" not in got.settings["options"]
+    assert rmbcore.cli.main(["select-n", str(tmp_path / "maps"), "--max-n", "2", "--workers", "1", "--strict",
+                             "--alpha", "0", "--option", "weight=1.5", "--out", str(tmp_path / "strict.json")]) == 0
+    options = json.loads((tmp_path / "strict.json").read_text())["settings"]["options"]
+    assert (options["complete"], options["alpha"], options["weight"]) == (False, 0.0, 1.5)
     supported = "successors" in inspect.signature(rmbcore.plan).parameters
     code = rmbcore.cli.main(["select-n", str(tmp_path / "maps"), "--max-n", "2", "--workers", "1",
                              "--successors", "paper", "--out", str(tmp_path / "s.json")])

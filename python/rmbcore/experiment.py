@@ -429,8 +429,8 @@ class _CaseStream:
     def stop(self) -> None:
         self.stopped = True
 
-    def __iter__(self) -> Iterator[tuple[Case, cf.Future]]:
-        pending: dict[cf.Future, Case] = {}
+    def __iter__(self) -> Iterator[tuple[Any, cf.Future]]:
+        pending: dict[cf.Future, Any] = {}
 
         def refill() -> None:
             while not self.stopped and len(pending) < self.window:

@@ -31,6 +31,8 @@ from .errors import InvalidOptionError, MapFormatError
 
 #: Range of Eq. 5's ranged values.
 R_RANGE = 1000.0
+#: A spread of means at or below this fraction of their magnitude is rounding: Eq. 5 treats them as equal.
+EQUAL_SPREAD = 1e-9
 #: The motion-block sizes of the paper's experiment.
 N_VALUES: tuple[int, ...] = (1, 2, 3, 4, 5, 6)
 #: The p = 3 parameters of Eq. 6, as ``runs`` columns.
@@ -42,13 +44,16 @@ def ranged(values: ArrayLike, R: float = R_RANGE) -> np.ndarray:
     """Eq. 5: bring ``values`` (one parameter's means over n) into ``[0, R]``.
 
     ``Ra_j = R * (A_j - min A) / (max A - min A)``. When every value is equal
-    (max = min) the ranged values are 0. NaN entries (a motion block that was
+    (max = min) the ranged values are 0; so they are when the spread is
+    floating-point rounding (below :data:`EQUAL_SPREAD` of the magnitude,
+    e.g. one path's length summed over other waypoints), which the division
+    would otherwise blow up to 0 or R. NaN entries (a motion block that was
     not run) stay NaN and do not take part in the min and max.
 
     >>> ranged([10.0, 20.0, 30.0]).tolist()
     [0.0, 500.0, 1000.0]
-    >>> ranged([5.0, 5.0]).tolist()
-    [0.0, 0.0]
+    >>> ranged([5.0, 5.0]).tolist(), ranged([46.899, 46.899 + 1e-14]).tolist()
+    ([0.0, 0.0], [0.0, 0.0])
     """
     array = np.asarray(values, dtype=float)
     if array.ndim != 1:
@@ -58,7 +63,8 @@ def ranged(values: ArrayLike, R: float = R_RANGE) -> np.ndarray:
     if not finite.any():
         return result
     low, high = array[finite].min(), array[finite].max()
-    result[finite] = 0.0 if high == low else R * (array[finite] - low) / (high - low)
+    equal = high - low <= EQUAL_SPREAD * max(abs(high), abs(low))
+    result[finite] = 0.0 if equal else R * (array[finite] - low) / (high - low)
     return result
 
 
@@ -304,9 +310,9 @@ class SelectionTable:
 
     ``n`` is Eq. 7's choice and ``scores`` the Eq. 7 score of each n (the mean
     over the map types of the Eq. 6 averages; lower is better). ``rows`` has
-    one dict per (map type, n): ``queries``, ``found``, the means of every
-    parameter (``expanded`` and ``time_s`` over all queries, ``cost`` over the
-    queries that every n found), their Eq. 5 ranged values ``Ra <parameter>``
+    one dict per (map type, n): ``queries``, ``found`` (by this n),
+    ``compared`` (the queries every n found), the means of every parameter
+    over the compared queries, their Eq. 5 ranged values ``Ra <parameter>``
     and the Eq. 6 average ``Ra'``. ``excluded`` names map types left out (no
     query found by every n); ``settings`` records how it was run; ``runs``
     holds one dict per (map, query, n) planned (``query`` is the scenario's
@@ -327,7 +333,7 @@ class SelectionTable:
         return Selection(self.n, dict(self.scores))
 
     def columns(self) -> list[str]:
-        return (["map_type", "n", "queries", "found"] + list(self.parameters)
+        return (["map_type", "n", "queries", "found", "compared"] + list(self.parameters)
                 + [f"Ra {p}" for p in self.parameters] + ["Ra'"])
 
     def format(self) -> str:
@@ -355,6 +361,10 @@ class SelectionTable:
         q = len({r["map_type"] for r in self.rows})
         text += ["", f"Eq. 7 scores (mean of Ra' over the q = {q} map types; lower is better):",
                  "  " + "  ".join(f"n = {n}: {self.scores[n]:.2f}" for n in self.n_values)]
+        partial = sorted({r["map_type"] for r in self.rows if r["compared"] < r["queries"]})
+        if partial:
+            text.append("Means are over the queries every n found ('compared'); fewer than all on: "
+                        + ", ".join(partial))
         if self.excluded:
             text.append("Left out (no query found by every n): " + ", ".join(self.excluded))
         text.append(f"Selected motion block: n = {self.n}")
@@ -400,10 +410,12 @@ def select_from_rows(
 ) -> tuple[list[dict[str, Any]], Selection, list[str]]:
     """Eqs. 5-7 on per-query rows (``map_type``, ``map``, ``query``, ``n``, ``status``, and the parameters).
 
-    Per map type and n: ``expanded`` and ``time_s`` are meaned over every
-    query, ``cost`` over the queries that every n found (so each n's cost is
-    over the same queries). A map type with no such query is left out.
-    Returns the table rows, the selection and the names left out.
+    Per map type and n, every parameter is meaned over the queries that every
+    n found (``compared``), so each n is measured on the same queries and a
+    search that gave up (strict mode's ``not_found``, cheap because it stops
+    early) does not count as a fast one; ``found`` says how many each n found.
+    A map type with no such query is left out. Returns the table rows, the
+    selection and the map types left out.
     """
     by_type: dict[str, dict[tuple[str, int], dict[int, Mapping[str, Any]]]] = {}
     for row in rows:
@@ -414,18 +426,16 @@ def select_from_rows(
     for map_type, queries in by_type.items():
         complete = [q for q in queries.values() if all(n in q for n in n_values)]
         common = [q for q in complete if all(q[n]["status"] == "found" for n in n_values)]
-        if not common and "cost" in parameters:
+        if not common:
             excluded.append(map_type)
             continue
-        means: dict[str, list[float]] = {}
-        for p in parameters:
-            source = common if p == "cost" else complete
-            means[p] = [float(np.mean([q[n][p] for q in source])) for n in n_values]
+        means = {p: [float(np.mean([q[n][p] for q in common])) for n in n_values] for p in parameters}
         block = ranged_block(means, parameters)
         averages[map_type] = block["average"]
         for j, n in enumerate(n_values):
             entry: dict[str, Any] = {"map_type": map_type, "n": int(n), "queries": len(complete),
-                                     "found": sum(q[n]["status"] == "found" for q in complete)}
+                                     "found": sum(q[n]["status"] == "found" for q in complete),
+                                     "compared": len(common)}
             entry.update({p: means[p][j] for p in parameters})
             entry.update({f"Ra {p}": float(block[p][j]) for p in parameters})
             entry["Ra'"] = float(block["average"][j])
@@ -433,7 +443,7 @@ def select_from_rows(
     if not averages:
         raise InvalidOptionError(
             "no map type has a query that every n = "
-            f"{', '.join(map(str, n_values))} found; path costs cannot be compared"
+            f"{', '.join(map(str, n_values))} found, so no n can be compared with another"
             + (f" (left out: {', '.join(excluded)})" if excluded else "")
         )
     return table, optimal_rmb(averages, n_values), excluded
