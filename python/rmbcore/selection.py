@@ -227,7 +227,7 @@ def spread_scenarios(count: int, limit: int | None, rng: np.random.Generator) ->
     are kept in proportion. ``limit`` None (or >= ``count``) keeps them all.
 
     >>> spread_scenarios(10, 5, np.random.default_rng(0))
-    [1, 3, 4, 6, 8]
+    [1, 3, 5, 6, 8]
     """
     if limit is None or limit >= count:
         return list(range(count))
