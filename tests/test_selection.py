@@ -328,3 +328,16 @@ def test_a_movingai_map_runs(movingai_dir):
     got = selection.select_n(movingai_dir / "arena.map", max_n=3, scenarios=5, workers=1)
     assert got.n in (1, 2, 3) and all(math.isfinite(v) for v in got.scores.values())
     assert {r["queries"] for r in got.rows} == {5}
+
+
+def test_a_dask_cluster_gives_the_selection_of_the_local_pool(tmp_path):
+    distributed = pytest.importorskip("dask.distributed")
+    _write_folder(tmp_path / "maps")
+    options = {"max_n": 3, "scenarios": None, "parameters": ("expanded", "cost")}
+    local = selection.select_n(tmp_path / "maps", workers=2, **options)
+    with distributed.LocalCluster(n_workers=1, processes=False, threads_per_worker=1,
+                                  dashboard_address=None) as cluster:
+        remote = selection.select_n(tmp_path / "maps", scheduler=cluster.scheduler_address, **options)
+    assert (remote.n, remote.scores) == (local.n, local.scores)
+    assert [(r["map"], r["query"], r["n"], r["expanded"]) for r in remote.runs] == [
+        (r["map"], r["query"], r["n"], r["expanded"]) for r in local.runs]
