@@ -341,3 +341,18 @@ def test_a_dask_cluster_gives_the_selection_of_the_local_pool(tmp_path):
     assert (remote.n, remote.scores) == (local.n, local.scores)
     assert [(r["map"], r["query"], r["n"], r["expanded"]) for r in remote.runs] == [
         (r["map"], r["query"], r["n"], r["expanded"]) for r in local.runs]
+
+
+def test_on_the_experiment_maps_select_n_measures_what_the_report_tabulates(tmp_path):
+    from test_report import build_results_folder
+
+    from rmbcore import report
+
+    out = build_results_folder(tmp_path, maps_per_family=1)
+    got = selection.select_n(out / "maps", group="folder", scenarios=None, parameters=("expanded", "cost"),
+                             workers=1)
+    table_ii = {(f"{r[1]}/{r[0]}", r[2]): r for r in report.table_ii(report.load_results(out)).rows}
+    assert len(got.rows) == len(table_ii) == 3 * 2 * 6  # sizes x families x n
+    for row in got.rows:
+        printed = table_ii[(row["map_type"], row["n"])]
+        assert (row["expanded"], row["cost"]) == pytest.approx((printed[5], printed[8]))
