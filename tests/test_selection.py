@@ -344,9 +344,8 @@ def test_a_dask_cluster_gives_the_selection_of_the_local_pool(tmp_path):
 
 
 def test_on_the_experiment_maps_select_n_measures_what_the_report_tabulates(tmp_path):
-    from test_report import build_results_folder
-
     from rmbcore import report
+    from test_report import build_results_folder
 
     out = build_results_folder(tmp_path, maps_per_family=1)
     got = selection.select_n(out / "maps", group="folder", scenarios=None, parameters=("expanded", "cost"),

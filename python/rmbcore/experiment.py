@@ -452,7 +452,7 @@ def _run_cases(
     cases: Sequence[Any],
     *,
     window: int,
-    save: Callable[[CaseResult], None],
+    save: Callable[[Any], None],
     describe_saved: Callable[[], str],
     bar: Any,
     shutdown: bool,

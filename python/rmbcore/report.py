@@ -284,8 +284,8 @@ def _gap_sentence(results: Results) -> str | None:
         else:
             ratios = sorted(r[5] for r in missed)
             span = f"{ratios[0]:.2f}" if len(ratios) == 1 else f"{ratios[0]:.2f}-{ratios[-1]:.2f}"
-            sizes = "" if len(missed) == len(rows) else " on " + ", ".join(r[1] for r in missed)
-            not_reproduced.append(f"{label}{sizes} (ours / paper {span})")
+            where = "" if len(missed) == len(rows) else " on " + ", ".join(r[1] for r in missed)
+            not_reproduced.append(f"{label}{where} (ours / paper {span})")
     text = ("**Where the paper's gap comes from.** Search cells per size, ours vs the paper's Table IV "
             "(`tables/table_cells_vs_paper.csv`): " + ". ".join(parts) + ". ")
     if reproduced:

@@ -469,7 +469,8 @@ def _scenario_queries(path: Path, name: str, grid: np.ndarray, limit: int | None
     return out
 
 
-def _check_count(value: Any, what: str, allow_none: bool = False) -> int | None:
+def _check_count(value: Any, what: str, allow_none: bool = False) -> Any:
+    """``value`` as an int >= 1 (or None when ``allow_none``); anything else is an InvalidOptionError."""
     if value is None and allow_none:
         return None
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
