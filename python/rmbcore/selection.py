@@ -544,7 +544,7 @@ def select_n(
         Bad options or files; the message names the value.
     """
     from . import experiment
-    from ._planning import plan
+    from ._planning import Planner
     from .maps import load_map
     from .movingai import read_map
 
@@ -562,8 +562,8 @@ def select_n(
         raise InvalidOptionError(f"group must be 'map' or 'folder', got {group!r}")
     n_values = tuple(range(1, max_n + 1))
     plan_options = {"alpha": alpha, "diagonal": diagonal, "heuristic": heuristic, "complete": complete, **options}
-    # Bad options fail here, with plan()'s own message, before any map is read.
-    plan(np.zeros((1, 2), bool), (0, 0), (0, 1), algorithm="rmb", n=max_n, **plan_options)
+    # Bad options fail here, with the planner's own message, before any map is read (as the workers plan).
+    Planner(np.zeros((1, 2), bool)).plan((0, 0), (0, 1), algorithm="rmb", n=max_n, **plan_options)
 
     if isinstance(maps, (str, os.PathLike)):
         maps = [maps]
