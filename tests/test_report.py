@@ -20,6 +20,7 @@ import numpy as np
 import pytest
 
 import rmbcore
+import rmbcore.cli
 from rmbcore import report
 from rmbcore.movingai import write_map, write_scen
 
@@ -389,3 +390,83 @@ def test_absent_or_foreign_database_is_a_clear_error(tmp_path):
     connection.close()
     with pytest.raises(ValueError, match="holds no rows"):
         report.write_report(tmp_path)
+
+
+@pytest.mark.parametrize("configs", [("astar",), ("dijkstra", "bfs"), ("rmb_n3",), ("rmb_n1_a0",), ("dfs",)])
+def test_report_on_a_few_configurations_names_what_is_missing(tmp_path, configs):
+    # Issue 8 item 15: 'rmbcore report' after 'reproduce --configs astar' died in matplotlib
+    # ("number sections must be larger than 0."); now the figures that need RMB runs are skipped, saying why.
+    out = build_results_folder(tmp_path, configs=configs, maps_per_family=1)
+    assert rmbcore.cli.main(["report", str(out)]) == 0
+    text = (out / "report.md").read_text()
+    absent = [c for c in report.EXPECTED_CONFIGS if c not in configs]
+    assert f"Configurations not in the results: {', '.join(absent)}." in text
+    has_rmb = any(c.startswith("rmb_n") and not c.endswith("_a0") for c in configs)
+    for number, size in zip((9, 10, 11), report.SIZES):
+        if has_rmb:
+            assert (out / "figures" / f"fig{number:02d}_{size}.png").is_file()
+        else:
+            assert f"Fig. {number} ({size}) needs RMB runs (rmb_n1, " in text
+            assert not (out / "figures" / f"fig{number:02d}_{size}.png").exists()
+    if not has_rmb:
+        assert "Fig. 12 needs RMB runs" in text
+        assert "No rows: this table needs rmb_n1, rmb_n2, rmb_n3, rmb_n4, rmb_n5, rmb_n6" in text
+
+
+def test_search_cells_against_table_iv_per_size(full_report):
+    out, _ = full_report
+    rows = {(r["algorithm"], r["size"]): r for r in _csv(out, "table_cells_vs_paper")}
+    table_iv = PAPER["table_IV"]["rows"]
+    for config, key, label in (("dijkstra", "dijkstra", "Dijkstra"), ("bfs", "bfs", "BFS"), ("astar", "astar", "A*"),
+                               ("rmb_n3", "proposed", "RMB n = 3")):
+        for size, ours in zip(TINY_SHAPES, _size_means(out, config, "expanded")):
+            row = rows[(label, size)]
+            paper = table_iv[key][size]["expanded"]
+            assert float(row["search cells (ours)"]) == pytest.approx(ours)
+            assert float(row["search cells (paper)"]) == paper
+            assert float(row["ours / paper"]) == pytest.approx(ours / paper)
+            off = abs(ours - paper) / paper
+            assert row["reproduced"] == ("within 1 %" if off <= 0.01 else "within 10 %" if off <= 0.1
+                                         else "not reproduced")
+    text = (out / "report.md").read_text()
+    sentence = next(line for line in text.splitlines() if "**Where the paper's gap comes from.**" in line)
+    assert "This run uses the procedural maps" in sentence  # the tiny maps are not the paper's
+
+
+def _gap_line(out: Path) -> str:
+    text = report.write_report(out).read_text()
+    return next(line for line in text.splitlines() if "**Where the paper's gap comes from.**" in line)
+
+
+def test_the_gap_sentence_says_what_agreement_of_dijkstra_and_bfs_means(tmp_path):
+    out = build_results_folder(tmp_path, configs=("dijkstra", "bfs", "astar"), maps_per_family=1)
+    table_iv = PAPER["table_IV"]["rows"]
+    connection = sqlite3.connect(out / "results.sqlite")
+    connection.execute("UPDATE meta SET value = '/data/motion_planning_datasets' WHERE key = 'dataset'")
+    for config in ("dijkstra", "bfs"):  # every map of a size at the paper's mean, +0.5 %: within 1 %
+        for size in TINY_SHAPES:
+            connection.execute("UPDATE runs SET expanded = ? WHERE config = ? AND size = ?",
+                               (round(table_iv[config][size]["expanded"] * 1.005), config, size))
+    connection.commit()
+    line = _gap_line(out)
+    assert "Reproduced within 10 % on every size: Dijkstra, BFS." in line
+    assert "261x261 43657 vs 43440 (+0.5 %, within 1 %)" in line  # 43440.25 * 1.005 = 43657.45
+    assert "the maps and queries match the paper's" in line
+    assert "Not reproduced: A* (ours / paper" in line
+    # Dijkstra 30 % above the paper at 462x261 while BFS agrees there: the gap is Dijkstra's own.
+    connection.execute("UPDATE runs SET expanded = ? WHERE config = 'dijkstra' AND size = '462x261'",
+                       (round(table_iv["dijkstra"]["462x261"]["expanded"] * 1.3),))
+    connection.commit()
+    line = _gap_line(out)
+    assert "462x261 95545 vs 73497 (ours is 1.30 times the paper's)" in line  # 73496.51 * 1.3 = 95545.46
+    assert "Not reproduced: Dijkstra on 462x261 (ours / paper 1.30)" in line
+    assert ("Dijkstra on 462x261 is +30.0 % from the paper's while BFS on the same maps is +0.5 %: that gap is "
+            "Dijkstra's own, not the data's.") in line
+    # Both off at 462x261, where the run has 1 of the paper's 400 maps per map type: a sample.
+    connection.execute("UPDATE runs SET expanded = ? WHERE config = 'bfs' AND size = '462x261'",
+                       (round(table_iv["bfs"]["462x261"]["expanded"] * 0.8),))
+    connection.commit()
+    connection.close()
+    line = _gap_line(out)
+    assert ("Dijkstra and BFS differ from the paper by more than 10 % on 462x261, where this run has fewer maps "
+            "per map type than the paper (462x261: 1 of the paper's 400)") in line
