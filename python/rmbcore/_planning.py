@@ -42,6 +42,9 @@ def as_grid(grid: Any) -> np.ndarray:
     >>> as_grid([[0, 2], [0, 0]]).tolist()
     [[False, True], [False, False]]
     """
+    if isinstance(grid, np.ma.MaskedArray):
+        # np.asarray would drop the mask and plan on whatever the masked cells hold.
+        raise TypeError("the grid is a masked array; fill it first (grid.filled(True) blocks the masked cells)")
     array = np.asarray(grid)
     if array.dtype == object or not (
         np.issubdtype(array.dtype, np.number) or array.dtype == np.bool_
@@ -114,30 +117,60 @@ def make_options(
     return options
 
 
+#: Largest ``alpha`` and ``weight`` (the core's bound: beyond it costs overflow).
+OPTION_MAX = 1e300
+
+
+def _number_text(value: Any) -> str:
+    """A number for an error message: ``repr`` of a float (``1e+301``), never hundreds of digits."""
+    if isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_)):
+        if abs(int(value)) < 10**15:
+            return str(int(value))
+        digits = int(math.log10(2) * (abs(int(value)).bit_length() - 1)) + 1
+        return f"an integer of {digits}+ digits"
+    if isinstance(value, (float, np.floating)):
+        return repr(float(value))
+    text = repr(value)
+    return text if len(text) <= 80 else text[:77] + "..."
+
+
 def _validated_options(
     algorithm: Any, n: Any, alpha: Any, heuristic: Any, diagonal: Any, complete: Any, weight: Any,
     record_expanded: Any,
 ) -> _core.Options:
-    # The defaults live in make_options alone; this checks the values it was given.
-    if not isinstance(algorithm, str):
-        raise TypeError(f"algorithm must be a string, one of {sorted(ALGORITHMS)}; got {algorithm!r}")
+    # The defaults live in make_options alone; this checks the values it was given. One rule for
+    # every option: a value of the wrong type is a TypeError (bool is not an integer, "no" is not
+    # a bool), a value of the right type out of range an InvalidOptionError; both name the value.
+    for name, value, allowed in (("algorithm", algorithm, tuple(ALGORITHMS)), ("heuristic", heuristic, HEURISTICS),
+                                 ("diagonal", diagonal, DIAGONAL_RULES)):
+        if not isinstance(value, str):
+            raise TypeError(f"{name} must be a string, one of: {', '.join(allowed)}; got {_number_text(value)}")
     if algorithm not in ALGORITHMS:
         raise InvalidOptionError(f"unknown algorithm {algorithm!r}; expected one of: {', '.join(ALGORITHMS)}")
-    if not isinstance(heuristic, str) or heuristic not in HEURISTICS:
+    if heuristic not in HEURISTICS:
         raise InvalidOptionError(f"unknown heuristic {heuristic!r}; expected one of: {', '.join(HEURISTICS)}")
-    if not isinstance(diagonal, str) or diagonal not in DIAGONAL_RULES:
+    if diagonal not in DIAGONAL_RULES:
         raise InvalidOptionError(
             f"unknown diagonal rule {diagonal!r}; expected one of: {', '.join(DIAGONAL_RULES)}"
         )
     if isinstance(n, (bool, np.bool_)) or not isinstance(n, (int, np.integer)):
-        raise TypeError(f"n (motion block size) must be an integer >= 1, got {n!r}")
+        raise TypeError(f"n (motion block size) must be an integer >= 1, got {_number_text(n)}")
     if n < 1 or n > 1_000_000:
-        raise InvalidOptionError(f"n (motion block size) must be between 1 and 1000000, got {n}")
+        raise InvalidOptionError(f"n (motion block size) must be between 1 and 1000000, got {_number_text(n)}")
     for name, value, low in (("alpha", alpha, 0.0), ("weight", weight, 1.0)):
         if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
-            raise TypeError(f"{name} must be a number, got {value!r}")
-        if not math.isfinite(value) or value < low:
-            raise InvalidOptionError(f"{name} must be a finite number >= {low:g}, got {value!r}")
+            raise TypeError(f"{name} must be a number, got {_number_text(value)}")
+        try:
+            number = float(value)
+        except OverflowError:  # an int beyond the float range
+            number = math.inf
+        if not (low <= number <= OPTION_MAX):
+            raise InvalidOptionError(
+                f"{name} must be a finite number between {low:g} and {OPTION_MAX:g}, got {_number_text(value)}"
+            )
+    for name, value in (("complete", complete), ("record_expanded", record_expanded)):
+        if not isinstance(value, (bool, np.bool_)):
+            raise TypeError(f"{name} must be True or False, got {_number_text(value)}")
     return _core.Options(
         algorithm, int(n), float(alpha), heuristic, diagonal, bool(complete), float(weight), bool(record_expanded)
     )

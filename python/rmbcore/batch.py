@@ -24,11 +24,38 @@ from .errors import BlockedCellError, InvalidOptionError, OutOfGridError
 __all__ = ["plan_many"]
 
 
-def _as_cells(values: Any, what: str) -> np.ndarray:
-    """``values`` as a ``(K, 2)`` int64 array of integer cells; errors name the bad query."""
-    array = np.asarray(values)
+#: Most worker threads ``plan_many`` starts (each owns search buffers sized to the grid).
+MAX_THREADS = 1024
+
+# Coordinates are clipped to this before the int64 cast: out of any grid, and never wrapping.
+_FAR = 2**62
+
+
+def _as_cells(values: Any, what: str) -> tuple[np.ndarray, np.ndarray]:
+    """``values`` as a ``(K, 2)`` int64 array of integer cells, and the array as given (for messages).
+
+    Errors name the bad query. Values beyond any grid are clipped, so a
+    ``uint64`` or ``1e20`` coordinate stays outside the grid instead of wrapping.
+    """
+    if isinstance(values, np.ma.MaskedArray):
+        raise TypeError(f"{what} is a masked array; drop the masked queries first (np.ma.compress_rows)")
+    if isinstance(values, (dict, set, frozenset, str, bytes)):
+        raise TypeError(f"{what} must be a (K, 2) array-like of (row, col) cells, got a {type(values).__name__}")
+    try:
+        array = np.asarray(values)
+    except ValueError:  # ragged nested lists
+        detail = ""
+        try:
+            for i, value in enumerate(values):
+                if not hasattr(value, "__len__") or len(value) != 2:
+                    text = repr(value)
+                    detail = f": query {i} is {text if len(text) < 60 else text[:57] + '...'}, not a (row, col) pair"
+                    break
+        except TypeError:
+            pass
+        raise InvalidOptionError(f"{what} is ragged (every query must be a (row, col) pair){detail}") from None
     if array.size == 0:
-        return np.zeros((0, 2), np.int64)
+        return np.zeros((0, 2), np.int64), array
     if array.ndim != 2 or array.shape[1] != 2:
         raise InvalidOptionError(f"{what} must be a (K, 2) array of (row, col) cells, got shape {array.shape}")
     if array.dtype == np.bool_ or not (
@@ -40,23 +67,31 @@ def _as_cells(values: Any, what: str) -> np.ndarray:
         if bad.any():
             i = int(np.argmax(bad))
             raise TypeError(f"query {i}: {what[:-1]} {tuple(array[i].tolist())} is not a pair of integers")
-        array = np.clip(array, -(2**40), 2**40)  # out of any grid, still reported as outside
-    return array.astype(np.int64)
+        return np.clip(array, -_FAR, _FAR).astype(np.int64), array
+    if array.dtype == np.uint64:
+        return np.minimum(array, _FAR).astype(np.int64), array
+    return array.astype(np.int64), array
 
 
-def _check_queries(grid: np.ndarray, cells: np.ndarray, what: str) -> None:
+def _cell_text(original: np.ndarray, i: int) -> tuple[int, ...]:
+    """Query ``i``'s cell as the caller gave it (``1e20`` as 100000000000000000000, not a clipped value)."""
+    return tuple(int(v) for v in original[i].tolist())
+
+
+def _check_queries(grid: np.ndarray, cells: np.ndarray, what: str, original: np.ndarray | None = None) -> None:
     """Raise for the first query whose cell is outside the grid or blocked, naming its index."""
+    shown = cells if original is None else original
     rows, cols = cells[:, 0], cells[:, 1]
     outside = (rows < 0) | (rows >= grid.shape[0]) | (cols < 0) | (cols >= grid.shape[1])
     if outside.any():
         i = int(np.argmax(outside))
         raise OutOfGridError(
-            f"query {i}: {what} {tuple(cells[i].tolist())} is outside the grid of shape {grid.shape}"
+            f"query {i}: {what} {_cell_text(shown, i)} is outside the grid of shape {grid.shape}"
         )
     blocked = grid[rows, cols] != 0
     if blocked.any():
         i = int(np.argmax(blocked))
-        raise BlockedCellError(f"query {i}: {what} {tuple(cells[i].tolist())} is an obstacle")
+        raise BlockedCellError(f"query {i}: {what} {_cell_text(shown, i)} is an obstacle")
 
 
 def plan_many(
@@ -71,8 +106,9 @@ def plan_many(
     starts, goals : array-like, shape (K, 2)
         Query ``i`` goes from ``starts[i]`` to ``goals[i]``, ``(row, col)`` cells.
     threads : int
-        Number of worker threads; ``0`` (default) uses every core
-        (``std::thread::hardware_concurrency``). Never more than ``K`` are started.
+        Number of worker threads, ``0..MAX_THREADS`` (1024); ``0`` (default)
+        uses every core (``std::thread::hardware_concurrency``). Never more
+        than ``K`` are started.
     robot_radius : float
         As for :func:`rmbcore.plan`: the obstacles are grown once by this radius
         (metres for a GridMap, cells for an array) and every start and goal is
@@ -110,24 +146,25 @@ def plan_many(
     rmbcore._core.BlockedCellError: query 1: start (10, 10) is an obstacle
     """
     if isinstance(threads, (bool, np.bool_)) or not isinstance(threads, (int, np.integer)):
-        raise TypeError(f"threads must be an integer >= 0 (0 = all cores), got {threads!r}")
-    if threads < 0:
-        raise InvalidOptionError(f"threads must be >= 0 (0 = all cores), got {threads}")
+        raise TypeError(f"threads must be an integer in 0..{MAX_THREADS} (0 = all cores), got {threads!r}")
+    if not 0 <= threads <= MAX_THREADS:
+        shown = threads if abs(int(threads)) < 10**15 else f"{float(threads):g}"
+        raise InvalidOptionError(f"threads must be in 0..{MAX_THREADS} (0 = all cores), got {shown}")
     opts = make_options(**options)
-    s = _as_cells(starts, "starts")
-    g = _as_cells(goals, "goals")
+    s, s_given = _as_cells(starts, "starts")
+    g, g_given = _as_cells(goals, "goals")
     if len(s) != len(g):
         raise InvalidOptionError(f"starts and goals differ in length: {len(s)} and {len(g)}")
     if robot_radius:
         from .geometry import inflated_for_queries
 
-        _check_queries(as_grid(grid), s, "start")
-        _check_queries(as_grid(grid), g, "goal")
+        _check_queries(as_grid(grid), s, "start", s_given)
+        _check_queries(as_grid(grid), g, "goal", g_given)
         labelled = [(f"query {i}: {what}", cell) for i in range(len(s)) for what, cell in
                     (("start", s[i].tolist()), ("goal", g[i].tolist()))]
         grid = inflated_for_queries(grid, robot_radius, labelled)
     array = as_grid(grid)
-    _check_queries(array, s, "start")
-    _check_queries(array, g, "goal")
+    _check_queries(array, s, "start", s_given)
+    _check_queries(array, g, "goal", g_given)
     raws = _core.plan_many(array, s, g, opts, int(threads))
     return [PlanResult._from_raw(raw, opts) for raw in raws]

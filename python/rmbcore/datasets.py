@@ -61,15 +61,18 @@ _DIRECTIONS_TALL = ("N->S", "S->N", "N->S", "S->N")
 def load_image(path: str | os.PathLike[str], threshold: int = 128, negate: bool = False) -> np.ndarray:
     """Read an image (PNG, PGM, BMP, ...) as an occupancy grid, ``True`` = obstacle.
 
-    Colour images are converted to grey (``L``) first; a pixel whose grey value
-    is ``< threshold`` is an obstacle (dark = occupied, the dataset's
-    convention). ``negate=True`` swaps this: bright pixels are obstacles.
+    The rule is the one of :func:`rmbcore.load_map` (:func:`rmbcore.maps.image_occupancy`):
+    a pixel's grey level is the mean of its colour channels, and a pixel whose
+    grey level is ``< threshold`` is an obstacle (dark = occupied, the
+    dataset's convention); transparent pixels (alpha < 128) are obstacles too.
+    ``negate=True`` swaps this: bright pixels are obstacles. The dataset's
+    images are grey, where the rule is the paper's "pixel < 128".
 
     Raises
     ------
     MapFormatError
-        The file is missing or is not an image Pillow can read; the message
-        starts with the path.
+        The file is missing, is not an image Pillow can read, or is a PNG
+        whose data ends before its last row; the message starts with the path.
 
     Examples
     --------
@@ -80,22 +83,15 @@ def load_image(path: str | os.PathLike[str], threshold: int = 128, negate: bool 
     >>> load_image(path).tolist()
     [[True, False], [True, False]]
     """
-    from PIL import Image, UnidentifiedImageError
+    from .maps import image_occupancy
 
     valid = isinstance(threshold, (int, np.integer)) and not isinstance(threshold, bool)
     if not valid or not 0 <= threshold <= 256:
         raise InvalidOptionError(f"threshold must be an integer in 0..256, got {threshold!r}")
-    try:
-        with Image.open(path) as image:
-            grey = np.asarray(image.convert("L"))
-    except FileNotFoundError:
-        raise MapFormatError(f"{path}: no such image file") from None
-    except UnidentifiedImageError:
-        raise MapFormatError(f"{path}: not an image file Pillow can read") from None
-    except (OSError, ValueError) as exc:
-        raise MapFormatError(f"{path}: cannot read the image ({exc})") from None
-    occupied = grey < threshold
-    return np.ascontiguousarray(~occupied if negate else occupied)
+    if not Path(path).is_file():
+        raise MapFormatError(f"{path}: no such image file")
+    occupancy, _, _ = image_occupancy(path, threshold=int(threshold), negate=bool(negate))
+    return np.ascontiguousarray(occupancy)
 
 
 def prepare_map(tiles: Sequence[np.ndarray]) -> np.ndarray:
@@ -300,7 +296,17 @@ def _tile_images(
         return tiles, tuple(names)
     files = image_files(source, family, split)
     paths = [files[i] for i in image_indices]
-    return [load_image(p) for p in paths], tuple(str(p) for p in paths)
+    tiles = []
+    for p in paths:
+        tile = load_image(p)
+        if tile.shape != (IMAGE_SIDE, IMAGE_SIDE):
+            # Tiled and bordered, it would make a map of another size filed under this one's label.
+            raise MapFormatError(
+                f"{p}: the image is {tile.shape[1]} x {tile.shape[0]} pixels; the dataset's images are "
+                f"{IMAGE_SIDE} x {IMAGE_SIDE}"
+            )
+        tiles.append(tile)
+    return tiles, tuple(str(p) for p in paths)
 
 
 def prepared_map(

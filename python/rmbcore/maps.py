@@ -38,9 +38,12 @@ the key or line, and the value.
 
 from __future__ import annotations
 
+import functools
 import math
 import os
 import reprlib
+import struct
+import zlib
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -112,6 +115,7 @@ class GridMap:
         object.__setattr__(
             self, "origin", (_finite(x, "origin x"), _finite(y, "origin y"), _finite(yaw, "origin yaw"))
         )
+        _check_extent(res, self.origin, occ.shape, "GridMap", InvalidOptionError)
         if self.unknown is not None:
             unk = np.ascontiguousarray(np.asarray(self.unknown) != 0)
             if unk.shape != occ.shape:
@@ -157,6 +161,24 @@ def _finite(value: Any, what: str) -> float:
     if not math.isfinite(v):
         raise InvalidOptionError(f"{what} must be finite, got {value!r}")
     return v
+
+
+def _check_extent(
+    resolution: float, origin: Sequence[float], shape: Sequence[int], where: str,
+    error: type[ValueError] = MapFormatError,
+) -> None:
+    """Refuse a resolution and origin that put the map's far corner beyond the largest float.
+
+    Otherwise world coordinates, lengths in metres and ``--json`` output would
+    hold ``inf`` (``resolution: 1.0e+308`` is a finite number).
+    """
+    corner = max(abs(float(origin[0])), abs(float(origin[1]))) + float(resolution) * max(int(shape[0]), int(shape[1]))
+    if not math.isfinite(corner):
+        raise error(
+            f"{where}: a resolution of {float(resolution):g} m/cell with origin "
+            f"({float(origin[0]):g}, {float(origin[1]):g}) puts the far corner of the {shape[0]} x {shape[1]} "
+            "map beyond the largest float"
+        )
 
 
 def _check_unknown_policy(unknown: Any) -> str:
@@ -220,7 +242,8 @@ def from_occupancy_grid(
         )
     if values.ndim == 2 and values.shape != (height, width):
         raise InvalidOptionError(f"2-D occupancy data has shape {values.shape}, expected ({height}, {width})")
-    values = values.reshape(height, width).astype(np.int16)
+    values = values.reshape(height, width)
+    # The range check comes before the narrowing to int8: an int16 cast would wrap 65536 to 0 (free).
     bad = (values < -1) | (values > 100)
     if bad.any():
         j, i = np.argwhere(bad)[0]
@@ -228,7 +251,7 @@ def from_occupancy_grid(
             f"occupancy value {int(values[j, i])} at data index {j * width + i} (x {i}, y {j}) "
             "is not -1 or 0..100"
         )
-    values = values[::-1]  # bottom row first -> image order
+    values = values.astype(np.int8, copy=False)[::-1]  # bottom row first -> image order
     unknown_mask = values == -1
     occupancy = values >= threshold
     if policy == "blocked":
@@ -270,26 +293,190 @@ def _open_image(path: Path, source: object) -> Any:
         raise MapFormatError(f"{source}: image too large ({exc})") from None
     except (OSError, ValueError, SyntaxError) as exc:  # truncated or corrupt files
         raise MapFormatError(f"{source}: cannot read the image ({exc})") from None
+    if image.format == "PNG":
+        _check_png_rows(path, source)
     return image
 
 
-def _image_grey_alpha(image: Any, source: object) -> tuple[np.ndarray, np.ndarray | None]:
-    """Grey levels 0..255 as float (the mean of the colour channels) and alpha 0..255 or None."""
-    mode = image.mode
-    has_alpha = mode in ("RGBA", "LA", "PA", "La", "RGBa") or (
-        mode == "P" and "transparency" in image.info
+_PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+_PNG_CHANNELS = {0: 1, 2: 3, 3: 1, 4: 2, 6: 4}  # by colour type
+_ADAM7 = ((0, 0, 8, 8), (4, 0, 8, 8), (0, 4, 4, 8), (2, 0, 4, 4), (0, 2, 2, 4), (1, 0, 2, 2), (0, 1, 1, 2))
+
+
+def _png_row_bytes(width: int, bits_per_pixel: int) -> int:
+    return 1 + (width * bits_per_pixel + 7) // 8  # the filter-type byte, then the pixels
+
+
+def _check_png_rows(path: Path, source: object) -> None:
+    """Refuse a PNG whose data stream ends before its last row.
+
+    Pillow fills the rows a complete-looking but short zlib stream lacks with
+    zeros and says nothing (a 1000-row image holding 10 rows loads as 990
+    black rows). The stream is inflated again here, counting bytes without
+    keeping them, and compared with what the header's size needs.
+    """
+    chunk_size = 1 << 20
+    try:
+        with open(path, "rb") as f:
+            if f.read(8) != _PNG_SIGNATURE:
+                return
+            needed = height = row_bytes = interlaced = None
+            inflater = zlib.decompressobj()
+            got = 0
+            while True:
+                head = f.read(8)
+                if len(head) < 8:
+                    break
+                length, kind = struct.unpack(">I4s", head)
+                if kind == b"IHDR":
+                    width, height, depth, colour, _, _, interlace = struct.unpack(">IIBBBBB", f.read(13))
+                    bits = depth * _PNG_CHANNELS.get(colour, 4)
+                    interlaced = interlace == 1
+                    row_bytes = _png_row_bytes(width, bits)
+                    if interlaced:
+                        needed = 0
+                        for x0, y0, dx, dy in _ADAM7:
+                            pass_w, pass_h = -(-(width - x0) // dx), -(-(height - y0) // dy)
+                            if pass_w > 0 and pass_h > 0:
+                                needed += pass_h * _png_row_bytes(pass_w, bits)
+                    else:
+                        needed = height * row_bytes
+                    f.seek(length - 13 + 4, os.SEEK_CUR)
+                elif kind == b"IDAT":
+                    left = length
+                    while left and got < needed:  # type: ignore[operator]
+                        data = f.read(min(left, chunk_size))
+                        if not data:
+                            break
+                        left -= len(data)
+                        while data and got < needed:  # type: ignore[operator]
+                            got += len(inflater.decompress(data, chunk_size))
+                            data = inflater.unconsumed_tail
+                    f.seek(left + 4, os.SEEK_CUR)
+                    if got >= needed:  # type: ignore[operator]
+                        return
+                elif kind == b"IEND":
+                    break
+                else:
+                    f.seek(length + 4, os.SEEK_CUR)
+    except (OSError, struct.error, zlib.error) as exc:
+        raise MapFormatError(f"{source}: cannot read the image ({exc})") from None
+    if needed is None or got >= needed:
+        return
+    if interlaced:
+        raise MapFormatError(f"{source}: truncated image: its data holds {got} of the {needed} bytes its "
+                             "size needs")
+    raise MapFormatError(
+        f"{source}: truncated image: its data holds {got // row_bytes} of its {height} rows"  # type: ignore[operator]
     )
-    if mode in ("I", "I;16", "I;16B", "I;16L", "I;16N", "F"):
+
+
+# Pillow modes whose pixels are read as integers 0..255 after a conversion that keeps 8 bits.
+_EIGHT_BIT_MODES = ("1", "L", "P", "RGB", "CMYK", "YCbCr", "LAB", "HSV")
+_ALPHA_MODES = ("RGBA", "LA", "PA", "La", "RGBa")
+
+
+@dataclass(frozen=True)
+class _Grey:
+    """An image's grey levels without a float copy of it.
+
+    ``levels`` holds integers (uint8 or uint16) for 8- and 16-bit images, and
+    ``grey_of(levels)`` maps them to the grey level 0..255 that the rules
+    below are written in: for colour images ``levels`` is the sum of the three
+    channels and ``grey_of`` divides by 3 (the channel mean, map_server's
+    rule). A rule is then evaluated once per distinct level and looked up
+    (:meth:`apply`), so converting a 12000 x 12000 image costs a few bytes per
+    pixel, not the 32 of a float64 RGB copy. 32-bit integer and float images
+    (modes ``I`` and ``F``) are kept as float64.
+    """
+
+    levels: np.ndarray
+    grey_of: Any
+    alpha: np.ndarray | None
+
+    def apply(self, rule: Any) -> np.ndarray:
+        """``rule(grey)`` for every pixel (``rule`` takes and returns arrays)."""
+        levels = self.levels
+        if levels.dtype.kind != "u":
+            return np.asarray(rule(self.grey_of(levels)))
+        table = np.asarray(rule(self.grey_of(np.arange(int(levels.max(initial=0)) + 1))))
+        out = np.empty(levels.shape, table.dtype)
+        rows = max(1, (1 << 20) // max(1, levels.shape[1]))  # bounded index temporaries
+        for r in range(0, levels.shape[0], rows):
+            np.take(table, levels[r : r + rows], out=out[r : r + rows])
+        return out
+
+
+def _grey_levels(image: Any, source: object) -> _Grey:
+    """The grey levels of a Pillow image (see :class:`_Grey`) and its alpha 0..255 or None."""
+    mode = image.mode
+    has_alpha = mode in _ALPHA_MODES or (mode == "P" and "transparency" in image.info)
+    if mode in ("I;16", "I;16B", "I;16L", "I;16N"):
+        return _Grey(np.asarray(image).astype(np.uint16, copy=False), lambda v: v * (255.0 / 65535.0), None)
+    if mode in ("I", "F"):
         values = np.asarray(image, dtype=np.float64)
-        top = 65535.0 if mode.startswith("I;16") or (values.size and values.max() > 255) else 255.0
-        return np.clip(values, 0, top) * (255.0 / top), None
-    if has_alpha:
-        rgba = np.asarray(image.convert("RGBA"), dtype=np.float64)
-        return rgba[..., :3].mean(axis=2), rgba[..., 3]
-    if mode in ("1", "L", "P", "RGB", "CMYK", "YCbCr", "LAB", "HSV"):
-        rgb = np.asarray(image.convert("RGB"), dtype=np.float64)
-        return rgb.mean(axis=2), None
+        top = 65535.0 if values.size and values.max() > 255 else 255.0
+        return _Grey(np.clip(values, 0, top), lambda v: v * (255.0 / top), None)
+    if has_alpha or mode in _EIGHT_BIT_MODES:
+        if mode in ("1", "L") or mode in ("LA", "La"):
+            target = "LA" if has_alpha else "L"
+        else:
+            target = "RGBA" if has_alpha else "RGB"
+        pixels = np.asarray(image if image.mode == target else image.convert(target))
+        alpha = np.array(pixels[..., -1]) if has_alpha else None
+        if target in ("L", "LA"):
+            grey = pixels if target == "L" else np.array(pixels[..., 0])
+            return _Grey(grey, lambda v: v.astype(np.float64), alpha)
+        total = pixels[..., 0].astype(np.uint16)
+        total += pixels[..., 1]
+        total += pixels[..., 2]
+        return _Grey(total, lambda v: v / 3.0, alpha)
     raise MapFormatError(f"{source}: unsupported image mode {mode!r}")
+
+
+def image_occupancy(
+    path: str | os.PathLike[str],
+    *,
+    threshold: float = 128,
+    negate: bool = False,
+    unknown: str = "blocked",
+) -> tuple[np.ndarray, np.ndarray | None, dict[str, Any]]:
+    """The rule every image loader of rmbcore uses: ``(occupancy, unknown mask or None, image info)``.
+
+    A pixel's grey level is the mean of its colour channels (map_server's
+    rule; a grey image's level is its value; 16-bit images are scaled to
+    0..255); ``grey < threshold`` is blocked (``grey >= threshold`` with
+    ``negate``). Pixels with alpha < 128 are unknown and follow ``unknown``.
+    :func:`read_image`, :func:`load_map` and
+    :func:`rmbcore.datasets.load_image` all read images through this, so a
+    pure green pixel (grey 85) is blocked through every one of them.
+
+    >>> import tempfile, os, numpy as np
+    >>> from PIL import Image
+    >>> path = os.path.join(tempfile.mkdtemp(), "rgb.png")
+    >>> Image.fromarray(np.array([[[0, 255, 0], [255, 255, 0]]], np.uint8)).save(path)
+    >>> image_occupancy(path)[0].tolist()          # grey 85 and 170
+    [[True, False]]
+    """
+    policy = _check_unknown_policy(unknown)
+    t = _finite(threshold, "threshold")
+    image = _open_image(Path(path), path)
+    info = dict(image.info)
+    try:
+        grey = _grey_levels(image, path)
+    finally:
+        image.close()
+    if grey.levels.ndim != 2 or grey.levels.size == 0:
+        raise MapFormatError(f"{path}: the image is empty (shape {grey.levels.shape})")
+    occupancy = grey.apply((lambda g: g >= t) if negate else (lambda g: g < t))
+    unknown_mask = None
+    if grey.alpha is not None:
+        unknown_mask = grey.alpha < 128
+        if policy == "blocked":
+            occupancy |= unknown_mask
+        else:
+            occupancy &= ~unknown_mask
+    return occupancy, unknown_mask, info
 
 
 def read_image(
@@ -310,21 +497,14 @@ def read_image(
     unknown : {"blocked", "free"}
         Pixels with alpha < 128 are unknown; this says what they become.
 
-    A PNG written by :func:`save_map` carries its resolution and origin in
-    text chunks, which are read back; otherwise resolution is 1.0.
+    The rule is :func:`image_occupancy`'s. A PNG written by :func:`save_map`
+    carries its resolution and origin in text chunks, which are read back;
+    otherwise resolution is 1.0. A PNG whose data stream ends before its last
+    row is refused (:class:`~rmbcore.errors.MapFormatError`).
     """
-    policy = _check_unknown_policy(unknown)
-    t = _finite(threshold, "threshold")
-    image = _open_image(Path(path), path)
-    grey, alpha = _image_grey_alpha(image, path)
-    if grey.ndim != 2 or grey.size == 0:
-        raise MapFormatError(f"{path}: the image is empty (shape {grey.shape})")
-    occupancy = grey >= t if negate else grey < t
-    unknown_mask = None
-    if alpha is not None:
-        unknown_mask = alpha < 128
-        occupancy = (occupancy | unknown_mask) if policy == "blocked" else (occupancy & ~unknown_mask)
-    resolution, origin = _png_metadata(image.info, path)
+    occupancy, unknown_mask, info = image_occupancy(path, threshold=threshold, negate=negate, unknown=unknown)
+    resolution, origin = _png_metadata(info, path)
+    _check_extent(resolution, origin, occupancy.shape, f"{path}: key {_PNG_KEYS[0]!r}")
     return GridMap(occupancy, resolution, origin, str(path), unknown_mask)
 
 
@@ -410,14 +590,19 @@ def read_ros_yaml(
     policy = _check_unknown_policy(unknown)
     meta = _read_ros_meta(path)
     image = _open_image(meta["image"], f"{path}: key 'image': {meta['image_text']!r}")
-    grey, alpha = _image_grey_alpha(image, meta["image"])
-    if grey.ndim != 2 or grey.size == 0:
+    try:
+        grey = _grey_levels(image, meta["image"])
+    finally:
+        image.close()
+    if grey.levels.ndim != 2 or grey.levels.size == 0:
         raise MapFormatError(f"{path}: key 'image': the image {meta['image_text']!r} is empty")
-    values = ros_pixels_to_occupancy(
-        grey, alpha, mode=meta["mode"], negate=meta["negate"],
-        occupied_thresh=meta["occupied_thresh"], free_thresh=meta["free_thresh"],
-    )
-    h, w = values.shape
+    h, w = grey.levels.shape
+    _check_extent(meta["resolution"], meta["origin"], (h, w), f"{path}: key 'resolution'")
+    options = (meta["mode"], meta["negate"], meta["occupied_thresh"], meta["free_thresh"])
+    values = grey.apply(_ros_rule(*options))
+    if meta["mode"] == "scale" and grey.alpha is not None:
+        values[grey.apply(_ros_rule(*options, between=True)) & (grey.alpha < 255)] = -1
+    del grey
     return from_occupancy_grid(
         values[::-1], w, h, resolution=meta["resolution"], origin=meta["origin"],
         threshold=threshold, unknown=policy, source=str(path),
@@ -441,19 +626,64 @@ def ros_pixels_to_occupancy(
     [[100, 0, 67]]
     """
     grey = np.asarray(grey, dtype=np.float64)
-    if mode == "raw":
-        v = np.rint(grey)
-        return np.where((v >= 0) & (v <= 100), v, -1).astype(np.int8)
-    p = grey / 255.0 if negate else (255.0 - grey) / 255.0
-    values = np.full(grey.shape, -1, dtype=np.int8)
-    if mode == "scale":
-        ratio = (p - free_thresh) / (occupied_thresh - free_thresh)
-        values = np.rint(100 * np.clip(ratio, 0, 1)).astype(np.int8)
-        if alpha is not None:
-            values[np.asarray(alpha) < 255] = -1
-    values[p > occupied_thresh] = 100
-    values[p < free_thresh] = 0
+    values = _ros_rule(mode, negate, occupied_thresh, free_thresh)(grey)
+    if mode == "scale" and alpha is not None:
+        between = _ros_rule(mode, negate, occupied_thresh, free_thresh, between=True)(grey)
+        values[between & (np.asarray(alpha) < 255)] = -1
     return values
+
+
+def _ros_rule(mode: str, negate: bool, occupied_thresh: float, free_thresh: float, between: bool = False) -> Any:
+    """The function grey level -> OccupancyGrid value (int8) of :func:`ros_pixels_to_occupancy`.
+
+    With ``between``, the function tells instead which grey levels fall between
+    the thresholds (scale mode makes those unknown when not opaque).
+    """
+
+    def rule(grey: np.ndarray) -> np.ndarray:
+        if mode == "raw":
+            v = np.rint(grey)
+            return np.where((v >= 0) & (v <= 100), v, -1).astype(np.int8)
+        p = grey / 255.0 if negate else (255.0 - grey) / 255.0
+        if between:
+            return ~((p > occupied_thresh) | (p < free_thresh))
+        values = np.full(grey.shape, -1, dtype=np.int8)
+        if mode == "scale":
+            ratio = (p - free_thresh) / (occupied_thresh - free_thresh)
+            values = np.rint(100 * np.clip(ratio, 0, 1)).astype(np.int8)
+        values[p > occupied_thresh] = 100
+        values[p < free_thresh] = 0
+        return values
+
+    return rule
+
+
+# YAML 1.1 (PyYAML) reads "1:30" as the base-60 number 90; a map file that says
+# "resolution: 1:30" means no such thing. These are PyYAML's int and float
+# resolvers without their sexagesimal forms, so such a value stays a string and is refused.
+_YAML_INT = r"^(?:[-+]?0b[0-1_]+|[-+]?0[0-7_]+|[-+]?(?:0|[1-9][0-9_]*)|[-+]?0x[0-9a-fA-F_]+)$"
+_YAML_FLOAT = (
+    r"^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+][0-9]+)?|\.[0-9][0-9_]*(?:[eE][-+][0-9]+)?"
+    r"|[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN))$"
+)
+
+
+@functools.lru_cache(maxsize=1)
+def _yaml_loader() -> Any:
+    import re
+
+    import yaml
+
+    replace = {"tag:yaml.org,2002:int": re.compile(_YAML_INT), "tag:yaml.org,2002:float": re.compile(_YAML_FLOAT)}
+
+    class Loader(yaml.SafeLoader):
+        pass
+
+    Loader.yaml_implicit_resolvers = {
+        first: [(tag, replace.get(tag, regexp)) for tag, regexp in resolvers]
+        for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()
+    }
+    return Loader
 
 
 def _read_ros_meta(path: str | os.PathLike[str]) -> dict[str, Any]:
@@ -464,7 +694,7 @@ def _read_ros_meta(path: str | os.PathLike[str]) -> dict[str, Any]:
     except OSError as exc:
         raise MapFormatError(f"{path}: cannot read the file ({exc.strerror or exc})") from None
     try:
-        doc = yaml.safe_load(text)
+        doc = yaml.load(text, Loader=_yaml_loader())  # noqa: S506 - a SafeLoader subclass
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f"{mark.line + 1}:" if mark is not None else ""
@@ -497,8 +727,8 @@ def _read_ros_meta(path: str | os.PathLike[str]) -> dict[str, Any]:
         value = doc.get(key, default)
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise key_error(key, f"expected a number, got {_short(value)}")
-        if not math.isfinite(value):
-            raise key_error(key, f"expected a finite number, got {_short(value)}")
+        if not _is_finite_number(value):
+            raise key_error(key, f"expected a finite number, got {_number_text(value)}")
         return float(value)
 
     resolution = number("resolution")
@@ -535,7 +765,23 @@ def _read_ros_meta(path: str | os.PathLike[str]) -> dict[str, Any]:
 
 
 def _is_finite_number(value: Any) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+    """A finite int or float that converts to a finite float (YAML ints can have 400 digits)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return False
+    try:
+        return math.isfinite(float(value))
+    except OverflowError:
+        return False
+
+
+def _number_text(value: Any) -> str:
+    """A number for a message: ``%g`` style, never hundreds of digits."""
+    if isinstance(value, int) and not isinstance(value, bool) and abs(value) >= 10**15:
+        digits = int(math.log10(2) * (abs(value).bit_length() - 1)) + 1
+        return f"an integer of {digits}+ digits"
+    if isinstance(value, float):
+        return f"{value:g}"
+    return _short(value)
 
 
 _REPR = reprlib.Repr()
@@ -713,7 +959,9 @@ def save_map(
     unknown cells transparent, resolution and origin in text chunks. ``.pgm``,
     ``.bmp``: plain black/white image. ``.map``: MovingAI; with
     ``scenarios`` (``(bucket, start, goal, optimal_length)`` tuples, ``(row,
-    col)`` cells) also ``path + ".scen"``. ``.npy``: the bool occupancy.
+    col)`` cells) also ``path + ".scen"``; the scenarios are checked before
+    anything is written, so a bad one (a cell outside the map, a length that
+    is not a finite number >= 0, a map name with blanks) leaves no file. ``.npy``: the bool occupancy.
     A plain array is taken as a GridMap with resolution 1.
 
     Unknown cells are written as unknown where the format can say so and as
@@ -723,12 +971,17 @@ def save_map(
     m = gridmap if isinstance(gridmap, GridMap) else GridMap(np.asarray(gridmap))
     p = Path(path)
     suffix = p.suffix.lower()
+    scen_lines = None
+    if scenarios is not None:  # checked before anything is written
+        if suffix != ".map":
+            raise InvalidOptionError(f"{path}: scenarios are written only beside a .map file")
+        scen_lines = movingai.scen_lines(p.name, m.shape, scenarios)
     if suffix in (".yaml", ".yml"):
         write_ros_yaml(m, p)
     elif suffix == ".map":
         movingai.write_map(p, m.occupancy)
-        if scenarios is not None:
-            movingai.write_scen(str(p) + ".scen", p.name, m.shape, scenarios)
+        if scen_lines is not None:
+            Path(str(p) + ".scen").write_text("\n".join(scen_lines) + "\n")
     elif suffix == ".npy":
         np.save(p, m.occupancy, allow_pickle=False)
     elif suffix in IMAGE_EXTENSIONS:
@@ -740,8 +993,6 @@ def save_map(
             f"{path}: cannot tell the format from the extension {p.suffix!r}; "
             "use .yaml, .png, .pgm, .bmp, .map or .npy"
         )
-    if scenarios is not None and suffix != ".map":
-        raise InvalidOptionError(f"{path}: scenarios are written only beside a .map file")
 
 
 # --------------------------------------------------------------------------------------------

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -58,11 +59,19 @@ def _lines(path: str | os.PathLike[str]) -> list[str]:
     return [ln[:-1] if ln.endswith("\r") else ln for ln in text.split("\n")]
 
 
+# The number syntax of bench_rmb's reader (rmb/movingai.hpp: std::stol, std::stod), so both
+# readers accept the same files: Python's int() and float() would also take "1_0" and "infinity".
+_INT = re.compile(r"[+-]?[0-9]+")
+_REAL = re.compile(r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?")
+#: The largest integer and length either reader accepts.
+INT_MAX = 2**31 - 1
+LENGTH_MAX = 1e300
+
+
 def _int(text: str, path: object, line: int, field: str) -> int:
-    try:
-        return int(text, 10)
-    except ValueError:
-        raise MapFormatError(f"{path}:{line}: {field} is not an integer: {text!r}") from None
+    if _INT.fullmatch(text) is None or len(text.lstrip("+-").lstrip("0")) > 10 or abs(int(text)) > INT_MAX:
+        raise MapFormatError(f"{path}:{line}: {field} is not an integer: {text!r}")
+    return int(text)
 
 
 def read_map(path: str | os.PathLike[str]) -> np.ndarray:
@@ -135,11 +144,8 @@ def read_scen(
         name = f[1].replace("\\", "/").rsplit("/", 1)[-1]
         width, height = _int(f[2], path, number, "width"), _int(f[3], path, number, "height")
         sx, sy, gx, gy = (_int(v, path, number, k) for v, k in zip(f[4:8], ("start x", "start y", "goal x", "goal y")))
-        try:
-            length = float(f[8])
-        except ValueError:
-            length = math.nan
-        if not (math.isfinite(length) and length >= 0):
+        length = float(f[8]) if _REAL.fullmatch(f[8]) else math.nan
+        if not (math.isfinite(length) and 0 <= length <= LENGTH_MAX):
             raise MapFormatError(f"{path}:{number}: optimal length is not a non-negative number: {f[8]!r}")
         if map_name is not None and name != map_name:
             raise MapFormatError(f"{path}:{number}: names map {name!r}, expected {map_name!r}")
@@ -178,9 +184,71 @@ def write_scen(
     shape: Sequence[int],
     queries: Iterable[tuple[int, tuple[int, int], tuple[int, int], float]],
 ) -> None:
-    """Write ``(bucket, start, goal, optimal_length)`` queries (``(row, col)`` cells) as a ``.scen``."""
+    """Write ``(bucket, start, goal, optimal_length)`` queries (``(row, col)`` cells) as a ``.scen``.
+
+    The queries are checked first (:func:`scen_lines`): nothing is written
+    that :func:`read_scen` or ``bench_rmb`` would refuse.
+    """
+    lines = scen_lines(map_name, shape, queries)
+    Path(path).write_text("\n".join(lines) + "\n")
+
+
+def scen_lines(
+    map_name: str, shape: Sequence[int], queries: Iterable[tuple[int, tuple[int, int], tuple[int, int], float]]
+) -> list[str]:
+    r"""The lines of a ``.scen`` file, after checking every query; raises ``InvalidOptionError``.
+
+    >>> scen_lines("m.map", (3, 4), [(0, (0, 0), (2, 3), 3.8284)])[1]
+    '0\tm.map\t4\t3\t0\t0\t3\t2\t3.82840000'
+    >>> scen_lines("m.map", (3, 4), [(0, (0, 0), (3, 3), 1.0)])
+    Traceback (most recent call last):
+    ...
+    rmbcore._core.InvalidOptionError: scenario 0: goal (3, 3) is outside the map of shape (3, 4)
+    """
+    from .errors import InvalidOptionError
+
     height, width = int(shape[0]), int(shape[1])
+    if not isinstance(map_name, str) or not map_name or any(c.isspace() for c in map_name) or "/" in map_name:
+        raise InvalidOptionError(
+            f"the map name {map_name!r} cannot go in a .scen file (it must be a file name without blanks)"
+        )
     out = ["version 1"]
-    for bucket, (sr, sc), (gr, gc), length in queries:
-        out.append(f"{bucket}\t{map_name}\t{width}\t{height}\t{sc}\t{sr}\t{gc}\t{gr}\t{length:.8f}")
-    Path(path).write_text("\n".join(out) + "\n")
+    for i, query in enumerate(queries):
+        try:
+            bucket, start, goal, length = query
+        except (TypeError, ValueError):
+            raise InvalidOptionError(
+                f"scenario {i}: expected (bucket, start, goal, optimal_length), got {query!r}"
+            ) from None
+        if not _is_int(bucket) or abs(int(bucket)) > INT_MAX:
+            raise InvalidOptionError(f"scenario {i}: the bucket must be an integer, got {bucket!r}")
+        cells = []
+        for what, cell in (("start", start), ("goal", goal)):
+            try:
+                row, col = cell
+            except (TypeError, ValueError):
+                raise InvalidOptionError(f"scenario {i}: {what} must be a (row, col) pair, got {cell!r}") from None
+            if not (_is_int(row) and _is_int(col)):
+                raise InvalidOptionError(f"scenario {i}: {what} must be a pair of integers, got {cell!r}")
+            if not (0 <= row < height and 0 <= col < width):
+                raise InvalidOptionError(
+                    f"scenario {i}: {what} ({int(row)}, {int(col)}) is outside the map of shape {(height, width)}"
+                )
+            cells.append((int(row), int(col)))
+        if isinstance(length, bool) or not isinstance(length, (int, float, np.integer, np.floating)):
+            raise InvalidOptionError(f"scenario {i}: the optimal length must be a number, got {length!r}")
+        try:
+            value = float(length)
+        except OverflowError:
+            value = math.inf
+        if not (math.isfinite(value) and 0 <= value <= LENGTH_MAX):
+            raise InvalidOptionError(
+                f"scenario {i}: the optimal length must be a number in 0..{LENGTH_MAX:g}, got {value:g}"
+            )
+        (sr, sc), (gr, gc) = cells
+        out.append(f"{int(bucket)}\t{map_name}\t{width}\t{height}\t{sc}\t{sr}\t{gc}\t{gr}\t{value:.8f}")
+    return out
+
+
+def _is_int(value: object) -> bool:
+    return isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_))
