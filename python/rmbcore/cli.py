@@ -2,13 +2,24 @@
 
 Subcommands are registered by the modules that implement them; each module
 exposes ``register(subparsers)`` and sets ``func`` on its parser. Exit codes:
-0 success (for ``plan``: a path was found), 1 no path, 2 bad input (a one-line
-message naming the file or value; ``--debug`` shows the traceback).
+
+* 0 success (for ``plan``: a path was found);
+* 1 ``plan``: no path; ``reproduce``: the run stopped (a worker died), what
+  finished is saved and a rerun resumes;
+* 2 bad input: a value, option or file that cannot be used (missing,
+  malformed, a corrupt ``results.sqlite``, an output folder another run holds);
+* 3 out of resources: out of memory, disk full, an I/O error;
+* 4 internal error: an exception rmbcore did not expect (a bug; please report it);
+* 130 interrupted (Ctrl-C).
+
+Every error is one line on stderr, ``rmbcore: ...: message``; ``--debug``
+shows the traceback instead.
 """
 
 from __future__ import annotations
 
 import argparse
+import errno
 import importlib
 import sys
 from collections.abc import Sequence
@@ -53,12 +64,68 @@ def main(argv: Sequence[str] | None = None) -> int:
         return int(args.func(args) or 0)
     except KeyboardInterrupt:
         print("rmbcore: interrupted", file=sys.stderr)
-        return 130
-    except (ValueError, TypeError, IndexError, KeyError, OSError) as exc:
+        return EXIT_INTERRUPTED
+    except Exception as exc:
         if args.debug:
             raise
-        print(f"rmbcore: error: {exc}", file=sys.stderr)
-        return 2
+        code, label = classify_error(exc)
+        print(f"rmbcore: {label}: {_one_line(exc, code == EXIT_INTERNAL)}", file=sys.stderr)
+        return code
+
+
+EXIT_NO_PATH = 1
+EXIT_BAD_INPUT = 2
+EXIT_RESOURCES = 3
+EXIT_INTERNAL = 4
+EXIT_INTERRUPTED = 130
+
+# OSError numbers that say the machine, not the input, failed.
+_RESOURCE_ERRNOS = frozenset(
+    getattr(errno, name) for name in ("ENOSPC", "EDQUOT", "EFBIG", "EIO", "ENOMEM", "EROFS", "EMFILE", "ENFILE")
+    if hasattr(errno, name)
+)
+
+
+def classify_error(exc: BaseException) -> tuple[int, str]:
+    """The exit code and message label of an exception that ended a command.
+
+    >>> classify_error(ValueError("bad")), classify_error(MemoryError())
+    ((2, 'error'), (3, 'out of memory'))
+    >>> classify_error(OSError(errno.ENOSPC, "No space left on device"))
+    (3, 'out of resources')
+    >>> classify_error(ZeroDivisionError("x"))
+    (4, 'internal error (a bug; rerun with --debug and report the traceback)')
+    """
+    import sqlite3
+
+    from .experiment import ExperimentError, OutputInUseError
+
+    if isinstance(exc, ExperimentError):
+        return EXIT_NO_PATH, "error"
+    if isinstance(exc, MemoryError):
+        return EXIT_RESOURCES, "out of memory"
+    if isinstance(exc, OSError):
+        if exc.errno in _RESOURCE_ERRNOS:
+            return EXIT_RESOURCES, "out of resources"
+        return EXIT_BAD_INPUT, "error"
+    if isinstance(exc, sqlite3.DatabaseError):
+        name = getattr(exc, "sqlite_errorname", "")
+        resources = ("SQLITE_FULL", "SQLITE_IOERR", "SQLITE_NOMEM")
+        if name.startswith(resources) or any(t in str(exc) for t in ("is full", "disk I/O error", "out of memory")):
+            return EXIT_RESOURCES, "out of resources"
+        return EXIT_BAD_INPUT, "database error"
+    if isinstance(exc, (ValueError, TypeError, IndexError, KeyError, OutputInUseError)):
+        return EXIT_BAD_INPUT, "error"
+    return EXIT_INTERNAL, "internal error (a bug; rerun with --debug and report the traceback)"
+
+
+def _one_line(exc: BaseException, internal: bool) -> str:
+    text = " ".join(str(exc).split())
+    if isinstance(exc, MemoryError):
+        text = "the computer ran out of memory" + (f" ({text})" if text else "")
+    elif internal or not text:
+        text = f"{type(exc).__name__}: {text}" if text else type(exc).__name__
+    return text if len(text) <= 1000 else text[:997] + "..."
 
 
 if __name__ == "__main__":

@@ -9,7 +9,9 @@ MAP is anything :func:`rmbcore.load_map` reads (ROS YAML, PNG/PGM/BMP,
 MovingAI ``.map``, ``.npy``). Cells are ``row,col`` (row 0 is the top of the
 image); world poses are ``x,y`` in metres in the map frame. ``--robot-radius``
 is in metres (cells on maps without a resolution). Exit status: 0 a path was
-found, 1 none was (``no_path``, or ``not_found`` with ``--strict``), 2 bad input.
+found, 1 none was (``no_path``, or ``not_found`` with ``--strict``), 2 bad input
+(3 out of memory or disk, 4 an internal error: see :mod:`rmbcore.cli`). ``--json``
+prints strict JSON: a number that is not finite is ``null``.
 """
 
 from __future__ import annotations
@@ -190,7 +192,7 @@ def run(args: argparse.Namespace) -> int:
             "path_world": cell_to_world(gridmap, result.path).tolist() if len(result.path) else [],
             "plot": args.plot,
         }
-        print(json.dumps(doc))
+        print(json.dumps(_json_safe(doc), allow_nan=False))
     else:
         unit = f"{gridmap.resolution:g} m/cell" if metric else "no resolution"
         lines = [
@@ -217,6 +219,21 @@ def run(args: argparse.Namespace) -> int:
         for key, value in lines:
             print(f"{key:<{width}}  {value}")
     return 0 if result.found else 1
+
+
+def _json_safe(value: Any) -> Any:
+    """``value`` with every float that is not finite replaced by None: JSON has no Infinity or NaN.
+
+    >>> _json_safe({"cost_m": float("inf"), "path": [[0.5, float("nan")]], "n": 3})
+    {'cost_m': None, 'path': [[0.5, None]], 'n': 3}
+    """
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: _json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_json_safe(v) for v in value]
+    return value
 
 
 def _describe(gridmap: Any, cell: tuple[int, int], metric: bool) -> str:

@@ -30,13 +30,17 @@ in seconds measured in C++; ``optimal_cost`` is the A* optimum of the query.
 from __future__ import annotations
 
 import concurrent.futures as cf
+import contextlib
 import csv
 import datetime
+import errno
 import json
 import os
 import platform
+import signal
 import sqlite3
 import sys
+import threading
 import time
 from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import asdict, dataclass, field
@@ -218,12 +222,112 @@ class ExperimentError(RuntimeError):
     """The run stopped (a worker died or a case failed); finished cases are saved."""
 
 
+class ResultsDatabaseError(ValueError):
+    """``results.sqlite`` is not a database this runner can read (corrupt, or not SQLite)."""
+
+
+class OutputInUseError(RuntimeError):
+    """Another run holds the output folder; the message names it (pid, command, settings)."""
+
+
+#: Lock file of an output folder, held by the run that writes it.
+LOCK_NAME = ".rmbcore.lock"
+
+try:
+    import fcntl
+except ImportError:  # not POSIX: runs are not serialised
+    fcntl = None  # type: ignore[assignment]
+
+_LOCKS_HELD: set[str] = set()
+_LOCKS_GUARD = threading.Lock()
+
+
+@contextlib.contextmanager
+def output_lock(out_dir: str | os.PathLike[str], what: str, protocol: dict[str, Any]) -> Iterator[None]:
+    """Hold ``out_dir``'s lock for a run, or raise :class:`OutputInUseError` naming its holder.
+
+    One output folder, one run at a time: two runs on one ``results.sqlite``
+    would mix their rows (different settings) or plan every case twice (the
+    same settings). The lock is a POSIX record lock (``fcntl.lockf``) on
+    ``OUT/.rmbcore.lock``: the kernel drops it when the holder exits, however
+    it exits (a SIGKILL too), so a killed run leaves no stale lock, and worker
+    processes forked by the run do not inherit it. The file holds the holder's
+    pid, command line and settings, for the message of a run that is refused.
+    A second run in the same process is refused too.
+    """
+    path = Path(out_dir) / LOCK_NAME
+    key = str(path.resolve())
+    with _LOCKS_GUARD:
+        if key in _LOCKS_HELD:
+            raise OutputInUseError(f"{out_dir} is in use by another {what} run in this process")
+        _LOCKS_HELD.add(key)
+    fd = -1
+    try:
+        if fcntl is not None:
+            fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+            try:
+                fcntl.lockf(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except OSError as exc:
+                if exc.errno not in (errno.EACCES, errno.EAGAIN):
+                    raise
+                raise OutputInUseError(_in_use_message(out_dir, fd, protocol)) from None
+            holder = {"pid": os.getpid(), "command": " ".join(sys.argv), "started_at": _now(), "run": what,
+                      "protocol": protocol}
+            os.ftruncate(fd, 0)
+            os.pwrite(fd, json.dumps(holder, sort_keys=True).encode(), 0)
+        yield
+    finally:
+        if fd >= 0:
+            with contextlib.suppress(OSError):
+                os.ftruncate(fd, 0)
+            os.close(fd)  # releases the lock
+        with _LOCKS_GUARD:
+            _LOCKS_HELD.discard(key)
+
+
+def _in_use_message(out_dir: object, fd: int, protocol: dict[str, Any]) -> str:
+    try:
+        holder = json.loads(os.pread(fd, 1 << 20, 0).decode() or "{}")
+    except (OSError, ValueError):
+        holder = {}
+    if not isinstance(holder, dict):
+        holder = {}
+    who = (f"pid {holder.get('pid', '?')}, started {holder.get('started_at', '?')}, "
+           f"command {holder.get('command', '?')!r}")
+    theirs = holder.get("protocol")
+    if isinstance(theirs, dict) and theirs != protocol:
+        key = next(k for k in sorted(set(theirs) | set(protocol)) if theirs.get(k) != protocol.get(k))
+        return (f"{out_dir} is in use by another {holder.get('run', 'rmbcore')} run ({who}) with other settings "
+                f"({key}={theirs.get(key)!r}, this run has {key}={protocol.get(key)!r}); "
+                "use another --out, or wait for it to finish")
+    return (f"{out_dir} is in use by another {holder.get('run', 'rmbcore')} run ({who}) with the same settings; "
+            "when it has finished, rerun this command: it resumes where that run stopped")
+
+
+def _database_error(exc: sqlite3.DatabaseError, db_path: object) -> Exception:
+    """A corrupt or foreign file as a :class:`ResultsDatabaseError` naming it; other errors as they are."""
+    name = getattr(exc, "sqlite_errorname", "")
+    if name in ("SQLITE_NOTADB", "SQLITE_CORRUPT") or type(exc) is sqlite3.DatabaseError:
+        return ResultsDatabaseError(f"{db_path}: not a usable results database ({exc}); move it away or use "
+                                    "another --out")
+    return exc
+
+
 def open_db(path: str | os.PathLike[str]) -> sqlite3.Connection:
-    """Open (creating if needed) a results database in WAL mode."""
+    """Open (creating if needed) a results database in WAL mode.
+
+    Raises :class:`ResultsDatabaseError` (a ValueError) naming the file when
+    it is not an SQLite database or is corrupt.
+    """
     con = sqlite3.connect(str(path), timeout=60.0)
-    con.execute("PRAGMA journal_mode=WAL")
-    con.execute("PRAGMA synchronous=NORMAL")
-    con.executescript(SCHEMA)
+    try:
+        con.execute("PRAGMA journal_mode=WAL")
+        con.execute("PRAGMA synchronous=NORMAL")
+        con.executescript(SCHEMA)
+        con.execute("SELECT COUNT(*) FROM meta").fetchone()
+    except sqlite3.DatabaseError as exc:
+        con.close()
+        raise _database_error(exc, path) from None
     return con
 
 
@@ -236,11 +340,21 @@ def _set_meta(con: sqlite3.Connection, items: dict[str, str]) -> None:
 
 
 def check_protocol(con: sqlite3.Connection, protocol: dict[str, Any], db_path: object) -> None:
-    """Record ``protocol``, or refuse if the database was written with other settings."""
-    stored = read_meta(con).get("protocol")
-    if stored is None:
-        with con:
+    """Record ``protocol``, or refuse if the database was written with other settings.
+
+    The read and the write are one ``BEGIN IMMEDIATE`` transaction, so two
+    processes opening a new database together cannot both record theirs.
+    """
+    con.execute("BEGIN IMMEDIATE")
+    try:
+        stored = read_meta(con).get("protocol")
+        if stored is None:
             _set_meta(con, {"protocol": json.dumps(protocol, sort_keys=True)})
+        con.commit()
+    except BaseException:
+        con.rollback()
+        raise
+    if stored is None:
         return
     previous = json.loads(stored)
     for key in sorted(set(previous) | set(protocol)):
@@ -278,16 +392,22 @@ def export_csv(db: str | os.PathLike[str], path: str | os.PathLike[str]) -> int:
         raise FileNotFoundError(f"{db}: no results database here (run 'rmbcore reproduce' first)")
     con = sqlite3.connect(f"file:{db}?mode=ro", uri=True)
     try:
-        cursor = con.execute(
-            f"SELECT {', '.join(COLUMNS)} FROM runs ORDER BY size, family, map_id, query, config"
-        )
+        try:
+            cursor = con.execute(
+                f"SELECT {', '.join(COLUMNS)} FROM runs ORDER BY size, family, map_id, query, config"
+            )
+        except sqlite3.DatabaseError as exc:
+            raise _database_error(exc, db) from None
         count = 0
         with open(path, "w", newline="") as out:
             writer = csv.writer(out)
             writer.writerow(COLUMNS)
-            for row in cursor:
-                writer.writerow(["" if v is None else v for v in row])
-                count += 1
+            try:
+                for row in cursor:
+                    writer.writerow(["" if v is None else v for v in row])
+                    count += 1
+            except sqlite3.DatabaseError as exc:
+                raise _database_error(exc, db) from None
     finally:
         con.close()
     return count
@@ -401,7 +521,53 @@ def make_executor(workers: int | None = None, scheduler: str | None = None) -> t
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
         raise InvalidOptionError(f"workers must be an integer >= 1, got {workers!r}")
     count = workers or os.cpu_count() or 1
-    return cf.ProcessPoolExecutor(max_workers=count), count
+    executor = cf.ProcessPoolExecutor(max_workers=count, initializer=_die_with_parent, initargs=(os.getpid(),))
+    return executor, count
+
+
+_PR_SET_PDEATHSIG = 1  # linux/prctl.h
+
+
+def _die_with_parent(parent_pid: int) -> None:
+    """Worker initializer: end this process when the run's parent process ends.
+
+    A worker blocked reading its task pipe would otherwise outlive a parent
+    killed with SIGKILL forever (the other workers hold the pipe's write end
+    open, so it never sees EOF), holding the terminal's stdout open. On Linux
+    the kernel sends the worker SIGKILL when its parent dies
+    (``prctl(PR_SET_PDEATHSIG)``); everywhere, a daemon thread also checks
+    once a second that the parent is still the one it started with.
+    """
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(_PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0)
+        except (OSError, AttributeError):
+            pass
+    parent = os.getppid()
+    # The parent may have died before prctl took effect (then this process was re-parented).
+    if parent != parent_pid and not _process_alive(parent_pid):
+        os._exit(1)
+    threading.Thread(target=_watch_parent, args=(parent,), name="rmbcore-parent-watch", daemon=True).start()
+
+
+def _process_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except OSError:
+        return True
+    return True
+
+
+def _watch_parent(parent: int) -> None:
+    while True:
+        time.sleep(1.0)
+        if os.getppid() != parent:
+            os._exit(1)
 
 
 def _progress_bar(total: int, initial: int, enabled: bool | None) -> Any:
@@ -569,11 +735,22 @@ def run_experiment(
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
+    with output_lock(out, "reproduce", protocol):
+        return _run_locked(out, protocol, cases, dataset_label, configs, workers, scheduler, executor, progress)
+
+
+def _run_locked(
+    out: Path, protocol: dict[str, Any], cases: list[Case], dataset_label: str, configs: tuple[Config, ...],
+    workers: int | None, scheduler: str | None, executor: Any, progress: bool | None,
+) -> RunSummary:
     db_path = out / DB_NAME
     con = open_db(db_path)
     began = time.perf_counter()
     try:
-        check_protocol(con, protocol, db_path)
+        try:
+            check_protocol(con, protocol, db_path)
+        except sqlite3.DatabaseError as exc:
+            raise _database_error(exc, db_path) from None
         meta = read_meta(con)
         with con:
             _set_meta(con, {
@@ -601,19 +778,33 @@ def run_experiment(
                 _run_cases(executor, todo, window=max(4, 3 * parallelism), save=save,
                            describe_saved=lambda: f"{skipped + ran} of {len(cases)} maps are saved in {db_path}",
                            bar=_progress_bar(len(cases), skipped, progress), shutdown=own_executor)
-        finally:  # also after an interruption: the time spent, and whether the run is complete
+        except BaseException as exc:
+            # Also after an interruption: record the time spent. If that fails too (the disk that
+            # made the run fail is full), the first error is the one raised, with this one as a note.
             wall = time.perf_counter() - began
-            meta = read_meta(con)
-            with con:
-                _set_meta(con, {"wall_s": f"{float(meta.get('wall_s', 0.0)) + wall:.3f}"})
-                if skipped + ran == len(cases) and "finished_at" not in meta:
-                    _set_meta(con, {"finished_at": _now()})
+            try:
+                _record_wall(con, wall, finished=skipped + ran == len(cases))
+            except Exception as second:
+                if hasattr(exc, "add_note"):
+                    exc.add_note(f"(recording the run's time then failed too: {type(second).__name__}: {second})")
+            raise
+        wall = time.perf_counter() - began
+        _record_wall(con, wall, finished=skipped + ran == len(cases))
         rows = con.execute("SELECT COUNT(*) FROM runs").fetchone()[0]
         # Fold the write-ahead log into the database file, so results.sqlite alone holds every row.
         con.execute("PRAGMA wal_checkpoint(TRUNCATE)")
     finally:
         con.close()
     return RunSummary(db_path, len(cases), skipped, ran, rows, wall, dataset_label, protocol)
+
+
+def _record_wall(con: sqlite3.Connection, wall: float, finished: bool) -> None:
+    """Add ``wall`` seconds to the run's time; stamp ``finished_at`` once the run is complete."""
+    meta = read_meta(con)
+    with con:
+        _set_meta(con, {"wall_s": f"{float(meta.get('wall_s', 0.0)) + wall:.3f}"})
+        if finished and "finished_at" not in meta:
+            _set_meta(con, {"finished_at": _now()})
 
 
 def prepare_maps(
@@ -638,17 +829,22 @@ def prepare_maps(
     families = [check_family(f) for f in families]
     sizes = [check_size(s) for s in sizes]
     cases = plan_cases(source, families, sizes, maps_per_family, configs_named(["astar"]), diagonal, split, seed)
-    executor, parallelism = make_executor(workers)
-    written = 0
+    protocol = {"dataset": f"procedural:{seed}" if source is None else source, "split": split,
+                "families": families, "sizes": sizes, "diagonal": diagonal,
+                "maps_per_family": "all" if maps_per_family is None else int(maps_per_family)}
+    Path(out_dir).mkdir(parents=True, exist_ok=True)
+    with output_lock(out_dir, "prepare", protocol):
+        executor, parallelism = make_executor(workers)
+        written = 0
 
-    def save(result: CaseResult) -> None:
-        nonlocal written
-        write_prepared_map(result.prepared(), out_dir, result.optimal_cost)
-        written += 1
+        def save(result: CaseResult) -> None:
+            nonlocal written
+            write_prepared_map(result.prepared(), out_dir, result.optimal_cost)
+            written += 1
 
-    _run_cases(executor, cases, window=max(4, 3 * parallelism), save=save,
-               describe_saved=lambda: f"{written} of {len(cases)} maps are written in {Path(out_dir) / 'maps'}",
-               bar=_progress_bar(len(cases), 0, progress), shutdown=True)
+        _run_cases(executor, cases, window=max(4, 3 * parallelism), save=save,
+                   describe_saved=lambda: f"{written} of {len(cases)} maps are written in {Path(out_dir) / 'maps'}",
+                   bar=_progress_bar(len(cases), 0, progress), shutdown=True)
     return len(cases)
 
 
@@ -656,7 +852,9 @@ __all__ = [
     "CONFIGS",
     "Config",
     "ExperimentError",
+    "OutputInUseError",
     "ProtocolMismatchError",
+    "ResultsDatabaseError",
     "RunSummary",
     "configs_named",
     "export_csv",
