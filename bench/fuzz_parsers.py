@@ -8,6 +8,9 @@ Targets (each input is written to a file and read by the public reader):
   every YAML type, aliases, raw YAML-ish text), next to valid and corrupt images
 * ``pgm_text``      -- :func:`rmbcore.load_map` on ASCII/binary PGM headers (``P2``/``P5``)
 * ``cell_pair``     -- the ``R,C`` / ``X,Y`` parsers of ``rmbcore plan``
+* ``png_data``      -- :func:`rmbcore.load_map` on PNG files built chunk by chunk (every colour
+  type, bit depth 8, plain or Adam7-interlaced) whose zlib stream holds all, fewer or more
+  rows than the header says; a PNG short of rows that loads is a failure too
 
 An outcome is fine when the reader returns, or raises
 :class:`~rmbcore.errors.MapFormatError` / :class:`~rmbcore.errors.InvalidOptionError`
@@ -26,10 +29,12 @@ import collections
 import math
 import random
 import signal
+import struct
 import sys
 import tempfile
 import time
 import traceback
+import zlib
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -47,7 +52,8 @@ from rmbcore.errors import InvalidOptionError, MapFormatError
 ALLOWED = (MapFormatError, InvalidOptionError)
 
 # How the total is shared out between the targets.
-WEIGHTS = {"movingai_map": 0.25, "movingai_scen": 0.25, "ros_yaml": 0.25, "pgm_text": 0.1, "cell_pair": 0.15}
+WEIGHTS = {"movingai_map": 0.25, "movingai_scen": 0.25, "ros_yaml": 0.25, "pgm_text": 0.1, "cell_pair": 0.15,
+           "png_data": 0.1}
 
 
 class InputTimeout(Exception):
@@ -265,12 +271,61 @@ def gen_pair(rng: random.Random, noise: bytes) -> str:
     return _splice(rng, text.encode("utf-8"), noise).decode("utf-8", "replace")
 
 
+def _png_chunk(kind: bytes, data: bytes) -> bytes:
+    return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF)
+
+
+_ADAM7 = ((0, 0, 8, 8), (4, 0, 8, 8), (0, 4, 4, 8), (2, 0, 4, 4), (0, 2, 2, 4), (1, 0, 2, 2), (0, 1, 1, 2))
+
+
+def png_plan(rng: random.Random, noise: bytes) -> tuple[bytes, bool | None]:
+    """A PNG and whether its data stream is short of rows (``None`` once noise was spliced in)."""
+    colour = rng.choice([0, 2, 3, 4, 6])
+    channels = {0: 1, 2: 3, 3: 1, 4: 2, 6: 4}[colour]
+    width, height = rng.randint(1, 12), rng.randint(1, 12)
+    interlace = int(rng.random() < 0.3)
+    passes = _ADAM7 if interlace else ((0, 0, 1, 1),)
+    rows = []
+    for x0, y0, dx, dy in passes:
+        pw, ph = -(-(width - x0) // dx), -(-(height - y0) // dy)
+        if pw > 0 and ph > 0:
+            rows += [bytes([rng.randrange(5)]) + bytes(rng.randrange(256) for _ in range(pw * channels))
+                     for _ in range(ph)]
+    raw = b"".join(rows)
+    needed = len(raw)
+    cut = rng.random()
+    if cut < 0.3:
+        raw = raw[: rng.randrange(len(raw))]  # short: a whole or a partial row missing
+    elif cut < 0.4:
+        raw += bytes(rng.randrange(256) for _ in range(rng.randint(1, 20)))  # extra bytes after the image
+    stream = zlib.compress(raw, rng.choice([0, 1, 6, 9]))
+    idat = []
+    while stream:  # one or several IDAT chunks
+        size = rng.randint(1, max(1, len(stream)))
+        idat.append(_png_chunk(b"IDAT", stream[:size]))
+        stream = stream[size:]
+    palette = _png_chunk(b"PLTE", bytes(rng.randrange(256) for _ in range(3 * 256))) if colour == 3 else b""
+    header = struct.pack(">IIBBBBB", width, height, 8, colour, 0, 0, interlace)
+    data = b"\x89PNG\r\n\x1a\n" + _png_chunk(b"IHDR", header) + palette + b"".join(idat) + _png_chunk(b"IEND", b"")
+    mutated = _splice(rng, data, noise)
+    return mutated, (len(raw) < needed if mutated == data else None)
+
+
+def gen_png(rng: random.Random, noise: bytes) -> bytes:
+    return png_plan(rng, noise)[0]
+
+
+class TruncatedImageLoaded(AssertionError):
+    """A PNG short of rows loaded without an error."""
+
+
 GENERATORS: dict[str, Callable[[random.Random, bytes], Any]] = {
     "movingai_map": gen_movingai_map,
     "movingai_scen": gen_movingai_scen,
     "ros_yaml": gen_ros_yaml,
     "pgm_text": gen_pgm,
     "cell_pair": gen_pair,
+    "png_data": gen_png,
 }
 _seeds = st.integers(0, 2**32 - 1)
 _noise = st.binary(max_size=12)
@@ -304,8 +359,19 @@ def build_targets(f: Fuzzer) -> dict[str, Callable[[int, bytes], None]]:
         text = gen_pair(random.Random(seed), noise)
         f.run_one("cell_pair", lambda: (_try(parse_cell, text), parse_point(text, "--goal-world")))
 
+    def png_data(seed: int, noise: bytes) -> None:
+        data, short = png_plan(random.Random(seed), noise)
+        path = f.write("fuzz.png", data)
+
+        def load() -> None:
+            maps.load_map(path)
+            if short:
+                raise TruncatedImageLoaded(f"a PNG whose data lacks rows loaded: {data!r}")
+
+        f.run_one("png_data", load)
+
     return {"movingai_map": movingai_map, "movingai_scen": movingai_scen, "ros_yaml": ros_yaml,
-            "pgm_text": pgm, "cell_pair": cell_pair}
+            "pgm_text": pgm, "cell_pair": cell_pair, "png_data": png_data}
 
 
 def _try(function: Callable[[str], Any], text: str) -> None:

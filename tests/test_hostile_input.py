@@ -34,6 +34,11 @@ from rmbcore.errors import InvalidOptionError, MapFormatError
 from rmbcore.movingai import read_map, read_scen
 
 LINUX_PROC = Path("/proc/self/stat").exists()
+try:
+    import fcntl  # noqa: F401
+    HAVE_FCNTL = True
+except ImportError:
+    HAVE_FCNTL = False
 
 
 # --------------------------------------------------------------------------- PNG files by hand
@@ -131,7 +136,7 @@ with output_lock(sys.argv[1], "reproduce", {"configs": "somebody else's"}):
 """
 
 
-@pytest.mark.skipif(experiment.fcntl is None, reason="output locks need POSIX fcntl")
+@pytest.mark.skipif(not HAVE_FCNTL, reason="output locks need POSIX fcntl")
 def test_a_held_output_folder_is_refused_naming_the_holder_and_a_killed_holder_leaves_no_lock(tmp_path):
     out = tmp_path / "run"
     out.mkdir()
@@ -160,7 +165,7 @@ def test_the_same_output_folder_twice_in_one_process_is_refused(tmp_path):
         assert not (tmp_path / "results.sqlite").exists()
 
 
-@pytest.mark.skipif(experiment.fcntl is None, reason="output locks need POSIX fcntl")
+@pytest.mark.skipif(not HAVE_FCNTL, reason="output locks need POSIX fcntl")
 def test_two_runs_with_different_settings_started_together_never_mix_rows(tmp_path):
     out = tmp_path / "run"
     runs = {configs: subprocess.Popen(_reproduce(out, configs), env=_env(), stdout=subprocess.PIPE,
@@ -362,7 +367,7 @@ def test_json_output_never_holds_infinity(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("option", ["alpha", "weight"])
-@pytest.mark.parametrize("value", [1e301, 1.7976931348623157e308, 10**400])
+@pytest.mark.parametrize("value", [1e301, 1.7976931348623157e308, 10**400], ids=["1e301", "max", "10**400"])
 def test_huge_alpha_and_weight_give_a_short_message(option, value):
     with pytest.raises(InvalidOptionError, match=rf"{option} must be a finite number between") as info:
         rmbcore.plan(np.zeros((4, 4)), (0, 0), (3, 3), **{option: value})

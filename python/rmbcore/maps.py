@@ -44,7 +44,7 @@ import os
 import reprlib
 import struct
 import zlib
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -103,7 +103,7 @@ class GridMap:
         occ = np.asarray(self.occupancy)
         if occ.ndim != 2 or occ.size == 0:
             raise InvalidOptionError(f"GridMap occupancy must be a non-empty 2-D array, got {occ.shape}")
-        object.__setattr__(self, "occupancy", np.ascontiguousarray(occ != 0))
+        object.__setattr__(self, "occupancy", _bool_copy(occ))
         res = _finite(self.resolution, "resolution")
         if res <= 0:
             raise InvalidOptionError(f"GridMap resolution must be > 0 m/cell, got {self.resolution!r}")
@@ -117,7 +117,7 @@ class GridMap:
         )
         _check_extent(res, self.origin, occ.shape, "GridMap", InvalidOptionError)
         if self.unknown is not None:
-            unk = np.ascontiguousarray(np.asarray(self.unknown) != 0)
+            unk = _bool_copy(np.asarray(self.unknown))
             if unk.shape != occ.shape:
                 raise InvalidOptionError(
                     f"GridMap unknown mask has shape {unk.shape}, the occupancy has {occ.shape}"
@@ -152,6 +152,13 @@ class GridMap:
             f"GridMap(shape={self.shape}, resolution={self.resolution:g}, origin={self.origin}, "
             f"blocked={int(self.occupancy.sum())}{where})"
         )
+
+
+def _bool_copy(array: np.ndarray) -> np.ndarray:
+    """A C-contiguous bool copy, non-zero = True (a bool array is copied as it is: 3x faster than ``!= 0``)."""
+    if array.dtype == np.bool_:
+        return np.array(array, dtype=np.bool_, order="C", copy=True)
+    return np.ascontiguousarray(array != 0)
 
 
 def _finite(value: Any, what: str) -> float:
@@ -374,64 +381,110 @@ def _check_png_rows(path: Path, source: object) -> None:
 # Pillow modes whose pixels are read as integers 0..255 after a conversion that keeps 8 bits.
 _EIGHT_BIT_MODES = ("1", "L", "P", "RGB", "CMYK", "YCbCr", "LAB", "HSV")
 _ALPHA_MODES = ("RGBA", "LA", "PA", "La", "RGBa")
+_SIXTEEN_BIT_MODES = ("I;16", "I;16B", "I;16L", "I;16N")
+# Pixels converted at a time: the temporaries of a conversion are bounded by this, not by the image.
+_STRIP_PIXELS = 1 << 21
 
 
-@dataclass(frozen=True)
 class _Grey:
-    """An image's grey levels without a float copy of it.
+    """An image's grey levels, read strip by strip without a float copy of the image.
 
-    ``levels`` holds integers (uint8 or uint16) for 8- and 16-bit images, and
-    ``grey_of(levels)`` maps them to the grey level 0..255 that the rules
-    below are written in: for colour images ``levels`` is the sum of the three
-    channels and ``grey_of`` divides by 3 (the channel mean, map_server's
-    rule). A rule is then evaluated once per distinct level and looked up
-    (:meth:`apply`), so converting a 12000 x 12000 image costs a few bytes per
-    pixel, not the 32 of a float64 RGB copy. 32-bit integer and float images
-    (modes ``I`` and ``F``) are kept as float64.
+    Each strip of rows is converted by Pillow to integer *levels* (uint8 or
+    uint16): the grey value of a grey image, the sum of the three channels of
+    a colour one, the 16-bit value of a 16-bit one; :attr:`grey_of` maps a
+    level to the grey level 0..255 the rules are written in (the sum / 3 is
+    the channel mean, map_server's rule). A rule is evaluated once per
+    possible level and looked up, so a 12000 x 12000 image costs the decoded
+    image plus one byte per pixel of result, not the 32 bytes per pixel of a
+    float64 RGB copy. 32-bit integer and float images (modes ``I`` and ``F``)
+    are read as float64, a strip at a time too.
     """
 
-    levels: np.ndarray
-    grey_of: Any
-    alpha: np.ndarray | None
-
-    def apply(self, rule: Any) -> np.ndarray:
-        """``rule(grey)`` for every pixel (``rule`` takes and returns arrays)."""
-        levels = self.levels
-        if levels.dtype.kind != "u":
-            return np.asarray(rule(self.grey_of(levels)))
-        table = np.asarray(rule(self.grey_of(np.arange(int(levels.max(initial=0)) + 1))))
-        out = np.empty(levels.shape, table.dtype)
-        rows = max(1, (1 << 20) // max(1, levels.shape[1]))  # bounded index temporaries
-        for r in range(0, levels.shape[0], rows):
-            np.take(table, levels[r : r + rows], out=out[r : r + rows])
-        return out
-
-
-def _grey_levels(image: Any, source: object) -> _Grey:
-    """The grey levels of a Pillow image (see :class:`_Grey`) and its alpha 0..255 or None."""
-    mode = image.mode
-    has_alpha = mode in _ALPHA_MODES or (mode == "P" and "transparency" in image.info)
-    if mode in ("I;16", "I;16B", "I;16L", "I;16N"):
-        return _Grey(np.asarray(image).astype(np.uint16, copy=False), lambda v: v * (255.0 / 65535.0), None)
-    if mode in ("I", "F"):
-        values = np.asarray(image, dtype=np.float64)
-        top = 65535.0 if values.size and values.max() > 255 else 255.0
-        return _Grey(np.clip(values, 0, top), lambda v: v * (255.0 / top), None)
-    if has_alpha or mode in _EIGHT_BIT_MODES:
-        if mode in ("1", "L") or mode in ("LA", "La"):
-            target = "LA" if has_alpha else "L"
+    def __init__(self, image: Any, source: object) -> None:
+        mode = image.mode
+        self.image = image
+        self.has_alpha = mode in _ALPHA_MODES or (mode == "P" and "transparency" in image.info)
+        self.shape = (int(image.size[1]), int(image.size[0]))
+        self.levels = 0  # number of distinct levels; 0 = float values
+        self.top = 255.0
+        if mode in _SIXTEEN_BIT_MODES:
+            self.target, self.levels = None, 65536
+            self.grey_of = lambda v: v * (255.0 / 65535.0)
+        elif mode in ("I", "F"):
+            self.target = None
+            extrema = image.getextrema()
+            self.top = 65535.0 if extrema and extrema[1] is not None and extrema[1] > 255 else 255.0
+            self.grey_of = lambda v: np.clip(v, 0, self.top) * (255.0 / self.top)
+        elif self.has_alpha or mode in _EIGHT_BIT_MODES:
+            grey = mode in ("1", "L", "LA", "La")
+            self.target = ("LA" if self.has_alpha else "L") if grey else ("RGBA" if self.has_alpha else "RGB")
+            self.levels = 256 if grey else 766
+            self.grey_of = (lambda v: v.astype(np.float64)) if grey else (lambda v: v / 3.0)
         else:
-            target = "RGBA" if has_alpha else "RGB"
-        pixels = np.asarray(image if image.mode == target else image.convert(target))
-        alpha = np.array(pixels[..., -1]) if has_alpha else None
-        if target in ("L", "LA"):
-            grey = pixels if target == "L" else np.array(pixels[..., 0])
-            return _Grey(grey, lambda v: v.astype(np.float64), alpha)
+            raise MapFormatError(f"{source}: unsupported image mode {mode!r}")
+
+    def _strips(self) -> Iterator[tuple[int, int, np.ndarray]]:
+        """``(first row, end row, pixels)`` of each strip, in the target mode."""
+        height, width = self.shape
+        rows = max(1, _STRIP_PIXELS // max(1, width))
+        for r in range(0, height, rows):
+            end = min(height, r + rows)
+            strip = self.image.crop((0, r, width, end))
+            if self.target is not None and strip.mode != self.target:
+                strip = strip.convert(self.target)
+            yield r, end, np.asarray(strip)
+
+    def _levels(self, pixels: np.ndarray) -> np.ndarray:
+        if self.target is None:
+            return pixels.astype(np.uint16 if self.levels else np.float64, copy=False)
+        if self.target in ("L", "LA"):
+            return pixels if self.target == "L" else pixels[..., 0]
         total = pixels[..., 0].astype(np.uint16)
         total += pixels[..., 1]
         total += pixels[..., 2]
-        return _Grey(total, lambda v: v / 3.0, alpha)
-    raise MapFormatError(f"{source}: unsupported image mode {mode!r}")
+        return total
+
+    def apply(self, rule: Any) -> np.ndarray:
+        """``rule(grey)`` for every pixel (``rule`` takes and returns arrays), as one array."""
+        table = np.asarray(rule(self.grey_of(np.arange(self.levels)))) if self.levels else None
+        out: np.ndarray | None = None
+        for r, end, pixels in self._strips():
+            levels = self._levels(pixels)
+            values = _look_up(table, levels) if table is not None else np.asarray(rule(self.grey_of(levels)))
+            if out is None:
+                out = np.empty(self.shape, values.dtype)
+            out[r:end] = values
+        assert out is not None
+        return out
+
+    def alpha_below(self, limit: int) -> np.ndarray | None:
+        """``alpha < limit`` for every pixel, or None when the image has no alpha."""
+        if not self.has_alpha:
+            return None
+        out = np.empty(self.shape, bool)
+        for r, end, pixels in self._strips():
+            out[r:end] = pixels[..., -1] < limit
+        return out
+
+
+def _look_up(table: np.ndarray, levels: np.ndarray) -> np.ndarray:
+    """``table[levels]``; by comparisons when the table is a few steps (a threshold is one), 10x faster."""
+    steps = np.flatnonzero(table[1:] != table[:-1]) + 1
+    if len(steps) > 3:
+        return np.take(table, levels)
+    if table.dtype == np.bool_ and len(steps) == 1:
+        return levels >= steps[0] if table[steps[0]] else levels < steps[0]
+    values = np.full(levels.shape, table[0], table.dtype)
+    for step in steps:
+        values[levels >= step] = table[step]
+    return values
+
+
+def _grey_levels(image: Any, source: object) -> _Grey:
+    grey = _Grey(image, source)
+    if grey.shape[0] == 0 or grey.shape[1] == 0:
+        raise MapFormatError(f"{source}: the image is empty (size {image.size[0]} x {image.size[1]})")
+    return grey
 
 
 def image_occupancy(
@@ -464,14 +517,11 @@ def image_occupancy(
     info = dict(image.info)
     try:
         grey = _grey_levels(image, path)
+        occupancy = grey.apply((lambda g: g >= t) if negate else (lambda g: g < t))
+        unknown_mask = grey.alpha_below(128)
     finally:
         image.close()
-    if grey.levels.ndim != 2 or grey.levels.size == 0:
-        raise MapFormatError(f"{path}: the image is empty (shape {grey.levels.shape})")
-    occupancy = grey.apply((lambda g: g >= t) if negate else (lambda g: g < t))
-    unknown_mask = None
-    if grey.alpha is not None:
-        unknown_mask = grey.alpha < 128
+    if unknown_mask is not None:
         if policy == "blocked":
             occupancy |= unknown_mask
         else:
@@ -589,20 +639,21 @@ def read_ros_yaml(
     """
     policy = _check_unknown_policy(unknown)
     meta = _read_ros_meta(path)
-    image = _open_image(meta["image"], f"{path}: key 'image': {meta['image_text']!r}")
+    source = f"{path}: key 'image': {meta['image_text']!r}"
+    image = _open_image(meta["image"], source)
     try:
-        grey = _grey_levels(image, meta["image"])
+        grey = _grey_levels(image, source)
+        h, w = grey.shape
+        _check_extent(meta["resolution"], meta["origin"], (h, w), f"{path}: key 'resolution'")
+        options = (meta["mode"], meta["negate"], meta["occupied_thresh"], meta["free_thresh"])
+        values = grey.apply(_ros_rule(*options))
+        if meta["mode"] == "scale" and grey.has_alpha:
+            translucent = grey.alpha_below(255)
+            translucent &= grey.apply(_ros_rule(*options, between=True))
+            values[translucent] = -1
+            del translucent
     finally:
         image.close()
-    if grey.levels.ndim != 2 or grey.levels.size == 0:
-        raise MapFormatError(f"{path}: key 'image': the image {meta['image_text']!r} is empty")
-    h, w = grey.levels.shape
-    _check_extent(meta["resolution"], meta["origin"], (h, w), f"{path}: key 'resolution'")
-    options = (meta["mode"], meta["negate"], meta["occupied_thresh"], meta["free_thresh"])
-    values = grey.apply(_ros_rule(*options))
-    if meta["mode"] == "scale" and grey.alpha is not None:
-        values[grey.apply(_ros_rule(*options, between=True)) & (grey.alpha < 255)] = -1
-    del grey
     return from_occupancy_grid(
         values[::-1], w, h, resolution=meta["resolution"], origin=meta["origin"],
         threshold=threshold, unknown=policy, source=str(path),
