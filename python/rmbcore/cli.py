@@ -38,7 +38,11 @@ def _algorithms(args: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="rmbcore", description="Grid path planning for robots.")
+    parser = argparse.ArgumentParser(
+        prog="rmbcore", description="Grid path planning for robots.",
+        epilog="exit status: 0 done (plan: a path was found); 1 plan: no path, reproduce: the run stopped "
+               "(rerun to resume); 2 bad input; 3 out of memory or disk; 4 internal error; 130 interrupted",
+    )
     parser.add_argument("--debug", action="store_true", help="show tracebacks on errors")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     p = sub.add_parser("algorithms", help="list the planners, one line each")
@@ -98,7 +102,10 @@ def classify_error(exc: BaseException) -> tuple[int, str]:
     """
     import sqlite3
 
-    from .experiment import ExperimentError, OutputInUseError
+    try:
+        from .experiment import ExperimentError, OutputInUseError
+    except ImportError:  # the error classification must not fail itself
+        ExperimentError = OutputInUseError = ()  # type: ignore[assignment,misc]  # noqa: N806
 
     if isinstance(exc, ExperimentError):
         return EXIT_NO_PATH, "error"

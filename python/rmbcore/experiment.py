@@ -20,6 +20,12 @@ prepared map's query, under one diagonal rule.
   after Ctrl-C, a killed worker or a crash nothing finished is recomputed or
   lost. The ``protocol`` meta row holds the run's settings; resuming with other
   settings is refused, naming the key that differs.
+* One run per output folder: a run holds ``OUT/.rmbcore.lock``
+  (:func:`output_lock`) while it writes; a second run on the same folder is
+  refused with :class:`OutputInUseError` naming the holder (pid, command,
+  whether its settings differ). The kernel releases the lock when the holder
+  exits, even by SIGKILL. Worker processes die with the parent that started
+  them (:func:`_die_with_parent`).
 
 The schema (``runs`` and ``meta``) is the contract with :mod:`rmbcore.report`:
 one row per (config, map_id, query); ``cost`` is the polyline length of the
@@ -706,6 +712,10 @@ def run_experiment(
     ------
     ProtocolMismatchError (a ValueError)
         ``out_dir`` holds a run with other settings; the message names the key.
+    OutputInUseError
+        Another run is writing ``out_dir`` now; the message names it.
+    ResultsDatabaseError (a ValueError)
+        ``out_dir/results.sqlite`` is not a usable SQLite database.
     ExperimentError
         A worker died or a case failed; every finished case is saved and a
         rerun resumes.
