@@ -349,18 +349,18 @@ def _check_png_rows(path: Path, source: object) -> None:
                     else:
                         needed = height * row_bytes
                     f.seek(length - 13 + 4, os.SEEK_CUR)
-                elif kind == b"IDAT":
+                elif kind == b"IDAT" and needed is not None:
                     left = length
-                    while left and got < needed:  # type: ignore[operator]
+                    while left and got < needed:
                         data = f.read(min(left, chunk_size))
                         if not data:
                             break
                         left -= len(data)
-                        while data and got < needed:  # type: ignore[operator]
+                        while data and got < needed:
                             got += len(inflater.decompress(data, chunk_size))
                             data = inflater.unconsumed_tail
                     f.seek(left + 4, os.SEEK_CUR)
-                    if got >= needed:  # type: ignore[operator]
+                    if got >= needed:
                         return
                 elif kind == b"IEND":
                     break
