@@ -121,13 +121,20 @@ def make_options(
 OPTION_MAX = 1e300
 
 
-def _number_text(value: Any) -> str:
-    """A number for an error message: ``repr`` of a float (``1e+301``), never hundreds of digits."""
+def number_text(value: Any) -> str:
+    """A value for an error message: ``repr`` of a float (``1e+301``), never hundreds of digits.
+
+    >>> number_text(2**63), number_text(10**400), number_text(1e301), number_text("no")
+    ('9.22337e+18', 'an integer of 400+ digits', '1e+301', "'no'")
+    """
     if isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_)):
         if abs(int(value)) < 10**15:
             return str(int(value))
-        digits = int(math.log10(2) * (abs(int(value)).bit_length() - 1)) + 1
-        return f"an integer of {digits}+ digits"
+        try:
+            return f"{float(value):g}"
+        except OverflowError:
+            digits = int(math.log10(2) * (abs(int(value)).bit_length() - 1)) + 1
+            return f"an integer of {digits}+ digits"
     if isinstance(value, (float, np.floating)):
         return repr(float(value))
     text = repr(value)
@@ -144,7 +151,7 @@ def _validated_options(
     for name, value, allowed in (("algorithm", algorithm, tuple(ALGORITHMS)), ("heuristic", heuristic, HEURISTICS),
                                  ("diagonal", diagonal, DIAGONAL_RULES)):
         if not isinstance(value, str):
-            raise TypeError(f"{name} must be a string, one of: {', '.join(allowed)}; got {_number_text(value)}")
+            raise TypeError(f"{name} must be a string, one of: {', '.join(allowed)}; got {number_text(value)}")
     if algorithm not in ALGORITHMS:
         raise InvalidOptionError(f"unknown algorithm {algorithm!r}; expected one of: {', '.join(ALGORITHMS)}")
     if heuristic not in HEURISTICS:
@@ -154,23 +161,23 @@ def _validated_options(
             f"unknown diagonal rule {diagonal!r}; expected one of: {', '.join(DIAGONAL_RULES)}"
         )
     if isinstance(n, (bool, np.bool_)) or not isinstance(n, (int, np.integer)):
-        raise TypeError(f"n (motion block size) must be an integer >= 1, got {_number_text(n)}")
+        raise TypeError(f"n (motion block size) must be an integer >= 1, got {number_text(n)}")
     if n < 1 or n > 1_000_000:
-        raise InvalidOptionError(f"n (motion block size) must be between 1 and 1000000, got {_number_text(n)}")
+        raise InvalidOptionError(f"n (motion block size) must be between 1 and 1000000, got {number_text(n)}")
     for name, value, low in (("alpha", alpha, 0.0), ("weight", weight, 1.0)):
         if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
-            raise TypeError(f"{name} must be a number, got {_number_text(value)}")
+            raise TypeError(f"{name} must be a number, got {number_text(value)}")
         try:
             number = float(value)
         except OverflowError:  # an int beyond the float range
             number = math.inf
         if not (low <= number <= OPTION_MAX):
             raise InvalidOptionError(
-                f"{name} must be a finite number between {low:g} and {OPTION_MAX:g}, got {_number_text(value)}"
+                f"{name} must be a finite number between {low:g} and {OPTION_MAX:g}, got {number_text(value)}"
             )
     for name, value in (("complete", complete), ("record_expanded", record_expanded)):
         if not isinstance(value, (bool, np.bool_)):
-            raise TypeError(f"{name} must be True or False, got {_number_text(value)}")
+            raise TypeError(f"{name} must be True or False, got {number_text(value)}")
     return _core.Options(
         algorithm, int(n), float(alpha), heuristic, diagonal, bool(complete), float(weight), bool(record_expanded)
     )

@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from . import _core
-from ._planning import PlanResult, as_grid, make_options
+from ._planning import PlanResult, as_grid, make_options, number_text
 from .errors import BlockedCellError, InvalidOptionError, OutOfGridError
 
 __all__ = ["plan_many"]
@@ -148,8 +148,7 @@ def plan_many(
     if isinstance(threads, (bool, np.bool_)) or not isinstance(threads, (int, np.integer)):
         raise TypeError(f"threads must be an integer in 0..{MAX_THREADS} (0 = all cores), got {threads!r}")
     if not 0 <= threads <= MAX_THREADS:
-        shown = threads if abs(int(threads)) < 10**15 else f"{float(threads):g}"
-        raise InvalidOptionError(f"threads must be in 0..{MAX_THREADS} (0 = all cores), got {shown}")
+        raise InvalidOptionError(f"threads must be in 0..{MAX_THREADS} (0 = all cores), got {number_text(threads)}")
     opts = make_options(**options)
     s, s_given = _as_cells(starts, "starts")
     g, g_given = _as_cells(goals, "goals")

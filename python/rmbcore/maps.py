@@ -52,6 +52,7 @@ from typing import Any
 import numpy as np
 
 from . import movingai
+from ._planning import number_text
 from .errors import InvalidOptionError, MapFormatError
 
 #: Extensions read as images by Pillow.
@@ -779,7 +780,7 @@ def _read_ros_meta(path: str | os.PathLike[str]) -> dict[str, Any]:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise key_error(key, f"expected a number, got {_short(value)}")
         if not _is_finite_number(value):
-            raise key_error(key, f"expected a finite number, got {_number_text(value)}")
+            raise key_error(key, f"expected a finite number, got {number_text(value)}")
         return float(value)
 
     resolution = number("resolution")
@@ -823,16 +824,6 @@ def _is_finite_number(value: Any) -> bool:
         return math.isfinite(float(value))
     except OverflowError:
         return False
-
-
-def _number_text(value: Any) -> str:
-    """A number for a message: ``%g`` style, never hundreds of digits."""
-    if isinstance(value, int) and not isinstance(value, bool) and abs(value) >= 10**15:
-        digits = int(math.log10(2) * (abs(value).bit_length() - 1)) + 1
-        return f"an integer of {digits}+ digits"
-    if isinstance(value, float):
-        return f"{value:g}"
-    return _short(value)
 
 
 _REPR = reprlib.Repr()
