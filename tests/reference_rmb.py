@@ -5,8 +5,8 @@ the supercover line is computed from exact rational crossing points
 (``fractions.Fraction``) rather than the core's integer walk. The test suite
 checks that the core agrees with it on status, cost and expansions.
 
-Order of OPEN: smallest f, then largest g, then earliest push — the tie rule
-the core documents. Floating-point expressions are written in the same order
+Order of OPEN: smallest f, then largest g (rounded to float), then smallest
+cell index — the tie rule the core documents. Floating-point expressions are written in the same order
 as the core's so that ties break identically. A diagonal step counts
 ``SEARCH_SQRT2`` (sqrt 2 rounded to float precision, so sums of moves are
 exact); a path's reported cost is its exact Euclidean length.
@@ -140,15 +140,15 @@ def rmb_astar(
     closed: set = set()
     expanded_order: list = []
     heap: list = []
-    seq = 0
     stats = {"expanded": 0, "generated": 0, "checked": 0, "fallbacks": 0}
     deferred: list = []  # (cell, parent, g): openings met while the lattice alone searches
     mode = {"dense": False, "openings_on": False}
 
+    width = grid.shape[1]
+
     def push(q, gq):
-        nonlocal seq
-        heapq.heappush(heap, (gq + h(q), -gq, seq, q))
-        seq += 1
+        # OPEN's order: least f, then greatest g rounded to float, then least cell index.
+        heapq.heappush(heap, (gq + h(q), -float(np.float32(gq)), q[0] * width + q[1], q))
         stats["generated"] += 1
 
     elbow_of_goal = [None]
@@ -249,10 +249,10 @@ def rmb_astar(
                 closed.discard(q)
                 push(q, g[q])
             continue
-        f, neg_g, _, cn = heapq.heappop(heap)
-        g_cn = -neg_g
-        if cn in closed or g_cn != g[cn]:
+        f, _, _, cn = heapq.heappop(heap)
+        if cn in closed:  # stale: the cell's current entry (smaller f) popped first
             continue
+        g_cn = g[cn]
         if cn == goal:
             path = [cn]
             while parent[path[-1]] is not None:

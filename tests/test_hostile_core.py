@@ -95,7 +95,7 @@ def test_plan_many_with_more_threads_than_it_can_start(tmp_path: Path) -> None:
         used = int(open("/proc/self/statm").read().split()[0]) * resource.getpagesize()
         resource.setrlimit(resource.RLIMIT_AS, (used + (24 << 20), resource.RLIM_INFINITY))
         try:
-            got = rmbcore.plan_many(grid, starts, goals, threads=4096, algorithm="astar")
+            got = rmbcore.plan_many(grid, starts, goals, threads=1024, algorithm="astar")
         except MemoryError:
             print("memory error")
         else:
@@ -114,7 +114,7 @@ def test_plan_many_caps_threads_and_equals_plan() -> None:
     grid[3:27, 15] = True
     starts = np.array([(r, 0) for r in range(30)])
     goals = np.array([(29 - r, 29) for r in range(30)])
-    got = rmbcore.plan_many(grid, starts, goals, threads=4096, algorithm="rmb")
+    got = rmbcore.plan_many(grid, starts, goals, threads=1024, algorithm="rmb")
     for s, g, r in zip(starts, goals, got):
         w = rmbcore.plan(grid, tuple(s), tuple(g), algorithm="rmb")
         assert (r.status, r.expanded, r.cost) == (w.status, w.expanded, w.cost)

@@ -293,7 +293,7 @@ def test_bad_input_is_a_clear_error(tmp_path, capsys):
 
     with pytest.raises(InvalidOptionError, match=r"parameters must be distinct names"):
         selection.select_n(lone, queries=2, parameters=("cells",))
-    with pytest.raises(InvalidOptionError, match=r"alpha must be a finite number >= 0, got -1"):
+    with pytest.raises(InvalidOptionError, match=r"alpha must be a finite number between 0 and 1e\+06, got -1"):
         selection.select_n(lone, queries=2, alpha=-1.0)
     assert rmbcore.cli.main(["select-n", str(lone), "--queries", "2", "--option", "bogus=1"]) == 2
     assert "bogus" in capsys.readouterr().err

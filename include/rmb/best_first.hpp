@@ -23,7 +23,7 @@
 // g (and a one-bit tag the policy reads back when it expands the cell) when it
 // improves on the cell's g and the cell is not closed.
 //
-// Order of OPEN: least f, then greatest g, then earliest push (search_state.hpp).
+// Order of OPEN: least f, then greatest g, then least cell index (search_state.hpp).
 // Counting (types.hpp): expanded = nodes taken from OPEN and expanded, the goal
 // excluded; generated = pushes onto OPEN, the start included.
 #pragma once
@@ -59,7 +59,7 @@ Result best_first_search(const Grid& grid, Workspace& ws, Cell start, Cell goal,
     const std::int32_t goal_index = grid.index(goal);
     std::int32_t current = grid.index(start);
     const auto relax = [&](std::int32_t qi, Cell q, double g, unsigned tag = 0) {
-        if (state.closed(qi) || !(g < state.g(qi))) return false;
+        if (!state.improves(qi, g)) return false;
         state.set(qi, g, current, tag);
         open.push(g + successors.h(q), g, qi);
         ++result.generated;
@@ -82,13 +82,16 @@ Result best_first_search(const Grid& grid, Workspace& ws, Cell start, Cell goal,
             break;
         }
         const OpenEntry entry = open.pop();
-        if (state.closed(entry.index) || entry.g != state.g(entry.index)) continue;  // stale
+        // A stale entry (its cell since reached with a smaller g) has a larger
+        // f than the cell's current entry, so it pops after the cell is closed.
+        if (state.closed(entry.index)) continue;
         if (entry.index == goal_index) return found();
         current = entry.index;
+        const double g = state.g(current);
         state.close(current);
         if constexpr (Successors::keeps_closed_list) ws.expanded_nodes.push_back(current);
         ++result.expanded;
-        Expansion node{current, grid.cell(current), entry.g, entry.f, state.tag(current), state.parent(current)};
+        Expansion node{current, grid.cell(current), g, entry.f, state.tag(current), state.parent(current)};
         if (options.record_expanded) result.expanded_cells.push_back(node.cell);
         if (successors.expand(node, relax, result)) return found();
     }

@@ -167,10 +167,10 @@ inline Result jps_search(const Grid& grid, Workspace& ws, Cell start, Cell goal,
 
     while (!open.empty()) {
         const OpenEntry entry = open.pop();
-        if (state.closed(entry.index) || entry.g != state.g(entry.index)) continue;  // stale
+        if (state.closed(entry.index)) continue;  // stale: the cell's current entry popped first
         if (entry.index != goal_index) {
             current = entry.index;
-            current_g = entry.g;
+            current_g = state.g(entry.index);
             current_f = entry.f;
             state.close(current);
             ++result.expanded;

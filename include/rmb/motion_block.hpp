@@ -85,30 +85,55 @@ struct NeighbourSuccessors {
 
     // Bit (dr + 1) * 3 + (dc + 1) of a 3 x 3 mask.
     static constexpr unsigned bit(int dr, int dc) { return 1u << ((dr + 1) * 3 + (dc + 1)); }
+    // Per direction of the motion model: the destination's bit, and the bits
+    // a move needs free under no_corner_cut (the orthogonal neighbours too).
+    static constexpr std::array<unsigned, 8> destination_bits() {
+        std::array<unsigned, 8> bits{};
+        for (int d = 0; d < 8; ++d) bits[d] = bit(motion_model[d].dr, motion_model[d].dc);
+        return bits;
+    }
+    static constexpr std::array<unsigned, 8> no_corner_cut_bits() {
+        std::array<unsigned, 8> bits{};
+        for (int d = 0; d < 8; ++d) {
+            const auto [dr, dc] = motion_model[d];
+            bits[d] = bit(dr, dc) | (dr != 0 && dc != 0 ? bit(dr, 0) | bit(0, dc) : 0u);
+        }
+        return bits;
+    }
+    static constexpr std::array<unsigned, 8> destination = destination_bits();
+    static constexpr std::array<unsigned, 8> corner_safe = no_corner_cut_bits();
 
     template <class Relax>
     bool expand(const Expansion& node, Relax& relax, Result& result) const {
         const int r = node.cell.row, c = node.cell.col;
         unsigned inside = 0, free = 0;
-        for (int dr = -1; dr <= 1; ++dr) {
-            if (static_cast<unsigned>(r + dr) >= static_cast<unsigned>(grid.rows())) continue;
-            const std::uint8_t* row = grid.row_data(r + dr);
-            for (int dc = -1; dc <= 1; ++dc) {
-                if (static_cast<unsigned>(c + dc) >= static_cast<unsigned>(grid.cols())) continue;
-                inside |= bit(dr, dc);
-                if (!row[c + dc]) free |= bit(dr, dc);
+        if (r > 0 && c > 0 && r + 1 < grid.rows() && c + 1 < grid.cols()) {
+            inside = 0x1FFu;
+            for (int dr = -1; dr <= 1; ++dr) {
+                const std::uint8_t* row = grid.row_data(r + dr) + c;
+                free |= (row[-1] ? 0u : bit(dr, -1)) | (row[0] ? 0u : bit(dr, 0)) | (row[1] ? 0u : bit(dr, 1));
+            }
+        } else {
+            for (int dr = -1; dr <= 1; ++dr) {
+                if (static_cast<unsigned>(r + dr) >= static_cast<unsigned>(grid.rows())) continue;
+                const std::uint8_t* row = grid.row_data(r + dr);
+                for (int dc = -1; dc <= 1; ++dc) {
+                    if (static_cast<unsigned>(c + dc) >= static_cast<unsigned>(grid.cols())) continue;
+                    inside |= bit(dr, dc);
+                    if (!row[c + dc]) free |= bit(dr, dc);
+                }
             }
         }
+        const std::array<unsigned, 8>& needed = rule == DiagonalRule::no_corner_cut ? corner_safe : destination;
         const int directions = direction_count(rule);
+        const int cols = grid.cols();
         for (int d = 0; d < directions; ++d) {
-            const auto [dr, dc] = motion_model[d];
-            if (!(inside & bit(dr, dc))) continue;
+            if (!(inside & destination[d])) continue;
             ++result.checked;
-            unsigned needed = bit(dr, dc);
-            if (dr != 0 && dc != 0 && rule == DiagonalRule::no_corner_cut) needed |= bit(dr, 0) | bit(0, dc);
-            if ((free & needed) != needed) continue;
+            if ((free & needed[d]) != needed[d]) continue;
+            const auto [dr, dc] = motion_model[d];
             const Cell q{r + dr, c + dc};
-            relax(grid.index(q), q, node.g + move_cost(costs, q.row, q.col, dr, dc));
+            relax(node.index + dr * cols + dc, q, node.g + move_cost(costs, q.row, q.col, dr, dc));
         }
         return false;
     }

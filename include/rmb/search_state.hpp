@@ -71,6 +71,12 @@ class SearchState {
         return (n.stamp >> 2) == generation_ ? n.g : std::numeric_limits<double>::infinity();
     }
     std::int32_t parent(std::int32_t i) const { return node(i).parent; }
+    // Would g improve on the cell's g, the cell not being closed? (One lookup.)
+    bool improves(std::int32_t i, double g) const {
+        const Node& n = node(i);
+        if ((n.stamp >> 2) != generation_) return g < std::numeric_limits<double>::infinity();
+        return !(n.stamp & 1u) && g < n.g;
+    }
 
     void set(std::int32_t i, double g, std::int32_t parent, unsigned tag = 0) {
         Node*& tile = tiles_[static_cast<std::uint32_t>(i) >> tile_shift];
@@ -119,24 +125,24 @@ class SearchState {
     std::uint32_t generation_ = 0;
 };
 
-// One OPEN entry (24 bytes). Ties on f go to the larger g (the deeper node),
-// then to the earlier push, so the order is fully deterministic. With the
-// search's step lengths (search_sqrt2) and the octile heuristic, equal-length
-// paths have bit-equal f and g, so the tie rule decides, not rounding. `seq`
-// counts the pushes of one search; 2^32 of them would need 96 GiB of OPEN, so
-// 32 bits never wrap.
+// One OPEN entry (16 bytes): f, g rounded to float (a tie-break rank only;
+// the exact g stays in the search state) and the cell. Ties on f go to the
+// larger g (the deeper node), then to the smaller cell index, so the order is
+// fully deterministic. With the search's step lengths (search_sqrt2) and the
+// octile heuristic, equal-length paths have bit-equal f, so the tie rule
+// decides, not rounding.
 struct OpenEntry {
     double f;
-    double g;
-    std::uint32_t seq;
+    float g;
     std::int32_t index;
 };
+static_assert(sizeof(OpenEntry) == 16, "OPEN entry: 16 bytes");
 
 struct OpenEntryLater {
     bool operator()(const OpenEntry& a, const OpenEntry& b) const {
         if (a.f != b.f) return a.f > b.f;
         if (a.g != b.g) return a.g < b.g;
-        return a.seq > b.seq;
+        return a.index > b.index;
     }
 };
 
@@ -148,9 +154,8 @@ class OpenList {
         auto container = std::move(queue_).take();
         container.clear();
         queue_ = Queue(OpenEntryLater{}, std::move(container));
-        seq_ = 0;
     }
-    void push(double f, double g, std::int32_t index) { queue_.push({f, g, seq_++, index}); }
+    void push(double f, double g, std::int32_t index) { queue_.push({f, static_cast<float>(g), index}); }
     bool empty() const { return queue_.empty(); }
     std::size_t size() const { return queue_.size(); }
     OpenEntry pop() {
@@ -167,7 +172,6 @@ class OpenList {
         std::vector<OpenEntry> take() && { return std::move(this->c); }
     };
     Queue queue_;
-    std::uint32_t seq_ = 0;
 };
 
 }  // namespace rmb

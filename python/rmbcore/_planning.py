@@ -121,8 +121,8 @@ def make_options(
     return options
 
 
-#: Largest ``alpha`` and ``weight`` (the core's bound: beyond it costs overflow).
-OPTION_MAX = 1e300
+#: Largest ``alpha`` and ``weight`` (the core's bound: beyond it g and f overflow to infinity on large maps).
+OPTION_MAX = 1e6
 
 
 def number_text(value: Any) -> str:
