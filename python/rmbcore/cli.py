@@ -16,7 +16,7 @@ from collections.abc import Sequence
 from . import ALGORITHMS
 
 # Modules that add subcommands, in the order --help lists them.
-_COMMAND_MODULES = ("rmbcore.cli_plan", "rmbcore.cli_experiment")
+_COMMAND_MODULES = ("rmbcore.cli_plan", "rmbcore.cli_experiment", "rmbcore.cli_ros")
 
 
 def _algorithms(args: argparse.Namespace) -> int:

@@ -1,0 +1,45 @@
+"""``rmbcore ros-planner``: the ROS 2 planner node (:mod:`rmbcore.ros`).
+
+    rmbcore ros-planner [--map FILE] [--threads K] [--ros-args -p algorithm:=astar -r map:=/slam/map ...]
+
+Everything after ``--ros-args`` goes to ROS (parameters, remapping, node name,
+log level). This module imports neither ROS nor :mod:`rmbcore.ros` until the
+command runs, so the rest of the command line works without the ROS extra.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+_MISSING = "rmbcore ros-planner needs the ROS 2 wheels: pip install 'rmbcore[ros]' (Python 3.10 or newer)"
+
+
+def _ros_planner(args: argparse.Namespace) -> int:
+    if args.threads < 2:
+        raise ValueError(f"--threads must be >= 2 (maps and plans run side by side), got {args.threads}")
+    try:
+        from . import ros
+    except ImportError as exc:
+        print(f"rmbcore: error: {_MISSING} ({exc})", file=sys.stderr)
+        return 2
+    return ros.main(args.ros_args, threads=args.threads, map_file=args.map, frame_id=args.frame_id)
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "ros-planner",
+        help="run the ROS 2 global planner node rmb_planner (map in, make_plan service, plan out)",
+        description="Run the ROS 2 node rmb_planner: subscribes to map (nav_msgs/OccupancyGrid), serves "
+        "make_plan (nav_msgs/srv/GetPlan) and publishes plan (nav_msgs/Path). Parameters: algorithm, n, "
+        "alpha, diagonal, heuristic, robot_radius (m), unknown (blocked/free), smooth, path_poses.",
+    )
+    p.add_argument("--map", metavar="FILE", help="plan on this map file (ROS YAML, image, MovingAI, .npy) until "
+                   "one arrives on the map topic: for machines without a map_server")
+    p.add_argument("--frame-id", default="map", help="the frame of --map (default map)")
+    p.add_argument("--threads", type=int, default=3, help="executor threads (default 3)")
+    p.add_argument(
+        "--ros-args", nargs=argparse.REMAINDER, dest="ros_args", default=[],
+        help="ROS arguments, e.g. --ros-args -p algorithm:=astar -r __ns:=/robot1 (must come last)",
+    )
+    p.set_defaults(func=_ros_planner)

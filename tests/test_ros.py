@@ -1,0 +1,474 @@
+"""The ROS 2 planner node (rmbcore.ros) on a real ROS 2 graph.
+
+Each test brings up its own graph in this process: a ROS context on its own
+``ROS_DOMAIN_ID``, discovery limited to this machine, the ``rmb_planner`` node
+and a client node on a multi-threaded executor. Maps go out on ``map`` with
+map_server's QoS, requests through ``make_plan``, and warnings are read back
+from ``/rosout``. Nothing waits by sleeping: every wait is for an event
+(a future, a map taken in, a log line) with a generous deadline.
+Oracles: MovingAI optimal lengths, brute-force nearest free cells, and the
+plain ``rmbcore.plan`` on the same grid.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import random
+import re
+import subprocess
+import sys
+import threading
+from collections.abc import Iterator
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import rmbcore
+from rmbcore import maps, movingai
+
+# Discovery stays on this machine; set before any ROS context exists.
+os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+os.environ["ROS_STATIC_PEERS"] = ""
+
+try:
+    import rclpy
+    from geometry_msgs.msg import PoseStamped
+    from nav_msgs.msg import OccupancyGrid
+    from nav_msgs.msg import Path as PathMsg
+    from nav_msgs.srv import GetPlan
+    from rcl_interfaces.msg import Log, ParameterType
+    from rcl_interfaces.srv import DescribeParameters, SetParameters
+    from rclpy.executors import MultiThreadedExecutor
+    from rclpy.parameter import Parameter
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+
+    from rmbcore import ros
+except ImportError as exc:  # the [ros] extra is not installed (or not installable: Python < 3.10)
+    pytest.skip(f"the ROS 2 wheels are not importable ({exc}); pip install '.[ros]'", allow_module_level=True)
+
+ROOT = Path(__file__).resolve().parent.parent
+TIMEOUT = 60.0  # seconds for any one wait: generous, for a loaded 2-core machine
+_DOMAINS = iter(random.Random(os.getpid()).sample(range(20, 230), 200))
+
+
+def _domain() -> int:
+    return next(_DOMAINS)
+
+
+class Graph:
+    """One ROS 2 graph: the planner node (or none), a client node, one executor thread."""
+
+    def __init__(self, domain_id: int, planner: bool = True, **parameters) -> None:
+        self.domain_id = domain_id
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context, domain_id=domain_id)
+        overrides = [Parameter(k, value=v) for k, v in parameters.items()]
+        self.planner = ros.PlannerNode(context=self.context, parameter_overrides=overrides) if planner else None
+        self.client_node = rclpy.create_node("rmb_test_client", context=self.context)
+        self.map_publisher = self.client_node.create_publisher(OccupancyGrid, "map", ros.MAP_QOS)
+        self.client = self.client_node.create_client(GetPlan, "make_plan")
+        self._logs: list[Log] = []
+        self._paths: list[PathMsg] = []
+        self._cv = threading.Condition()
+        # /rosout's own QoS (reliable, transient local): lines logged before this joined arrive too.
+        rosout_qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
+                                durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        self.client_node.create_subscription(Log, "/rosout", self._on_log, rosout_qos)
+        self.client_node.create_subscription(PathMsg, "plan", self._on_path, 10)
+        self.executor = MultiThreadedExecutor(num_threads=4, context=self.context)
+        if self.planner is not None:
+            self.executor.add_node(self.planner)
+        self.executor.add_node(self.client_node)
+        self._thread = threading.Thread(target=self.executor.spin, daemon=True)
+        self._thread.start()
+        assert self.client.wait_for_service(timeout_sec=TIMEOUT), "make_plan did not come up"
+
+    def _on_log(self, msg: Log) -> None:
+        with self._cv:
+            self._logs.append(msg)
+            self._cv.notify_all()
+
+    def _on_path(self, msg: PathMsg) -> None:
+        with self._cv:
+            self._paths.append(msg)
+            self._cv.notify_all()
+
+    def wait_log(self, pattern: str, level: int | None = None, node: str = "rmb_planner") -> Log:
+        """The first /rosout line of ``node`` matching ``pattern`` (waits for it)."""
+        regex = re.compile(pattern)
+
+        def find():
+            return next((m for m in self._logs if m.name == node and regex.search(m.msg)
+                         and (level is None or m.level == level)), None)
+
+        with self._cv:
+            assert self._cv.wait_for(find, TIMEOUT), (
+                f"no log line of {node} matches {pattern!r}; got {[m.msg for m in self._logs]}"
+            )
+            found = find()
+            self._logs.remove(found)
+            return found
+
+    def wait_plan_topic(self, count: int) -> PathMsg:
+        with self._cv:
+            assert self._cv.wait_for(lambda: len(self._paths) >= count, TIMEOUT), "nothing on plan"
+            return self._paths[count - 1]
+
+    def publish_map(self, gridmap: rmbcore.GridMap, frame_id: str = "map") -> None:
+        count = self.planner.maps_received
+        self.map_publisher.publish(ros.occupancy_grid_message(gridmap, frame_id))
+        assert self.planner.wait_for_map(count + 1, TIMEOUT), "the planner did not take the map in"
+
+    def request(self, start_xy, goal_xy, tolerance: float = 0.0, frame_id: str = "map", goal_yaw: float = 0.0):
+        req = GetPlan.Request()
+        req.start, req.goal = _pose(start_xy, frame_id), _pose(goal_xy, frame_id, goal_yaw)
+        req.tolerance = float(tolerance)
+        return self.call(self.client, req).plan
+
+    def call(self, client, request):
+        done = threading.Event()
+        future = client.call_async(request)
+        future.add_done_callback(lambda _: done.set())
+        assert done.wait(TIMEOUT), f"no answer from {client.srv_name} within {TIMEOUT} s"
+        return future.result()
+
+    def set_parameters(self, node_name: str = "rmb_planner", **values):
+        """Through the node's ROS parameter service, as `ros2 param set` would."""
+        client = self.client_node.create_client(SetParameters, f"/{node_name}/set_parameters")
+        assert client.wait_for_service(timeout_sec=TIMEOUT)
+        req = SetParameters.Request()
+        req.parameters = [Parameter(k, value=v).to_parameter_msg() for k, v in values.items()]
+        results = self.call(client, req).results
+        self.client_node.destroy_client(client)
+        return results
+
+    def close(self) -> None:
+        self.executor.shutdown(timeout_sec=TIMEOUT)
+        self._thread.join(TIMEOUT)
+        for node in (self.planner, self.client_node):
+            if node is not None:
+                node.destroy_node()
+        self.context.try_shutdown()
+
+
+def _pose(xy, frame_id: str = "map", yaw: float = 0.0) -> PoseStamped:
+    p = PoseStamped()
+    p.header.frame_id = frame_id
+    p.pose.position.x, p.pose.position.y = float(xy[0]), float(xy[1])
+    p.pose.orientation.z, p.pose.orientation.w = math.sin(yaw / 2), math.cos(yaw / 2)
+    return p
+
+
+@pytest.fixture
+def graph_factory() -> Iterator:
+    graphs: list[Graph] = []
+
+    def make(**kwargs) -> Graph:
+        g = Graph(_domain(), **kwargs)
+        graphs.append(g)
+        return g
+
+    yield make
+    for g in graphs:
+        g.close()
+
+
+@pytest.fixture(scope="module")
+def floor(tmp_path_factory) -> rmbcore.GridMap:
+    """The README's example ROS map, read from its map_server YAML."""
+    return _sent(rmbcore.load_map(maps.example_ros_map(tmp_path_factory.mktemp("floor"))))
+
+
+def _sent(gridmap: rmbcore.GridMap) -> rmbcore.GridMap:
+    """The map as an OccupancyGrid carries it: the resolution is a float32 there."""
+    return rmbcore.GridMap(gridmap.occupancy, float(np.float32(gridmap.resolution)), gridmap.origin,
+                           unknown=gridmap.unknown)
+
+
+def _xy(path_msg) -> np.ndarray:
+    return np.array([(p.pose.position.x, p.pose.position.y) for p in path_msg.poses]).reshape(-1, 2)
+
+
+def _yaw(q) -> float:
+    return math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
+
+
+def check_path(path_msg, gridmap: rmbcore.GridMap, grid: np.ndarray, frame_id: str = "map") -> np.ndarray:
+    """Frame, stamp, free cell centres, collision-free segments, orientations; returns the cells."""
+    assert path_msg.header.frame_id == frame_id
+    assert path_msg.header.stamp.sec > 0
+    xy = _xy(path_msg)
+    assert len(xy) >= 1
+    cells = rmbcore.world_to_cell(gridmap, xy)
+    np.testing.assert_allclose(rmbcore.cell_to_world(gridmap, cells), xy, atol=1e-9)  # cell centres
+    assert not grid[cells[:, 0], cells[:, 1]].any(), "a pose is on a blocked cell"
+    for a, b in zip(cells[:-1], cells[1:]):
+        assert rmbcore.segment_free(grid, tuple(a), tuple(b)), f"segment {a} -> {b} collides"
+    for pose, step in zip(path_msg.poses, np.diff(xy, axis=0)):
+        assert pose.header.frame_id == frame_id
+        assert math.isclose(_yaw(pose.pose.orientation), math.atan2(step[1], step[0]), abs_tol=1e-9)
+    return cells
+
+
+def length_m(path_msg) -> float:
+    return float(np.hypot(*np.diff(_xy(path_msg), axis=0).T).sum())
+
+
+# --------------------------------------------------------------------------------------------
+
+
+def test_example_ros_map_plan_matches_rmbcore_plan(graph_factory, floor) -> None:
+    g = graph_factory(robot_radius=0.15)
+    g.publish_map(floor)
+    start, goal = (-0.6, 2.0), (3.0, 1.0)
+    path = g.request(start, goal, goal_yaw=1.0)
+    grid = rmbcore.inflate(floor, 0.15)
+    cells = check_path(path, floor, grid)
+    s, t = rmbcore.world_to_cell(floor, start), rmbcore.world_to_cell(floor, goal)
+    assert tuple(cells[0]) == s and tuple(cells[-1]) == t
+    expected = rmbcore.plan(floor, s, t, robot_radius=0.15)  # the node's defaults: rmb, n=3
+    assert math.isclose(length_m(path) / floor.resolution, expected.cost, rel_tol=1e-9)
+    assert math.isclose(_yaw(path.poses[-1].pose.orientation), 1.0, abs_tol=1e-9)  # the goal's heading
+    published = g.wait_plan_topic(1)
+    np.testing.assert_array_equal(_xy(published), _xy(path))
+
+    # smooth:=true shortcuts the waypoints by line of sight (check_path: still collision-free).
+    assert g.set_parameters(smooth=True)[0].successful
+    smoothed = g.request(start, goal)
+    check_path(smoothed, floor, grid)
+    assert length_m(smoothed) <= length_m(path) + 1e-9
+    assert math.isclose(length_m(smoothed) / floor.resolution, rmbcore.smooth(expected, grid).cost, rel_tol=1e-9)
+    # path_poses:=cells gives every traversed cell: consecutive poses one move apart.
+    assert g.set_parameters(path_poses="cells", smooth=False)[0].successful
+    dense = g.request(start, goal)
+    dense_cells = check_path(dense, floor, grid)
+    assert np.abs(np.diff(dense_cells, axis=0)).max() == 1
+    np.testing.assert_array_equal(dense_cells, expected.cells())
+
+
+def _movingai_gridmap(movingai_dir: Path, name: str, resolution: float, origin) -> tuple:
+    grid, scenarios = movingai.read_map_and_scen(movingai_dir / name)
+    return _sent(rmbcore.GridMap(grid, resolution=resolution, origin=origin)), scenarios
+
+
+def test_movingai_map_astar_is_optimal(graph_factory, movingai_dir: Path) -> None:
+    # A rotated, offset frame: the conversion has to get every axis right.
+    gridmap, scenarios = _movingai_gridmap(movingai_dir, "den312d.map", 0.25, (-3.0, 5.0, 0.4))
+    g = graph_factory(algorithm="astar")
+    g.publish_map(gridmap, frame_id="world")
+    picked = [sc for sc in scenarios if sc.bucket % 5 == 4][::3][:8]
+    assert len(picked) >= 4
+    for sc in picked:
+        start, goal = rmbcore.cell_to_world(gridmap, sc.start), rmbcore.cell_to_world(gridmap, sc.goal)
+        path = g.request(start, goal, frame_id="world")
+        cells = check_path(path, gridmap, gridmap.occupancy, frame_id="world")
+        assert tuple(cells[0]) == sc.start and tuple(cells[-1]) == sc.goal
+        got = length_m(path) / gridmap.resolution
+        assert abs(got - sc.optimal_length) <= max(1e-3 * sc.optimal_length, 0.006), (sc, got)
+        assert math.isclose(got, rmbcore.plan(gridmap, sc.start, sc.goal, algorithm="astar").cost, rel_tol=1e-9)
+
+
+def test_new_map_replaces_the_old_one(graph_factory) -> None:
+    open_map = _sent(rmbcore.GridMap(np.zeros((40, 60), bool), resolution=0.1, origin=(0.0, 0.0, 0.0)))
+    walled = open_map.occupancy.copy()
+    walled[5:, 30] = True  # a wall from the bottom up, a gap at the top
+    walled[30:35, 50:55] = True  # covers the second goal
+    walled_map = _sent(rmbcore.GridMap(walled, resolution=0.1))
+    start, goal, goal2 = (0.55, 0.55), (5.55, 0.55), (5.25, 0.75)
+    g = graph_factory(algorithm="astar")
+    g.publish_map(open_map)
+    first = g.request(start, goal)
+    assert math.isclose(length_m(first) / open_map.resolution, 50.0, rel_tol=1e-9)  # straight along the row
+    assert len(g.request(start, goal2).poses) > 0
+    g.publish_map(walled_map)
+    second = g.request(start, goal)
+    check_path(second, walled_map, walled)
+    s, t = rmbcore.world_to_cell(walled_map, start), rmbcore.world_to_cell(walled_map, goal)
+    expected = rmbcore.plan(walled, s, t, algorithm="astar").cost
+    assert math.isclose(length_m(second) / walled_map.resolution, expected, rel_tol=1e-9)
+    assert length_m(second) / walled_map.resolution > 50.0 + 10.0
+    assert len(g.request(start, goal2).poses) == 0
+    g.wait_log(r"goal .* is an obstacle")
+
+
+def test_tolerance_moves_a_blocked_goal_to_the_nearest_free_cell(graph_factory) -> None:
+    occ = np.zeros((50, 50), bool)
+    occ[20:31, 20:31] = True  # a 11 x 11 block; its centre cell is 5 cells from free space
+    gridmap = _sent(rmbcore.GridMap(occ, resolution=0.2, origin=(-5.0, -5.0, 0.0)))
+    g = graph_factory(algorithm="astar")
+    g.publish_map(gridmap)
+    start = (-4.9, -4.9)
+    goal = (0.07, 0.13)  # inside the block, off its centre
+    # Brute force over every free cell centre: the one nearest the goal point.
+    free = np.argwhere(~occ)
+    d = np.hypot(*(rmbcore.cell_to_world(gridmap, free) - goal).T)
+    nearest = tuple(free[np.argmin(d)])
+    assert len(g.request(start, goal, tolerance=0.0).poses) == 0
+    g.wait_log(r"goal .* is an obstacle, and no free cell is within tolerance 0 m")
+    assert len(g.request(start, goal, tolerance=d.min() - 0.01).poses) == 0
+    g.wait_log(r"no free cell is within tolerance")
+    path = g.request(start, goal, tolerance=d.min() + 0.5)
+    cells = check_path(path, gridmap, occ)
+    assert tuple(cells[-1]) == nearest
+    g.wait_log(r"planning to cell")
+
+
+def test_bad_requests_get_an_empty_path_and_a_reason(graph_factory) -> None:
+    occ = np.zeros((30, 30), bool)
+    occ[10, 10] = True
+    occ[20:25, 20] = occ[20:25, 24] = True
+    occ[20, 20:25] = occ[24, 20:25] = True  # a closed box around (21..23, 21..23)
+    gridmap = rmbcore.GridMap(occ, resolution=0.5, origin=(0.0, 0.0, 0.0))
+    g = graph_factory()
+    ok_start, ok_goal = (1.25, 1.25), (13.75, 13.75)
+    assert len(g.request(ok_start, ok_goal).poses) == 0
+    g.wait_log(r"no map received yet on /map", level=Log.WARN)
+    g.publish_map(gridmap)
+    box = tuple(rmbcore.cell_to_world(gridmap, (22, 22)))
+    wall = tuple(rmbcore.cell_to_world(gridmap, (10, 10)))
+    cases = [
+        ((ok_start, ok_goal, 0.0, "odom"), r"start is in frame 'odom', the map is in 'map'"),
+        (((-0.1, 3.0), ok_goal, 0.0, "map"), r"start: point \(x -0.1, y 3\) m is outside the map"),
+        ((ok_start, (3.0, 15.0), 0.0, "map"), r"goal: point \(x 3, y 15\) m is outside the map"),
+        ((ok_start, (math.nan, 1.0), 0.0, "map"), r"goal: .*not finite"),
+        ((wall, ok_goal, 0.0, "map"), r"start \(x 5.25, y 9.75\) m, cell \(10, 10\), is an obstacle"),
+        ((ok_start, box, 0.0, "map"), r"no path from start cell \(27, 2\) to goal cell \(22, 22\) \(no_path\)"),
+        ((ok_start, ok_goal, -1.0, "map"), r"tolerance must be a finite number >= 0"),
+    ]
+    for (start, goal, tolerance, frame), reason in cases:
+        path = g.request(start, goal, tolerance=tolerance, frame_id=frame)
+        assert len(path.poses) == 0, reason
+        g.wait_log(reason, level=Log.WARN)
+    # Still alive, and still planning.
+    check_path(g.request(ok_start, ok_goal), gridmap, occ)
+
+
+def test_parameters_are_declared_applied_and_checked(graph_factory) -> None:
+    occ = np.zeros((30, 60), bool)
+    occ[:20, 30] = True
+    unknown = np.zeros_like(occ)
+    unknown[25:, 50:] = True
+    gridmap = _sent(rmbcore.GridMap(occ | unknown, resolution=0.1, unknown=unknown))
+    g = graph_factory()
+    g.publish_map(gridmap)
+    start, goal = (0.25, 2.55), (5.55, 2.55)
+    s, t = rmbcore.world_to_cell(gridmap, start), rmbcore.world_to_cell(gridmap, goal)
+
+    # Descriptors: ranges and choices are there for tools to read.
+    describe = g.client_node.create_client(DescribeParameters, "/rmb_planner/describe_parameters")
+    assert describe.wait_for_service(timeout_sec=TIMEOUT)
+    req = DescribeParameters.Request(names=["n", "alpha", "robot_radius", "algorithm"])
+    n_d, alpha_d, radius_d, algo_d = g.call(describe, req).descriptors
+    assert (n_d.integer_range[0].from_value, n_d.integer_range[0].to_value) == (1, 1000)
+    assert alpha_d.floating_point_range[0].from_value == 0.0
+    assert radius_d.type == ParameterType.PARAMETER_DOUBLE and "metres" in radius_d.description
+    assert "astar" in algo_d.additional_constraints
+
+    rmb_path = g.request(start, goal)
+    assert math.isclose(length_m(rmb_path) / gridmap.resolution, rmbcore.plan(gridmap, s, t).cost, rel_tol=1e-9)
+    (ok,) = g.set_parameters(algorithm="astar")
+    assert ok.successful
+    astar = g.request(start, goal)
+    optimal = rmbcore.plan(gridmap, s, t, algorithm="dijkstra").cost  # another planner as the oracle
+    assert math.isclose(length_m(astar) / gridmap.resolution, optimal, rel_tol=1e-9)
+
+    refused = {
+        "algorithm": ("teleport", r"algorithm must be one of: .*astar.*; got 'teleport'"),
+        "n": (0, r"n"),
+        "alpha": (-0.5, r"alpha"),
+        "robot_radius": (-1.0, r"robot_radius"),
+        "unknown": ("maybe", r"unknown must be one of: blocked, free; got 'maybe'"),
+        "path_poses": ("all", r"path_poses must be one of"),
+    }
+    for name, (value, reason) in refused.items():
+        (result,) = g.set_parameters(**{name: value})
+        assert not result.successful and re.search(reason, result.reason), (name, result.reason)
+    # A wrong type is refused by rclpy from the descriptor.
+    (result,) = g.set_parameters(n="three")
+    assert not result.successful
+    # A combination the planner cannot run is refused, by the core's own check.
+    assert g.set_parameters(diagonal="allow")[0].successful
+    (result,) = g.set_parameters(algorithm="jps")
+    assert not result.successful and "jps supports diagonal='no_corner_cut' only" in result.reason, result.reason
+    assert g.planner.get_parameter("algorithm").value == "astar"
+    assert g.set_parameters(diagonal="no_corner_cut")[0].successful
+
+    # robot_radius re-prepares the grid: a start two cells (0.2 m) from the wall is now refused.
+    near_wall = (2.85, 2.55)
+    assert len(g.request(near_wall, goal).poses) > 0
+    assert g.set_parameters(robot_radius=0.3)[0].successful
+    assert len(g.request(near_wall, goal).poses) == 0
+    g.wait_log(r"start .* is within robot_radius 0.3 m of an obstacle")
+    inflated = rmbcore.inflate(gridmap, 0.3)
+    check_path(g.request(start, goal), gridmap, inflated)
+
+    # unknown:=free opens the unknown corner.
+    in_unknown = (5.55, 0.25)
+    assert len(g.request(start, in_unknown).poses) == 0
+    g.wait_log(r"is unknown \(unknown:=blocked\)")
+    assert g.set_parameters(unknown="free", robot_radius=0.0)[0].successful
+    check_path(g.request(start, in_unknown), gridmap, occ)
+
+
+def test_bad_startup_parameters_are_refused() -> None:
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=_domain())
+    try:
+        with pytest.raises(ValueError, match="algorithm must be one of: .*got 'teleport'"):
+            ros.PlannerNode(context=context, parameter_overrides=[Parameter("algorithm", value="teleport")])
+    finally:
+        context.try_shutdown()
+
+
+def _readme_client() -> str:
+    text = (ROOT / "README.md").read_text()
+    section = text.split("## On a ROS 2 robot", 1)[1]
+    (code,) = re.findall(r"```py\n(.*?)```", section, flags=re.S)[:1]
+    return code
+
+
+def test_ros_planner_command_answers_another_process(floor, tmp_path: Path) -> None:
+    """`rmbcore ros-planner` as its own process; this test and the README's client call it."""
+    domain = _domain()
+    env = {**os.environ, "ROS_DOMAIN_ID": str(domain), "PYTHONUNBUFFERED": "1"}
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "rmbcore", "ros-planner", "--ros-args", "-p", "robot_radius:=0.15",
+         "-p", "algorithm:=astar"],
+        env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+    )
+    try:
+        client = Graph(domain, planner=False)
+        try:
+            client.map_publisher.publish(ros.occupancy_grid_message(floor))
+            client.wait_log(r"map 90 x 60 cells at 0.05 m in frame 'map'")
+            path = client.request((-0.6, 2.0), (3.0, 1.0))
+            grid = rmbcore.inflate(floor, 0.15)
+            cells = check_path(path, floor, grid)
+            expected = rmbcore.plan(floor, tuple(cells[0]), tuple(cells[-1]), robot_radius=0.15, algorithm="astar")
+            assert math.isclose(length_m(path) / floor.resolution, expected.cost, rel_tol=1e-9)
+            # The README's Python client, run as a third process.
+            script = tmp_path / "client.py"
+            script.write_text(_readme_client())
+            run = subprocess.run([sys.executable, str(script)], env=env, capture_output=True, text=True,
+                                 timeout=TIMEOUT * 2)
+            assert run.returncode == 0, run.stdout + run.stderr
+            assert re.search(r"\d+ poses, \d+\.\d+ m", run.stdout), run.stdout
+        finally:
+            client.close()
+    finally:
+        proc.terminate()
+        try:
+            out, _ = proc.communicate(timeout=TIMEOUT)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            out, _ = proc.communicate()
+            pytest.fail(f"rmbcore ros-planner did not stop on SIGTERM within {TIMEOUT} s:\n{out}")
+    assert proc.returncode == 0, out
+
+
+def test_import_rmbcore_does_not_import_ros() -> None:
+    code = "import sys, rmbcore, rmbcore.cli; rmbcore.cli.build_parser(); print('rclpy' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "False"
