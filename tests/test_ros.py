@@ -43,6 +43,7 @@ try:
     from rclpy.executors import MultiThreadedExecutor
     from rclpy.parameter import Parameter
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+    from rclpy.serialization import deserialize_message, serialize_message
 
     from rmbcore import ros
 except ImportError as exc:  # the [ros] extra is not installed (or not installable: Python < 3.10)
@@ -178,13 +179,7 @@ def graph_factory() -> Iterator:
 @pytest.fixture(scope="module")
 def floor(tmp_path_factory) -> rmbcore.GridMap:
     """The README's example ROS map, read from its map_server YAML."""
-    return _sent(rmbcore.load_map(maps.example_ros_map(tmp_path_factory.mktemp("floor"))))
-
-
-def _sent(gridmap: rmbcore.GridMap) -> rmbcore.GridMap:
-    """The map as an OccupancyGrid carries it: the resolution is a float32 there."""
-    return rmbcore.GridMap(gridmap.occupancy, float(np.float32(gridmap.resolution)), gridmap.origin,
-                           unknown=gridmap.unknown)
+    return rmbcore.load_map(maps.example_ros_map(tmp_path_factory.mktemp("floor")))
 
 
 def _xy(path_msg) -> np.ndarray:
@@ -250,7 +245,7 @@ def test_example_ros_map_plan_matches_rmbcore_plan(graph_factory, floor) -> None
 
 def _movingai_gridmap(movingai_dir: Path, name: str, resolution: float, origin) -> tuple:
     grid, scenarios = movingai.read_map_and_scen(movingai_dir / name)
-    return _sent(rmbcore.GridMap(grid, resolution=resolution, origin=origin)), scenarios
+    return rmbcore.GridMap(grid, resolution=resolution, origin=origin), scenarios
 
 
 def test_movingai_map_astar_is_optimal(graph_factory, movingai_dir: Path) -> None:
@@ -271,11 +266,11 @@ def test_movingai_map_astar_is_optimal(graph_factory, movingai_dir: Path) -> Non
 
 
 def test_new_map_replaces_the_old_one(graph_factory) -> None:
-    open_map = _sent(rmbcore.GridMap(np.zeros((40, 60), bool), resolution=0.1, origin=(0.0, 0.0, 0.0)))
+    open_map = rmbcore.GridMap(np.zeros((40, 60), bool), resolution=0.1, origin=(0.0, 0.0, 0.0))
     walled = open_map.occupancy.copy()
     walled[5:, 30] = True  # a wall from the bottom up, a gap at the top
     walled[30:35, 50:55] = True  # covers the second goal
-    walled_map = _sent(rmbcore.GridMap(walled, resolution=0.1))
+    walled_map = rmbcore.GridMap(walled, resolution=0.1)
     start, goal, goal2 = (0.55, 0.55), (5.55, 0.55), (5.25, 0.75)
     g = graph_factory(algorithm="astar")
     g.publish_map(open_map)
@@ -293,10 +288,48 @@ def test_new_map_replaces_the_old_one(graph_factory) -> None:
     g.wait_log(r"goal .* is an obstacle")
 
 
+def test_a_map_arrives_during_a_plan_which_finishes_on_its_own_map(graph_factory, monkeypatch) -> None:
+    """The plan is held inside the search until the test lets it go: no timing is assumed."""
+    started, release = threading.Event(), threading.Event()
+    real_planner = ros.PreparedMap.planner
+
+    class HeldPlanner:
+        def __init__(self, planner) -> None:
+            self.planner = planner
+
+        def plan(self, *args, **kwargs):
+            started.set()
+            assert release.wait(TIMEOUT)
+            return self.planner.plan(*args, **kwargs)
+
+    monkeypatch.setattr(ros.PreparedMap, "planner", lambda self: HeldPlanner(real_planner(self)))
+    open_map = rmbcore.GridMap(np.zeros((20, 40), bool), resolution=0.5)
+    walled = np.zeros((20, 40), bool)
+    walled[3:, 20] = True
+    g = graph_factory(algorithm="astar")
+    g.publish_map(open_map)
+    start, goal = (0.25, 0.25), (19.75, 0.25)
+    req = GetPlan.Request()
+    req.start, req.goal = _pose(start), _pose(goal)
+    done = threading.Event()
+    future = g.client.call_async(req)
+    future.add_done_callback(lambda _: done.set())
+    assert started.wait(TIMEOUT)
+    g.publish_map(rmbcore.GridMap(walled, resolution=0.5))  # taken in while the plan is held
+    assert not done.is_set()
+    release.set()
+    assert done.wait(TIMEOUT)
+    held = future.result().plan
+    assert math.isclose(length_m(held) / 0.5, 39.0, rel_tol=1e-9)  # straight: the map it started on
+    after = g.request(start, goal)
+    check_path(after, rmbcore.GridMap(walled, resolution=0.5), walled)
+    assert length_m(after) / 0.5 > 39.0 + 10
+
+
 def test_tolerance_moves_a_blocked_goal_to_the_nearest_free_cell(graph_factory) -> None:
     occ = np.zeros((50, 50), bool)
     occ[20:31, 20:31] = True  # a 11 x 11 block; its centre cell is 5 cells from free space
-    gridmap = _sent(rmbcore.GridMap(occ, resolution=0.2, origin=(-5.0, -5.0, 0.0)))
+    gridmap = rmbcore.GridMap(occ, resolution=0.2, origin=(-5.0, -5.0, 0.0))
     g = graph_factory(algorithm="astar")
     g.publish_map(gridmap)
     start = (-4.9, -4.9)
@@ -350,7 +383,7 @@ def test_parameters_are_declared_applied_and_checked(graph_factory) -> None:
     occ[:20, 30] = True
     unknown = np.zeros_like(occ)
     unknown[25:, 50:] = True
-    gridmap = _sent(rmbcore.GridMap(occ | unknown, resolution=0.1, unknown=unknown))
+    gridmap = rmbcore.GridMap(occ | unknown, resolution=0.1, unknown=unknown)
     g = graph_factory()
     g.publish_map(gridmap)
     start, goal = (0.25, 2.55), (5.55, 2.55)
@@ -410,6 +443,18 @@ def test_parameters_are_declared_applied_and_checked(graph_factory) -> None:
     g.wait_log(r"is unknown \(unknown:=blocked\)")
     assert g.set_parameters(unknown="free", robot_radius=0.0)[0].successful
     check_path(g.request(start, in_unknown), gridmap, occ)
+
+
+def test_message_conversion_keeps_the_map(floor) -> None:
+    msg = deserialize_message(serialize_message(ros.occupancy_grid_message(floor)), OccupancyGrid)  # the wire
+    assert msg.info.resolution != 0.05  # a float32 there
+    back = ros.gridmap_from_message(msg)
+    assert back.resolution == 0.05 and back.origin == floor.origin
+    np.testing.assert_array_equal(back.occupancy, floor.occupancy)
+    np.testing.assert_array_equal(back.unknown, floor.unknown)
+    # Bottom row first on the wire, as map_server sends it: data[0] is the lower-left cell.
+    data = np.frombuffer(msg.data, np.int8).reshape(floor.shape)
+    np.testing.assert_array_equal(data[0] == 100, floor.occupancy[-1] & ~floor.unknown[-1])
 
 
 def test_bad_startup_parameters_are_refused() -> None:

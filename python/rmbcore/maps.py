@@ -220,10 +220,10 @@ def from_occupancy_grid(
         )
     if values.ndim == 2 and values.shape != (height, width):
         raise InvalidOptionError(f"2-D occupancy data has shape {values.shape}, expected ({height}, {width})")
-    values = values.reshape(height, width).astype(np.int16)
-    bad = (values < -1) | (values > 100)
-    if bad.any():
-        j, i = np.argwhere(bad)[0]
+    # Checked by two reductions and read in its own dtype: no temporary copies of a 16 M-cell map.
+    values = values.reshape(height, width)
+    if values.min() < -1 or values.max() > 100:
+        j, i = np.argwhere((values < -1) | (values > 100))[0]
         raise InvalidOptionError(
             f"occupancy value {int(values[j, i])} at data index {j * width + i} (x {i}, y {j}) "
             "is not -1 or 0..100"

@@ -45,6 +45,7 @@ import array
 import math
 import sys
 import threading
+import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -170,15 +171,18 @@ def _yaw(q: Any) -> float:
 def gridmap_from_message(msg: OccupancyGrid, *, unknown: str = "blocked", threshold: int = 65) -> GridMap:
     """The :class:`~rmbcore.GridMap` of an ``OccupancyGrid`` message (no per-cell Python loop).
 
-    The origin's yaw is taken from its quaternion; ``source`` is
-    ``"topic frame <frame_id>"``. Malformed data raises
+    The origin's yaw is taken from its quaternion, the resolution (a float32
+    in the message) is read as its shortest decimal (0.05, not 0.0500000007). Malformed data raises
     :class:`~rmbcore.errors.InvalidOptionError` naming the value.
     """
     info = msg.info
     data = np.frombuffer(msg.data, dtype=np.int8)
     origin = (info.origin.position.x, info.origin.position.y, _yaw(info.origin.orientation))
+    # The message's resolution is a float32 (0.05 arrives as 0.0500000007); its shortest decimal
+    # is the value the map's YAML gave, so cells here are those rmbcore.load_map gives.
+    resolution = float(str(np.float32(info.resolution)))
     return from_occupancy_grid(
-        data, int(info.width), int(info.height), resolution=float(info.resolution), origin=origin,
+        data, int(info.width), int(info.height), resolution=resolution, origin=origin,
         threshold=threshold, unknown=unknown, source=f"OccupancyGrid in frame {msg.header.frame_id!r}",
     )
 
@@ -370,6 +374,7 @@ class PlannerNode(Node):
     # ---- map ---------------------------------------------------------------------------------
 
     def _on_map(self, msg: OccupancyGrid) -> None:
+        t0 = time.perf_counter()
         try:
             with self._prepare_lock:
                 self._install(msg, self._config)
@@ -378,7 +383,8 @@ class PlannerNode(Node):
             return
         info = msg.info
         self.get_logger().info(
-            f"map {info.width} x {info.height} cells at {info.resolution:g} m in frame {msg.header.frame_id!r}"
+            f"map {info.width} x {info.height} cells at {info.resolution:g} m in frame {msg.header.frame_id!r} "
+            f"(taken in in {(time.perf_counter() - t0) * 1e3:.1f} ms)"
         )
 
     def _install(self, msg: OccupancyGrid, config: dict[str, Any]) -> None:
@@ -398,7 +404,8 @@ class PlannerNode(Node):
     def _on_make_plan(self, request: GetPlan.Request, response: GetPlan.Response) -> GetPlan.Response:
         try:
             response.plan = self.make_plan(request.start, request.goal, request.tolerance)
-            self._plan_publisher.publish(response.plan)
+            if self._plan_publisher.get_subscription_count():  # a Path costs ~3 µs a pose to send
+                self._plan_publisher.publish(response.plan)
         except PlanRefused as exc:
             self.get_logger().warning(f"make_plan: {exc}; answering an empty path")
             response.plan = self._empty_path()
