@@ -126,6 +126,7 @@ def main() -> None:
               "| client reads the Path ms | overhead less that ms | overhead, 2-pose query ms "
               "| map taken in (node) ms | map publish -> first plan ms |")
         print("|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|")
+        conversions = []
         for size in sorted(args.sizes):
             gridmap = random_map(size)
             occ = gridmap.occupancy
@@ -144,6 +145,12 @@ def main() -> None:
                 if time.perf_counter() - t0 > 120:
                     raise RuntimeError("the map never arrived")
             ingest = float(client.wait_log(rf"map {size} x {size} cells.*taken in in ([\d.]+) ms").group(1))
+            convert = []
+            for _ in range(5):  # the same conversion in this process, best of 5: less exposed to the machine's load
+                t = time.perf_counter()
+                ros.gridmap_from_message(msg)
+                convert.append(time.perf_counter() - t)
+            conversions.append(f"{size}²: {min(convert) * 1e3:.1f} ms")
             base = [rmbcore.plan(occ, start, goal, algorithm=args.algorithm) for _ in range(3)]
             assert base[0].found
             planner = rmbcore.Planner(occ)
@@ -172,6 +179,7 @@ def main() -> None:
             print(f"| {size}² | {len(r.path)} | {p:.2f} | {q:.2f} | {s:.2f} | {s - q:.2f} | {d:.2f} "
                   f"| {s - q - d:.2f} | {st - sp:.2f} | {ingest:.1f} | {first * 1e3:.0f} |", flush=True)
             del planner
+        print("gridmap_from_message in this process, best of 5: " + ", ".join(conversions))
     finally:
         node.terminate()
         node.wait(60)
