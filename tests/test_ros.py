@@ -475,23 +475,26 @@ def _readme_client() -> str:
 
 
 def test_ros_planner_command_answers_another_process(floor, tmp_path: Path) -> None:
-    """`rmbcore ros-planner` as its own process; this test and the README's client call it."""
+    """`rmbcore ros-planner --map` as its own process; this test and the README's client call it."""
     domain = _domain()
     env = {**os.environ, "ROS_DOMAIN_ID": str(domain), "PYTHONUNBUFFERED": "1"}
+    yaml_path = maps.example_ros_map(tmp_path / "floor")
     proc = subprocess.Popen(
-        [sys.executable, "-m", "rmbcore", "ros-planner", "--ros-args", "-p", "robot_radius:=0.15",
-         "-p", "algorithm:=astar"],
+        [sys.executable, "-m", "rmbcore", "ros-planner", "--map", str(yaml_path),
+         "--ros-args", "-p", "robot_radius:=0.15", "-p", "algorithm:=astar"],
         env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
     )
     try:
         client = Graph(domain, planner=False)
         try:
-            client.map_publisher.publish(ros.occupancy_grid_message(floor))
-            client.wait_log(r"map 90 x 60 cells at 0.05 m in frame 'map'")
-            path = client.request((-0.6, 2.0), (3.0, 1.0))
+            client.wait_log(r"map 90 x 60 cells at 0.05 m in frame 'map'")  # the --map file
+            start, goal = (-0.6, 2.0), (3.0, 1.0)
+            path = client.request(start, goal)
             grid = rmbcore.inflate(floor, 0.15)
             cells = check_path(path, floor, grid)
-            expected = rmbcore.plan(floor, tuple(cells[0]), tuple(cells[-1]), robot_radius=0.15, algorithm="astar")
+            s, t = rmbcore.world_to_cell(floor, start), rmbcore.world_to_cell(floor, goal)
+            assert (tuple(cells[0]), tuple(cells[-1])) == (s, t)
+            expected = rmbcore.plan(floor, s, t, robot_radius=0.15, algorithm="astar")
             assert math.isclose(length_m(path) / floor.resolution, expected.cost, rel_tol=1e-9)
             # The README's Python client, run as a third process.
             script = tmp_path / "client.py"
@@ -499,7 +502,15 @@ def test_ros_planner_command_answers_another_process(floor, tmp_path: Path) -> N
             run = subprocess.run([sys.executable, str(script)], env=env, capture_output=True, text=True,
                                  timeout=TIMEOUT * 2)
             assert run.returncode == 0, run.stdout + run.stderr
-            assert re.search(r"\d+ poses, \d+\.\d+ m", run.stdout), run.stdout
+            assert re.search(r"^\d+ poses, \d+\.\d+ m$", run.stdout.strip()), run.stdout
+            # A map on the topic replaces the file's: the wall between the rooms closed, no path.
+            closed = floor.occupancy.copy()
+            closed[:, rmbcore.world_to_cell(floor, (1.25, 1.0))[1]] = True
+            client.map_publisher.publish(ros.occupancy_grid_message(
+                rmbcore.GridMap(closed, floor.resolution, floor.origin, unknown=floor.unknown)))
+            client.wait_log(r"map 90 x 60 cells")
+            assert len(client.request(start, goal).poses) == 0
+            client.wait_log(r"no path from start cell", level=Log.WARN)
         finally:
             client.close()
     finally:

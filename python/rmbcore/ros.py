@@ -43,6 +43,7 @@ from __future__ import annotations
 
 import array
 import math
+import signal
 import sys
 import threading
 import time
@@ -58,9 +59,10 @@ from nav_msgs.srv import GetPlan
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.exceptions import NameValidationException, ParameterException
-from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import Header
 
 from ._planning import ALGORITHMS, DIAGONAL_RULES, HEURISTICS, Planner, plan
@@ -467,7 +469,12 @@ def main(ros_args: Sequence[str] = (), threads: int = 3, map_file: str | None = 
 
         initial = occupancy_grid_message(load_map(map_file), frame_id)  # unknown cells stay -1
     argv = ["rmbcore", "--ros-args", *ros_args] if ros_args else ["rmbcore"]
-    rclpy.init(args=argv)
+    # Our own SIGINT/SIGTERM handling: the executor spins in a thread and the main thread waits
+    # for a signal, so a signal always stops the node (rclpy's handlers could leave the
+    # main thread asleep in the middleware's wait now and then).
+    rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
+    stop = threading.Event()
+    previous = {sig: signal.signal(sig, lambda *_: stop.set()) for sig in (signal.SIGINT, signal.SIGTERM)}
     try:
         try:
             node = PlannerNode()
@@ -479,13 +486,15 @@ def main(ros_args: Sequence[str] = (), threads: int = 3, map_file: str | None = 
             node._on_map(initial)
         executor = MultiThreadedExecutor(num_threads=threads)
         executor.add_node(node)
-        try:
-            executor.spin()
-        except (KeyboardInterrupt, ExternalShutdownException):
+        spinner = threading.Thread(target=executor.spin, name="rmb_planner executor", daemon=True)
+        spinner.start()
+        while spinner.is_alive() and not stop.wait(0.5):
             pass
-        finally:
-            executor.shutdown()
-            node.destroy_node()
+        executor.shutdown(timeout_sec=10)
+        spinner.join(10)
+        node.destroy_node()
     finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
         rclpy.try_shutdown()
     return 0
