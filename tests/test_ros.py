@@ -374,6 +374,12 @@ def test_bad_requests_get_an_empty_path_and_a_reason(graph_factory) -> None:
         path = g.request(start, goal, tolerance=tolerance, frame_id=frame)
         assert len(path.poses) == 0, reason
         g.wait_log(reason, level=Log.WARN)
+    # A malformed map is ignored with a warning; the last good one stays.
+    broken = ros.occupancy_grid_message(gridmap)
+    broken.info.width = 31
+    g.map_publisher.publish(broken)
+    g.wait_log(r"map ignored, the previous one is kept: occupancy data has 900 values, width x height is 31 x 30",
+               level=Log.WARN)
     # Still alive, and still planning.
     check_path(g.request(ok_start, ok_goal), gridmap, occ)
 
