@@ -12,7 +12,8 @@ the previous, smaller map, asked until it is answered. "Overhead" is the round
 trip less Planner.plan (what the node calls); part of it is this Python
 client turning the answer into Python objects, shown on its own (a C++ client
 such as a nav2 behaviour tree does not pay it); the 2-pose query (goal next to
-the start) gives the fixed cost of a call.
+the start) gives the fixed cost of a call. Medians, and the difference of
+the best times (the machine's load only adds time).
 
     python bench/ros_overhead.py                  # 512 and 4000, 30 round trips each
     python bench/ros_overhead.py --sizes 512 --calls 100
@@ -123,9 +124,10 @@ def main() -> None:
         print(f"ROS_DOMAIN_ID {os.environ['ROS_DOMAIN_ID']}, algorithm {args.algorithm}, "
               f"median of {args.calls} calls per map up to 1024², {args.calls_large} above")
         print("| map | poses | rmbcore.plan ms | Planner.plan ms | make_plan round trip ms | overhead ms "
-              "| client reads the Path ms | overhead less that ms | overhead, 2-pose query ms "
-              "| map taken in (node) ms | map publish -> first plan ms |")
-        print("|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|")
+              "| overhead, best ms | client reads the Path ms | best overhead less that ms "
+              "| overhead, 2-pose query ms | the same, best ms | map taken in (node) ms "
+              "| map publish -> first plan ms |")
+        print("|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|")
         conversions = []
         for size in sorted(args.sizes):
             gridmap = random_map(size)
@@ -176,8 +178,12 @@ def main() -> None:
                 short_trip.append(client.call(gridmap, start, (3, 3))[0])
             p, q, s, d, st, sp = (statistics.median(v) * 1e3 for v in
                                   (plan_t, planner_t, trip, parse, short_trip, short_plan))
-            print(f"| {size}² | {len(r.path)} | {p:.2f} | {q:.2f} | {s:.2f} | {s - q:.2f} | {d:.2f} "
-                  f"| {s - q - d:.2f} | {st - sp:.2f} | {ingest:.1f} | {first * 1e3:.0f} |", flush=True)
+            # Best-of differences too: the machine's load only ever adds time.
+            best = (min(trip) - min(planner_t)) * 1e3
+            best_short = (min(short_trip) - min(short_plan)) * 1e3
+            print(f"| {size}² | {len(r.path)} | {p:.2f} | {q:.2f} | {s:.2f} | {s - q:.2f} | {best:.2f} | {d:.2f} "
+                  f"| {best - d:.2f} | {st - sp:.2f} | {best_short:.2f} | {ingest:.1f} | {first * 1e3:.0f} |",
+                  flush=True)
             del planner
         print("gridmap_from_message in this process, best of 5: " + ", ".join(conversions))
     finally:
