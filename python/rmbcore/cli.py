@@ -27,7 +27,7 @@ from collections.abc import Sequence
 from . import ALGORITHMS
 
 # Modules that add subcommands, in the order --help lists them.
-_COMMAND_MODULES = ("rmbcore.cli_plan", "rmbcore.cli_experiment", "rmbcore.cli_selection")
+_COMMAND_MODULES = ("rmbcore.cli_plan", "rmbcore.cli_experiment", "rmbcore.cli_selection", "rmbcore.cli_ros")
 
 
 def _algorithms(args: argparse.Namespace) -> int:
