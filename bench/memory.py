@@ -36,8 +36,8 @@ then compare::
     python bench/memory.py --compare before.json after.json
 
 Each case runs ``--repeats`` times (3), each time in a fresh process; the
-row keeps the fastest run's times and the largest peak. Cases on maps of 2^28
-cells or more (20000^2) run once: the old build needs over 6 GB and seconds
+row keeps the fastest run's times and the largest peak. Cases on maps above 2^28
+cells (20000^2) run once: the old build needs over 6 GB and seconds
 for each. ``--compare`` takes comma-separated files per side, a later file's
 rows replacing an earlier's (e.g. ``before.json,before_small.json``).
 
@@ -189,6 +189,8 @@ def run_case(kind: str, side: int, via: str, directory: str) -> dict:
         t0 = time.perf_counter()
         result = planner.plan(start, goal, **options)
         out["query_s"] = time.perf_counter() - t0
+        if hasattr(planner._native, "state_allocated_bytes"):  # the tiled state says what it holds
+            out["state_allocated_kib"] = planner._native.state_allocated_bytes / 1024
         out["time_s"] = out["construct_s"] + out["query_s"]
     out["peak_kib"] = status_kib("VmHWM")
     out["grid_kib"] = resident_kib(grid.ctypes.data, grid.nbytes)
@@ -235,8 +237,8 @@ def run_all(args) -> None:
             results.append({"case": kind, "side": side, "via": via, "skipped": True})
             continue
         runs = []
-        # a map of 2^28 cells or more costs the old build > 4 GiB and seconds a run: once only
-        for _ in range(1 if side * side >= 2**28 or kind == "limit" else args.repeats):
+        # a map of more than 2^28 cells costs the old build > 4 GiB and seconds a run: once only
+        for _ in range(1 if side * side > 2**28 or kind == "limit" else args.repeats):
             proc = subprocess.run([sys.executable, __file__, "--case", kind, str(side), via, "--tmpdir", args.tmpdir],
                                   capture_output=True, text=True)
             if proc.returncode != 0:
@@ -263,12 +265,15 @@ def mib(kib) -> str:
 def ratio(a, b) -> str:
     if a is None or b is None or not a:
         return "-"
-    return f"{b / a:.3f}" if b / a < 0.1 else f"{b / a:.2f}"
+    r = b / a
+    return f"{r:.1e}" if r < 0.001 else f"{r:.3f}" if r < 0.1 else f"{r:.2f}"
 
 
 def secs(s) -> str:
     if s is None:
         return "-"
+    if s < 1e-3:
+        return f"{s * 1e6:.1f} µs"
     return f"{s * 1e3:.2f} ms" if s < 1 else f"{s:.2f} s"
 
 
@@ -306,6 +311,13 @@ def compare(before_path: str, after_path: str) -> None:
               f"{mib(b.get('grid_kib'))} / {mib(a.get('grid_kib'))} | {t_b} | {t_a} | "
               f"{ratio(b.get('time_s'), a.get('time_s'))} | {secs(a.get('search_s'))} | {touched} |")
     print()
+    print("| Planner query (after) | state allocated MiB | cells touched | state bytes per touched cell |")
+    print("|---|--:|--:|--:|")
+    for (kind, side, _via), a in after.items():
+        if "state_allocated_kib" in a:
+            print(f"| {kind} {side}² | {a['state_allocated_kib'] / 1024:,.1f} | {a['generated']:,} | "
+                  f"{1024 * a['state_allocated_kib'] / a['generated']:,.1f} |")
+    print()
     print("| repeated short plan() | per call before | after | after/before |")
     print("|---|--:|--:|--:|")
     for side in (4096, 4097):
@@ -323,7 +335,7 @@ def main() -> None:
     parser.add_argument("--out", default="memory.json", help="where to write this build's results (JSON)")
     parser.add_argument("--sizes", type=int, nargs="+", default=list(SIZES))
     parser.add_argument("--repeats", type=int, default=3,
-                        help="fresh runs of each case (maps of 2^28 cells or more: one); fastest time, largest peak")
+                        help="fresh runs of each case (maps above 2^28 cells: one); fastest time, largest peak")
     parser.add_argument("--tmpdir", default=tempfile.gettempdir(), help="where the sparse grid files go")
     parser.add_argument("--case", nargs=3, metavar=("KIND", "SIDE", "VIA"), help=argparse.SUPPRESS)
     parser.add_argument("--compare", nargs=2, metavar=("BEFORE", "AFTER"))
