@@ -239,12 +239,12 @@ int main() {
     options.algorithm = rmb::Algorithm::jps_plus;
     rmb::Planner planner(a);
     const rmb::Result on_a = planner.plan({0, 0}, {29, 0}, options);
-    const auto table_a = planner.jump_table();  // kept alive, so a new table has another address
+    const int south_on_a = planner.jump_table().distance(0, 0);  // from (0, 0), direction 0 = south
     planner.rebind(b);
     const rmb::Result on_b = planner.plan({0, 0}, {29, 0}, options);
+    const int south_on_b = planner.jump_table().distance(0, 0);
     const rmb::Result fresh = rmb::Planner(b).plan({0, 0}, {29, 0}, options);
-    std::printf("%.9f %.9f %.9f %d\n", on_a.cost, on_b.cost, fresh.cost,
-                table_a != planner.jump_table());
+    std::printf("%.9f %.9f %.9f %d %d\n", on_a.cost, on_b.cost, fresh.cost, south_on_a, south_on_b);
     return 0;
 }
 """
@@ -258,9 +258,11 @@ def test_rebind_rebuilds_the_table(tmp_path: Path, cxx_command: list[str]) -> No
     assert build.returncode == 0, build.stderr
     run = subprocess.run([str(exe)], capture_output=True, text=True, timeout=60)
     assert run.returncode == 0, run.stderr
-    on_a, on_b, fresh, new_table = run.stdout.split()
+    on_a, on_b, fresh, south_on_a, south_on_b = run.stdout.split()
     assert float(on_a) == 29.0
     b = np.zeros((30, 30), bool)
     b[15, :29] = True
     assert float(on_b) == pytest.approx(optimal_costs(b, (0, 0), "no_corner_cut")[29, 0], abs=1e-6)
-    assert on_b == fresh and new_table == "1"
+    assert on_b == fresh
+    # South from (0, 0): 29 free steps to the edge on A, no jump point; 14 to the wall on B.
+    assert (int(south_on_a), int(south_on_b)) == (-29, -14)

@@ -56,13 +56,6 @@ inline constexpr Cell no_cell{-1, -1};
 
 inline int sign(int v) { return (v > 0) - (v < 0); }
 
-// The octile distance with diagonal steps of search_sqrt2: exact in double.
-inline double search_octile(Cell a, Cell b) {
-    const int dr = std::abs(a.row - b.row), dc = std::abs(a.col - b.col);
-    const int lo = dr < dc ? dr : dc, hi = dr < dc ? dc : dr;
-    return (search_sqrt2 - 1.0) * lo + hi;
-}
-
 inline void require_no_corner_cut(const char* algorithm, const Options& options) {
     if (options.diagonal != DiagonalRule::no_corner_cut)
         throw InvalidOption(std::string(algorithm) + " supports diagonal='no_corner_cut' only, got diagonal='" +
@@ -226,7 +219,7 @@ Result jump_point_search(const Grid& grid, Workspace& ws, const Jumps& jumps, Ce
 
     const bool octile_h = options.heuristic == Heuristic::octile;
     const std::int32_t goal_index = grid.index(goal);
-    const auto h = [&](Cell q) { return octile_h ? search_octile(q, goal) : euclidean(q, goal); };
+    const auto h = [&](Cell q) { return octile_h ? octile(q, goal) : euclidean(q, goal); };
 
     std::int32_t current = grid.index(start);
     double current_g = 0.0, current_f = 0.0;
@@ -318,10 +311,10 @@ Result jump_point_search(const Grid& grid, Workspace& ws, const Jumps& jumps, Ce
 
     while (!open.empty()) {
         const OpenEntry entry = open.pop();
-        if (state.closed(entry.index) || entry.g != state.g(entry.index)) continue;  // stale
+        if (state.closed(entry.index)) continue;  // stale: the cell's current entry popped first
         if (entry.index != goal_index) {
             current = entry.index;
-            current_g = entry.g;
+            current_g = state.g(entry.index);
             current_f = entry.f;
             state.close(current);
             ++result.expanded;
