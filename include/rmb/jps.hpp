@@ -20,9 +20,10 @@
 // Jumps are bit-parallel (Harabor & Grastien, "Improving Jump Point Search",
 // ICAPS 2014): the grid is packed one bit per cell, with a transposed copy for
 // vertical jumps (bitgrid.hpp, built once per grid by the Planner), and a
-// cardinal jump looks at 64 cells per word. The search itself is
-// `jump_point_search`, shared with JPS+ (jps_plus.hpp), which answers the same
-// jumps from a precomputed table.
+// cardinal jump looks at a machine word of cells at a time. The search is the
+// engine of best_first.hpp with `JumpPointSuccessors` as its successor
+// policy, shared with JPS+ (jps_plus.hpp), which answers the same jumps from
+// a precomputed table.
 //
 // Search costs: a diagonal step costs `search_sqrt2` (sqrt 2 rounded to float
 // precision), so sums of moves and the octile heuristic are exact in double
@@ -43,6 +44,7 @@
 #include <cstdlib>
 #include <string>
 
+#include "best_first.hpp"
 #include "bitgrid.hpp"
 #include "grid.hpp"
 #include "workspace.hpp"
@@ -197,70 +199,57 @@ class OnlineJumps {
     Cell goal_;
 };
 
-// Best-first search over jump points, generic over the jumps (OnlineJumps,
-// or JPS+'s TableJumps): `jumps.free(r, c)`, `jumps.cardinal(...)`,
-// `jumps.diagonal(...)` and `jumps.goal_in_view(...)` as in OnlineJumps. The
-// caller has checked the options.
+// The successor policy of JPS and JPS+ for best_first_search (best_first.hpp),
+// generic over the jumps (OnlineJumps, or JPS+'s TableJumps):
+// `jumps.free(r, c)`, `jumps.cardinal(...)`, `jumps.diagonal(...)` and
+// `jumps.goal_in_view(...)` as in OnlineJumps.
 //
 // Goal in view (as warthog's JPS does): when the goal lies in one of the
 // pruned successor directions of the node expanded and the octile path to it
 // (diagonal run first, then a cardinal run) is free, the goal is its only
 // successor: no path through the node can be shorter than that octile
-// distance. The turn of that path is inserted as a waypoint.
-template <class Jumps>
-Result jump_point_search(const Grid& grid, Workspace& ws, const Jumps& jumps, Cell start, Cell goal,
-                         const Options& options) {
-    using namespace jps_detail;
-    Result result;
-    auto& state = ws.state;
-    auto& open = ws.open;
-    state.begin();
-    open.clear();
+// distance. The turn of that path is inserted as a waypoint (`finish`).
+//
+// The goal is settled once its g is no more than the f of the node being
+// expanded: that f was the least in OPEN and, the heuristic being consistent,
+// no node found later has a smaller one, so no path can be shorter. The search
+// then ends without scanning that node's other directions (on a straight,
+// open query that is most of the work).
+template <class Jumps, class Heuristic>
+class JumpPointSuccessors {
+  public:
+    static constexpr bool keeps_closed_list = false;
 
-    const bool octile_h = options.heuristic == Heuristic::octile;
-    const std::int32_t goal_index = grid.index(goal);
-    const auto h = [&](Cell q) { return octile_h ? octile(q, goal) : euclidean(q, goal); };
+    JumpPointSuccessors(const Grid& grid, const SearchState& state, const Jumps& jumps, Cell goal,
+                        Heuristic heuristic)
+        : grid_(grid), state_(state), jumps_(jumps), goal_(goal), heuristic_(heuristic) {}
 
-    std::int32_t current = grid.index(start);
-    double current_g = 0.0, current_f = 0.0;
-    Cell cn = start;
-    // The goal is settled once its g is no more than the f of the node being
-    // expanded: that f was the least in OPEN and, the heuristic being
-    // consistent, no node found later has a smaller one, so no path can be
-    // shorter. The search then ends without scanning cn's other directions
-    // (on a straight, open query that is most of the work).
-    bool goal_settled = false;
-    // The turn of the goal's current parent link, when it came into view.
-    Cell goal_elbow = no_cell;
-    // Relaxes the jump point `q`, reached from `cn` by a straight segment
-    // (or, for the goal, by an octile path turning at `elbow`).
-    const auto relax = [&](Cell q, Cell elbow = no_cell) {
-        if (q.row < 0) return;
-        const std::int32_t j = grid.index(q);
-        if (state.closed(j)) return;
-        const int lr = std::abs(q.row - cn.row), lc = std::abs(q.col - cn.col);
-        const int lo = std::min(lr, lc);  // lr == lc on a diagonal, lo == 0 on a cardinal segment
-        const double g = current_g + (search_sqrt2 * lo + (lr + lc - 2 * lo));
-        if (g < state.g(j)) {
-            state.set(j, g, current);
-            open.push(g + h(q), g, j);
-            ++result.generated;
-            if (j == goal_index) {
-                goal_elbow = elbow;
-                if (g <= current_f) goal_settled = true;
-            }
-        }
-    };
-    // The pruned successors of cn (the start has all eight directions);
-    // true once the goal is settled.
-    const auto expand = [&]() {
+    double h(Cell q) const { return heuristic_(q); }
+
+    template <class Relax>
+    bool expand(const Expansion& node, Relax& relax, Result& result) {
+        using jps_detail::no_cell;
+        using jps_detail::sign;
+        const Cell cn = node.cell;
+        // Relaxes the jump point q, reached from cn by a straight segment (or,
+        // for the goal, by an octile path turning at `elbow`); true once the
+        // goal is settled.
+        const auto relax_jump_point = [&](Cell q, Cell elbow) {
+            const int lr = std::abs(q.row - cn.row), lc = std::abs(q.col - cn.col);
+            const int lo = std::min(lr, lc);  // lr == lc on a diagonal, lo == 0 on a cardinal segment
+            const double g = node.g + (search_sqrt2 * lo + (lr + lc - 2 * lo));
+            if (!relax(grid_.index(q), q, g)) return false;
+            if (q != goal_) return false;
+            goal_elbow_ = elbow;
+            return g <= node.f;
+        };
+
         Direction directions[8];
         int count = 0;
-        const std::int32_t parent = state.parent(current);
-        if (parent == SearchState::no_parent) {
+        if (node.parent == SearchState::no_parent) {
             for (const Direction d : motion_model) directions[count++] = d;
         } else {
-            const Cell p = grid.cell(parent);
+            const Cell p = grid_.cell(node.parent);
             const int dr = sign(cn.row - p.row), dc = sign(cn.col - p.col);
             if (dr != 0 && dc != 0) {
                 directions[count++] = {dr, 0};
@@ -272,20 +261,19 @@ Result jump_point_search(const Grid& grid, Workspace& ws, const Jumps& jumps, Ce
                 for (const int side : {+1, -1}) {
                     const int ar = side * sr, ac = side * sc;
                     // Forced: the diagonal from the cell behind to cn + side would cut a corner.
-                    if (jumps.free(cn.row + ar, cn.col + ac) && !jumps.free(cn.row - dr + ar, cn.col - dc + ac)) {
+                    if (jumps_.free(cn.row + ar, cn.col + ac) && !jumps_.free(cn.row - dr + ar, cn.col - dc + ac)) {
                         directions[count++] = {ar, ac};
                         directions[count++] = {dr + ar, dc + ac};
                     }
                 }
             }
         }
-        const int tr = sign(goal.row - cn.row), tc = sign(goal.col - cn.col);
+        const int tr = sign(goal_.row - cn.row), tc = sign(goal_.col - cn.col);
         for (int i = 0; i < count; ++i)
             if (directions[i].dr == tr && directions[i].dc == tc) {
                 Cell elbow;
-                if (jumps.goal_in_view(cn.row, cn.col, elbow, result.checked)) {
-                    relax(goal, elbow == cn || elbow == goal ? no_cell : elbow);
-                    return goal_settled;
+                if (jumps_.goal_in_view(cn.row, cn.col, elbow, result.checked)) {
+                    return relax_jump_point(goal_, elbow == cn || elbow == goal_ ? no_cell : elbow);
                 }
                 break;
             }
@@ -294,41 +282,39 @@ Result jump_point_search(const Grid& grid, Workspace& ws, const Jumps& jumps, Ce
         Cell found[8];
         for (int i = 0; i < count; ++i) {
             const auto [dr, dc] = directions[i];
-            found[i] = dr != 0 && dc != 0 ? jumps.diagonal(cn.row, cn.col, dr, dc, result.checked)
-                                          : jumps.cardinal(cn.row, cn.col, dr, dc, result.checked);
-            if (found[i].row >= 0) state.prefetch(grid.index(found[i]));
+            found[i] = dr != 0 && dc != 0 ? jumps_.diagonal(cn.row, cn.col, dr, dc, result.checked)
+                                          : jumps_.cardinal(cn.row, cn.col, dr, dc, result.checked);
+            if (found[i].row >= 0) state_.prefetch(grid_.index(found[i]));
         }
-        for (int i = 0; i < count; ++i) {
-            relax(found[i]);
-            if (goal_settled) return true;
-        }
+        for (int i = 0; i < count; ++i)
+            if (found[i].row >= 0 && relax_jump_point(found[i], no_cell)) return true;
         return false;
-    };
-
-    state.set(current, 0.0, SearchState::no_parent);
-    open.push(h(start), 0.0, current);
-    ++result.generated;
-
-    while (!open.empty()) {
-        const OpenEntry entry = open.pop();
-        if (state.closed(entry.index)) continue;  // stale: the cell's current entry popped first
-        if (entry.index != goal_index) {
-            current = entry.index;
-            current_g = state.g(entry.index);
-            current_f = entry.f;
-            state.close(current);
-            ++result.expanded;
-            cn = grid.cell(current);
-            if (options.record_expanded) result.expanded_cells.push_back(cn);
-            if (!expand()) continue;
-        }
-        result.status = Status::found;
-        result.waypoints = reconstruct(grid, state, goal_index);
-        if (goal_elbow.row >= 0) result.waypoints.insert(result.waypoints.end() - 1, goal_elbow);
-        return result;
     }
-    result.status = Status::no_path;  // JPS is complete: OPEN ran dry, so no path exists
-    return result;
+
+    bool exhausted(Workspace&, Result&) { return false; }
+    void finish(std::vector<Cell>& waypoints) const {
+        if (goal_elbow_.row >= 0) waypoints.insert(waypoints.end() - 1, goal_elbow_);
+    }
+    // JPS is complete: OPEN ran dry, so no path exists.
+    Status unreached(Workspace&) const { return Status::no_path; }
+
+  private:
+    const Grid& grid_;
+    const SearchState& state_;
+    const Jumps& jumps_;
+    Cell goal_;
+    Heuristic heuristic_;
+    Cell goal_elbow_ = jps_detail::no_cell;  // the turn of the goal's current parent link, if it came into view
+};
+
+// Jump point search with the given jumps; the caller has checked the options.
+template <class Jumps>
+Result jump_point_search(const Grid& grid, Workspace& ws, const Jumps& jumps, Cell start, Cell goal,
+                         const Options& options) {
+    return with_heuristic(options, goal, 1.0, [&](auto heuristic) {
+        JumpPointSuccessors<Jumps, decltype(heuristic)> successors(grid, ws.state, jumps, goal, heuristic);
+        return best_first_search(grid, ws, start, goal, options, successors);
+    });
 }
 
 // JPS on the bit-packed grid `bits` of `grid` (BitGrids(grid)).
