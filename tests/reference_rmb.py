@@ -142,7 +142,7 @@ def rmb_astar(
     heap: list = []
     stats = {"expanded": 0, "generated": 0, "checked": 0, "fallbacks": 0}
     deferred: list = []  # (cell, parent, g): openings met while the lattice alone searches
-    mode = {"dense": False, "openings_on": False}
+    mode = {"dense": False, "openings_on": False, "gathering": False}
 
     width = grid.shape[1]
 
@@ -191,15 +191,15 @@ def rmb_astar(
 
     def open_at(cn, g_cn, q, run):
         gq = g_of(g_cn, q, run)
-        if mode["openings_on"]:
-            relax(cn, q, gq, OPENING)
-        else:
+        if mode["gathering"]:
             deferred.append((q, cn, gq))
+        else:
+            relax(cn, q, gq, OPENING)
 
     def sweep(cn, g_cn, d, successor_tag):
         dr, dc = d
         cardinal = dr == 0 or dc == 0
-        local = openings and not mode["dense"]
+        local = mode["openings_on"] and not mode["dense"]
         r, c = cn
         run = 0.0
         last_taken = False
@@ -215,7 +215,8 @@ def rmb_astar(
             is_goal = (r, c) == goal
             last_taken = True
             if is_goal or k == n or mode["dense"]:
-                relax(cn, (r, c), g_of(g_cn, (r, c), run), LATTICE if is_goal else successor_tag)
+                if not mode["gathering"]:
+                    relax(cn, (r, c), g_of(g_cn, (r, c), run), LATTICE if is_goal else successor_tag)
                 if is_goal:
                     return
             elif local and cardinal and side_opens(r, c, dr, dc):
@@ -230,7 +231,12 @@ def rmb_astar(
     while True:
         if not heap:
             if openings and not mode["openings_on"] and not mode["dense"]:
-                mode["openings_on"] = True
+                # Phase 2: walk the sweeps of every expanded node again, gathering their openings.
+                mode["openings_on"] = mode["gathering"] = True
+                for q in expanded_order:
+                    for d in MOTION_MODEL[:ndir]:
+                        sweep(q, g[q], d, LATTICE)
+                mode["gathering"] = False
                 refilled = False
                 for q, p, gq in deferred:
                     if q in closed or not gq < g.get(q, math.inf):

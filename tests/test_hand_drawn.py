@@ -96,9 +96,11 @@ def test_one_corner(diagonal, path, cost, expanded, generated, checked):
 def test_two_corners(algorithm, diagonal, status, path, cost, generated, checked):
     r = rmbcore.plan(TWO_CORNERS, (0, 0), (1, 1), algorithm=algorithm, diagonal=diagonal)
     if algorithm == "rmb" and status == "no_path":
-        # n = 3 runs dry at once; the completeness fallback reopens (0,0) and
-        # scans it a second time before it can say no_path.
-        expect(r, status, path, cost, 2, 2 * generated, 2 * checked)
+        # n = 3 runs dry at once; the openings rule walks (0,0)'s sweeps again
+        # and finds no opening; the completeness fallback reopens (0,0) and
+        # scans it a third time before it can say no_path.
+        expect(r, status, path, cost, 2, 2 * generated, 3 * checked)
+        assert r.fallbacks == 1
     else:
         expect(r, status, path, cost, 1, generated, checked)
 
@@ -138,16 +140,16 @@ def test_strict_rmb_gives_up_where_complete_rmb_does_not():
 
 
 def test_openings_turn_the_corner_without_the_fallback():
-    # The same L turn under the openings rule. On (0,0)'s east sweep a side opens
-    # at (0,2): (1,2) below it is free, (1,1) below (0,1) is blocked. (0,2) is an
-    # opening, recorded in phase 1 (the paper's search: 1 expansion, 5 checks,
-    # 1 push); the sweep then stops at (0,3). OPEN runs dry,
-    # (0,2) enters OPEN (push 2) as an opening node; reached eastward and blocked
-    # there, it follows the wall both ways: down (1,2), (2,2) = the goal (push 3,
-    # 2 checks), up: off the grid (0 checks). 2 expansions, no fallback.
+    # The same L turn under the openings rule. Phase 1 is the paper's search:
+    # 1 expansion, 5 checks, 1 push, then OPEN runs dry. Phase 2 walks (0,0)'s
+    # sweeps again (5 more checks): on the east sweep a side opens at (0,2) --
+    # (1,2) below it is free, (1,1) below (0,1) is blocked -- so (0,2) enters
+    # OPEN (push 2) as an opening node. Reached eastward and blocked there, it
+    # follows the wall both ways: down (1,2), (2,2) = the goal (push 3, 2
+    # checks); up is off the grid (0 checks). 2 expansions, no fallback.
     for complete in (True, False):
         r = rmbcore.plan(L_TURN, (0, 0), (2, 2), algorithm="rmb", n=3, complete=complete, successors="openings")
-        expect(r, "found", [(0, 0), (0, 2), (2, 2)], 4.0, expanded=2, generated=3, checked=7)
+        expect(r, "found", [(0, 0), (0, 2), (2, 2)], 4.0, expanded=2, generated=3, checked=12)
         assert r.fallbacks == 0
 
 

@@ -124,11 +124,16 @@ class Grid {
     static int checked_side(std::int64_t rows, std::int64_t cols) {
         const std::string shape = "(" + std::to_string(rows) + ", " + std::to_string(cols) + ")";
         if (rows <= 0 || cols <= 0) throw InvalidOption("the grid is empty: shape " + shape);
-        if (rows > max_cells || cols > max_cells || rows * cols > max_cells)
-            throw InvalidOption("the grid of shape " + shape + " has " +
-                                std::to_string(static_cast<unsigned long long>(rows) *
-                                               static_cast<unsigned long long>(cols)) +
-                                " cells; at most 2^31 - 1 = " + std::to_string(max_cells) + " are supported");
+        if (rows > max_cells || cols > max_cells || rows * cols > max_cells) {
+            const unsigned long long cells =
+                static_cast<unsigned long long>(rows) * static_cast<unsigned long long>(cols);
+            // 16 bytes of search state per cell a search touches (search_state.hpp).
+            throw InvalidOption("the grid of shape " + shape + " has " + std::to_string(cells) +
+                                " cells; at most 2^31 - 1 = " + std::to_string(max_cells) +
+                                " are supported (a search over all of it would need " +
+                                std::to_string((cells * 16 + (1ull << 30) - 1) >> 30) +
+                                " GiB of search state); split the map or plan on a coarser grid");
+        }
         return static_cast<int>(rows);
     }
 

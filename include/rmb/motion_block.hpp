@@ -41,11 +41,12 @@
 //      and p_(k-1) + s is blocked, s either perpendicular unit step (the
 //      forced-neighbour test of Jump Point Search, Harabor & Grastien 2011,
 //      for grids without corner cutting) — the cell beside a door.
-// Phase 1 is the paper's search, recording the opening cells it sweeps over
-// (with their g and parent) but not pushing them: where the lattice reaches
-// the goal, as on open maps, the result is exactly the paper rule's. When
-// OPEN runs dry, phase 2 starts: the recorded opening cells enter OPEN as
-// *opening nodes*, and from then on every opening cell met does. An opening
+// Phase 1 is the paper's search, unchanged: where the lattice reaches the
+// goal, as on open maps, the result is exactly the paper rule's. When OPEN
+// runs dry, phase 2 starts: the sweeps of every node phase 1 expanded are
+// walked again, in expansion order, and the opening cells they pass (with the
+// g and parent of that sweep) enter OPEN as *opening nodes* where they
+// improve; from then on every opening cell a sweep meets does. An opening
 // node does not sweep all eight directions (that would lay a second lattice
 // over the room): it sweeps on along the ray that reached it, turns into each
 // side that opens beside it (those sweeps give lattice nodes again: new
@@ -162,8 +163,9 @@ struct MotionBlockSuccessors {
     double alpha;
     bool complete;
     bool openings;                            // the openings rule is asked for
-    std::vector<DeferredSuccessor>& deferred;  // openings met while the lattice alone searches
+    std::vector<DeferredSuccessor>& deferred;  // openings gathered when phase 2 begins
     bool openings_on = false;                 // phase 2: openings enter OPEN as they are met
+    bool gathering = false;                   // walking phase 1's sweeps again for their openings
     bool dense = false;                       // the completeness fallback is on
     // The elbow cell of the goal's current parent link, when it came by goal capture.
     std::int32_t goal_elbow = SearchState::no_parent;
@@ -233,14 +235,14 @@ struct MotionBlockSuccessors {
         return false;
     }
 
-    // An opening cell: relaxed now in phase 2, held back in phase 1.
+    // An opening cell: relaxed as it is met in phase 2; gathered when phase 2 begins.
     template <class Relax>
     void open_at(const Expansion& node, int r, int c, double run, Relax& relax) {
         const double g = g_of(node, {r, c}, run);
-        if (openings_on)
-            relax(grid.index(r, c), Cell{r, c}, g, opening);
-        else
+        if (gathering)
             deferred.push_back({grid.index(r, c), node.index, g});
+        else
+            relax(grid.index(r, c), Cell{r, c}, g, opening);
     }
 
     // The sweep of Eq. 1 from `node` in direction (dr, dc), k = 1..n. Its n-th
@@ -250,7 +252,7 @@ struct MotionBlockSuccessors {
     template <class Relax>
     void sweep(const Expansion& node, int dr, int dc, unsigned tag, Relax& relax, Result& result) {
         const bool cardinal = dr == 0 || dc == 0;
-        const bool local = openings && !dense;
+        const bool local = openings_on && !dense;
         int r = node.cell.row, c = node.cell.col, k = 1;
         double run = 0.0;
         bool last_taken = false;  // was the last free cell a successor or an opening?
@@ -265,7 +267,9 @@ struct MotionBlockSuccessors {
             last_taken = true;
             if (is_goal || k == n || dense) {
                 // A goal reached along a ray has no elbow, whatever came before.
-                if (relax(grid.index(r, c), Cell{r, c}, g_of(node, {r, c}, run), is_goal ? lattice : tag) && is_goal)
+                // (Gathering, the successors were relaxed when the node was expanded.)
+                if (!gathering &&
+                    relax(grid.index(r, c), Cell{r, c}, g_of(node, {r, c}, run), is_goal ? lattice : tag) && is_goal)
                     goal_elbow = SearchState::no_parent;
                 if (is_goal) return;
             } else if (local && cardinal && side_opens(r, c, dr, dc)) {
@@ -305,10 +309,21 @@ struct MotionBlockSuccessors {
 
     bool exhausted(Workspace& ws, Result& result) {
         if (openings && !openings_on && !dense) {
-            // Phase 2 of the openings rule: the lattice alone ran dry; the
-            // openings it met enter OPEN (where they improve), and from now on
-            // openings enter as they are met.
+            // Phase 2 of the openings rule: the lattice alone ran dry. The
+            // sweeps of every node it expanded are walked again (in expansion
+            // order, counted as checked) to gather the openings they met; those
+            // enter OPEN where they improve, and from now on openings enter as
+            // they are met. Phase 1 so pays nothing for the rule.
             openings_on = true;
+            gathering = true;
+            const auto no_relax = [](std::int32_t, Cell, double, unsigned = 0) { return false; };
+            const int directions = direction_count(rule);
+            for (const std::int32_t i : ws.expanded_nodes) {
+                const Expansion node{i, grid.cell(i), ws.state.g(i), 0.0, lattice, ws.state.parent(i)};
+                for (int d = 0; d < directions; ++d)
+                    sweep(node, motion_model[d].dr, motion_model[d].dc, lattice, no_relax, result);
+            }
+            gathering = false;
             bool refilled = false;
             for (const DeferredSuccessor& s : deferred) {
                 if (ws.state.closed(s.index) || !(s.g < ws.state.g(s.index))) continue;
