@@ -3,7 +3,7 @@
 Usage::
 
     python bench/rmb_rules.py [--movingai DIR] [--dataset DIR] [--per-map 100]
-                              [--paper-maps 20] [--seed 0] [--octile] [--strict-n 1..6]
+                              [--paper-maps 20] [--seed 0] [--octile] [--strict-n 1..6] [--only LABELS] [--csv FILE]
 
 One process, one thread, every configuration on the same query one after the
 other (the order reversed on every other query, so drift in the machine's load
@@ -112,6 +112,9 @@ def queries(args, rng):
 
 def run(args) -> dict:
     configs = configurations(args.octile, parse_range(args.strict_n))
+    if args.only:
+        wanted = {"astar", *args.only.split(",")}
+        configs = [c for c in configs if c[0] in wanted]
     rng = np.random.default_rng(args.seed)
     rows = []  # one dict per query: config -> PlanResult, plus group/family/map/optimal
     started = time.perf_counter()
@@ -159,7 +162,11 @@ def stats(rows, label: str) -> dict:
 def print_family_tables(data) -> dict:
     groups: dict[tuple[str, str], list] = defaultdict(list)
     for row in data["rows"]:
-        groups[(row["group"], row["family"])].append(row)
+        if row["group"] == "movingai":
+            groups[(row["group"], row["family"])].append(row)
+            groups[(row["group"], "all families")].append(row)
+        else:  # one query per map: medians per size, the five families together
+            groups[(row["group"], "all families")].append(row)
     summary = {}
     for (group, family), rows in sorted(groups.items()):
         maps = sorted({r["map"] for r in rows})
@@ -247,6 +254,21 @@ def print_targets(data) -> None:
               f"generated, checked, cost) on {same} of {len(paper_rows)} queries.")
 
 
+def write_csv(data, path: str) -> None:
+    """One line per (query, configuration), for other summaries."""
+    import csv
+
+    with open(path, "w", newline="") as f:
+        out = csv.writer(f)
+        out.writerow(["group", "family", "map", "query", "config", "status", "cost", "optimal", "expanded",
+                      "generated", "checked", "fallbacks", "time_s"])
+        for q, row in enumerate(data["rows"]):
+            for label, r in row["results"].items():
+                out.writerow([row["group"], row["family"], row["map"], q, label, r.status,
+                              r.cost if r.found else "", row["optimal"] or "", r.expanded, r.generated, r.checked,
+                              r.fallbacks, f"{r.time_s:.9f}"])
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--movingai", default=str(ROOT / "../shared/datasets/movingai"))
@@ -256,6 +278,9 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--octile", action="store_true", help="also astar and RMB n = 3 with the octile heuristic")
     parser.add_argument("--strict-n", default="1..6", help="n of the strict (complete=False) runs, e.g. 3 or 1..6")
+    parser.add_argument("--only", default="", help="run only these configurations (astar is always run), "
+                        "e.g. paper_n3,openings_n3; the targets table needs paper_n3 and openings_n3")
+    parser.add_argument("--csv", help="also write every result to this CSV file")
     args = parser.parse_args()
     for folder in (args.movingai, args.dataset):
         if not Path(folder).is_dir():
@@ -263,6 +288,8 @@ def main() -> None:
     data = run(args)
     print(f"{len(data['rows'])} queries x {len(data['configs'])} configurations in {data['wall_s']:.0f} s "
           f"(seed {args.seed}, {args.per_map} scenarios per MovingAI map, {args.paper_maps} paper maps per size)")
+    if args.csv:
+        write_csv(data, args.csv)
     print_family_tables(data)
     print_per_map(data, "openings_n3")
     print_targets(data)

@@ -320,3 +320,4 @@ def test_core_agrees_with_reference_on_adversarial_maps(n: int) -> None:
     assert agreed >= 60
     if n > 1:
         assert used_openings > 10  # phase 2 ran on many of these queries
+        assert fell_back > 0  # and the global fallback after it on some (unreachable goals, parity, corner cuts)
