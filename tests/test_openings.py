@@ -17,7 +17,9 @@ dead-end teeth. Under all three diagonal rules:
   itself the openings rule gives exactly the paper's result (its phase 1 is
   the paper's search);
 * the C++ core agrees with the pure-Python reference of the openings rule on
-  status, path, cost and every counter, on the adversarial maps too.
+  status, path, cost and every counter, on the adversarial maps too;
+* on the MovingAI room and 1-wide maze maps (skipped when absent): found,
+  legal, never below the scenario's optimal length.
 """
 
 from __future__ import annotations
@@ -321,3 +323,28 @@ def test_core_agrees_with_reference_on_adversarial_maps(n: int) -> None:
     if n > 1:
         assert used_openings > 10  # phase 2 ran on many of these queries
         assert fell_back > 0  # and the global fallback after it on some (unreachable goals, parity, corner cuts)
+
+
+# --------------------------------------------------------------------------- real maps
+
+
+@pytest.mark.parametrize("name", ["32room_000", "maze512-1-0"])
+def test_doors_and_corridors_of_movingai_maps(movingai_dir, name: str) -> None:
+    """Where the paper's lattice cannot pass (rooms joined by doors, 1-wide corridors): found, legal moves,
+    never shorter than the scenario's optimal length."""
+    from oracle import movingai_tolerance, spread
+
+    path = movingai_dir / f"{name}.map"
+    if not path.exists():
+        pytest.skip(f"{path} not found")
+    grid, scenarios = rmbcore.movingai.read_map_and_scen(path)
+    planner = rmbcore.Planner(grid)
+    lattice_failed = 0
+    for s in spread(scenarios, 12, offset=0.5):
+        r = planner.plan(s.start, s.goal, n=3, successors="openings")
+        assert r.found, s
+        assert_legal_path(grid, r.cells(), s.start, s.goal, "no_corner_cut")
+        assert r.cost >= s.optimal_length - movingai_tolerance(s.optimal_length), s
+        strict = planner.plan(s.start, s.goal, n=3, successors="paper", complete=False)
+        lattice_failed += strict.status == "not_found"
+    assert lattice_failed >= 6  # these maps do defeat the paper's lattice
