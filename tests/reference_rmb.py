@@ -230,7 +230,7 @@ def rmb_astar(
     push(start, 0.0)
     while True:
         if not heap:
-            if openings and not mode["openings_on"] and not mode["dense"]:
+            if openings and n > 1 and not mode["openings_on"] and not mode["dense"]:
                 # Phase 2: walk the sweeps of every expanded node again, gathering their openings.
                 mode["openings_on"] = mode["gathering"] = True
                 for q in expanded_order:

@@ -308,7 +308,7 @@ struct MotionBlockSuccessors {
     }
 
     bool exhausted(Workspace& ws, Result& result) {
-        if (openings && !openings_on && !dense) {
+        if (openings && n > 1 && !openings_on && !dense) {  // n = 1 has no openings
             // Phase 2 of the openings rule: the lattice alone ran dry. The
             // sweeps of every node it expanded are walked again (in expansion
             // order, counted as checked) to gather the openings they met; those
