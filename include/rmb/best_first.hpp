@@ -58,11 +58,26 @@ Result best_first_search(const Grid& grid, Workspace& ws, Cell start, Cell goal,
 
     const std::int32_t goal_index = grid.index(goal);
     std::int32_t current = grid.index(start);
+    // The successor that would be OPEN's next top, kept beside OPEN instead of
+    // pushed and popped at once. An entry no later than the node being
+    // expanded (the least in OPEN when popped) is no later than anything in
+    // OPEN, so taking the best such successor next is exactly what OPEN would
+    // do: on an open map most expansions save a push and a pop.
+    const OpenEntryLater later;
+    OpenEntry expanding{}, next{};
+    bool has_next = false;
     const auto relax = [&](std::int32_t qi, Cell q, double g, unsigned tag = 0) {
         if (!state.improves(qi, g)) return false;
         state.set(qi, g, current, tag);
-        open.push(g + successors.h(q), g, qi);
+        const OpenEntry e = OpenList::entry(g + successors.h(q), g, qi);
         ++result.generated;
+        if (has_next ? later(next, e) : !later(e, expanding)) {
+            if (has_next) open.push(next);
+            next = e;
+            has_next = true;
+        } else {
+            open.push(e);
+        }
         return true;
     };
     const auto found = [&]() {
@@ -77,11 +92,17 @@ Result best_first_search(const Grid& grid, Workspace& ws, Cell start, Cell goal,
     ++result.generated;
 
     for (;;) {
-        if (open.empty()) {
-            if (successors.exhausted(ws, result)) continue;
-            break;
+        if (has_next) {
+            expanding = next;
+            has_next = false;
+        } else {
+            if (open.empty()) {
+                if (successors.exhausted(ws, result)) continue;
+                break;
+            }
+            expanding = open.pop();
         }
-        const OpenEntry entry = open.pop();
+        const OpenEntry& entry = expanding;
         // A stale entry (its cell since reached with a smaller g) has a larger
         // f than the cell's current entry, so it pops after the cell is closed.
         if (state.closed(entry.index)) continue;

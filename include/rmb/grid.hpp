@@ -143,6 +143,27 @@ class Grid {
     std::ptrdiff_t stride_;
 };
 
+inline int popcount(unsigned v) {
+#if defined(__GNUC__) || defined(__clang__)
+    return __builtin_popcount(v);
+#else
+    int n = 0;
+    for (; v; v &= v - 1) ++n;
+    return n;
+#endif
+}
+
+// Index of the lowest set bit of v (v != 0).
+inline int lowest_bit(unsigned v) {
+#if defined(__GNUC__) || defined(__clang__)
+    return __builtin_ctz(v);
+#else
+    int i = 0;
+    while (!(v & 1u)) v >>= 1, ++i;
+    return i;
+#endif
+}
+
 // Per-cell traversal costs (SPEC: costmaps). A move's search cost is its
 // length (1, or search_sqrt2 for a diagonal) times the cost of the cell it
 // enters; costs are >= 1, so the distance heuristics stay admissible.

@@ -102,6 +102,8 @@ struct NeighbourSuccessors {
         return bits;
     }
     static constexpr std::array<unsigned, 8> destination = destination_bits();
+    static constexpr std::array<double, 8> step_length{1.0, 1.0, 1.0, 1.0, search_sqrt2, search_sqrt2, search_sqrt2,
+                                                       search_sqrt2};
     static constexpr std::array<unsigned, 8> corner_safe = no_corner_cut_bits();
 
     template <class Relax>
@@ -127,14 +129,26 @@ struct NeighbourSuccessors {
         }
         const std::array<unsigned, 8>& needed = rule == DiagonalRule::no_corner_cut ? corner_safe : destination;
         const int directions = direction_count(rule);
-        const int cols = grid.cols();
+        // The moves allowed here, one bit per direction, computed without
+        // branches; then visited in motion-model order.
+        unsigned allowed = 0, in_grid = 0;
         for (int d = 0; d < directions; ++d) {
-            if (!(inside & destination[d])) continue;
-            ++result.checked;
-            if ((free & needed[d]) != needed[d]) continue;
+            in_grid |= static_cast<unsigned>((inside & destination[d]) != 0) << d;
+            allowed |= static_cast<unsigned>((free & needed[d]) == needed[d]) << d;
+        }
+        allowed &= in_grid;
+        result.checked += popcount(in_grid);
+        const int cols = grid.cols();
+        while (allowed) {
+            const int d = lowest_bit(allowed);
+            allowed &= allowed - 1;
             const auto [dr, dc] = motion_model[d];
             const Cell q{r + dr, c + dc};
-            relax(node.index + dr * cols + dc, q, node.g + move_cost(costs, q.row, q.col, dr, dc));
+            if constexpr (Costs::uniform) {
+                relax(node.index + dr * cols + dc, q, node.g + step_length[d]);
+            } else {
+                relax(node.index + dr * cols + dc, q, node.g + step_length[d] * costs.at(q.row, q.col));
+            }
         }
         return false;
     }

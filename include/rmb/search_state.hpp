@@ -74,8 +74,9 @@ class SearchState {
     // Would g improve on the cell's g, the cell not being closed? (One lookup.)
     bool improves(std::int32_t i, double g) const {
         const Node& n = node(i);
-        if ((n.stamp >> 2) != generation_) return g < std::numeric_limits<double>::infinity();
-        return !(n.stamp & 1u) && g < n.g;
+        const bool seen = (n.stamp >> 2) == generation_;
+        const double current = seen ? n.g : std::numeric_limits<double>::infinity();
+        return (!seen | !(n.stamp & 1u)) & (g < current);  // branch-free: the outcome is data-dependent
     }
 
     void set(std::int32_t i, double g, std::int32_t parent, unsigned tag = 0) {
@@ -138,11 +139,12 @@ struct OpenEntry {
 };
 static_assert(sizeof(OpenEntry) == 16, "OPEN entry: 16 bytes");
 
+// Written without branches (bitwise on the comparisons): which child of a
+// heap node is larger is close to a coin toss, and a mispredicted branch per
+// comparison costs more than evaluating all three keys.
 struct OpenEntryLater {
     bool operator()(const OpenEntry& a, const OpenEntry& b) const {
-        if (a.f != b.f) return a.f > b.f;
-        if (a.g != b.g) return a.g < b.g;
-        return a.index > b.index;
+        return (a.f > b.f) | ((a.f == b.f) & ((a.g < b.g) | ((a.g == b.g) & (a.index > b.index))));
     }
 };
 
@@ -155,7 +157,9 @@ class OpenList {
         container.clear();
         queue_ = Queue(OpenEntryLater{}, std::move(container));
     }
-    void push(double f, double g, std::int32_t index) { queue_.push({f, static_cast<float>(g), index}); }
+    static OpenEntry entry(double f, double g, std::int32_t index) { return {f, static_cast<float>(g), index}; }
+    void push(double f, double g, std::int32_t index) { queue_.push(entry(f, g, index)); }
+    void push(const OpenEntry& e) { queue_.push(e); }
     bool empty() const { return queue_.empty(); }
     std::size_t size() const { return queue_.size(); }
     OpenEntry pop() {
