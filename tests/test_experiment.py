@@ -64,7 +64,7 @@ def test_configurations_are_the_papers_plus_alpha_zero():
 
 
 def test_tiny_run_end_to_end(tmp_path):
-    summary = run_experiment(tmp_path, workers=1, **TINY)
+    summary = run_experiment(tmp_path, workers=1, export_maps=True, **TINY)
     assert (summary.cases_total, summary.cases_run, summary.cases_skipped, summary.rows) == (4, 4, 0, 16)
     rows = _rows(tmp_path / "results.sqlite")
     assert len(rows) == 16
@@ -96,6 +96,32 @@ def test_tiny_run_end_to_end(tmp_path):
     again = run_experiment(tmp_path, workers=1, **TINY)
     assert (again.cases_run, again.cases_skipped) == (0, 4)
     assert _rows(tmp_path / "results.sqlite", ("rowid", "*")) == before
+
+
+def test_maps_are_exported_only_on_request_and_the_report_rebuilds_the_ones_it_draws(tmp_path):
+    from rmbcore.report import write_report
+    from rmbcore.report_data import load_results
+    from rmbcore.report_figures import _Replanner
+
+    exported, plain = tmp_path / "exported", tmp_path / "plain"
+    run_experiment(exported, workers=1, export_maps=True, **TINY)
+    run_experiment(plain, workers=1, **TINY)
+    assert not (plain / "maps").exists()
+    assert len(list((exported / "maps").rglob("*.map"))) == 4
+    # The export changes no row.
+    strip = [{k: r[k] for k in DETERMINISTIC} for r in _rows(plain / "results.sqlite")]
+    assert strip == [{k: r[k] for k in DETERMINISTIC} for r in _rows(exported / "results.sqlite")]
+    assert json.loads(_meta(plain / "results.sqlite")["map_source"]) == {"source": None, "split": "train",
+                                                                          "seed": 0}
+    # The report draws a map it rebuilt from the recorded source: the one the exported run wrote.
+    replanner = _Replanner(load_results(plain))
+    for map_id in {r["map_id"] for r in _rows(plain / "results.sqlite")}:
+        grid, _ = read_map_and_scen(exported / "maps" / f"{map_id}.map")
+        assert np.array_equal(replanner.grid(map_id), grid)
+    text = write_report(plain).read_text()
+    assert (plain / "figures" / "fig08_rmb_sizes.png").is_file()
+    assert (plain / "figures" / "fig13_algorithms.png").is_file()
+    assert "needs the map files" not in text and "disagreed with the database" not in text
 
 
 def test_real_dataset_rows(paper_dataset_dir, tmp_path):
@@ -149,7 +175,7 @@ def test_csv_export_and_no_path_rows(tmp_path, monkeypatch):
     monkeypatch.setattr(experiment, "prepared_map", walled_in)
     with cf.ThreadPoolExecutor(1) as pool:
         run_experiment(tmp_path, executor=pool, families=["forest"], sizes=["261x261"], maps_per_family=2,
-                       configs=configs_named(["astar", "rmb_n2"]))
+                       configs=configs_named(["astar", "rmb_n2"]), export_maps=True)
     rows = _rows(tmp_path / "results.sqlite")
     assert [r["status"] for r in rows] == ["no_path"] * 4
     assert all(r["cost"] is None and r["optimal_cost"] is None for r in rows)
@@ -207,7 +233,8 @@ def _procedural_env():
 def test_resume_after_sigkill_recomputes_nothing_and_loses_nothing(tmp_path):
     out = tmp_path / "run"
     db = out / "results.sqlite"
-    command = _reproduce_command(out, maps_per_family=8, configs="dijkstra,bfs,astar,rmb_n1")
+    # With the maps exported, to check that an interrupted export leaves no half file either.
+    command = _reproduce_command(out, maps_per_family=8, configs="dijkstra,bfs,astar,rmb_n1") + ["--export-maps"]
     env = _procedural_env()
     total = 2 * 8
     proc = subprocess.Popen(command, env=env, start_new_session=True,
@@ -245,6 +272,7 @@ def test_command_line_reproduce_export_and_report(tmp_path, capsys, monkeypatch)
     text = capsys.readouterr().out
     assert code == 0
     assert "procedural maps" in text and "2 maps planned now" in text
+    assert not (out / "maps").exists(), "maps are written only with --export-maps"
     assert main(["results", "export", "--out", str(out), "--csv", str(tmp_path / "r.csv")]) == 0
     assert "Wrote 4 rows" in capsys.readouterr().out
     assert len((tmp_path / "r.csv").read_text().splitlines()) == 5

@@ -122,7 +122,7 @@ def _reproduce(args: argparse.Namespace) -> int:
             args.out, dataset=dataset, families=args.families, sizes=args.sizes,
             maps_per_family=maps_per_family, configs=configs,
             diagonal=args.diagonal, seed=args.seed, split=args.split, workers=args.workers,
-            scheduler=args.scheduler,
+            scheduler=args.scheduler, export_maps=args.export_maps,
         )
     except ExperimentError as exc:
         print(f"rmbcore: error: {exc}", file=sys.stderr)
@@ -179,6 +179,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--configs", type=_names(tuple(CONFIGS_BY_NAME), "configuration"), metavar="LIST",
                    help="comma-separated subset of the configurations (default: all)")
     p.add_argument("--no-report", action="store_true", help="only run the experiment; do not write the report")
+    p.add_argument("--export-maps", action="store_true",
+                   help="also write every map as MovingAI OUT/maps/<size>/<family>/<index>.map + .map.scen "
+                        "(735 MB for --full; 'rmbcore prepare' writes the same files)")
     p.set_defaults(func=_reproduce)
 
     p = subparsers.add_parser("results", help="work with a results database")

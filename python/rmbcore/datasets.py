@@ -294,8 +294,12 @@ def _tile_images(
             tiles.append(generate(family, (IMAGE_SIDE, IMAGE_SIDE), seed=image_seed))
             names.append(f"procedural:{seed}/{family}/{i}")
         return tiles, tuple(names)
-    files = image_files(source, family, split)
-    paths = [files[i] for i in image_indices]
+    check_family(family)
+    if split not in SPLITS:
+        raise InvalidOptionError(f"unknown split {split!r}; expected one of: {', '.join(SPLITS)}")
+    folder = Path(source) / family / split
+    names = _image_files(str(folder))  # cached: this map's 1-4 paths, not the split's 800 per map
+    paths = [folder / names[i] for i in image_indices]
     tiles = []
     for p in paths:
         tile = load_image(p)

@@ -13,9 +13,13 @@ prepared map's query, under one diagonal rule.
   of a Dask distributed cluster (``scheduler="tcp://HOST:PORT"``; the
   ``rmbcore[dask]`` extra). With a remote cluster, the dataset must be at the
   same path on the workers (or use the procedural maps).
-* The parent process alone writes ``OUT/maps/...`` (MovingAI ``.map`` +
-  ``.map.scen``) and ``OUT/results.sqlite`` (WAL mode, one transaction per
-  case), as each case finishes.
+* The parent process alone writes ``OUT/results.sqlite`` (WAL mode, one
+  transaction per case), as each case finishes, and, with
+  ``export_maps=True`` only, ``OUT/maps/...`` (MovingAI ``.map`` +
+  ``.map.scen``; 735 MB for the full run, read by nothing in a run: the
+  report rebuilds the few maps it draws from the dataset, recorded in the
+  ``map_source`` meta row; ``rmbcore prepare`` writes them all for
+  ``bench_rmb``).
 * Resumable: a rerun skips every case whose rows are all in the database, so
   after Ctrl-C, a killed worker or a crash nothing finished is recomputed or
   lost. The ``protocol`` meta row holds the run's settings; resuming with other
@@ -163,6 +167,7 @@ class Case:
     diagonal: str = "no_corner_cut"
     split: str = "train"
     seed: int = 0
+    export_map: bool = True
 
     @property
     def map_id(self) -> str:
@@ -171,7 +176,12 @@ class Case:
 
 @dataclass
 class CaseResult:
-    """What a worker sends back: the database rows and the map, bit-packed."""
+    """What a worker sends back: the database rows and, when the map is exported, the map bit-packed.
+
+    ``packed_grid`` is empty when the case did not ask for the map
+    (:attr:`Case.export_map` false): a run that exports nothing does not pack,
+    pickle and send 10-25 kB per map for nothing.
+    """
 
     map_id: str
     rows: list[dict[str, Any]]
@@ -183,6 +193,8 @@ class CaseResult:
     optimal_cost: float | None
 
     def prepared(self) -> PreparedMap:
+        if not self.packed_grid:
+            raise ValueError(f"{self.map_id}: the case was run without its map (export_map=False)")
         bits = np.unpackbits(np.frombuffer(self.packed_grid, np.uint8), count=self.shape[0] * self.shape[1])
         grid = bits.reshape(self.shape).astype(bool)
         size, family, index = self.map_id.split("/")
@@ -213,8 +225,9 @@ def run_case(case: Case) -> CaseResult:
             "expanded": r.expanded, "generated": r.generated, "checked": r.checked, "time_s": r.time_s,
             "optimal_cost": optimal,
         })
+    packed = np.packbits(prepared.grid).tobytes() if case.export_map else b""
     return CaseResult(
-        prepared.map_id, rows, np.packbits(prepared.grid).tobytes(), (prepared.grid.shape[0], prepared.grid.shape[1]),
+        prepared.map_id, rows, packed, (prepared.grid.shape[0], prepared.grid.shape[1]),
         prepared.start, prepared.goal, prepared.direction, optimal,
     )
 
@@ -485,6 +498,7 @@ def plan_cases(
     diagonal: str,
     split: str,
     seed: int,
+    export_maps: bool = True,
 ) -> list[Case]:
     """Every case of a run: ``maps_per_family`` first maps (all if ``None``) per family and size."""
     cases: list[Case] = []
@@ -492,7 +506,8 @@ def plan_cases(
         for family in families:
             count = map_count(source, family, size, split)
             wanted = count if maps_per_family is None else min(maps_per_family, count)
-            cases.extend(Case(source, family, size, i, configs, diagonal, split, seed) for i in range(wanted))
+            cases.extend(Case(source, family, size, i, configs, diagonal, split, seed, export_maps)
+                         for i in range(wanted))
     return cases
 
 
@@ -683,13 +698,14 @@ def run_experiment(
     scheduler: str | None = None,
     executor: cf.Executor | None = None,
     progress: bool | None = None,
+    export_maps: bool = False,
 ) -> RunSummary:
     """Run (or resume) the experiment into ``out_dir``.
 
     Parameters
     ----------
     out_dir : path
-        Output folder: ``results.sqlite`` and ``maps/<size>/<family>/<index:04d>.map``.
+        Output folder: ``results.sqlite`` (and ``maps/...`` with ``export_maps``).
     dataset : path or None
         The ``motion_planning_datasets`` folder; ``None`` uses the procedural
         generators (seeded by ``seed``).
@@ -710,6 +726,13 @@ def run_experiment(
         Use this executor (not shut down here) instead of making one.
     progress : bool, optional
         Show a tqdm bar on stderr; default: only when stderr is a terminal.
+    export_maps : bool
+        Also write every planned map and its query as MovingAI
+        ``OUT/maps/<size>/<family>/<index:04d>.map`` + ``.map.scen`` (A*
+        optimal length), as ``rmbcore prepare`` does. Off by default: nothing
+        in a run or its report reads them (the report rebuilds the maps it
+        draws from the dataset), and the full run's maps are 735 MB. Maps of
+        cases a resumed run skips are not written.
 
     Returns
     -------
@@ -751,17 +774,21 @@ def run_experiment(
         # results of searches with full-precision sqrt 2 are not mixed in.
         "diagonal_step": "float32-sqrt2",
     }
-    cases = plan_cases(source, families, sizes, maps_per_family, configs, diagonal, split, seed)
+    cases = plan_cases(source, families, sizes, maps_per_family, configs, diagonal, split, seed, bool(export_maps))
+    # Where the report finds a map it draws when OUT/maps does not hold it (datasets.prepared_map's arguments).
+    map_source = {"source": source, "split": split, "seed": int(seed)}
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     with output_lock(out, "reproduce", protocol):
-        return _run_locked(out, protocol, cases, dataset_label, configs, workers, scheduler, executor, progress)
+        return _run_locked(out, protocol, cases, dataset_label, configs, workers, scheduler, executor, progress,
+                           map_source, bool(export_maps))
 
 
 def _run_locked(
     out: Path, protocol: dict[str, Any], cases: list[Case], dataset_label: str, configs: tuple[Config, ...],
     workers: int | None, scheduler: str | None, executor: Any, progress: bool | None,
+    map_source: dict[str, Any], export_maps: bool,
 ) -> RunSummary:
     db_path = out / DB_NAME
     con = open_db(db_path)
@@ -776,6 +803,7 @@ def _run_locked(
             _set_meta(con, {
                 "dataset": dataset_label, "machine": machine_description(),
                 "versions": json.dumps(versions(), sort_keys=True),
+                "map_source": json.dumps(map_source, sort_keys=True),
                 **({} if "started_at" in meta else {"started_at": _now()}),
             })
         done = finished_maps(con, len(configs))
@@ -791,7 +819,8 @@ def _run_locked(
 
                 def save(result: CaseResult) -> None:
                     nonlocal ran
-                    write_prepared_map(result.prepared(), out, result.optimal_cost)
+                    if export_maps:
+                        write_prepared_map(result.prepared(), out, result.optimal_cost)
                     store_case(con, result)
                     ran += 1
 

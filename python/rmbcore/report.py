@@ -16,8 +16,10 @@ The folder is the experiment's on-disk contract (written by
   polyline length, in cells; NULL when no path was found), ``time_s`` (search
   wall time in seconds, measured in C++) and ``optimal_cost``; table ``meta``
   (protocol, dataset, machine, versions, started_at, finished_at).
-* ``OUT/maps/<size>/<family>/<index:04d>.map`` (+ ``.scen``): the maps, which
-  Figs. 8 and 13 re-plan to draw the searched cells.
+* ``OUT/maps/<size>/<family>/<index:04d>.map`` (+ ``.scen``, written by
+  ``reproduce --export-maps``): the maps, which Figs. 8 and 13 re-plan to draw
+  the searched cells; without them, the maps drawn are rebuilt from the
+  dataset named by the ``map_source`` meta row.
 
 :func:`write_report` writes ``OUT/report.md``, ``OUT/tables/<name>.md`` and
 ``.csv`` and ``OUT/figures/<name>.png``. The paper's numbers come from one data
@@ -359,7 +361,8 @@ def _meta_block(results: Results) -> list[str]:
 def write_report(out_dir: str | os.PathLike[str]) -> Path:
     """Write ``OUT/report.md`` with every table (``OUT/tables``) and figure (``OUT/figures``).
 
-    Reads ``OUT/results.sqlite`` read-only and the maps under ``OUT/maps``
+    Reads ``OUT/results.sqlite`` read-only and the maps under ``OUT/maps``,
+    or rebuilds them from the run's dataset when they were not exported
     (Figs. 8 and 13 re-plan them to draw the searched cells). A database
     with missing configurations, sizes or maps yields a report of what is
     there that lists what is missing.

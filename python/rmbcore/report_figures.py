@@ -1,11 +1,15 @@
 """The report's figures: Figs. 8-14 of the paper, ours beside the paper's (matplotlib, Agg, PNG).
 
 Figs. 8 and 13 re-plan stored queries on the maps under ``OUT/maps`` to draw
-the searched cells; a re-plan that disagrees with the database is noted.
+the searched cells; a re-plan that disagrees with the database is noted. A
+map that is not exported there (``rmbcore reproduce`` writes none without
+``--export-maps``) is rebuilt from the dataset the run recorded in its
+``map_source`` meta row (:func:`map_available`).
 """
 
 from __future__ import annotations
 
+import json
 import math
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
@@ -13,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from .datasets import FAMILIES, SIZES, map_path_for
+from .datasets import FAMILIES, SIZES, map_path_for, prepared_map
 from .report_data import (
     ALGORITHM_LABELS,
     FAMILY_ABBREVIATIONS,
@@ -44,10 +48,29 @@ def _new_figure(width: float, height: float, top_in: float = 0.75, bottom_in: fl
     return figure
 
 
+def _map_source(results: Results) -> dict[str, Any] | None:
+    """The run's ``map_source`` meta row (the arguments of ``prepared_map``) when its maps can be rebuilt."""
+    try:
+        recorded = json.loads(results.meta.get("map_source", "null"))
+    except json.JSONDecodeError:
+        return None
+    if not isinstance(recorded, dict) or not {"source", "split", "seed"} <= set(recorded):
+        return None
+    source = recorded["source"]
+    if source is not None and not Path(str(source)).is_dir():
+        return None  # the dataset is not here (another machine, moved)
+    return recorded
+
+
+def map_available(results: Results, map_id: str) -> bool:
+    """Whether the map ``map_id`` can be drawn: its ``OUT/maps`` file exists, or the run's dataset is here."""
+    return map_path_for(results.out_dir, map_id).is_file() or _map_source(results) is not None
+
+
 def _pick_map(results: Results, size: str, configs: Sequence[str], family: str | None = None) -> str | None:
     """A typical map of ``size``: the one with the median search cells of ``configs[0]``.
 
-    Candidates are the maps that every config ran and whose map file exists,
+    Candidates are the maps that every config ran and that can be drawn (:func:`map_available`),
     of ``family`` when it has any (else of every family); ties go to the
     lowest map id. A typical map rather than the first shows what the tables
     average.
@@ -56,7 +79,7 @@ def _pick_map(results: Results, size: str, configs: Sequence[str], family: str |
     candidates = [m for m, rows in by_map.items()
                   if all(c in rows for c in configs) and rows[configs[0]]["size"] == size]
     of_family = [m for m in candidates if by_map[m][configs[0]]["family"] == family]
-    candidates = sorted(m for m in (of_family or candidates) if map_path_for(results.out_dir, m).is_file())
+    candidates = sorted(m for m in (of_family or candidates) if map_available(results, m))
     if not candidates:
         return None
     median = float(np.median([by_map[m][configs[0]]["expanded"] for m in candidates]))
@@ -75,10 +98,18 @@ class _Replanner:
         self._grids: dict[str, np.ndarray] = {}
 
     def grid(self, map_id: str) -> np.ndarray:
+        """The map's file under ``OUT/maps`` if there is one, else the map rebuilt from the run's dataset."""
         from .movingai import read_map
 
         if map_id not in self._grids:
-            self._grids[map_id] = read_map(map_path_for(self.results.out_dir, map_id))
+            path = map_path_for(self.results.out_dir, map_id)
+            recorded = None if path.is_file() else _map_source(self.results)
+            if recorded is None:
+                self._grids[map_id] = read_map(path)
+            else:
+                size, family, index = map_id.split("/")
+                self._grids[map_id] = prepared_map(recorded["source"], family, size, int(index),
+                                                   split=recorded["split"], seed=int(recorded["seed"])).grid
         return self._grids[map_id]
 
     def plan(self, row: Mapping[str, Any]) -> Any:
@@ -126,7 +157,8 @@ def figure_8(results: Results, replanner: _Replanner, path: Path) -> str | None:
         if map_id is not None:
             picked.append((size, map_id))
     if not picked:
-        return f"Fig. 8 needs the map files under {results.out_dir / 'maps'}; none were found for the RMB runs."
+        return (f"Fig. 8 needs the map files under {results.out_dir / 'maps'} or the run's dataset; neither was "
+                "found for the RMB runs.")
     figure = _new_figure(2.4 * len(configs), 2.4 * len(picked) + 0.6, top_in=0.9, bottom_in=0.1, left=0.02,
                          hspace=0.3, wspace=0.1)
     axes = figure.subplots(len(picked), len(configs), squeeze=False)
@@ -242,7 +274,7 @@ def figure_13(results: Results, replanner: _Replanner, path: Path) -> str | None
         if map_id:
             break
     if map_id is None:
-        return f"Fig. 13 needs the map files under {results.out_dir / 'maps'}; none were found."
+        return f"Fig. 13 needs the map files under {results.out_dir / 'maps'} or the run's dataset; neither was found."
     rows = _rows_by_map(results)[map_id]
     paper = paper_values()["fig_13"]["panels"]
     grid = replanner.grid(map_id)
