@@ -336,7 +336,7 @@ def test_disk_full_during_a_run_is_not_hidden_by_the_bookkeeping_after_it(tmp_pa
 
     monkeypatch.setattr(experiment, "write_prepared_map", write_map)
     monkeypatch.setattr(experiment, "_set_meta", set_meta)
-    assert main(_reproduce(tmp_path / "run", "astar")[3:]) == 3
+    assert main(_reproduce(tmp_path / "run", "astar")[3:] + ["--export-maps"]) == 3
     err = _one_line(capsys)
     assert "No space left on device: 'maps/261x261/mazes/0000.map'" in err and "database or disk" not in err
 
@@ -348,8 +348,9 @@ def test_a_real_file_size_limit_during_a_run_exits_three_in_one_line(tmp_path):
     def small_files() -> None:  # every file the run writes stops at 60 kB: a full disk, for this process
         resource.setrlimit(resource.RLIMIT_FSIZE, (60_000, 60_000))
 
-    run = subprocess.run(_reproduce(tmp_path / "run", "astar"), env=_env(), capture_output=True, text=True,
-                         timeout=120, preexec_fn=small_files)
+    # With the maps exported: a 261 x 261 .map file (68 kB) passes the limit for sure.
+    run = subprocess.run(_reproduce(tmp_path / "run", "astar") + ["--export-maps"], env=_env(),
+                         capture_output=True, text=True, timeout=120, preexec_fn=small_files)
     assert run.returncode == 3, run.stderr
     [line] = run.stderr.strip().splitlines()
     assert line.startswith("rmbcore: out of resources: "), line

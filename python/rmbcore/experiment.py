@@ -7,7 +7,7 @@ prepared map's query, under one diagonal rule.
 * A *case* is one map with all configurations, planned by one
   :class:`rmbcore.Planner` so the search buffers are reused. Workers get the
   map's coordinates ``(source, family, size, index)``, never the grid, and
-  return the rows plus the packed grid.
+  return the rows (plus the packed grid when the maps are exported).
 * Cases are spread over a :class:`concurrent.futures.Executor`: a local
   :class:`~concurrent.futures.ProcessPoolExecutor` by default, or the executor
   of a Dask distributed cluster (``scheduler="tcp://HOST:PORT"``; the
