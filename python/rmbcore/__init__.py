@@ -25,6 +25,7 @@ from ._planning import (
     segment_free,
 )
 from .batch import plan_many
+from .costmap import Costmap, TraversalCosts, costmap, traversal_costs
 from .generators import generate
 from .geometry import cell_to_world, inflate, plan_world, world_to_cell
 from .maps import GridMap, from_occupancy_grid, load_map, save_map
@@ -46,7 +47,11 @@ __all__ = [
     "DIAGONAL_RULES",
     "HEURISTICS",
     "BlockedCellError",
+    "Costmap",
     "GridMap",
+    "TraversalCosts",
+    "costmap",
+    "traversal_costs",
     "cell_to_world",
     "from_occupancy_grid",
     "inflate",

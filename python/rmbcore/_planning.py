@@ -11,6 +11,15 @@ Conventions (the same everywhere in rmbcore):
 * A path is a ``(N, 2)`` int32 array of waypoints, start first and goal last.
   Its ``cost`` is the Euclidean length of the polyline through the waypoints,
   whatever cost the planner searched with.
+* ``costs`` (optional) gives each cell a traversal cost ``>= 1``: a move costs
+  its length (1 or sqrt 2) times the cost of the cell it enters; an RMB
+  motion-block move the sum of that over the cells its sweep passes. astar,
+  dijkstra and rmb minimise that (``PlanResult.weighted_cost``); bfs and dfs
+  ignore costs; jps refuses them (it needs uniform costs).
+
+Layering: map preparation (:mod:`rmbcore.inflation` for ``robot_radius``,
+:mod:`rmbcore.costmap` for costs) runs first and hands this module a grid and
+costs; nothing here calls back up into it.
 """
 
 from __future__ import annotations
@@ -23,59 +32,21 @@ from typing import Any
 import numpy as np
 
 from . import _core
+from ._grid import as_cell as _as_cell
+from ._grid import as_costs, as_grid
+from ._grid import check_cell as _check_cell
 from .errors import BlockedCellError, InvalidOptionError, OutOfGridError
+from .inflation import inflated_for_queries
+
+__all__ = [
+    "ALGORITHMS", "DIAGONAL_RULES", "HEURISTICS", "BlockedCellError", "InvalidOptionError", "OutOfGridError",
+    "PlanResult", "Planner", "as_costs", "as_grid", "make_options", "path_cost", "plan", "segment_free",
+]
 
 #: The planners of the registry, as the core defines it: ``name -> one-line description``.
 ALGORITHMS: dict[str, str] = dict(_core.ALGORITHMS)
 HEURISTICS: tuple[str, ...] = tuple(_core.HEURISTICS)
 DIAGONAL_RULES: tuple[str, ...] = tuple(_core.DIAGONAL_RULES)
-
-_NATIVE_DTYPES = (np.dtype(np.bool_), np.dtype(np.uint8), np.dtype(np.int8))
-
-
-def as_grid(grid: Any) -> np.ndarray:
-    """Return ``grid`` as a 2-D one-byte array the core can view without a copy.
-
-    bool, uint8 and int8 arrays with unit column stride are used as they are
-    (no copy); anything else numeric is converted with ``grid != 0`` (a copy).
-
-    >>> as_grid([[0, 2], [0, 0]]).tolist()
-    [[False, True], [False, False]]
-    """
-    array = np.asarray(grid)
-    if array.dtype == object or not (
-        np.issubdtype(array.dtype, np.number) or array.dtype == np.bool_
-    ):
-        raise TypeError(f"the grid must be a numeric or bool array, got dtype {array.dtype}")
-    if array.ndim != 2:
-        raise InvalidOptionError(f"the grid must be 2-D, got shape {array.shape}")
-    if array.shape[0] == 0 or array.shape[1] == 0:
-        raise InvalidOptionError(f"the grid is empty: shape {array.shape}")
-    if array.dtype in _NATIVE_DTYPES and array.strides[1] == 1 and array.strides[0] >= array.shape[1]:
-        return array
-    return np.ascontiguousarray(array != 0)
-
-
-def _as_cell(value: Any, what: str) -> tuple[int, int]:
-    try:
-        row, col = value
-    except (TypeError, ValueError):
-        raise TypeError(f"{what} must be a (row, col) pair, got {value!r}") from None
-    for v in (row, col):
-        if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, np.integer)):
-            if isinstance(v, (float, np.floating)) and float(v).is_integer():
-                continue
-            raise TypeError(f"{what} must be a (row, col) pair of integers, got {value!r}")
-    return int(row), int(col)
-
-
-def _check_cell(grid: np.ndarray, cell: tuple[int, int], what: str) -> None:
-    row, col = cell
-    if not (0 <= row < grid.shape[0] and 0 <= col < grid.shape[1]):
-        raise OutOfGridError(f"{what} {cell} is outside the grid of shape {grid.shape}")
-    if grid[row, col]:
-        raise BlockedCellError(f"{what} {cell} is an obstacle")
-
 
 # Validated options by their exact arguments (values and types): the same
 # options, planned with again and again, are validated once. Bounded, so odd
@@ -156,6 +127,10 @@ class PlanResult:
     examined by sweeps; ``time_s`` is the search's wall time measured in C++.
     ``expanded_cells`` is the ``(expanded, 2)`` array of expanded cells in
     expansion order when planned with ``record_expanded=True``, else ``None``.
+    ``weighted_cost`` is the cost the search minimised: the path's cost over
+    the cell costs when planned with ``costs`` (sum of move length x cost of
+    the cell entered), else the same as ``cost`` up to float rounding
+    (``math.inf`` when no path).
     """
 
     status: str
@@ -166,6 +141,7 @@ class PlanResult:
     checked: int
     time_s: float
     algorithm: str = ""
+    weighted_cost: float = math.inf
     expanded_cells: np.ndarray | None = field(default=None, repr=False, compare=False)
     options: dict[str, Any] = field(default_factory=dict, repr=False, compare=False)
 
@@ -201,6 +177,7 @@ class PlanResult:
             checked=int(raw.checked),
             time_s=float(raw.time_s),
             algorithm=options.algorithm,
+            weighted_cost=float(getattr(raw, "weighted_cost", raw.cost)) if status == "found" else math.inf,
             expanded_cells=raw.expanded_cells if options.record_expanded else None,
             options=_options_dict(options),
         )
@@ -248,8 +225,9 @@ def plan(
     weight: float = 1.0,
     record_expanded: bool = False,
     robot_radius: float = 0.0,
+    costs: Any = None,
 ) -> PlanResult:
-    """Plan a path on an occupancy grid.
+    """Plan a path on an occupancy grid, optionally over per-cell traversal costs.
 
     Parameters
     ----------
@@ -284,6 +262,18 @@ def plan(
         Grow obstacles by this radius first (:func:`rmbcore.inflate`): in
         cells for a plain array, in metres for a :class:`rmbcore.GridMap`. A
         start or goal within it raises :class:`rmbcore.geometry.InflatedCellError`.
+    costs : array-like, optional
+        Traversal cost of entering each cell, the grid's shape, every free
+        cell's cost a finite number ``>= 1`` (values at obstacle cells are
+        ignored, ``inf`` included). A move costs its length (1 or sqrt 2) times
+        the cost of the cell it enters; an RMB move the sum over the cells
+        its sweep passes. astar, dijkstra and rmb minimise that; the
+        Euclidean heuristic stays admissible because costs are >= 1, so
+        astar and dijkstra are optimal over the costs and weighted A* is
+        within ``weight`` of that optimum. bfs and dfs ignore costs; jps
+        refuses them. C-contiguous float32 is viewed without a copy; other
+        numeric dtypes (uint8, float64, ...) are converted (a copy). Make them
+        from a map with :func:`rmbcore.costmap` and :func:`rmbcore.traversal_costs`.
 
     Returns
     -------
@@ -295,9 +285,11 @@ def plan(
     OutOfGridError (an IndexError)
         ``start`` or ``goal`` is outside the grid.
     BlockedCellError (a ValueError)
-        ``start`` or ``goal`` is an obstacle.
+        ``start`` or ``goal`` is an obstacle (a lethal or inscribed cell of a
+        costmap's grid).
     InvalidOptionError (a ValueError), TypeError
-        A bad grid or option; the message names the value.
+        A bad grid, option or cost array; the message names the value (and,
+        for costs, the cell).
 
     Examples
     --------
@@ -308,10 +300,8 @@ def plan(
     >>> r.found, round(r.cost, 3), r.path[0].tolist(), r.path[-1].tolist()
     (True, 7.657, [2, 0], [2, 6])
     """
-    if robot_radius:  # inflation is opt-in; radius 0 adds no work here
-        from .geometry import inflated_for_planning
-
-        grid = inflated_for_planning(grid, robot_radius, start, goal)
+    if robot_radius:  # map preparation first; radius 0 adds no work here
+        grid = inflated_for_queries(grid, robot_radius, [("start", start), ("goal", goal)])
     array = as_grid(grid)
     options = make_options(
         algorithm=algorithm, n=n, alpha=alpha, heuristic=heuristic, diagonal=diagonal,
@@ -321,15 +311,20 @@ def plan(
     _check_cell(array, s, "start")
     _check_cell(array, g, "goal")
     # The native plan() reuses this thread's search buffers for the grid's size.
-    return PlanResult._from_raw(_core.plan(array, s, g, options), options)
+    if costs is None:
+        return PlanResult._from_raw(_core.plan(array, s, g, options), options)
+    weights = as_costs(costs, array)
+    return PlanResult._from_raw(_core.plan(array, s, g, options, weights), options)
 
 
 class Planner:
-    """Plans many queries on one grid, reusing its search buffers.
+    """Plans many queries on one grid (and optional cell costs), reusing its search buffers.
 
     A query then allocates nothing proportional to the grid: starting a search
     touches only a generation counter. The grid is viewed, not copied, when it
-    is bool/uint8/int8 and row-major; do not modify it while planning.
+    is bool/uint8/int8 and row-major, and so are ``costs`` when they are
+    row-major float32 (validated once, here, as :func:`plan` does); do not
+    modify either while planning.
 
     >>> import numpy as np
     >>> p = Planner(np.zeros((4, 4)))
@@ -337,9 +332,10 @@ class Planner:
     [3.0, 4.242641]
     """
 
-    def __init__(self, grid: Any) -> None:
+    def __init__(self, grid: Any, costs: Any = None) -> None:
         self.grid = as_grid(grid)
-        self._native = _core.Planner(self.grid)
+        self.costs = as_costs(costs, self.grid)
+        self._native = _core.Planner(self.grid) if self.costs is None else _core.Planner(self.grid, self.costs)
 
     @property
     def shape(self) -> tuple[int, int]:

@@ -18,8 +18,10 @@ from typing import Any
 import numpy as np
 
 from . import _core
-from ._planning import PlanResult, as_grid, make_options
+from ._grid import as_costs, as_grid
+from ._planning import PlanResult, make_options
 from .errors import BlockedCellError, InvalidOptionError, OutOfGridError
+from .inflation import inflated_for_queries
 
 __all__ = ["plan_many"]
 
@@ -60,7 +62,8 @@ def _check_queries(grid: np.ndarray, cells: np.ndarray, what: str) -> None:
 
 
 def plan_many(
-    grid: Any, starts: Any, goals: Any, *, threads: int = 0, robot_radius: float = 0.0, **options: Any
+    grid: Any, starts: Any, goals: Any, *, threads: int = 0, robot_radius: float = 0.0, costs: Any = None,
+    **options: Any,
 ) -> list[PlanResult]:
     """Plan many queries on one grid across threads.
 
@@ -77,6 +80,9 @@ def plan_many(
         As for :func:`rmbcore.plan`: the obstacles are grown once by this radius
         (metres for a GridMap, cells for an array) and every start and goal is
         checked against the grown grid.
+    costs : array-like, optional
+        Per-cell traversal costs, as for :func:`rmbcore.plan`; validated once
+        and shared by every query (float32 row-major is viewed, not copied).
     **options
         The planner options of :func:`rmbcore.plan` (``algorithm``, ``n``,
         ``alpha``, ``heuristic``, ``diagonal``, ``complete``, ``weight``,
@@ -119,8 +125,6 @@ def plan_many(
     if len(s) != len(g):
         raise InvalidOptionError(f"starts and goals differ in length: {len(s)} and {len(g)}")
     if robot_radius:
-        from .geometry import inflated_for_queries
-
         _check_queries(as_grid(grid), s, "start")
         _check_queries(as_grid(grid), g, "goal")
         labelled = [(f"query {i}: {what}", cell) for i in range(len(s)) for what, cell in
@@ -129,5 +133,9 @@ def plan_many(
     array = as_grid(grid)
     _check_queries(array, s, "start")
     _check_queries(array, g, "goal")
-    raws = _core.plan_many(array, s, g, opts, int(threads))
+    weights = as_costs(costs, array)
+    if weights is None:
+        raws = _core.plan_many(array, s, g, opts, int(threads))
+    else:
+        raws = _core.plan_many(array, s, g, opts, int(threads), weights)
     return [PlanResult._from_raw(raw, opts) for raw in raws]

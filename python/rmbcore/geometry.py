@@ -1,9 +1,9 @@
-"""Robot geometry and map coordinates: obstacle inflation, cell <-> world, planning in metres.
+"""Map coordinates: cell <-> world, and planning between world points in metres.
 
-The paper (Kabir et al.) plans for a point robot on a grid; a real robot has a
-size. :func:`inflate` grows every blocked cell by the robot's radius, as the
-lethal/inscribed part of a ROS costmap's inflation layer does, so that a path of
-free cell centres keeps the robot's disc off the obstacles' centres.
+Obstacle inflation for a robot's radius lives in :mod:`rmbcore.inflation`
+(map preparation, below planning) and is re-exported here. This module sits
+above planning: :func:`plan_world` converts poses to cells and calls
+:func:`rmbcore.plan`; nothing below calls back up into it.
 
 Coordinates
 -----------
@@ -27,181 +27,23 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from ._planning import PlanResult, _as_cell, _check_cell, as_grid, plan
-from .errors import BlockedCellError, InvalidOptionError, OutOfGridError
+from ._planning import PlanResult, plan
+from .errors import InvalidOptionError, OutOfGridError
+from .inflation import (  # noqa: F401  (map preparation, re-exported here where it used to live)
+    InflatedCellError,
+    distance_transform,
+    inflate,
+    inflated_for_queries,
+    nearest_obstacle_distance,
+)
 from .maps import GridMap
-
-
-class InflatedCellError(BlockedCellError):
-    """A start or goal is free on the map but within the robot's radius of an obstacle.
-
-    ``distance`` is the distance from the cell's centre to the nearest blocked
-    cell's centre (in the units the radius was given in), ``radius`` the
-    inflation radius.
-    """
-
-    def __init__(self, message: str, distance: float = math.nan, radius: float = math.nan) -> None:
-        super().__init__(message)
-        self.distance = distance
-        self.radius = radius
-
-
-def _radius(value: Any, what: str = "robot_radius") -> float:
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise TypeError(f"{what} must be a number, got {value!r}")
-    r = float(value)
-    if not math.isfinite(r) or r < 0:
-        raise InvalidOptionError(f"{what} must be a finite number >= 0, got {value!r}")
-    return r
-
-
-def disc_offsets(radius_cells: float) -> np.ndarray:
-    """``(dr, dc)`` offsets with ``dr**2 + dc**2 <= radius**2``: the cells a disc covers.
-
-    >>> disc_offsets(1).tolist()
-    [[-1, 0], [0, -1], [0, 0], [0, 1], [1, 0]]
-    """
-    k = int(math.floor(radius_cells + 1e-9))
-    d = np.arange(-k, k + 1)
-    dr, dc = np.meshgrid(d, d, indexing="ij")
-    inside = dr * dr + dc * dc <= radius_cells * radius_cells + 1e-9
-    return np.stack([dr[inside], dc[inside]], axis=1)
-
-
-def inflate(grid: Any, radius_m: float, resolution: float = 1.0) -> np.ndarray:
-    """Grow blocked cells by a disc of ``radius_m / resolution`` cells.
-
-    A cell is blocked in the result when its centre is within that Euclidean
-    distance of a blocked cell's centre (distance <= radius: touching counts).
-    The grid's edge is not an obstacle.
-
-    Parameters
-    ----------
-    grid : array-like or GridMap
-        Non-zero = blocked. For a :class:`~rmbcore.maps.GridMap` its
-        ``resolution`` is used and the ``resolution`` argument must be left at 1.
-    radius_m : float
-        Robot radius, in metres (or cells with ``resolution=1``).
-    resolution : float
-        Metres per cell.
-
-    Returns
-    -------
-    (H, W) bool array
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> g = np.zeros((5, 5), bool); g[2, 2] = True
-    >>> inflate(g, 1.0).astype(int)
-    array([[0, 0, 0, 0, 0],
-           [0, 0, 1, 0, 0],
-           [0, 1, 1, 1, 0],
-           [0, 0, 1, 0, 0],
-           [0, 0, 0, 0, 0]])
-    >>> int(inflate(g, 0.15, resolution=0.1).sum())     # 1.5 cells: the 3 x 3 block
-    9
-    """
-    if isinstance(grid, GridMap):
-        if resolution != 1.0:
-            raise InvalidOptionError(
-                f"inflate: a GridMap carries its resolution ({grid.resolution:g} m/cell); "
-                f"do not pass resolution={resolution!r}"
-            )
-        resolution = grid.resolution
-    blocked = as_grid(grid) != 0
-    r = _radius(radius_m, "radius_m")
-    res = _radius(resolution, "resolution")
-    if res == 0:
-        raise InvalidOptionError("resolution must be > 0 metres per cell, got 0")
-    radius_cells = r / res
-    if radius_cells < 1 - 1e-9 or not blocked.any():
-        return blocked.copy()
-    h, w = blocked.shape
-    k = int(math.floor(radius_cells + 1e-9))
-    # A disc is a stack of horizontal runs: row offset dr covers columns within
-    # half_width(dr). Each run is a sliding-window "any" done with a cumulative
-    # sum, so the cost is O((2k + 1) * H * W) rather than O(k^2 * H * W).
-    csum = np.zeros((h, w + 1), dtype=np.int32)
-    np.cumsum(blocked, axis=1, out=csum[:, 1:])
-    cols = np.arange(w)
-    runs: dict[int, np.ndarray] = {}
-    out = np.zeros_like(blocked)
-    for dr in range(-k, k + 1):
-        half = int(math.floor(math.sqrt(max(radius_cells * radius_cells - dr * dr, 0.0)) + 1e-9))
-        if half not in runs:
-            hi = np.minimum(cols + half + 1, w)
-            lo = np.maximum(cols - half, 0)
-            runs[half] = (csum[:, hi] - csum[:, lo]) > 0
-        run = runs[half]
-        # out[row] |= run[row + dr]: a blocked cell at row + dr reaches row.
-        if dr >= 0:
-            out[: h - dr] |= run[dr:]
-        else:
-            out[-dr:] |= run[: h + dr]
-    return out
-
-
-def nearest_obstacle_distance(grid: Any, cell: Sequence[int], limit: float) -> float:
-    """Distance (cells) from ``cell``'s centre to the nearest blocked cell's centre, or inf beyond ``limit``.
-
-    >>> import numpy as np
-    >>> g = np.zeros((5, 5), bool); g[0, 4] = True
-    >>> nearest_obstacle_distance(g, (3, 1), 10)
-    4.242640687119285
-    """
-    blocked = as_grid(grid)
-    r, c = int(cell[0]), int(cell[1])
-    k = int(math.ceil(limit))
-    window = blocked[max(r - k, 0) : r + k + 1, max(c - k, 0) : c + k + 1]
-    hits = np.argwhere(window)
-    if len(hits) == 0:
-        return math.inf
-    hits = hits + (max(r - k, 0) - r, max(c - k, 0) - c)
-    d = float(np.sqrt((hits.astype(np.float64) ** 2).sum(axis=1)).min())
-    return d if d <= limit else math.inf
 
 
 def inflated_for_planning(
     grid: Any, robot_radius: float, start: Sequence[int], goal: Sequence[int]
 ) -> np.ndarray:
-    """The grid :func:`rmbcore.plan` searches when given ``robot_radius``.
-
-    ``robot_radius`` is in metres for a :class:`~rmbcore.maps.GridMap` (its
-    resolution converts it), in cells for a plain array. Start and goal are
-    checked on the original grid first (outside / obstacle errors as usual),
-    then on the inflated one, where being blocked raises
-    :class:`InflatedCellError`.
-    """
+    """The grid :func:`rmbcore.plan` searches when given ``robot_radius`` (see :func:`inflated_for_queries`)."""
     return inflated_for_queries(grid, robot_radius, [("start", start), ("goal", goal)])
-
-
-def inflated_for_queries(
-    grid: Any, robot_radius: float, labelled_cells: Sequence[tuple[str, Sequence[int]]]
-) -> np.ndarray:
-    """Inflate ``grid`` once for many cells, checked as :func:`inflated_for_planning` checks its two.
-
-    ``labelled_cells`` are ``(label, cell)`` pairs; the label starts the error
-    message (``"start"``, ``"query 3: goal"``).
-    """
-    resolution = grid.resolution if isinstance(grid, GridMap) else 1.0
-    unit = "m" if isinstance(grid, GridMap) else "cells"
-    r = _radius(robot_radius)
-    base = as_grid(grid)
-    cells = [(what, _as_cell(c, what)) for what, c in labelled_cells]
-    for what, cell in cells:
-        _check_cell(base, cell, what)
-    inflated = inflate(base, r, resolution)
-    for what, cell in cells:
-        if inflated[cell]:
-            d = nearest_obstacle_distance(base, cell, r / resolution + 1) * resolution
-            raise InflatedCellError(
-                f"{what} {cell} is free, but within the robot radius {r:g} {unit} of an obstacle "
-                f"(nearest obstacle cell centre {d:.3g} {unit} away); move it or use a smaller radius",
-                distance=d,
-                radius=r,
-            )
-    return inflated
 
 
 # --------------------------------------------------------------------------------------------

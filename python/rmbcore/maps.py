@@ -78,6 +78,12 @@ class GridMap:
     unknown : (H, W) bool array or None
         Cells the source marks as unknown; already folded into ``occupancy``
         by the loader's ``unknown=`` policy.
+    occupancy_values : (H, W) int8 array or None
+        The source's ``nav_msgs/OccupancyGrid`` values in image order (``0..100``
+        percent, ``-1`` unknown) when it has them (ROS YAML in every mode,
+        :func:`from_occupancy_grid`): :func:`rmbcore.costmap` turns the
+        in-between values of ``scale`` and ``raw`` maps into costs, as nav2's
+        static layer does, instead of thresholding them away.
 
     ``np.asarray(gridmap)`` is the occupancy, so a GridMap can be passed to
     :func:`rmbcore.plan` directly (there ``robot_radius`` is then in metres).
@@ -95,6 +101,7 @@ class GridMap:
     origin: tuple[float, float, float] = (0.0, 0.0, 0.0)
     source: str | None = None
     unknown: np.ndarray | None = field(default=None)
+    occupancy_values: np.ndarray | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
         occ = np.asarray(self.occupancy)
@@ -119,6 +126,14 @@ class GridMap:
                     f"GridMap unknown mask has shape {unk.shape}, the occupancy has {occ.shape}"
                 )
             object.__setattr__(self, "unknown", unk)
+        if self.occupancy_values is not None:
+            values = np.asarray(self.occupancy_values)
+            if values.shape != occ.shape or not np.issubdtype(values.dtype, np.integer):
+                raise InvalidOptionError(
+                    f"GridMap occupancy_values must be integers of shape {occ.shape}, "
+                    f"got {values.dtype} of shape {values.shape}"
+                )
+            object.__setattr__(self, "occupancy_values", np.ascontiguousarray(values, dtype=np.int8))
         if self.source is not None:
             object.__setattr__(self, "source", str(self.source))
 
@@ -163,6 +178,96 @@ def _check_unknown_policy(unknown: Any) -> str:
     if unknown not in UNKNOWN_POLICIES:
         raise InvalidOptionError(f"unknown= must be one of {UNKNOWN_POLICIES}, got {unknown!r}")
     return str(unknown)
+
+
+#: nav2's costmap codes (nav2_costmap_2d ``cost_values.hpp``).
+FREE_SPACE, MAX_NON_OBSTACLE, INSCRIBED_INFLATED_OBSTACLE, LETHAL_OBSTACLE, NO_INFORMATION = 0, 252, 253, 254, 255
+
+
+class Costmap(GridMap):
+    """A nav2-style costmap: one uint8 code per cell, with the map's place in the world.
+
+    ``values`` holds nav2's codes: 0 free, 1..252 inflated (the higher, the
+    nearer an obstacle), 253 inscribed (the robot's centre there puts its
+    disc on an obstacle), 254 lethal (an obstacle), 255 unknown. It is a
+    :class:`GridMap` whose ``occupancy`` is ``values >= 253`` (inscribed,
+    lethal and unknown cells blocked) and whose ``unknown`` is ``values ==
+    255``, so anything that takes a GridMap takes a Costmap; to plan *over* the
+    costs use :func:`rmbcore.traversal_costs`. :func:`rmbcore.costmap` makes
+    one; ``inscribed_radius``, ``inflation_radius`` and ``cost_scaling_factor``
+    record how (``nan`` when unknown), in metres (per metre) when the map has
+    a resolution, in cells otherwise.
+
+    :func:`save_map` writes a Costmap as ROS map_server YAML in ``raw`` mode
+    with a PGM of the codes and an ``rmbcore_costmap`` key holding the
+    parameters; :func:`load_map` reads it back exactly. (ROS's own map_server
+    reads raw pixels above 100 as unknown, so ROS tools see lethal and
+    inscribed cells there as unknown; it is a costmap file, not an occupancy
+    map.)
+
+    >>> import numpy as np
+    >>> c = Costmap(np.array([[0, 128, 253], [254, 255, 0]], np.uint8), resolution=0.05)
+    >>> c.occupancy.astype(int).tolist(), c.unknown.astype(int).tolist()
+    ([[0, 0, 1], [1, 1, 0]], [[0, 0, 0], [0, 1, 0]])
+    """
+
+    def __init__(
+        self,
+        values: Any,
+        resolution: float = 1.0,
+        origin: tuple[float, float, float] = (0.0, 0.0, 0.0),
+        source: str | None = None,
+        *,
+        inscribed_radius: float = math.nan,
+        inflation_radius: float = math.nan,
+        cost_scaling_factor: float = math.nan,
+    ) -> None:
+        codes = np.asarray(values)
+        if codes.dtype == object or codes.dtype == np.bool_ or not np.issubdtype(codes.dtype, np.number):
+            raise InvalidOptionError(f"Costmap values must be uint8 codes 0..255, got dtype {codes.dtype}")
+        if codes.ndim != 2 or codes.size == 0:
+            raise InvalidOptionError(f"Costmap values must be a non-empty 2-D array, got shape {codes.shape}")
+        if codes.dtype != np.uint8:
+            bad = ~((codes >= 0) & (codes <= 255) & (codes == np.round(codes)))
+            if bad.any():
+                r, c = np.argwhere(bad)[0]
+                raise InvalidOptionError(
+                    f"Costmap values[{r}, {c}] is {codes[r, c]!r}, not a code 0..255"
+                )
+        codes = np.ascontiguousarray(codes, dtype=np.uint8)
+        codes.setflags(write=False)
+        GridMap.__init__(self, codes >= INSCRIBED_INFLATED_OBSTACLE, resolution, origin, source,
+                         codes == NO_INFORMATION)
+        object.__setattr__(self, "values", codes)
+        for name, v in (("inscribed_radius", inscribed_radius), ("inflation_radius", inflation_radius),
+                        ("cost_scaling_factor", cost_scaling_factor)):
+            if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)):
+                raise InvalidOptionError(f"Costmap {name} must be a number, got {v!r}")
+            object.__setattr__(self, name, float(v))
+
+    values: np.ndarray
+    inscribed_radius: float
+    inflation_radius: float
+    cost_scaling_factor: float
+
+    @property
+    def parameters(self) -> dict[str, float]:
+        """``inscribed_radius``, ``inflation_radius`` and ``cost_scaling_factor`` as a dict."""
+        return {
+            "inscribed_radius": self.inscribed_radius,
+            "inflation_radius": self.inflation_radius,
+            "cost_scaling_factor": self.cost_scaling_factor,
+        }
+
+    def __repr__(self) -> str:
+        where = f", source={self.source!r}" if self.source else ""
+        v = self.values
+        return (
+            f"Costmap(shape={self.shape}, resolution={self.resolution:g}, origin={self.origin}, "
+            f"lethal={int((v == LETHAL_OBSTACLE).sum())}, inscribed={int((v == INSCRIBED_INFLATED_OBSTACLE).sum())}, "
+            f"inflated={int(((v > 0) & (v <= MAX_NON_OBSTACLE)).sum())}, unknown={int((v == NO_INFORMATION).sum())}"
+            f"{where})"
+        )
 
 
 # --------------------------------------------------------------------------------------------
@@ -233,7 +338,7 @@ def from_occupancy_grid(
     occupancy = values >= threshold
     if policy == "blocked":
         occupancy |= unknown_mask
-    return GridMap(occupancy, resolution, tuple(origin), source, unknown_mask)  # type: ignore[arg-type]
+    return GridMap(occupancy, resolution, tuple(origin), source, unknown_mask, values)  # type: ignore[arg-type]
 
 
 def to_occupancy_grid(gridmap: GridMap) -> np.ndarray:
@@ -381,6 +486,8 @@ def write_image(gridmap: GridMap, path: str | os.PathLike[str]) -> None:
 # --------------------------------------------------------------------------------------------
 
 _ROS_KEYS = ("image", "resolution", "origin", "occupied_thresh", "free_thresh", "negate", "mode")
+_COSTMAP_KEY = "rmbcore_costmap"
+_COSTMAP_PARAMETERS = ("inscribed_radius", "inflation_radius", "cost_scaling_factor")
 
 
 def read_ros_yaml(
@@ -406,6 +513,10 @@ def read_ros_yaml(
     when 0..100, else -1 (``negate`` is not applied). A value ``>= threshold``
     is blocked and -1 follows the ``unknown`` policy, as in
     :func:`from_occupancy_grid`. Rows keep the image order (see the module notes).
+
+    A file with an ``rmbcore_costmap`` key (written by :func:`save_map` for a
+    :class:`Costmap`, ``mode: raw``) is read back as that Costmap: its pixels
+    are the cost codes (``unknown`` and ``threshold`` do not apply).
     """
     policy = _check_unknown_policy(unknown)
     meta = _read_ros_meta(path)
@@ -413,6 +524,9 @@ def read_ros_yaml(
     grey, alpha = _image_grey_alpha(image, meta["image"])
     if grey.ndim != 2 or grey.size == 0:
         raise MapFormatError(f"{path}: key 'image': the image {meta['image_text']!r} is empty")
+    if meta["costmap"] is not None:
+        return Costmap(np.rint(grey).astype(np.uint8), meta["resolution"], meta["origin"], str(path),
+                       **meta["costmap"])
     values = ros_pixels_to_occupancy(
         grey, alpha, mode=meta["mode"], negate=meta["negate"],
         occupied_thresh=meta["occupied_thresh"], free_thresh=meta["free_thresh"],
@@ -527,7 +641,19 @@ def _read_ros_meta(path: str | os.PathLike[str]) -> dict[str, Any]:
         raise key_error("mode", f"expected one of {', '.join(ROS_MODES)}, got {_short(mode)}")
     if mode.lower() == "scale" and occupied == free:
         raise key_error("free_thresh", f"scale mode needs free_thresh < occupied_thresh, both are {free!r}")
+    costmap = doc.get(_COSTMAP_KEY)
+    if costmap is not None:
+        if mode.lower() != "raw":
+            raise key_error(_COSTMAP_KEY, f"a costmap is stored in raw mode, the file says mode {mode!r}")
+        if not isinstance(costmap, dict) or set(costmap) - set(_COSTMAP_PARAMETERS):
+            raise key_error(_COSTMAP_KEY, f"expected a mapping of {', '.join(_COSTMAP_PARAMETERS)}, "
+                                          f"got {_short(costmap)}")
+        for name, value in costmap.items():
+            if value is not None and not _is_finite_number(value):
+                raise key_error(_COSTMAP_KEY, f"{name}: expected a number or null, got {_short(value)}")
+        costmap = {k: math.nan if costmap.get(k) is None else float(costmap[k]) for k in _COSTMAP_PARAMETERS}
     return {
+        "costmap": costmap,
         "image": image_path, "image_text": image, "resolution": resolution,
         "origin": tuple(float(v) for v in origin), "occupied_thresh": occupied, "free_thresh": free,
         "negate": bool(negate), "mode": mode.lower(),
@@ -558,9 +684,12 @@ def write_ros_yaml(gridmap: GridMap, path: str | os.PathLike[str], image_name: s
 
     yaml_path = Path(path)
     image_name = image_name or yaml_path.with_suffix(".pgm").name
-    pixels = np.where(gridmap.occupancy, _ROS_OCCUPIED, _ROS_FREE).astype(np.uint8)
-    if gridmap.unknown is not None:
-        pixels[gridmap.unknown] = _ROS_UNKNOWN
+    if isinstance(gridmap, Costmap):
+        pixels = gridmap.values.copy()
+    else:
+        pixels = np.where(gridmap.occupancy, _ROS_OCCUPIED, _ROS_FREE).astype(np.uint8)
+        if gridmap.unknown is not None:
+            pixels[gridmap.unknown] = _ROS_UNKNOWN
     from PIL import Image
 
     image_path = yaml_path.parent / image_name
@@ -574,6 +703,9 @@ def write_ros_yaml(gridmap: GridMap, path: str | os.PathLike[str], image_name: s
         "occupied_thresh": 0.65,
         "free_thresh": 0.196,
     }
+    if isinstance(gridmap, Costmap):
+        doc["mode"] = "raw"
+        doc[_COSTMAP_KEY] = {k: (None if math.isnan(v) else v) for k, v in gridmap.parameters.items()}
     yaml_path.write_text(yaml.safe_dump(doc, sort_keys=False, default_flow_style=None))
     return image_path
 
@@ -709,7 +841,8 @@ def save_map(
     """Write a map in the format its extension names; :func:`load_map` reads it back.
 
     ``.yaml``/``.yml``: ROS map_server YAML plus a PGM image beside it
-    (resolution, origin and unknown cells kept). ``.png``: black/white image,
+    (resolution, origin and unknown cells kept; a :class:`Costmap` is written
+    in raw mode with its codes, and only as YAML). ``.png``: black/white image,
     unknown cells transparent, resolution and origin in text chunks. ``.pgm``,
     ``.bmp``: plain black/white image. ``.map``: MovingAI; with
     ``scenarios`` (``(bucket, start, goal, optimal_length)`` tuples, ``(row,
@@ -723,6 +856,10 @@ def save_map(
     m = gridmap if isinstance(gridmap, GridMap) else GridMap(np.asarray(gridmap))
     p = Path(path)
     suffix = p.suffix.lower()
+    if isinstance(m, Costmap) and suffix not in (".yaml", ".yml"):
+        raise InvalidOptionError(
+            f"{path}: a Costmap is saved as ROS map YAML (raw mode PGM of its codes); use a .yaml path"
+        )
     if suffix in (".yaml", ".yml"):
         write_ros_yaml(m, p)
     elif suffix == ".map":

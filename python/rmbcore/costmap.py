@@ -1,0 +1,244 @@
+"""Costmaps the way ROS navigation makes them, and the traversal costs rmbcore plans over.
+
+A robot does not plan on black and white. nav2's static layer reads the map,
+its inflation layer gives every free cell near an obstacle a cost that decays
+with the distance ``d`` from the cell's centre to the nearest obstacle cell's
+centre, and its planners prefer paths that keep away from walls.
+:func:`costmap` computes that layer exactly (nav2_costmap_2d
+``InflationLayer::computeCost``), on the exact Euclidean distance transform of
+:mod:`rmbcore.inflation` (nav2 propagates distances cell by cell, which can be
+a little off the true nearest obstacle; this is exact):
+
+============================  ==============================================
+cell                          code (uint8)
+============================  ==============================================
+obstacle (``d = 0``)          254 lethal
+``0 < d <= inscribed``        253 inscribed
+``inscribed < d <= inflation`` ``floor(252 * exp(-k * (d - inscribed)))``
+                              with ``k = cost_scaling_factor`` (0..252)
+``d > inflation``             0 free (or the static layer's value)
+unknown                       255 (253 within the inscribed radius; any
+                              inflated code with ``inflate_unknown=True``)
+============================  ==============================================
+
+Radii are in metres and ``cost_scaling_factor`` per metre for a
+:class:`~rmbcore.maps.GridMap` (its resolution converts them), in cells (per
+cell) for a bare grid. The static layer: a GridMap read from ROS YAML in
+``scale`` or ``raw`` mode or from ``nav_msgs/OccupancyGrid`` data keeps its
+values 0..100; a free cell with value ``v`` gets ``floor(v * 254 / 100)``
+(nav2's ``StaticLayer::interpretValue`` with ``lethal_cost_threshold`` 100,
+``trinary_costmap`` false) and the inflation cost is the maximum of the two.
+The map's blocked cells (the loader's ``threshold``) are the lethal ones.
+
+:func:`traversal_costs` maps the codes to what the planner minimises, nav2
+Smac's ``cost_travel_multiplier`` rule: a free or inflated cell with code
+``c`` costs ``1 + cost_travel_multiplier * c / 252`` to enter; inscribed and
+lethal cells are blocked; unknown cells follow a policy. A move's cost is its
+length (1 or sqrt 2) times the cost of the cell it enters, so every cost is
+at least the Euclidean length and the heuristics stay admissible.
+
+>>> import numpy as np, rmbcore
+>>> grid = np.zeros((9, 9), bool); grid[4, 4] = True
+>>> cm = rmbcore.costmap(grid, inscribed_radius=1.0, inflation_radius=3.0, cost_scaling_factor=1.0)
+>>> cm.values[4].tolist()
+[0, 34, 92, 253, 254, 253, 92, 34, 0]
+>>> grid2, costs = rmbcore.traversal_costs(cm, cost_travel_multiplier=2.0)
+>>> grid2[4].astype(int).tolist(), costs[4, :3].astype(float).round(3).tolist()
+([0, 0, 0, 1, 1, 1, 0, 0, 0], [1.0, 1.27, 1.73])
+"""
+
+from __future__ import annotations
+
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from ._grid import as_grid
+from .errors import InvalidOptionError
+from .inflation import nonnegative, squared_distance_transform
+from .maps import (
+    INSCRIBED_INFLATED_OBSTACLE,
+    LETHAL_OBSTACLE,
+    MAX_NON_OBSTACLE,
+    NO_INFORMATION,
+    Costmap,
+    GridMap,
+)
+
+__all__ = ["Costmap", "TraversalCosts", "costmap", "inflation_cost", "traversal_costs"]
+
+UNKNOWN_COST_POLICIES = ("blocked", "free")
+_TOUCH = 1e-9  # distances within this of a radius count as on it (float rounding of d * resolution)
+
+
+def inflation_cost(distance: Any, inscribed_radius: float, cost_scaling_factor: float) -> np.ndarray:
+    """nav2's inflation code for a distance to the nearest obstacle (any units, the same for all three).
+
+    254 at distance 0, 253 up to ``inscribed_radius``, then
+    ``floor(252 * exp(-cost_scaling_factor * (distance - inscribed_radius)))``
+    (nav2 truncates to ``unsigned char``). The inflation radius cut-off is
+    :func:`costmap`'s.
+
+    >>> inflation_cost([0.0, 0.5, 1.0, 1.5, 3.0], 1.0, 2.0).tolist()
+    [254, 253, 253, 92, 4]
+    """
+    d = np.asarray(distance, dtype=np.float64)
+    decay = np.floor(MAX_NON_OBSTACLE * np.exp(-cost_scaling_factor * np.maximum(d - inscribed_radius, 0.0)))
+    # Touching counts (as in rmbcore.inflate): a cell at exactly the radius, up to rounding, is inside.
+    codes = np.where(d <= inscribed_radius + _TOUCH, INSCRIBED_INFLATED_OBSTACLE, decay)
+    return np.where(d == 0, LETHAL_OBSTACLE, codes).astype(np.uint8)
+
+
+def costmap(
+    gridmap_or_grid: Any,
+    *,
+    inscribed_radius: float = 0.0,
+    inflation_radius: float,
+    cost_scaling_factor: float,
+    inflate_unknown: bool = False,
+) -> Costmap:
+    """nav2's static + inflation layers of a map, as a :class:`~rmbcore.maps.Costmap` of uint8 codes.
+
+    Parameters
+    ----------
+    gridmap_or_grid : GridMap or array-like
+        The map. Blocked cells (non-zero, or a GridMap's ``occupancy``) that are
+        not unknown are lethal; a GridMap's ``unknown`` cells are 255 and are
+        no obstacles for inflation (as in nav2); its ``occupancy_values`` (ROS
+        ``scale``/``raw`` maps, OccupancyGrid data) are the static layer.
+    inscribed_radius : float
+        The robot's inscribed radius: cells whose centre is within it of an
+        obstacle cell's centre are 253. Metres for a GridMap, cells otherwise.
+    inflation_radius : float
+        Cells farther than this from every obstacle are not inflated (code 0).
+        ``>= inscribed_radius``; same units.
+    cost_scaling_factor : float
+        ``k >= 0`` of the decay ``252 * exp(-k * (d - inscribed_radius))``: per
+        metre for a GridMap, per cell otherwise (nav2's default is 10 per metre).
+    inflate_unknown : bool
+        nav2's ``inflate_unknown``: unknown cells take any inflation code
+        (default: only 253, so unknown stays unknown beyond the inscribed radius).
+
+    Returns
+    -------
+    Costmap
+        With the map's resolution and origin, and the parameters it was made with.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from rmbcore.maps import GridMap
+    >>> grid = np.zeros((1, 7), bool); grid[0, 0] = True
+    >>> m = GridMap(grid, resolution=0.1)
+    >>> costmap(m, inscribed_radius=0.1, inflation_radius=0.45, cost_scaling_factor=10).values.tolist()
+    [[254, 253, 92, 34, 12, 0, 0]]
+    """
+    inscribed = nonnegative(inscribed_radius, "inscribed_radius")
+    inflation = nonnegative(inflation_radius, "inflation_radius")
+    scaling = nonnegative(cost_scaling_factor, "cost_scaling_factor")
+    if inflation < inscribed:
+        raise InvalidOptionError(
+            f"inflation_radius ({inflation:g}) must be >= inscribed_radius ({inscribed:g})"
+        )
+    if isinstance(gridmap_or_grid, GridMap):
+        m = gridmap_or_grid
+        resolution, origin, source = m.resolution, m.origin, m.source
+        blocked = m.occupancy
+        unknown = m.unknown if m.unknown is not None else np.zeros(m.shape, bool)
+        static = m.occupancy_values
+    else:
+        blocked = as_grid(gridmap_or_grid) != 0
+        resolution, origin, source = 1.0, (0.0, 0.0, 0.0), None
+        unknown = np.zeros(blocked.shape, bool)
+        static = None
+    if isinstance(gridmap_or_grid, Costmap):
+        raise InvalidOptionError("costmap() takes an occupancy map; this is already a Costmap")
+    lethal = blocked & ~unknown
+    d = np.sqrt(squared_distance_transform(lethal)) * resolution  # metres (cells for a bare grid)
+    codes = inflation_cost(d, inscribed, scaling)
+    codes[d > inflation + _TOUCH] = 0
+    if static is not None:
+        scaled = np.floor(np.clip(static, 0, 100).astype(np.float64) * LETHAL_OBSTACLE / 100).astype(np.uint8)
+        scaled = np.minimum(scaled, MAX_NON_OBSTACLE)  # the map's threshold, not 100, decides lethal
+        np.maximum(codes, np.where(lethal | unknown, 0, scaled).astype(np.uint8), out=codes)
+    keep_unknown = unknown & (codes < (1 if inflate_unknown else INSCRIBED_INFLATED_OBSTACLE))
+    codes[keep_unknown] = NO_INFORMATION
+    codes[lethal] = LETHAL_OBSTACLE
+    return Costmap(
+        codes, resolution, origin, source,
+        inscribed_radius=inscribed, inflation_radius=inflation, cost_scaling_factor=scaling,
+    )
+
+
+class TraversalCosts(NamedTuple):
+    """What :func:`traversal_costs` returns: hand both to :func:`rmbcore.plan` (``plan(grid, s, g, costs=costs)``)."""
+
+    grid: np.ndarray
+    """(H, W) bool, True = blocked (lethal, inscribed, and unknown when the policy blocks it)."""
+    costs: np.ndarray
+    """(H, W) float32 cost of entering each cell, >= 1 (``1 + multiplier`` at blocked cells)."""
+
+
+def traversal_costs(
+    costmap: Any, *, cost_travel_multiplier: float = 2.0, unknown: Any = "blocked"
+) -> TraversalCosts:
+    """Turn nav2 costmap codes into the occupancy grid and float32 cell costs rmbcore plans with.
+
+    Parameters
+    ----------
+    costmap : Costmap or array-like of uint8 codes
+        0 free, 1..252 inflated, 253 inscribed, 254 lethal, 255 unknown.
+    cost_travel_multiplier : float
+        ``m >= 0``: a free or inflated cell with code ``c`` costs
+        ``1 + m * c / 252`` to enter (nav2 Smac's rule; its default is 2).
+        0 gives uniform costs of 1, the occupancy-only search.
+    unknown : "blocked", "free" or a code 0..252
+        What unknown (255) cells are: blocked (default), free (cost 1), or
+        traversable with the cost of that code.
+
+    Returns
+    -------
+    TraversalCosts
+        ``(grid, costs)``; inscribed and lethal cells are blocked in ``grid``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> codes = np.array([[0, 126, 252, 253, 254, 255]], np.uint8)
+    >>> grid, costs = traversal_costs(codes, unknown=126)
+    >>> grid.astype(int).tolist(), costs.tolist()
+    ([[0, 0, 0, 1, 1, 0]], [[1.0, 2.0, 3.0, 3.0, 3.0, 2.0]])
+    """
+    codes = costmap.values if isinstance(costmap, Costmap) else np.asarray(costmap)
+    if codes.dtype != np.uint8:
+        if codes.dtype == object or codes.dtype == np.bool_ or not np.issubdtype(codes.dtype, np.integer):
+            raise TypeError(f"costmap codes must be uint8 (0..255), got dtype {codes.dtype}")
+        bad = (codes < 0) | (codes > 255)
+        if bad.any():
+            r, c = np.argwhere(bad)[0]
+            raise InvalidOptionError(f"costmap[{r}, {c}] is {int(codes[r, c])}, not a code 0..255")
+        codes = codes.astype(np.uint8)
+    if codes.ndim != 2 or codes.size == 0:
+        raise InvalidOptionError(f"a costmap must be a non-empty 2-D array, got shape {codes.shape}")
+    multiplier = nonnegative(cost_travel_multiplier, "cost_travel_multiplier")
+    if isinstance(unknown, str):
+        if unknown not in UNKNOWN_COST_POLICIES:
+            raise InvalidOptionError(f"unknown= must be 'blocked', 'free' or a code 0..252, got {unknown!r}")
+        unknown_code = None if unknown == "blocked" else 0
+    elif isinstance(unknown, (bool, np.bool_)) or not isinstance(unknown, (int, np.integer)):
+        raise TypeError(f"unknown= must be 'blocked', 'free' or an integer code 0..252, got {unknown!r}")
+    elif not 0 <= unknown <= MAX_NON_OBSTACLE:
+        raise InvalidOptionError(f"unknown= as a code must be in 0..252, got {unknown}")
+    else:
+        unknown_code = int(unknown)
+    is_unknown = codes == NO_INFORMATION
+    grid = (codes == INSCRIBED_INFLATED_OBSTACLE) | (codes == LETHAL_OBSTACLE)
+    effective = np.minimum(codes, MAX_NON_OBSTACLE).astype(np.float32)
+    if unknown_code is None:
+        grid |= is_unknown
+    else:
+        effective[is_unknown] = unknown_code
+    if 1.0 + multiplier > float(np.finfo(np.float32).max):
+        raise InvalidOptionError(f"cost_travel_multiplier {cost_travel_multiplier!r} overflows float32 costs")
+    costs = (1.0 + (multiplier / MAX_NON_OBSTACLE) * effective.astype(np.float64)).astype(np.float32)
+    return TraversalCosts(np.ascontiguousarray(grid), costs)

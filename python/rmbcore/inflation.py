@@ -1,0 +1,270 @@
+"""Map preparation for a robot with a size: the exact Euclidean distance transform and obstacle inflation.
+
+The paper (Kabir et al.) plans for a point robot on a grid; a real robot has a
+size. :func:`inflate` grows every blocked cell by the robot's radius, as the
+lethal/inscribed part of a ROS costmap's inflation layer does, so that a path
+of free cell centres keeps the robot's disc off the obstacles' centres. The
+distance to the nearest obstacle comes from :func:`distance_transform`, exact
+(Felzenszwalb & Huttenlocher, "Distance Transforms of Sampled Functions",
+Theory of Computing 8, 2012) and linear in the number of cells whatever the
+radius; :mod:`rmbcore.costmap` builds nav2's cost decay on the same transform.
+
+This module sits below planning: it takes a grid and gives back a grid, and
+:func:`rmbcore.plan` (``robot_radius=``) calls it, never the other way round.
+Distances are centre to centre, in cells (metres only where a
+:class:`~rmbcore.maps.GridMap`'s resolution converts them).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from ._grid import as_cell, as_grid, check_cell
+from .errors import BlockedCellError, InvalidOptionError
+from .maps import GridMap
+
+__all__ = [
+    "InflatedCellError",
+    "distance_transform",
+    "inflate",
+    "inflated_for_queries",
+    "nearest_obstacle_distance",
+    "squared_distance_transform",
+]
+
+
+class InflatedCellError(BlockedCellError):
+    """A start or goal is free on the map but within the robot's radius of an obstacle.
+
+    ``distance`` is the distance from the cell's centre to the nearest blocked
+    cell's centre (in the units the radius was given in), ``radius`` the
+    inflation radius.
+    """
+
+    def __init__(self, message: str, distance: float = math.nan, radius: float = math.nan) -> None:
+        super().__init__(message)
+        self.distance = distance
+        self.radius = radius
+
+
+def nonnegative(value: Any, what: str) -> float:
+    """``value`` as a finite float >= 0; ``TypeError`` / ``InvalidOptionError`` naming ``what`` otherwise."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise TypeError(f"{what} must be a number, got {value!r}")
+    v = float(value)
+    if not math.isfinite(v) or v < 0:
+        raise InvalidOptionError(f"{what} must be a finite number >= 0, got {value!r}")
+    return v
+
+
+def _lower_envelope(f: np.ndarray) -> np.ndarray:
+    """``min_k (q - k)**2 + f[:, k]`` for every row and column ``q``: the 1-D squared transform of each row.
+
+    Felzenszwalb & Huttenlocher's lower envelope of parabolas, run on every
+    row at once: the loops go over columns and the arithmetic over rows, so
+    the Python work is linear in the number of columns.
+    """
+    h, w = f.shape
+    rows = np.arange(h)
+    v = np.zeros((h, w), np.int64)  # apex columns of the envelope's parabolas
+    z = np.empty((h, w + 1))  # their boundaries; parabola k owns [z[k], z[k + 1])
+    z[:, 0] = -np.inf
+    z[:, 1] = np.inf
+    k = np.zeros(h, np.int64)
+    fq2 = f + np.arange(w, dtype=np.float64) ** 2  # f[q] + q**2, used in every intersection
+
+    def intersection(sub: np.ndarray, q: int) -> np.ndarray:
+        apex = v[sub, k[sub]]
+        return (fq2[sub, q] - fq2[sub, apex]) / (2.0 * (q - apex))
+
+    for q in range(1, w):
+        s = intersection(rows, q)
+        pop = s <= z[rows, k]
+        while pop.any():
+            sub = rows[pop]
+            k[sub] -= 1
+            s_sub = intersection(sub, q)
+            s[sub] = s_sub
+            pop[sub] = s_sub <= z[sub, k[sub]]
+        k += 1
+        v[rows, k] = q
+        z[rows, k] = s
+        z[rows, k + 1] = np.inf
+    out = np.empty((h, w))
+    k[:] = 0
+    for q in range(w):
+        step = z[rows, k + 1] < q
+        while step.any():
+            k[step] += 1
+            step = z[rows, k + 1] < q
+        apex = v[rows, k]
+        out[:, q] = (q - apex) ** 2 + f[rows, apex]
+    return out
+
+
+def squared_distance_transform(blocked: Any) -> np.ndarray:
+    """Squared Euclidean distance (cells, centre to centre) from every cell to the nearest blocked cell.
+
+    Exact (integers, as float64); 0 on blocked cells; ``inf`` everywhere when
+    nothing is blocked. Linear in the number of cells.
+
+    >>> import numpy as np
+    >>> g = np.zeros((3, 4), bool); g[0, 0] = True
+    >>> squared_distance_transform(g).astype(int).tolist()
+    [[0, 1, 4, 9], [1, 2, 5, 10], [4, 5, 8, 13]]
+    """
+    b = as_grid(blocked) != 0
+    h, w = b.shape
+    if not b.any():
+        return np.full((h, w), np.inf)
+    if w > h:  # the envelope loops over columns: run it along the shorter side
+        return squared_distance_transform(b.T).T.copy()
+    # Pass 1, down each column: distance to the nearest blocked cell above or below.
+    index = np.arange(h)[:, None]
+    far = 2 * (h + w) + 2
+    above = np.maximum.accumulate(np.where(b, index, -far), axis=0)
+    below = np.minimum.accumulate(np.where(b, index, far)[::-1], axis=0)[::-1]
+    dy = np.minimum(index - above, below - index).astype(np.float64)
+    # A column without obstacles gets a value larger than any real squared
+    # distance, so its parabolas never win but the arithmetic stays finite.
+    f = np.where(dy >= far - h, float(far) ** 2, dy * dy)
+    # Pass 2, along each row: the lower envelope of parabolas.
+    return _lower_envelope(f)
+
+
+def distance_transform(blocked: Any) -> np.ndarray:
+    """Euclidean distance (cells) from every cell's centre to the nearest blocked cell's centre.
+
+    0 on blocked cells, ``inf`` everywhere when nothing is blocked; the grid's
+    edge is not an obstacle.
+
+    >>> import numpy as np
+    >>> g = np.zeros((3, 3), bool); g[1, 1] = True
+    >>> distance_transform(g).round(3).tolist()
+    [[1.414, 1.0, 1.414], [1.0, 0.0, 1.0], [1.414, 1.0, 1.414]]
+    """
+    return np.sqrt(squared_distance_transform(blocked))
+
+
+def _radius_in_cells(grid: Any, radius: Any, resolution: Any, what: str) -> tuple[float, float]:
+    """``(radius in cells, resolution)``: a GridMap's resolution converts metres; else ``resolution``."""
+    if isinstance(grid, GridMap):
+        if resolution != 1.0:
+            raise InvalidOptionError(
+                f"a GridMap carries its resolution ({grid.resolution:g} m/cell); "
+                f"do not pass resolution={resolution!r}"
+            )
+        resolution = grid.resolution
+    r = nonnegative(radius, what)
+    res = nonnegative(resolution, "resolution")
+    if res == 0:
+        raise InvalidOptionError("resolution must be > 0 metres per cell, got 0")
+    return r / res, res
+
+
+def inflate(grid: Any, radius_m: float, resolution: float = 1.0) -> np.ndarray:
+    """Grow blocked cells by a disc of ``radius_m / resolution`` cells.
+
+    A cell is blocked in the result when its centre is within that Euclidean
+    distance of a blocked cell's centre (distance <= radius: touching counts).
+    The grid's edge is not an obstacle. Any radius is allowed: one wider than
+    the grid blocks every cell when the grid has an obstacle. The cost is
+    linear in the grid's size whatever the radius (:func:`distance_transform`).
+
+    Parameters
+    ----------
+    grid : array-like or GridMap
+        Non-zero = blocked. For a :class:`~rmbcore.maps.GridMap` its
+        ``resolution`` is used and the ``resolution`` argument must be left at 1.
+    radius_m : float
+        Robot radius, in metres (or cells with ``resolution=1``).
+    resolution : float
+        Metres per cell.
+
+    Returns
+    -------
+    (H, W) bool array
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> g = np.zeros((5, 5), bool); g[2, 2] = True
+    >>> inflate(g, 1.0).astype(int)
+    array([[0, 0, 0, 0, 0],
+           [0, 0, 1, 0, 0],
+           [0, 1, 1, 1, 0],
+           [0, 0, 1, 0, 0],
+           [0, 0, 0, 0, 0]])
+    >>> int(inflate(g, 0.15, resolution=0.1).sum())     # 1.5 cells: the 3 x 3 block
+    9
+    """
+    radius_cells, _ = _radius_in_cells(grid, radius_m, resolution, "radius_m")
+    blocked = as_grid(grid) != 0
+    if radius_cells < 1 - 1e-9 or not blocked.any():
+        return blocked.copy()
+    return distance_transform(blocked) <= radius_cells + 1e-9
+
+
+def nearest_obstacle_distance(grid: Any, cell: Sequence[int], limit: float) -> float:
+    """Distance (cells) from ``cell``'s centre to the nearest blocked cell's centre, or inf beyond ``limit``.
+
+    >>> import numpy as np
+    >>> g = np.zeros((5, 5), bool); g[0, 4] = True
+    >>> nearest_obstacle_distance(g, (3, 1), 10)
+    4.242640687119285
+    """
+    blocked = as_grid(grid)
+    r, c = int(cell[0]), int(cell[1])
+    k = int(math.ceil(min(limit, blocked.shape[0] + blocked.shape[1])))
+    window = blocked[max(r - k, 0) : r + k + 1, max(c - k, 0) : c + k + 1]
+    hits = np.argwhere(window)
+    if len(hits) == 0:
+        return math.inf
+    hits = hits + (max(r - k, 0) - r, max(c - k, 0) - c)
+    d = float(np.sqrt((hits.astype(np.float64) ** 2).sum(axis=1)).min())
+    return d if d <= limit else math.inf
+
+
+def inflated_for_queries(
+    grid: Any, robot_radius: float, labelled_cells: Sequence[tuple[str, Sequence[int]]]
+) -> np.ndarray:
+    """Inflate ``grid`` by ``robot_radius`` once and check every labelled cell on both grids.
+
+    ``robot_radius`` is in metres for a :class:`~rmbcore.maps.GridMap` (its
+    resolution converts it), in cells for a plain array. ``labelled_cells``
+    are ``(label, cell)`` pairs; the label starts the error message
+    (``"start"``, ``"query 3: goal"``). Each cell is checked on the original
+    grid first (outside / obstacle errors as usual), then on the inflated one,
+    where being blocked raises :class:`InflatedCellError`.
+
+    >>> import numpy as np
+    >>> g = np.zeros((7, 7), bool); g[3, 3] = True
+    >>> int(inflated_for_queries(g, 2, [("start", (0, 0))]).sum())
+    13
+    >>> inflated_for_queries(g, 2, [("goal", (3, 5))])
+    Traceback (most recent call last):
+    ...
+    rmbcore.inflation.InflatedCellError: goal (3, 5) is free, but within the robot radius 2 cells of an obstacle (nearest obstacle cell centre 2 cells away); move it or use a smaller radius
+    """
+    unit = "m" if isinstance(grid, GridMap) else "cells"
+    r = nonnegative(robot_radius, "robot_radius")
+    radius_cells, resolution = _radius_in_cells(grid, r, 1.0, "robot_radius")
+    base = as_grid(grid)
+    cells = [(what, as_cell(c, what)) for what, c in labelled_cells]
+    for what, cell in cells:
+        check_cell(base, cell, what)
+    inflated = inflate(base, radius_cells)
+    for what, cell in cells:
+        if inflated[cell]:
+            d = nearest_obstacle_distance(base, cell, radius_cells + 1) * resolution
+            raise InflatedCellError(
+                f"{what} {cell} is free, but within the robot radius {r:g} {unit} of an obstacle "
+                f"(nearest obstacle cell centre {d:.3g} {unit} away); move it or use a smaller radius",
+                distance=d,
+                radius=r,
+            )
+    return inflated
