@@ -26,8 +26,12 @@ def spread(scenarios, count: int, offset: float = 0.0):
     return ordered[int(step * offset) :: step][:count]
 
 
-def grid_graph(grid: np.ndarray, diagonal: str):
-    """The 8-connected (or 4-connected) move graph of a grid as a scipy CSR matrix."""
+def grid_graph(grid: np.ndarray, diagonal: str, costs: np.ndarray | None = None):
+    """The 8-connected (or 4-connected) move graph of a grid as a scipy CSR matrix.
+
+    With ``costs`` (the grid's shape) a move's weight is its length (1 or
+    sqrt 2) times the cost of the cell it enters, computed in float64.
+    """
     from scipy.sparse import csr_matrix
 
     blocked = np.asarray(grid) != 0
@@ -46,19 +50,52 @@ def grid_graph(grid: np.ndarray, diagonal: str):
         dst = index[r0 + dr : r1 + dr, c0 + dc : c1 + dc][ok]
         rows.append(src)
         cols.append(dst)
-        weights.append(np.full(src.size, SQRT2 if dr and dc else 1.0))
+        length = SQRT2 if dr and dc else 1.0
+        if costs is None:
+            weights.append(np.full(src.size, length))
+        else:
+            entered = np.asarray(costs, dtype=np.float64)[r0 + dr : r1 + dr, c0 + dc : c1 + dc][ok]
+            weights.append(length * entered)
     return csr_matrix(
         (np.concatenate(weights), (np.concatenate(rows), np.concatenate(cols))), shape=(h * w, h * w)
     )
 
 
-def optimal_costs(grid: np.ndarray, start, diagonal: str) -> np.ndarray:
-    """Shortest path length from ``start`` to every cell (inf where unreachable), shape of the grid."""
+def optimal_costs(grid: np.ndarray, start, diagonal: str, costs: np.ndarray | None = None) -> np.ndarray:
+    """Shortest path length (weighted by ``costs`` when given) from ``start`` to every cell, inf where unreachable."""
     from scipy.sparse.csgraph import dijkstra
 
     g = np.asarray(grid)
-    dist = dijkstra(grid_graph(g, diagonal), indices=start[0] * g.shape[1] + start[1])
+    dist = dijkstra(grid_graph(g, diagonal, costs), indices=start[0] * g.shape[1] + start[1])
     return dist.reshape(g.shape)
+
+
+def weighted_path_cost(cells: np.ndarray, costs: np.ndarray) -> float:
+    """Cost of a chain of single moves: sum of move length x cost of the cell entered (float64)."""
+    cells = np.asarray(cells)
+    if len(cells) < 2:
+        return 0.0
+    steps = np.abs(np.diff(cells, axis=0)).sum(axis=1)
+    lengths = np.where(steps == 2, SQRT2, 1.0)
+    entered = np.asarray(costs, dtype=np.float64)[cells[1:, 0], cells[1:, 1]]
+    return float((lengths * entered).sum())
+
+
+def random_costs(rng: np.random.Generator, shape, kind: str = "mixed") -> np.ndarray:
+    """Random float32 cell costs >= 1: uniform noise, smooth hills, or plateaus of a few levels."""
+    h, w = shape
+    if kind == "noise":
+        return (1.0 + rng.random((h, w)) * rng.uniform(0.1, 9.0)).astype(np.float32)
+    if kind == "levels":
+        return rng.choice(np.array([1.0, 1.5, 3.0, 20.0]), size=(h, w)).astype(np.float32)
+    if kind == "hills":
+        rr, cc = np.mgrid[0:h, 0:w]
+        out = np.ones((h, w))
+        for _ in range(3):
+            r0, c0, s = rng.uniform(0, h), rng.uniform(0, w), rng.uniform(2, max(3, max(h, w) / 3))
+            out += rng.uniform(1, 10) * np.exp(-((rr - r0) ** 2 + (cc - c0) ** 2) / (2 * s * s))
+        return out.astype(np.float32)
+    return random_costs(rng, shape, ("noise", "levels", "hills")[int(rng.integers(0, 3))])
 
 
 def random_grid(rng: np.random.Generator, shape, density: float) -> np.ndarray:
