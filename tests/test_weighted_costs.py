@@ -238,7 +238,8 @@ def test_bad_cost_arrays_are_typed_errors_naming_the_value() -> None:
     with pytest.raises(InvalidOptionError, match=r"costs has shape \(20,\)"):
         plan(ok.ravel())
     for value, text in ((math.nan, "NaN"), (-2.0, r"-2\.0, below 1"), (0.5, r"0\.5, below 1"),
-                        (0.0, r"0\.0, below 1"), (math.inf, "inf, not finite"), (1e39, r"1e\+39, not finite in float32")):
+                        (0.0, r"0\.0, below 1"), (math.inf, "inf, not finite"),
+                        (1e39, r"1e\+39, not finite in float32")):
         bad = ok.astype(np.float64)
         bad[2, 3] = value
         with pytest.raises(InvalidOptionError, match=r"costs\[2, 3\] is " + text):

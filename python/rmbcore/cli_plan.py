@@ -4,12 +4,24 @@
                  --heuristic H --diagonal D --strict] [--robot-radius M] [--smooth]
                  [--plot out.png] [--json]
     rmbcore plan MAP.yaml --start-world X,Y --goal-world X,Y ...
+    rmbcore plan MAP --costmap [--robot-radius M] [--inflation-radius R]
+                 [--cost-scaling-factor K] [--cost-travel-multiplier C]
+                 [--compare-occupancy] [--plot out.png] ...
 
 MAP is anything :func:`rmbcore.load_map` reads (ROS YAML, PNG/PGM/BMP,
 MovingAI ``.map``, ``.npy``). Cells are ``row,col`` (row 0 is the top of the
 image); world poses are ``x,y`` in metres in the map frame. ``--robot-radius``
 is in metres (cells on maps without a resolution). Exit status: 0 a path was
 found, 1 none was (``no_path``, or ``not_found`` with ``--strict``), 2 bad input.
+
+``--costmap`` plans over a nav2-style costmap of the map (:func:`rmbcore.costmap`:
+``--robot-radius`` is the inscribed radius, ``--inflation-radius`` and
+``--cost-scaling-factor`` the inflation layer's, nav2's defaults 0.55 m and 10
+per metre; cells and per cell on maps without a resolution), with cell costs
+``1 + C * code / 252`` (:func:`rmbcore.traversal_costs`); a costmap file saved
+by :func:`rmbcore.save_map` is planned over as it is. ``--compare-occupancy``
+also plans without costs on the same inscribed-radius grid and prints and draws
+that path.
 """
 
 from __future__ import annotations
@@ -97,6 +109,17 @@ def register(subparsers: Any) -> None:
                        help="images: grey level below which a pixel is blocked (128); "
                             "ROS YAML: occupancy percent at or above which a cell is blocked (65)")
     robot.add_argument("--negate", action="store_true", help="images: white pixels are obstacles")
+    costs = p.add_argument_group("costmap (plan over nav2-style inflation costs)")
+    costs.add_argument("--costmap", action="store_true",
+                       help="plan over a costmap of the map (--robot-radius is its inscribed radius)")
+    costs.add_argument("--inflation-radius", type=float, default=None, metavar="R",
+                       help="inflation layer radius (metres; cells without a resolution); default 0.55")
+    costs.add_argument("--cost-scaling-factor", type=float, default=None, metavar="K",
+                       help="decay 252 * exp(-K * (d - inscribed)) (per metre; per cell); default 10")
+    costs.add_argument("--cost-travel-multiplier", type=float, default=None, metavar="C",
+                       help="cell cost 1 + C * code / 252 (nav2 Smac's cost_travel_multiplier); default 2")
+    costs.add_argument("--compare-occupancy", action="store_true",
+                       help="also plan on occupancy alone (same inscribed radius) and show that path")
     out = p.add_argument_group("output")
     out.add_argument("--smooth", action="store_true", help="shortcut the path's waypoints by line of sight")
     out.add_argument("--plot", metavar="OUT.png", help="draw the map, searched cells and path to this file")
@@ -151,20 +174,66 @@ def _endpoints(args: argparse.Namespace, gridmap: Any) -> tuple[tuple[int, int],
     return cells[0], cells[1]
 
 
+_COSTMAP_DEFAULTS = {"inflation_radius": 0.55, "cost_scaling_factor": 10.0, "cost_travel_multiplier": 2.0}
+
+
+def _costmap_for(args: argparse.Namespace, gridmap: Any) -> Any:
+    """The costmap to plan over, or None when planning on occupancy alone."""
+    from .costmap import costmap
+    from .maps import Costmap
+
+    inflation_options = ("inflation_radius", "cost_scaling_factor")
+    given = [name for name in inflation_options if getattr(args, name) is not None]
+    if isinstance(gridmap, Costmap):
+        if given or args.robot_radius:
+            option = "--" + (given[0] if given else "robot_radius").replace("_", "-")
+            raise InvalidOptionError(f"{option}: {args.map} is a costmap already; it is planned over as it is")
+        return gridmap
+    needs = given + (["cost_travel_multiplier"] if args.cost_travel_multiplier is not None else [])
+    needs += ["compare_occupancy"] if args.compare_occupancy else []
+    if not args.costmap:
+        if needs:
+            raise InvalidOptionError(f"--{needs[0].replace('_', '-')}: only with --costmap")
+        return None
+    if args.smooth:
+        raise InvalidOptionError("--smooth shortcuts by line of sight and ignores costs; not with --costmap")
+    values = {name: getattr(args, name) for name in inflation_options}
+    values = {k: (_COSTMAP_DEFAULTS[k] if v is None else v) for k, v in values.items()}
+    try:
+        return costmap(gridmap, inscribed_radius=args.robot_radius, **values)
+    except ValueError as exc:
+        raise InvalidOptionError(f"--costmap: {exc}") from None
+
+
 def run(args: argparse.Namespace) -> int:
     """Execute ``rmbcore plan``; return the exit status (0 found, 1 not)."""
     from . import maps
     from ._planning import plan
+    from .costmap import check_cells, traversal_costs
     from .geometry import cell_to_world, inflate
 
     kind = maps.map_format(args.map)
     gridmap = maps.load_map(args.map, **_map_options(args, kind))
     start, goal = _endpoints(args, gridmap)
-    result = plan(
-        gridmap, start, goal, algorithm=args.algorithm, n=args.n, alpha=args.alpha, heuristic=args.heuristic,
-        diagonal=args.diagonal, complete=not args.strict, robot_radius=args.robot_radius,
-        record_expanded=bool(args.plot),
+    options = dict(
+        algorithm=args.algorithm, n=args.n, alpha=args.alpha, heuristic=args.heuristic,
+        diagonal=args.diagonal, complete=not args.strict,
     )
+    cm = _costmap_for(args, gridmap)
+    args.costmap = cm is not None  # a costmap file is planned over too
+    occupancy_result = None
+    if cm is None:
+        result = plan(gridmap, start, goal, robot_radius=args.robot_radius, record_expanded=bool(args.plot),
+                      **options)
+    else:
+        multiplier = args.cost_travel_multiplier
+        if multiplier is None:
+            multiplier = _COSTMAP_DEFAULTS["cost_travel_multiplier"]
+        grid, costs = traversal_costs(cm, cost_travel_multiplier=multiplier, unknown=args.unknown or "blocked")
+        check_cells(cm, grid, [("start", start), ("goal", goal)])
+        result = plan(grid, start, goal, costs=costs, record_expanded=bool(args.plot), **options)
+        if args.compare_occupancy:
+            occupancy_result = plan(grid, start, goal, **options)
     raw_cost = result.cost
     if args.smooth and result.found:
         from .smooth import smooth
@@ -173,7 +242,7 @@ def run(args: argparse.Namespace) -> int:
         result = smooth(result, planned_on)
     metric = gridmap.resolution != 1.0 or gridmap.origin != (0.0, 0.0, 0.0)
     if args.plot:
-        _plot(gridmap, result, args, start, goal)
+        _plot(gridmap, result, args, start, goal, cm, occupancy_result)
     if args.json:
         doc: dict[str, Any] = {
             "map": str(args.map), "format": kind, "shape": list(gridmap.shape),
@@ -186,6 +255,14 @@ def run(args: argparse.Namespace) -> int:
             "expanded": result.expanded, "generated": result.generated, "checked": result.checked,
             "time_s": result.time_s, "algorithm": result.algorithm, "options": result.options,
             "robot_radius": args.robot_radius, "smoothed": bool(args.smooth),
+            "weighted_cost": result.weighted_cost if result.found else None,
+            "costmap": None if cm is None else cm.parameters,
+            "occupancy_only": None if occupancy_result is None else {
+                "status": occupancy_result.status,
+                "cost": occupancy_result.cost if occupancy_result.found else None,
+                "expanded": occupancy_result.expanded,
+                "path": occupancy_result.path.tolist(),
+            },
             "path": result.path.tolist(),
             "path_world": cell_to_world(gridmap, result.path).tolist() if len(result.path) else [],
             "plot": args.plot,
@@ -207,6 +284,13 @@ def run(args: argparse.Namespace) -> int:
             if args.smooth:
                 cost += f" (smoothed from {raw_cost:.3f}; {len(result.path)} waypoints)"
             lines.append(("cost", cost))
+            if cm is not None:
+                lines.append(("weighted cost", f"{result.weighted_cost:.3f} (over the costmap's cell costs)"))
+        if occupancy_result is not None:
+            text = occupancy_result.status
+            if occupancy_result.found:
+                text += f", cost {occupancy_result.cost:.3f} cells, {occupancy_result.expanded} expanded"
+            lines.append(("occupancy only", text))
         lines += [
             ("expanded", str(result.expanded)),
             ("time", f"{result.time_s * 1e3:.3f} ms"),
@@ -235,10 +319,15 @@ def _algorithm_line(result: Any, args: argparse.Namespace) -> str:
         parts.append(f"n={args.n} alpha={args.alpha:g}" + (" strict" if args.strict else ""))
     if args.robot_radius:
         parts.append(f"robot radius {args.robot_radius:g}")
+    if args.costmap:
+        parts.append("over a costmap")
     return ", ".join(parts)
 
 
-def _plot(gridmap: Any, result: Any, args: argparse.Namespace, start: Any, goal: Any) -> None:
+def _plot(
+    gridmap: Any, result: Any, args: argparse.Namespace, start: Any, goal: Any, cm: Any = None,
+    occupancy_result: Any = None,
+) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -252,8 +341,15 @@ def _plot(gridmap: Any, result: Any, args: argparse.Namespace, start: Any, goal:
         bits.append(f"robot radius {args.robot_radius:g}")
     if args.smooth:
         bits.append("smoothed")
-    inflated = inflate(gridmap, args.robot_radius) if args.robot_radius else None
-    ax = plot_result(gridmap, result, caption=", ".join(bits), inflated=inflated)
+    if cm is not None:
+        p = cm.parameters
+        bits.append(
+            f"costmap: inscribed {p['inscribed_radius']:g}, inflation {p['inflation_radius']:g}, "
+            f"scaling {p['cost_scaling_factor']:g}"
+        )
+    inflated = inflate(gridmap, args.robot_radius) if args.robot_radius and cm is None else None
+    ax = plot_result(gridmap, result, caption=", ".join(bits), inflated=inflated, costs=cm,
+                     compare=occupancy_result)
     try:
         ax.figure.savefig(args.plot, dpi=120, bbox_inches="tight")
     except (OSError, ValueError) as exc:

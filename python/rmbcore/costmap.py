@@ -53,8 +53,8 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from ._grid import as_grid
-from .errors import InvalidOptionError
+from ._grid import as_cell, as_grid
+from .errors import BlockedCellError, InvalidOptionError, OutOfGridError
 from .inflation import nonnegative, squared_distance_transform
 from .maps import (
     INSCRIBED_INFLATED_OBSTACLE,
@@ -65,7 +65,7 @@ from .maps import (
     GridMap,
 )
 
-__all__ = ["Costmap", "TraversalCosts", "costmap", "inflation_cost", "traversal_costs"]
+__all__ = ["Costmap", "TraversalCosts", "check_cells", "costmap", "inflation_cost", "traversal_costs"]
 
 UNKNOWN_COST_POLICIES = ("blocked", "free")
 _TOUCH = 1e-9  # distances within this of a radius count as on it (float rounding of d * resolution)
@@ -242,3 +242,33 @@ def traversal_costs(
         raise InvalidOptionError(f"cost_travel_multiplier {cost_travel_multiplier!r} overflows float32 costs")
     costs = (1.0 + (multiplier / MAX_NON_OBSTACLE) * effective.astype(np.float64)).astype(np.float32)
     return TraversalCosts(np.ascontiguousarray(grid), costs)
+
+
+_CODE_NAMES = {
+    INSCRIBED_INFLATED_OBSTACLE: "an inscribed cell (code 253: the robot there would touch an obstacle)",
+    LETHAL_OBSTACLE: "a lethal cell (code 254: an obstacle)",
+    NO_INFORMATION: "an unknown cell (code 255, blocked by the unknown policy)",
+}
+
+
+def check_cells(costmap: Any, grid: Any, labelled_cells: Any) -> None:
+    """Raise for a ``(label, cell)`` outside ``grid`` or blocked in it, naming the cell's costmap code.
+
+    ``grid`` is the one :func:`traversal_costs` returned for ``costmap``.
+
+    >>> import numpy as np
+    >>> cm = costmap(np.eye(3, dtype=bool), inscribed_radius=1, inflation_radius=1, cost_scaling_factor=1)
+    >>> check_cells(cm, traversal_costs(cm).grid, [("start", (0, 1))])
+    Traceback (most recent call last):
+    ...
+    rmbcore._core.BlockedCellError: start (0, 1) is on an inscribed cell (code 253: ...)
+    """
+    codes = costmap.values if isinstance(costmap, Costmap) else np.asarray(costmap)
+    blocked = np.asarray(grid)
+    for what, value in labelled_cells:
+        r, c = cell = as_cell(value, what)
+        if not (0 <= r < blocked.shape[0] and 0 <= c < blocked.shape[1]):
+            raise OutOfGridError(f"{what} {cell} is outside the grid of shape {blocked.shape}")
+        if blocked[r, c]:
+            name = _CODE_NAMES.get(int(codes[r, c]), f"a blocked cell (code {int(codes[r, c])})")
+            raise BlockedCellError(f"{what} {cell} is on {name}")

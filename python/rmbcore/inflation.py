@@ -248,7 +248,7 @@ def inflated_for_queries(
     >>> inflated_for_queries(g, 2, [("goal", (3, 5))])
     Traceback (most recent call last):
     ...
-    rmbcore.inflation.InflatedCellError: goal (3, 5) is free, but within the robot radius 2 cells of an obstacle (nearest obstacle cell centre 2 cells away); move it or use a smaller radius
+    rmbcore.inflation.InflatedCellError: goal (3, 5) is free, but within the robot radius 2 cells of an obstacle ...
     """
     unit = "m" if isinstance(grid, GridMap) else "cells"
     r = nonnegative(robot_radius, "robot_radius")

@@ -26,6 +26,9 @@ START_COLOUR = "green"
 GOAL_COLOUR = "blue"
 UNKNOWN_GREY = 0.78  # drawn between white (free) and black (blocked)
 INFLATION_COLOUR = "#c6d4ea"  # free on the map, but within the robot's radius of an obstacle
+COST_COLOURMAP = "YlGnBu"  # costmap codes 1..252: pale far from obstacles, dark blue next to them
+INSCRIBED_COLOUR = "#6a3d9a"  # costmap code 253: the robot's centre there puts it on an obstacle
+COMPARE_COLOUR = "#ff7f00"  # the occupancy-only path drawn beside a costmap plan
 
 
 def _metric(grid: Any) -> bool:
@@ -48,6 +51,9 @@ def plot_result(
     path_width: float | None = None,
     marker_size: float | None = None,
     inflated: Any = None,
+    costs: Any = None,
+    compare: Any = None,
+    compare_label: str = "occupancy only",
 ) -> Any:
     """Draw a map and, optionally, one plan on it; return the matplotlib Axes.
 
@@ -75,6 +81,13 @@ def plot_result(
     inflated : (H, W) bool array, optional
         The grid the plan searched after inflation (:func:`rmbcore.inflate`);
         cells it blocks beyond the map's own obstacles are tinted.
+    costs : Costmap or (H, W) uint8 array of nav2 codes, optional
+        Drawn as a colour layer under the path, as RViz draws a costmap:
+        inflated codes 1..252 on a pale-to-dark ramp (with a colour bar),
+        inscribed (253) purple, lethal (254) black, unknown (255) grey.
+    compare : PlanResult, optional
+        A second path drawn dashed (e.g. the occupancy-only plan beside a
+        costmap plan), labelled ``compare_label``.
 
     Returns
     -------
@@ -123,7 +136,16 @@ def plot_result(
             raise ValueError(f"inflated has shape {inflated.shape}, the map {blocked.shape}")
         shade[inflated & (shade == 0)] = 3
         patches.append(Patch(facecolor=INFLATION_COLOUR, label="robot radius"))
-    cmap = ListedColormap([(1, 1, 1), (UNKNOWN_GREY,) * 3, (0, 0, 0), INFLATION_COLOUR])
+    codes = None
+    if costs is not None:
+        codes = np.asarray(getattr(costs, "values", costs))
+        if codes.shape != blocked.shape:
+            raise ValueError(f"costs has shape {codes.shape}, the map {blocked.shape}")
+        shade[codes == 253] = 4
+        shade[codes == 254] = 2
+        shade[codes == 255] = 1
+        patches.append(Patch(facecolor=INSCRIBED_COLOUR, label="inscribed (253)"))
+    cmap = ListedColormap([(1, 1, 1), (UNKNOWN_GREY,) * 3, (0, 0, 0), INFLATION_COLOUR, INSCRIBED_COLOUR])
     metric = _metric(grid)
     if metric:
         ox, oy, _ = grid.origin
@@ -143,7 +165,15 @@ def plot_result(
             c = np.asarray(cells).reshape(-1, 2)
             return c[:, 1], c[:, 0]
 
-    ax.imshow(shade, cmap=cmap, vmin=0, vmax=3, origin="upper", extent=extent, interpolation="nearest")
+    ax.imshow(shade, cmap=cmap, vmin=0, vmax=4, origin="upper", extent=extent, interpolation="nearest")
+    if codes is not None:
+        inflated_codes = np.ma.masked_where((codes == 0) | (codes > 252), codes)
+        layer = ax.imshow(inflated_codes, cmap=COST_COLOURMAP, vmin=1, vmax=252, origin="upper", extent=extent,
+                          interpolation="nearest")
+        # Below the legend, outside the axes on the right, so neither moves the map.
+        bar = ax.figure.colorbar(layer, cax=ax.inset_axes((1.04, 0.0, 0.035, 0.4)))
+        bar.set_label("costmap code", fontsize="small")
+        bar.ax.tick_params(labelsize="small")
     scale = 300.0 / max(h, w)  # points per cell, roughly, on a 7-inch figure
     line_width = path_width if path_width is not None else float(np.clip(scale * 0.6, 1.0, 3.0))
     marker = marker_size if marker_size is not None else float(np.clip(scale * 2.5, 5.0, 11.0))
@@ -154,6 +184,10 @@ def plot_result(
             x, y = to_xy(searched)
             ax.plot(x, y, "x", color=SEARCHED_COLOUR, markersize=float(np.clip(scale * 0.9, 1.5, 6.0)),
                     markeredgewidth=0.8, linestyle="none", label=f"searched cells ({len(searched)})")
+        if compare is not None and len(compare.path):
+            x, y = to_xy(compare.path)
+            label = f"{compare_label} ({compare.algorithm}, {_length_text(compare, grid, metric)})"
+            ax.plot(x, y, "--", color=COMPARE_COLOUR, linewidth=line_width, label=label, zorder=3)
         if len(result.path):
             x, y = to_xy(result.path)
             ax.plot(x, y, "-", color=PATH_COLOUR, linewidth=line_width, label="path", zorder=3)
@@ -166,10 +200,8 @@ def plot_result(
             name = result.algorithm + (f" (n={opts.get('n')})" if result.algorithm == "rmb" else "")
             if not result.found:
                 cost = "no path"
-            elif metric:
-                cost = f"cost {result.cost * grid.resolution:.2f} m"
             else:
-                cost = f"cost {result.cost:.2f}"
+                cost = "cost " + _length_text(result, grid, metric)
             title = f"{name}: {result.status}, {cost}, {result.expanded} searched cells"
         if legend:
             handles, _ = ax.get_legend_handles_labels()
@@ -185,3 +217,9 @@ def plot_result(
         ax.annotate(caption, xy=(0.0, 0.0), xycoords="axes fraction", xytext=(0, -36),
                     textcoords="offset points", va="top", fontsize="small")
     return ax
+
+
+def _length_text(result: Any, grid: Any, metric: bool) -> str:
+    if not result.found:
+        return "no path"
+    return f"{result.cost * grid.resolution:.2f} m" if metric else f"{result.cost:.2f}"
