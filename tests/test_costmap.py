@@ -313,3 +313,79 @@ def _package_imports(module: str) -> set[str]:
 def test_map_preparation_does_not_call_back_into_planning(module: str) -> None:
     imports = _package_imports(module)
     assert imports <= BELOW_PLANNING[module], (module, imports - BELOW_PLANNING[module])
+
+
+# ------------------------------------------------------------------ command line and pictures
+
+
+@pytest.fixture()
+def ros_map(tmp_path: Path) -> Path:
+    return rmbcore.maps.example_ros_map(tmp_path)
+
+
+def _run(capsys, *argv) -> tuple[int, str, str]:
+    code = main([str(a) for a in argv])
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+@pytest.mark.parametrize(
+    ("extra", "message"),
+    [
+        (["--inflation-radius", "0.5"], "--inflation-radius: only with --costmap"),
+        (["--cost-travel-multiplier", "3"], "--cost-travel-multiplier: only with --costmap"),
+        (["--compare-occupancy"], "--compare-occupancy: only with --costmap"),
+        (["--costmap", "--smooth"], "not with --costmap"),
+        (["--costmap", "--inflation-radius", "0.1", "--robot-radius", "0.2"],
+         "inflation_radius (0.1) must be >= inscribed_radius (0.2)"),
+        (["--costmap", "--cost-scaling-factor", "-3"], "cost_scaling_factor must be a finite number >= 0, got -3"),
+        (["--costmap", "--cost-travel-multiplier", "-1"], "cost_travel_multiplier"),
+    ],
+)
+def test_cli_costmap_bad_options_exit_2(capsys, ros_map: Path, extra: list[str], message: str) -> None:
+    code, out, err = _run(capsys, "plan", ros_map, "--start", "9,8", "--goal", "29,80", *extra)
+    assert code == 2 and out == ""
+    assert message in err and err.count("\n") == 1
+
+
+def test_cli_start_on_a_costmap_cell_names_its_code(capsys, ros_map: Path) -> None:
+    # Row 2 runs along the top wall (rows 0-1): within 0.15 m (3 cells) of it, so inscribed.
+    code, _, err = _run(capsys, "plan", ros_map, "--start", "3,8", "--goal", "29,80", "--costmap",
+                        "--robot-radius", "0.15")
+    assert code == 2 and "start (3, 8) is on an inscribed cell (code 253" in err
+    code, _, err = _run(capsys, "plan", ros_map, "--start", "9,8", "--goal", "0,0", "--costmap")
+    assert code == 2 and "goal (0, 0) is on a lethal cell (code 254" in err
+    code, _, err = _run(capsys, "plan", ros_map, "--start", "9,8", "--goal", "5,80", "--costmap")
+    assert code == 2 and "goal (5, 80) is on an unknown cell (code 255" in err
+
+
+def test_cli_costmap_file_is_planned_over_as_it_is(capsys, ros_map: Path, tmp_path: Path) -> None:
+    cm = costmap(load_map(ros_map), inscribed_radius=0.1, inflation_radius=0.5, cost_scaling_factor=5)
+    save_map(cm, tmp_path / "cm.yaml")
+    code, _, err = _run(capsys, "plan", tmp_path / "cm.yaml", "--start", "9,8", "--goal", "29,80",
+                        "--inflation-radius", "0.3")
+    assert code == 2 and "is a costmap already" in err
+
+
+def test_plot_draws_a_costmap_layer_and_a_comparison_path(tmp_path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from rmbcore.plot import plot_result
+
+    m = load_map(rmbcore.maps.example_ros_map(tmp_path))
+    cm = costmap(m, inscribed_radius=0.1, inflation_radius=0.5, cost_scaling_factor=5)
+    grid, _ = traversal_costs(cm)
+    occupancy_only = rmbcore.plan(grid, (9, 8), (29, 80), algorithm="astar")
+    ax = plot_result(m, occupancy_only, costs=cm, compare=occupancy_only)
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert any(label.startswith("occupancy only (astar") for label in labels)
+    assert "inscribed (253)" in labels
+    images = ax.get_images()
+    assert len(images) == 2 and images[1].get_array().mask[0, 0]  # free and lethal cells are not on the ramp
+    ax.figure.savefig(tmp_path / "c.png")
+    plt.close(ax.figure)
+    with pytest.raises(ValueError, match="costs has shape"):
+        plot_result(m, None, costs=np.zeros((2, 2), np.uint8))
