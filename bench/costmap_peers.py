@@ -283,12 +283,16 @@ def targets(planners: list[Planner], suites: list[str]) -> list[str]:
                 continue
             outs = [o for o in p.results[suite] if math.isfinite(o.optimum)]
             if outs and all(math.isfinite(o.cost) and o.cost <= o.optimum * (1 + 1e-6) + 1e-9 for o in outs):
-                optimal[p.name] = _median([o.seconds for o in p.results[suite]])
-        if optimal:
-            fastest = min(optimal, key=optimal.get)
-            ratio = _median([o.seconds for o in astar]) / optimal[fastest]
-            lines.append(f"| weighted astar median time <= 0.5 x fastest optimal weighted peer | {suite} | "
-                         f"{ratio:.3f} x {fastest} ({1e3 * optimal[fastest]:.3f} ms) | "
+                optimal[p.name] = (_median([o.seconds for o in p.results[suite]]), p.model)
+        for which, pool in (("own model", optimal),
+                            ("rmbcore's model (L x cost entered)",
+                             {k: v for k, v in optimal.items() if v[1] == "enter"})):
+            if not pool:
+                continue
+            fastest = min(pool, key=lambda k: pool[k][0])
+            ratio = _median([o.seconds for o in astar]) / pool[fastest][0]
+            lines.append(f"| weighted astar median time <= 0.5 x fastest optimal weighted peer ({which}) | "
+                         f"{suite} | {ratio:.3f} x {fastest} ({1e3 * pool[fastest][0]:.3f} ms) | "
                          f"{'yes' if ratio <= 0.5 else 'no'} |")
         rmb3 = by_name["rmbcore rmb n=3"].results[suite]
         expanded = sum(o.expanded for o in rmb3) / sum(o.expanded for o in astar)
