@@ -41,80 +41,74 @@ def _case(rng: np.random.Generator, max_side: int = 40):
     return grid, costs
 
 
-@pytest.mark.parametrize("diagonal", DIAGONALS)
-@pytest.mark.parametrize("algorithm", ["astar", "dijkstra"])
-def test_optimal_planners_match_the_weighted_oracle(algorithm: str, diagonal: str) -> None:
-    rng = np.random.default_rng({"astar": 10, "dijkstra": 20}[algorithm] + DIAGONALS.index(diagonal))
-    checked = unreachable = 0
-    for trial in range(110):
+def _queries(seed: int, maps: int, goals_per_map: int, diagonal: str):
+    """``(trial, grid, costs, planner, start, goal, optimum)`` on seeded random maps and cost grids."""
+    rng = np.random.default_rng(seed)
+    for trial in range(maps):
         grid, costs = _case(rng)
         start = random_free_cell(rng, grid)
         best = optimal_costs(grid, start, diagonal, costs)
         planner = rmbcore.Planner(grid, costs=costs)
-        for _ in range(2):
+        for _ in range(goals_per_map):
             goal = random_free_cell(rng, grid)
-            heuristic = ("euclidean", "octile")[trial % 2]
-            r = planner.plan(start, goal, algorithm=algorithm, diagonal=diagonal, heuristic=heuristic)
-            where = (trial, grid.shape, start, goal)
-            if math.isinf(best[goal]):
-                assert r.status == "no_path" and math.isinf(r.weighted_cost), where
-                unreachable += 1
-                continue
-            assert r.found, where
-            assert r.weighted_cost == pytest.approx(best[goal], rel=REL), where
-            cells = r.cells()
-            assert_legal_path(grid, cells, start, goal, diagonal)
-            # The path's own weighted cost, recomputed from its cells, is the reported one.
-            assert weighted_path_cost(cells, costs) == pytest.approx(r.weighted_cost, rel=REL), where
-            assert r.cost == pytest.approx(rmbcore.path_cost(r.path)), where  # cost stays the length
-            checked += 1
+            yield trial, grid, costs, planner, start, goal, float(best[goal])
+
+
+@pytest.mark.parametrize("diagonal", DIAGONALS)
+@pytest.mark.parametrize("algorithm", ["astar", "dijkstra"])
+def test_optimal_planners_match_the_weighted_oracle(algorithm: str, diagonal: str) -> None:
+    seed = {"astar": 10, "dijkstra": 20}[algorithm] + DIAGONALS.index(diagonal)
+    checked = unreachable = 0
+    for trial, grid, costs, planner, start, goal, best in _queries(seed, 110, 2, diagonal):
+        heuristic = ("euclidean", "octile")[trial % 2]
+        r = planner.plan(start, goal, algorithm=algorithm, diagonal=diagonal, heuristic=heuristic)
+        where = (trial, grid.shape, start, goal)
+        if math.isinf(best):
+            assert r.status == "no_path" and math.isinf(r.weighted_cost), where
+            unreachable += 1
+            continue
+        assert r.found, where
+        assert r.weighted_cost == pytest.approx(best, rel=REL), where
+        cells = r.cells()
+        assert_legal_path(grid, cells, start, goal, diagonal)
+        # The path's own weighted cost, recomputed from its cells, is the reported one.
+        assert weighted_path_cost(cells, costs) == pytest.approx(r.weighted_cost, rel=REL), where
+        assert r.cost == pytest.approx(rmbcore.path_cost(r.path)), where  # cost stays the length
+        checked += 1
     assert checked > 150 and unreachable > 0
 
 
 @pytest.mark.parametrize("diagonal", DIAGONALS)
 def test_weighted_astar_within_its_bound(diagonal: str) -> None:
-    rng = np.random.default_rng(30 + DIAGONALS.index(diagonal))
     checked = 0
-    for _ in range(60):
-        grid, costs = _case(rng)
-        start = random_free_cell(rng, grid)
-        best = optimal_costs(grid, start, diagonal, costs)
-        planner = rmbcore.Planner(grid, costs=costs)
-        goal = random_free_cell(rng, grid)
+    for _, _, _, planner, start, goal, best in _queries(30 + DIAGONALS.index(diagonal), 60, 1, diagonal):
         for weight in (1.0, 1.5, 2.0, 5.0):
             r = planner.plan(start, goal, algorithm="astar", weight=weight, diagonal=diagonal)
-            if math.isinf(best[goal]):
+            if math.isinf(best):
                 assert r.status == "no_path"
                 continue
             assert r.found
-            assert r.weighted_cost >= best[goal] * (1 - REL)
-            assert r.weighted_cost <= weight * best[goal] * (1 + REL)
+            assert best * (1 - REL) <= r.weighted_cost <= weight * best * (1 + REL)
             checked += 1
     assert checked > 150
 
 
 @pytest.mark.parametrize("diagonal", DIAGONALS)
 def test_rmb_over_costs_never_below_the_optimum_and_found_iff_reachable(diagonal: str) -> None:
-    rng = np.random.default_rng(40 + DIAGONALS.index(diagonal))
     checked = 0
-    for trial in range(70):
-        grid, costs = _case(rng)
-        start = random_free_cell(rng, grid)
-        best = optimal_costs(grid, start, diagonal, costs)
-        planner = rmbcore.Planner(grid, costs=costs)
-        goal = random_free_cell(rng, grid)
+    for trial, grid, costs, planner, start, goal, best in _queries(40 + DIAGONALS.index(diagonal), 70, 1, diagonal):
         for n in (1, 2, 3, 4, 6):
             r = planner.plan(start, goal, algorithm="rmb", n=n, diagonal=diagonal)
             where = (trial, grid.shape, start, goal, n)
-            if math.isinf(best[goal]):
+            if math.isinf(best):
                 assert r.status == "no_path", where
                 continue
             assert r.found, where
             cells = r.cells()
             assert_legal_path(grid, cells, start, goal, diagonal)
-            assert r.weighted_cost >= best[goal] * (1 - REL), where
+            assert r.weighted_cost >= best * (1 - REL), where
             # Any chain of legal moves costs at least the optimum, so this checks the path too.
-            assert weighted_path_cost(cells, costs) >= best[goal] * (1 - REL), where
+            assert weighted_path_cost(cells, costs) >= best * (1 - REL), where
             checked += 1
     assert checked > 200
 
