@@ -130,7 +130,8 @@ class PlanResult:
     ``weighted_cost`` is the cost the search minimised: the path's cost over
     the cell costs when planned with ``costs`` (sum of move length x cost of
     the cell entered), else the same as ``cost`` up to float rounding
-    (``math.inf`` when no path).
+    (``math.inf`` when no path). ``weighted`` says whether the search ran
+    over a cost array.
     """
 
     status: str
@@ -142,6 +143,7 @@ class PlanResult:
     time_s: float
     algorithm: str = ""
     weighted_cost: float = math.inf
+    weighted: bool = False
     expanded_cells: np.ndarray | None = field(default=None, repr=False, compare=False)
     options: dict[str, Any] = field(default_factory=dict, repr=False, compare=False)
 
@@ -162,7 +164,7 @@ class PlanResult:
         return _core.densify(self.path) if len(self.path) else np.zeros((0, 2), np.int32)
 
     @classmethod
-    def _from_raw(cls, raw: Any, options: _core.Options) -> PlanResult:
+    def _from_raw(cls, raw: Any, options: _core.Options, weighted: bool = False) -> PlanResult:
         status = raw.status
         # Filled in directly rather than through the frozen dataclass __init__
         # (one object.__setattr__ per field): this is on every query's path and
@@ -178,6 +180,7 @@ class PlanResult:
             time_s=float(raw.time_s),
             algorithm=options.algorithm,
             weighted_cost=float(getattr(raw, "weighted_cost", raw.cost)) if status == "found" else math.inf,
+            weighted=weighted,
             expanded_cells=raw.expanded_cells if options.record_expanded else None,
             options=_options_dict(options),
         )
@@ -314,7 +317,7 @@ def plan(
     if costs is None:
         return PlanResult._from_raw(_core.plan(array, s, g, options), options)
     weights = as_costs(costs, array)
-    return PlanResult._from_raw(_core.plan(array, s, g, options, weights), options)
+    return PlanResult._from_raw(_core.plan(array, s, g, options, weights), options, True)
 
 
 class Planner:
@@ -347,7 +350,7 @@ class Planner:
         s, g = _as_cell(start, "start"), _as_cell(goal, "goal")
         _check_cell(self.grid, s, "start")
         _check_cell(self.grid, g, "goal")
-        return PlanResult._from_raw(self._native.plan(s, g, opts), opts)
+        return PlanResult._from_raw(self._native.plan(s, g, opts), opts, self.costs is not None)
 
 
 def segment_free(grid: Any, a: Sequence[int], b: Sequence[int], diagonal: str = "no_corner_cut") -> bool:

@@ -138,4 +138,4 @@ def plan_many(
         raws = _core.plan_many(array, s, g, opts, int(threads))
     else:
         raws = _core.plan_many(array, s, g, opts, int(threads), weights)
-    return [PlanResult._from_raw(raw, opts) for raw in raws]
+    return [PlanResult._from_raw(raw, opts, weights is not None) for raw in raws]

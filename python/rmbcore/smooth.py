@@ -17,6 +17,7 @@ input path). Waypoints are cell indices; lengths are in cells.
 from __future__ import annotations
 
 import dataclasses
+import math
 from typing import Any
 
 import numpy as np
@@ -65,7 +66,10 @@ def smooth(path: Any, grid: Any, diagonal: str | None = None) -> Any:
         if not path.found or len(path.path) < 3:
             return path
         shorter = smooth(path.path, grid, rule)
-        return dataclasses.replace(path, path=shorter, cost=path_cost(shorter))
+        # Shortcuts ignore cell costs: a plan over costs no longer knows its weighted cost.
+        length = path_cost(shorter)
+        return dataclasses.replace(path, path=shorter, cost=length,
+                                   weighted_cost=math.nan if path.weighted else length)
     rule = diagonal or "no_corner_cut"
     if rule not in DIAGONAL_RULES:
         raise InvalidOptionError(f"unknown diagonal rule {rule!r}; expected one of {DIAGONAL_RULES}")
