@@ -70,39 +70,38 @@ def _lower_envelope(f: np.ndarray) -> np.ndarray:
     """
     h, w = f.shape
     rows = np.arange(h)
-    v = np.zeros((h, w), np.int64)  # apex columns of the envelope's parabolas
-    z = np.empty((h, w + 1))  # their boundaries; parabola k owns [z[k], z[k + 1])
-    z[:, 0] = -np.inf
-    z[:, 1] = np.inf
+    # Flat arrays with per-row offsets: one gather per step instead of 2-D fancy indexing.
+    vb, zb = rows * w, rows * (w + 1)
+    v = np.zeros(h * w, np.int64)  # apex columns of each row's envelope parabolas
+    z = np.empty(h * (w + 1))  # their boundaries; parabola k owns [z[k], z[k + 1])
+    z[zb] = -np.inf
+    z[zb + 1] = np.inf
     k = np.zeros(h, np.int64)
-    fq2 = f + np.arange(w, dtype=np.float64) ** 2  # f[q] + q**2, used in every intersection
-
-    def intersection(sub: np.ndarray, q: int) -> np.ndarray:
-        apex = v[sub, k[sub]]
-        return (fq2[sub, q] - fq2[sub, apex]) / (2.0 * (q - apex))
-
+    fq2 = (f + np.arange(w, dtype=np.float64) ** 2).ravel()  # f[q] + q**2, in every intersection
     for q in range(1, w):
-        s = intersection(rows, q)
-        pop = s <= z[rows, k]
-        while pop.any():
-            sub = rows[pop]
+        apex = v[vb + k]
+        s = (fq2[vb + q] - fq2[vb + apex]) / (2.0 * (q - apex))
+        sub = np.flatnonzero(s <= z[zb + k])
+        while len(sub):  # pop the parabolas the new one hides, in the rows that have such
             k[sub] -= 1
-            s_sub = intersection(sub, q)
+            apex = v[vb[sub] + k[sub]]
+            s_sub = (fq2[vb[sub] + q] - fq2[vb[sub] + apex]) / (2.0 * (q - apex))
             s[sub] = s_sub
-            pop[sub] = s_sub <= z[sub, k[sub]]
+            sub = sub[s_sub <= z[zb[sub] + k[sub]]]
         k += 1
-        v[rows, k] = q
-        z[rows, k] = s
-        z[rows, k + 1] = np.inf
+        v[vb + k] = q
+        z[zb + k] = s
+        z[zb + k + 1] = np.inf
     out = np.empty((h, w))
+    flat = f.ravel()
     k[:] = 0
     for q in range(w):
-        step = z[rows, k + 1] < q
-        while step.any():
-            k[step] += 1
-            step = z[rows, k + 1] < q
-        apex = v[rows, k]
-        out[:, q] = (q - apex) ** 2 + f[rows, apex]
+        sub = np.flatnonzero(z[zb + k + 1] < q)
+        while len(sub):
+            k[sub] += 1
+            sub = sub[z[zb[sub] + k[sub] + 1] < q]
+        apex = v[vb + k]
+        out[:, q] = (q - apex) ** 2 + flat[vb + apex]
     return out
 
 
