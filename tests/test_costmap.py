@@ -292,7 +292,7 @@ BELOW_PLANNING = {
     "_grid": {"_core", "errors"},
     "inflation": {"_core", "errors", "_grid", "maps", "movingai"},
     "costmap": {"_core", "errors", "_grid", "maps", "movingai", "inflation"},
-    "maps": {"_core", "errors", "movingai"},
+    "maps": {"_core", "errors", "_grid", "movingai"},
     "_planning": {"_core", "errors", "_grid", "maps", "movingai", "inflation"},
 }
 

@@ -14,6 +14,7 @@ ignored).
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
@@ -22,6 +23,26 @@ from .errors import BlockedCellError, InvalidOptionError, OutOfGridError
 
 _NATIVE_DTYPES = (np.dtype(np.bool_), np.dtype(np.uint8), np.dtype(np.int8))
 _FLOAT32_MAX = float(np.finfo(np.float32).max)
+
+
+def number_text(value: Any) -> str:
+    """A value for an error message: ``repr`` of a float (``1e+301``), never hundreds of digits.
+
+    >>> number_text(2**63), number_text(10**400), number_text(1e301), number_text("no")
+    ('9.22337e+18', 'an integer of 400+ digits', '1e+301', "'no'")
+    """
+    if isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_)):
+        if abs(int(value)) < 10**15:
+            return str(int(value))
+        try:
+            return f"{float(value):g}"
+        except OverflowError:
+            digits = int(math.log10(2) * (abs(int(value)).bit_length() - 1)) + 1
+            return f"an integer of {digits}+ digits"
+    if isinstance(value, (float, np.floating)):
+        return repr(float(value))
+    text = repr(value)
+    return text if len(text) <= 80 else text[:77] + "..."
 
 
 def as_grid(grid: Any) -> np.ndarray:
@@ -33,6 +54,9 @@ def as_grid(grid: Any) -> np.ndarray:
     >>> as_grid([[0, 2], [0, 0]]).tolist()
     [[False, True], [False, False]]
     """
+    if isinstance(grid, np.ma.MaskedArray):
+        # np.asarray would drop the mask and plan on whatever the masked cells hold.
+        raise TypeError("the grid is a masked array; fill it first (grid.filled(True) blocks the masked cells)")
     array = np.asarray(grid)
     if array.dtype == object or not (
         np.issubdtype(array.dtype, np.number) or array.dtype == np.bool_
