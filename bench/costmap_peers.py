@@ -277,23 +277,26 @@ def targets(planners: list[Planner], suites: list[str]) -> list[str]:
     for suite in suites:
         astar = by_name["rmbcore astar"].results[suite]
         # "Optimal" peers: those whose every path in this suite was optimal under their own model.
-        optimal = {}
+        optimal, same_model = {}, {}
         for p in planners:
             if p.name.startswith("rmbcore"):
                 continue
             outs = [o for o in p.results[suite] if math.isfinite(o.optimum)]
+            worst = max((o.cost / o.optimum for o in outs if o.optimum > 0), default=math.nan)
+            entry = (_median([o.seconds for o in p.results[suite]]), worst)
             if outs and all(math.isfinite(o.cost) and o.cost <= o.optimum * (1 + 1e-6) + 1e-9 for o in outs):
-                optimal[p.name] = (_median([o.seconds for o in p.results[suite]]), p.model)
-        for which, pool in (("own model", optimal),
-                            ("rmbcore's model (L x cost entered)",
-                             {k: v for k, v in optimal.items() if v[1] == "enter"})):
+                optimal[p.name] = entry
+            if p.model == "enter":
+                same_model[p.name] = entry
+        for which, pool in (("optimal under its own model", optimal),
+                            ("on rmbcore's cost model, L x cost entered", same_model)):
             if not pool:
                 continue
             fastest = min(pool, key=lambda k: pool[k][0])
             ratio = _median([o.seconds for o in astar]) / pool[fastest][0]
-            lines.append(f"| weighted astar median time <= 0.5 x fastest optimal weighted peer ({which}) | "
-                         f"{suite} | {ratio:.3f} x {fastest} ({1e3 * pool[fastest][0]:.3f} ms) | "
-                         f"{'yes' if ratio <= 0.5 else 'no'} |")
+            lines.append(f"| weighted astar median time <= 0.5 x fastest weighted peer ({which}) | "
+                         f"{suite} | {ratio:.3f} x {fastest} ({1e3 * pool[fastest][0]:.3f} ms; its cost / optimum "
+                         f"max {pool[fastest][1]:.4f}) | {'yes' if ratio <= 0.5 else 'no'} |")
         rmb3 = by_name["rmbcore rmb n=3"].results[suite]
         expanded = sum(o.expanded for o in rmb3) / sum(o.expanded for o in astar)
         over = [o.weighted_cost / a.weighted_cost for o, a in zip(rmb3, astar)

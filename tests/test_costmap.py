@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 import rmbcore
+from oracle import weighted_path_cost
 from rmbcore import Costmap, GridMap, costmap, traversal_costs
 from rmbcore.cli import main
 from rmbcore.errors import BlockedCellError, InvalidOptionError
@@ -389,3 +390,27 @@ def test_plot_draws_a_costmap_layer_and_a_comparison_path(tmp_path: Path) -> Non
     plt.close(ax.figure)
     with pytest.raises(ValueError, match="costs has shape"):
         plot_result(m, None, costs=np.zeros((2, 2), np.uint8))
+
+
+def test_cli_costmap_json_matches_the_library(capsys, ros_map: Path, tmp_path: Path) -> None:
+    import json
+
+    code, out, err = _run(capsys, "plan", ros_map, "--start", "9,8", "--goal", "29,80", "--costmap",
+                          "--robot-radius", "0.15", "--inflation-radius", "0.6", "--cost-scaling-factor", "6",
+                          "--cost-travel-multiplier", "3", "--compare-occupancy", "--algorithm", "astar",
+                          "--plot", tmp_path / "p.png", "--json")
+    assert code == 0, err
+    doc = json.loads(out)
+    cm = costmap(load_map(ros_map), inscribed_radius=0.15, inflation_radius=0.6, cost_scaling_factor=6.0)
+    grid, costs = traversal_costs(cm, cost_travel_multiplier=3.0)
+    expected = rmbcore.plan(grid, (9, 8), (29, 80), algorithm="astar", costs=costs)
+    occupancy_only = rmbcore.plan(grid, (9, 8), (29, 80), algorithm="astar")
+    assert doc["weighted_cost"] == pytest.approx(expected.weighted_cost)
+    assert doc["path"] == expected.path.tolist() and doc["cost"] == pytest.approx(expected.cost)
+    assert doc["costmap"] == {"inscribed_radius": 0.15, "inflation_radius": 0.6, "cost_scaling_factor": 6.0}
+    assert doc["occupancy_only"]["path"] == occupancy_only.path.tolist()
+    assert doc["weighted_cost"] < doc["cost"] * (1 + 3.0)  # costs are at most 1 + multiplier
+    assert (tmp_path / "p.png").stat().st_size > 0
+    # The occupancy-only path is shorter; over the costs it is dearer.
+    assert occupancy_only.cost <= expected.cost
+    assert weighted_path_cost(occupancy_only.cells(), costs) >= expected.weighted_cost * (1 - 1e-6)
