@@ -356,10 +356,10 @@ def from_occupancy_grid(
     if values.ndim == 2 and values.shape != (height, width):
         raise InvalidOptionError(f"2-D occupancy data has shape {values.shape}, expected ({height}, {width})")
     values = values.reshape(height, width)
-    # The range check comes before the narrowing to int8: an int16 cast would wrap 65536 to 0 (free).
-    bad = (values < -1) | (values > 100)
-    if bad.any():
-        j, i = np.argwhere(bad)[0]
+    # Two reductions in the data's own dtype: before the narrowing to int8 (65536 cannot wrap
+    # to 0, free) and without temporary masks, so a 16 M-cell map from ROS is checked in place.
+    if values.min() < -1 or values.max() > 100:
+        j, i = np.argwhere((values < -1) | (values > 100))[0]
         raise InvalidOptionError(
             f"occupancy value {int(values[j, i])} at data index {j * width + i} (x {i}, y {j}) "
             "is not -1 or 0..100"
