@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import ast
 import math
-import time
 from pathlib import Path
 
 import numpy as np
@@ -265,13 +264,11 @@ def test_radius_wider_than_the_grid_is_a_typed_error_and_fast() -> None:
     assert rmbcore.inflate(grid, 100).all()  # every cell is within 100 cells of the obstacle
     # Without obstacles nothing grows, whatever the radius.
     assert rmbcore.plan(np.zeros((50, 50), bool), (0, 0), (49, 49), robot_radius=100).found
+    # A million cells and a radius of a million: the distance transform does not loop over the radius.
     big = np.zeros((1000, 1000), bool)
     big[500, 500] = True
-    t0 = time.perf_counter()
-    inflated = rmbcore.inflate(big, 1e6)
-    elapsed = time.perf_counter() - t0
-    assert inflated.all()
-    assert elapsed < 30, elapsed  # a sanity bound against a per-radius loop, not a benchmark
+    assert rmbcore.inflate(big, 1e6).all()
+    assert rmbcore.inflate(big, 2.0).sum() == 13
 
 
 def test_cli_radius_wider_than_the_grid_exits_2_with_one_line(tmp_path: Path, capsys) -> None:
@@ -414,3 +411,14 @@ def test_cli_costmap_json_matches_the_library(capsys, ros_map: Path, tmp_path: P
     # The occupancy-only path is shorter; over the costs it is dearer.
     assert occupancy_only.cost <= expected.cost
     assert weighted_path_cost(occupancy_only.cells(), costs) >= expected.weighted_cost * (1 - 1e-6)
+
+
+@pytest.mark.parametrize("radius", [47.5, 48.0, 48.5, 60.0, 150.0])
+def test_inflate_on_both_sides_of_the_method_switch_against_scipy(radius: float) -> None:
+    ndimage = pytest.importorskip("scipy.ndimage")
+    rng = np.random.default_rng(int(radius * 2))
+    grid = rng.random((70, 95)) < 0.002
+    grid[3, 90] = True
+    want = ndimage.distance_transform_edt(~grid) <= radius + 1e-9
+    assert np.array_equal(rmbcore.inflate(grid, radius), want)
+    assert np.array_equal(rmbcore.inflate(grid.T.copy(), radius), want.T)

@@ -171,8 +171,10 @@ def inflate(grid: Any, radius_m: float, resolution: float = 1.0) -> np.ndarray:
     A cell is blocked in the result when its centre is within that Euclidean
     distance of a blocked cell's centre (distance <= radius: touching counts).
     The grid's edge is not an obstacle. Any radius is allowed: one wider than
-    the grid blocks every cell when the grid has an obstacle. The cost is
-    linear in the grid's size whatever the radius (:func:`distance_transform`).
+    the grid blocks every cell when the grid has an obstacle. Small radii
+    (up to 48 cells) are swept as rows of the disc, larger ones threshold
+    :func:`distance_transform`, so the cost stays linear in the grid's size
+    whatever the radius; both are exact.
 
     Parameters
     ----------
@@ -205,7 +207,39 @@ def inflate(grid: Any, radius_m: float, resolution: float = 1.0) -> np.ndarray:
     blocked = as_grid(grid) != 0
     if radius_cells < 1 - 1e-9 or not blocked.any():
         return blocked.copy()
+    if radius_cells <= _RUNS_UP_TO:
+        return _inflate_by_runs(blocked, radius_cells)
     return distance_transform(blocked) <= radius_cells + 1e-9
+
+
+# Up to this radius (cells) a disc is cheaper as 2k + 1 row runs than a full distance
+# transform (bench/inflation.py: at 1000 x 1000 a run costs 3-5 ms, a transform 170-340 ms).
+_RUNS_UP_TO = 48
+
+
+def _inflate_by_runs(blocked: np.ndarray, radius_cells: float) -> np.ndarray:
+    """The disc as a stack of horizontal runs: row offset dr covers the columns within half_width(dr)."""
+    h, w = blocked.shape
+    k = min(int(math.floor(radius_cells + 1e-9)), h - 1)  # rows farther than the grid reach nothing
+    # Each run is a sliding-window "any" done with a cumulative sum: O((2k + 1) * H * W).
+    csum = np.zeros((h, w + 1), dtype=np.int32)
+    np.cumsum(blocked, axis=1, out=csum[:, 1:])
+    cols = np.arange(w)
+    runs: dict[int, np.ndarray] = {}
+    out = np.zeros_like(blocked)
+    for dr in range(-k, k + 1):
+        half = int(math.floor(math.sqrt(max(radius_cells * radius_cells - dr * dr, 0.0)) + 1e-9))
+        if half not in runs:
+            hi = np.minimum(cols + half + 1, w)
+            lo = np.maximum(cols - half, 0)
+            runs[half] = (csum[:, hi] - csum[:, lo]) > 0
+        run = runs[half]
+        # out[row] |= run[row + dr]: a blocked cell at row + dr reaches row.
+        if dr >= 0:
+            out[: h - dr] |= run[dr:]
+        else:
+            out[-dr:] |= run[: h + dr]
+    return out
 
 
 def nearest_obstacle_distance(grid: Any, cell: Sequence[int], limit: float) -> float:
