@@ -1,14 +1,15 @@
-"""Obstacle inflation: the exact distance transform of rmbcore.inflation against the run-based inflation it replaced.
+"""Obstacle inflation: rmbcore.inflate against the row-pass method it used alone before, and the distance transforms.
 
-The baseline is rmbcore's previous ``inflate`` (kept here, verbatim in
-substance): one sliding-window pass per disc row, so its cost grows with the
-radius, and a radius wider than the grid failed with "operands could not be
-broadcast". ``rmbcore.inflate`` keeps those row passes up to 48 cells (with
-the rows clamped to the grid) and beyond thresholds the exact Euclidean
-distance transform (Felzenszwalb & Huttenlocher), whose cost does not grow
-with the radius; the transform alone is timed too.
-scipy.ndimage.distance_transform_edt is shown as a reference. Both results are
-checked equal to scipy's before anything is timed. Best of ``--repeat`` runs.
+The baseline is the method of rmbcore's previous ``inflate``: one
+sliding-window pass per row of the disc, so its cost grows with the radius
+(it is kept in ``rmbcore.inflation``, now with its rows clamped to the grid;
+before, a radius wider than the grid failed with "operands could not be
+broadcast"). ``rmbcore.inflate`` uses those passes up to 48 cells and beyond
+thresholds the exact Euclidean distance transform (Felzenszwalb &
+Huttenlocher), whose cost does not grow with the radius; the transform alone
+is timed too, and scipy.ndimage.distance_transform_edt as a reference. Every
+result is checked equal to scipy's before anything is timed. Best of
+``--repeat`` runs.
 
     python bench/inflation.py                 # 1000 x 1000, 1 % obstacles, radii 2, 10, 48, 49, 100
 """
@@ -16,36 +17,13 @@ checked equal to scipy's before anything is timed. Best of ``--repeat`` runs.
 from __future__ import annotations
 
 import argparse
-import math
 import time
 
 import numpy as np
 
 import rmbcore
+from rmbcore.inflation import _inflate_by_runs as previous_inflate  # the old method, rows clamped to the grid
 from rmbcore.inflation import distance_transform
-
-
-def previous_inflate(blocked: np.ndarray, radius_cells: float) -> np.ndarray:
-    """rmbcore's inflation before the distance transform (per disc row, cumulative sums)."""
-    if radius_cells < 1 - 1e-9 or not blocked.any():
-        return blocked.copy()
-    h, w = blocked.shape
-    k = int(math.floor(radius_cells + 1e-9))
-    csum = np.zeros((h, w + 1), dtype=np.int32)
-    np.cumsum(blocked, axis=1, out=csum[:, 1:])
-    cols = np.arange(w)
-    runs: dict[int, np.ndarray] = {}
-    out = np.zeros_like(blocked)
-    for dr in range(-k, k + 1):
-        half = int(math.floor(math.sqrt(max(radius_cells * radius_cells - dr * dr, 0.0)) + 1e-9))
-        if half not in runs:
-            runs[half] = (csum[:, np.minimum(cols + half + 1, w)] - csum[:, np.maximum(cols - half, 0)]) > 0
-        run = runs[half]
-        if dr >= 0:
-            out[: h - dr] |= run[dr:]
-        else:
-            out[-dr:] |= run[: h + dr]
-    return out
 
 
 def best(fn, repeat: int) -> float:
