@@ -11,6 +11,15 @@ Conventions (the same everywhere in rmbcore):
 * A path is a ``(N, 2)`` int32 array of waypoints, start first and goal last.
   Its ``cost`` is the Euclidean length of the polyline through the waypoints,
   whatever cost the planner searched with.
+* ``costs`` (optional) gives each cell a traversal cost ``>= 1``: a move costs
+  its length (1 or sqrt 2) times the cost of the cell it enters; an RMB
+  motion-block move the sum of that over the cells its sweep passes. astar,
+  dijkstra and rmb minimise that (``PlanResult.weighted_cost``); bfs and dfs
+  ignore costs; jps refuses them (it needs uniform costs).
+
+Layering: map preparation (:mod:`rmbcore.inflation` for ``robot_radius``,
+:mod:`rmbcore.costmap` for costs) runs first and hands this module a grid and
+costs; nothing here calls back up into it.
 """
 
 from __future__ import annotations
@@ -23,7 +32,16 @@ from typing import Any
 import numpy as np
 
 from . import _core
+from ._grid import as_cell as _as_cell
+from ._grid import as_costs, as_grid, number_text
+from ._grid import check_cell as _check_cell
 from .errors import BlockedCellError, InvalidOptionError, OutOfGridError
+from .inflation import inflated_for_queries
+
+__all__ = [
+    "ALGORITHMS", "DIAGONAL_RULES", "HEURISTICS", "BlockedCellError", "InvalidOptionError", "OutOfGridError",
+    "PlanResult", "Planner", "as_costs", "as_grid", "make_options", "path_cost", "plan", "segment_free",
+]
 
 #: The planners of the registry, as the core defines it: ``name -> one-line description``.
 ALGORITHMS: dict[str, str] = dict(_core.ALGORITHMS)
@@ -32,56 +50,6 @@ DIAGONAL_RULES: tuple[str, ...] = tuple(_core.DIAGONAL_RULES)
 #: RMB's successor rules: ``"paper"`` (the paper's reading, SPEC section 3) and
 #: ``"openings"`` (beyond the paper: doors and corridors without the global fallback).
 SUCCESSOR_RULES: tuple[str, ...] = tuple(_core.SUCCESSOR_RULES)
-
-_NATIVE_DTYPES = (np.dtype(np.bool_), np.dtype(np.uint8), np.dtype(np.int8))
-
-
-def as_grid(grid: Any) -> np.ndarray:
-    """Return ``grid`` as a 2-D one-byte array the core can view without a copy.
-
-    bool, uint8 and int8 arrays with unit column stride are used as they are
-    (no copy); anything else numeric is converted with ``grid != 0`` (a copy).
-
-    >>> as_grid([[0, 2], [0, 0]]).tolist()
-    [[False, True], [False, False]]
-    """
-    if isinstance(grid, np.ma.MaskedArray):
-        # np.asarray would drop the mask and plan on whatever the masked cells hold.
-        raise TypeError("the grid is a masked array; fill it first (grid.filled(True) blocks the masked cells)")
-    array = np.asarray(grid)
-    if array.dtype == object or not (
-        np.issubdtype(array.dtype, np.number) or array.dtype == np.bool_
-    ):
-        raise TypeError(f"the grid must be a numeric or bool array, got dtype {array.dtype}")
-    if array.ndim != 2:
-        raise InvalidOptionError(f"the grid must be 2-D, got shape {array.shape}")
-    if array.shape[0] == 0 or array.shape[1] == 0:
-        raise InvalidOptionError(f"the grid is empty: shape {array.shape}")
-    if array.dtype in _NATIVE_DTYPES and array.strides[1] == 1 and array.strides[0] >= array.shape[1]:
-        return array
-    return np.ascontiguousarray(array != 0)
-
-
-def _as_cell(value: Any, what: str) -> tuple[int, int]:
-    try:
-        row, col = value
-    except (TypeError, ValueError):
-        raise TypeError(f"{what} must be a (row, col) pair, got {value!r}") from None
-    for v in (row, col):
-        if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, np.integer)):
-            if isinstance(v, (float, np.floating)) and float(v).is_integer():
-                continue
-            raise TypeError(f"{what} must be a (row, col) pair of integers, got {value!r}")
-    return int(row), int(col)
-
-
-def _check_cell(grid: np.ndarray, cell: tuple[int, int], what: str) -> None:
-    row, col = cell
-    if not (0 <= row < grid.shape[0] and 0 <= col < grid.shape[1]):
-        raise OutOfGridError(f"{what} {cell} is outside the grid of shape {grid.shape}")
-    if grid[row, col]:
-        raise BlockedCellError(f"{what} {cell} is an obstacle")
-
 
 # Validated options by their exact arguments (values and types): the same
 # options, planned with again and again, are validated once. Bounded, so odd
@@ -123,26 +91,6 @@ def make_options(
 
 #: Largest ``alpha`` and ``weight`` (the core's bound: beyond it g and f overflow to infinity on large maps).
 OPTION_MAX = 1e6
-
-
-def number_text(value: Any) -> str:
-    """A value for an error message: ``repr`` of a float (``1e+301``), never hundreds of digits.
-
-    >>> number_text(2**63), number_text(10**400), number_text(1e301), number_text("no")
-    ('9.22337e+18', 'an integer of 400+ digits', '1e+301', "'no'")
-    """
-    if isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_)):
-        if abs(int(value)) < 10**15:
-            return str(int(value))
-        try:
-            return f"{float(value):g}"
-        except OverflowError:
-            digits = int(math.log10(2) * (abs(int(value)).bit_length() - 1)) + 1
-            return f"an integer of {digits}+ digits"
-    if isinstance(value, (float, np.floating)):
-        return repr(float(value))
-    text = repr(value)
-    return text if len(text) <= 80 else text[:77] + "..."
 
 
 def _validated_options(
@@ -205,6 +153,11 @@ class PlanResult:
     examined by sweeps; ``time_s`` is the search's wall time measured in C++.
     ``expanded_cells`` is the ``(expanded, 2)`` array of expanded cells in
     expansion order when planned with ``record_expanded=True``, else ``None``.
+    ``weighted_cost`` is the cost the search minimised: the path's cost over
+    the cell costs when planned with ``costs`` (sum of move length x cost of
+    the cell entered), else the same as ``cost`` up to float rounding
+    (``math.inf`` when no path). ``weighted`` says whether the search ran
+    over a cost array.
     """
 
     status: str
@@ -219,6 +172,7 @@ class PlanResult:
     options: dict[str, Any] = field(default_factory=dict, repr=False, compare=False)
     fallbacks: int = 0
     weighted_cost: float = math.inf
+    weighted: bool = False
 
     @property
     def found(self) -> bool:
@@ -237,7 +191,7 @@ class PlanResult:
         return _core.densify(self.path) if len(self.path) else np.zeros((0, 2), np.int32)
 
     @classmethod
-    def _from_raw(cls, raw: Any, options: _core.Options) -> PlanResult:
+    def _from_raw(cls, raw: Any, options: _core.Options, weighted: bool = False) -> PlanResult:
         status = raw.status
         # Filled in directly rather than through the frozen dataclass __init__
         # (one object.__setattr__ per field): this is on every query's path and
@@ -253,6 +207,7 @@ class PlanResult:
             time_s=float(raw.time_s),
             fallbacks=int(raw.fallbacks),
             weighted_cost=float(raw.weighted_cost) if status == "found" else math.inf,
+            weighted=weighted,
             algorithm=options.algorithm,
             expanded_cells=raw.expanded_cells if options.record_expanded else None,
             options=_options_dict(options),
@@ -303,8 +258,9 @@ def plan(
     record_expanded: bool = False,
     robot_radius: float = 0.0,
     successors: str = "openings",
+    costs: Any = None,
 ) -> PlanResult:
-    """Plan a path on an occupancy grid.
+    """Plan a path on an occupancy grid, optionally over per-cell traversal costs.
 
     Parameters
     ----------
@@ -347,6 +303,18 @@ def plan(
         Grow obstacles by this radius first (:func:`rmbcore.inflate`): in
         cells for a plain array, in metres for a :class:`rmbcore.GridMap`. A
         start or goal within it raises :class:`rmbcore.geometry.InflatedCellError`.
+    costs : array-like, optional
+        Traversal cost of entering each cell, the grid's shape, every free
+        cell's cost a finite number ``>= 1`` (values at obstacle cells are
+        ignored, ``inf`` included). A move costs its length (1 or sqrt 2) times
+        the cost of the cell it enters; an RMB move the sum over the cells
+        its sweep passes. astar, dijkstra and rmb minimise that; the
+        Euclidean heuristic stays admissible because costs are >= 1, so
+        astar and dijkstra are optimal over the costs and weighted A* is
+        within ``weight`` of that optimum. bfs and dfs ignore costs; jps
+        refuses them. C-contiguous float32 is viewed without a copy; other
+        numeric dtypes (uint8, float64, ...) are converted (a copy). Make them
+        from a map with :func:`rmbcore.costmap` and :func:`rmbcore.traversal_costs`.
 
     Returns
     -------
@@ -358,9 +326,11 @@ def plan(
     OutOfGridError (an IndexError)
         ``start`` or ``goal`` is outside the grid.
     BlockedCellError (a ValueError)
-        ``start`` or ``goal`` is an obstacle.
+        ``start`` or ``goal`` is an obstacle (a lethal or inscribed cell of a
+        costmap's grid).
     InvalidOptionError (a ValueError), TypeError
-        A bad grid or option; the message names the value.
+        A bad grid, option or cost array; the message names the value (and,
+        for costs, the cell).
 
     Examples
     --------
@@ -371,10 +341,8 @@ def plan(
     >>> r.found, round(r.cost, 3), r.path[0].tolist(), r.path[-1].tolist()
     (True, 7.657, [2, 0], [2, 6])
     """
-    if robot_radius:  # inflation is opt-in; radius 0 adds no work here
-        from .geometry import inflated_for_planning
-
-        grid = inflated_for_planning(grid, robot_radius, start, goal)
+    if robot_radius:  # map preparation first; radius 0 adds no work here
+        grid = inflated_for_queries(grid, robot_radius, [("start", start), ("goal", goal)])
     array = as_grid(grid)
     options = make_options(
         algorithm=algorithm, n=n, alpha=alpha, heuristic=heuristic, diagonal=diagonal,
@@ -384,17 +352,19 @@ def plan(
     _check_cell(array, s, "start")
     _check_cell(array, g, "goal")
     # The native plan() reuses this thread's search buffers for the grid's size.
-    return PlanResult._from_raw(_core.plan(array, s, g, options), options)
+    weights = as_costs(costs, array)
+    return PlanResult._from_raw(_core.plan(array, s, g, options, weights), options, weights is not None)
 
 
 class Planner:
-    """Plans many queries on one grid, reusing its search buffers.
+    """Plans many queries on one grid (and optional cell costs), reusing its search buffers.
 
     A query then allocates nothing proportional to the grid: starting a search
     touches only a generation counter, and the search state grows with the
     cells a search touches (16 bytes each), not with the map. The grid is
-    viewed, not copied, when it is bool/uint8/int8 and row-major; do not
-    modify it while planning.
+    viewed, not copied, when it is bool/uint8/int8 and row-major, and so are
+    ``costs`` when they are row-major float32 (validated once, here, as
+    :func:`plan` does); do not modify either while planning.
 
     One Planner may be shared by several threads: the search runs with the GIL
     released and each concurrent call gets search buffers of its own, so calls
@@ -406,9 +376,10 @@ class Planner:
     [3.0, 4.242641]
     """
 
-    def __init__(self, grid: Any) -> None:
+    def __init__(self, grid: Any, costs: Any = None) -> None:
         self.grid = as_grid(grid)
-        self._native = _core.Planner(self.grid)
+        self.costs = as_costs(costs, self.grid)
+        self._native = _core.Planner(self.grid, self.costs)
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -420,7 +391,7 @@ class Planner:
         s, g = _as_cell(start, "start"), _as_cell(goal, "goal")
         _check_cell(self.grid, s, "start")
         _check_cell(self.grid, g, "goal")
-        return PlanResult._from_raw(self._native.plan(s, g, opts), opts)
+        return PlanResult._from_raw(self._native.plan(s, g, opts), opts, self.costs is not None)
 
 
 def segment_free(grid: Any, a: Sequence[int], b: Sequence[int], diagonal: str = "no_corner_cut") -> bool:
