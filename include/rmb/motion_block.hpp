@@ -81,6 +81,9 @@ struct NeighbourSuccessors {
     DiagonalRule rule;
     H heuristic;
     Costs costs;
+    // RMB with n = 1 runs here too: its adaptive term (Eq. 3), 0 for A* and Dijkstra.
+    Cell goal{};
+    double alpha = 0.0;
 
     double h(Cell q) const { return heuristic(q); }
 
@@ -144,11 +147,14 @@ struct NeighbourSuccessors {
             allowed &= allowed - 1;
             const auto [dr, dc] = motion_model[d];
             const Cell q{r + dr, c + dc};
+            double g = node.g;
             if constexpr (Costs::uniform) {
-                relax(node.index + dr * cols + dc, q, node.g + step_length[d]);
+                g += step_length[d];
             } else {
-                relax(node.index + dr * cols + dc, q, node.g + step_length[d] * costs.at(q.row, q.col));
+                g += step_length[d] * costs.at(q.row, q.col);
             }
+            if (alpha != 0.0) g += alpha * euclidean(q, goal);
+            relax(node.index + dr * cols + dc, q, g);
         }
         return false;
     }
@@ -404,6 +410,13 @@ inline Result rmb_search(const Grid& grid, Workspace& ws, Cell start, Cell goal,
                          const GridCosts& cell_costs = {}) {
     return with_heuristic(options, goal, options.weight, [&](auto heuristic) {
         return with_costs(cell_costs, [&](auto costs) {
+            if (options.motion_block_size == 1) {
+                // n = 1 sweeps one cell per direction: the neighbour policy, with
+                // the same successors, order and counters, and no sweep machinery.
+                NeighbourSuccessors<decltype(heuristic), decltype(costs)> neighbours{
+                    grid, options.diagonal, heuristic, costs, goal, options.alpha};
+                return best_first_search(grid, ws, start, goal, options, neighbours);
+            }
             MotionBlockSuccessors<decltype(heuristic), decltype(costs)> successors{
                 grid,  options.diagonal,          heuristic,        costs,
                 start, goal,                      options.motion_block_size,
