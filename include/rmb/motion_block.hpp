@@ -81,6 +81,9 @@ struct NeighbourSuccessors {
     DiagonalRule rule;
     H heuristic;
     Costs costs;
+    // RMB with n = 1 runs here too: its adaptive term (Eq. 3), 0 for A* and Dijkstra.
+    Cell goal{};
+    double alpha = 0.0;
 
     double h(Cell q) const { return heuristic(q); }
 
@@ -102,6 +105,8 @@ struct NeighbourSuccessors {
         return bits;
     }
     static constexpr std::array<unsigned, 8> destination = destination_bits();
+    static constexpr std::array<double, 8> step_length{1.0, 1.0, 1.0, 1.0, search_sqrt2, search_sqrt2, search_sqrt2,
+                                                       search_sqrt2};
     static constexpr std::array<unsigned, 8> corner_safe = no_corner_cut_bits();
 
     template <class Relax>
@@ -127,14 +132,29 @@ struct NeighbourSuccessors {
         }
         const std::array<unsigned, 8>& needed = rule == DiagonalRule::no_corner_cut ? corner_safe : destination;
         const int directions = direction_count(rule);
-        const int cols = grid.cols();
+        // The moves allowed here, one bit per direction, computed without
+        // branches; then visited in motion-model order.
+        unsigned allowed = 0, in_grid = 0;
         for (int d = 0; d < directions; ++d) {
-            if (!(inside & destination[d])) continue;
-            ++result.checked;
-            if ((free & needed[d]) != needed[d]) continue;
+            in_grid |= static_cast<unsigned>((inside & destination[d]) != 0) << d;
+            allowed |= static_cast<unsigned>((free & needed[d]) == needed[d]) << d;
+        }
+        allowed &= in_grid;
+        result.checked += popcount(in_grid);
+        const int cols = grid.cols();
+        while (allowed) {
+            const int d = lowest_bit(allowed);
+            allowed &= allowed - 1;
             const auto [dr, dc] = motion_model[d];
             const Cell q{r + dr, c + dc};
-            relax(node.index + dr * cols + dc, q, node.g + move_cost(costs, q.row, q.col, dr, dc));
+            double g = node.g;
+            if constexpr (Costs::uniform) {
+                g += step_length[d];
+            } else {
+                g += step_length[d] * costs.at(q.row, q.col);
+            }
+            if (alpha != 0.0) g += alpha * euclidean(q, goal);
+            relax(node.index + dr * cols + dc, q, g);
         }
         return false;
     }
@@ -390,6 +410,13 @@ inline Result rmb_search(const Grid& grid, Workspace& ws, Cell start, Cell goal,
                          const GridCosts& cell_costs = {}) {
     return with_heuristic(options, goal, options.weight, [&](auto heuristic) {
         return with_costs(cell_costs, [&](auto costs) {
+            if (options.motion_block_size == 1) {
+                // n = 1 sweeps one cell per direction: the neighbour policy, with
+                // the same successors, order and counters, and no sweep machinery.
+                NeighbourSuccessors<decltype(heuristic), decltype(costs)> neighbours{
+                    grid, options.diagonal, heuristic, costs, goal, options.alpha};
+                return best_first_search(grid, ws, start, goal, options, neighbours);
+            }
             MotionBlockSuccessors<decltype(heuristic), decltype(costs)> successors{
                 grid,  options.diagonal,          heuristic,        costs,
                 start, goal,                      options.motion_block_size,
