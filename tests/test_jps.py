@@ -213,17 +213,22 @@ def test_random_maps_against_the_oracle(seed: int) -> None:
             assert_legal_path(grid, r.cells(), start, goal, "no_corner_cut")
 
 
+def rooms_and_corridors(rng: np.random.Generator) -> np.ndarray:
+    """Walls every 4 rows with two doors each, broken walls every 5 columns: many forced neighbours."""
+    h, w = (int(v) for v in rng.integers(10, 40, size=2))
+    grid = np.zeros((h, w), bool)
+    for r in range(2, h, 4):
+        grid[r, :] = True
+        grid[r, rng.integers(0, w, size=2)] = False  # doors
+    for c in range(3, w, 5):
+        grid[:, c] |= rng.random(h) < 0.5
+    return grid
+
+
 def test_mazes_and_rooms_against_the_oracle() -> None:
-    # Corridors one cell wide and rooms with doors: many forced neighbours.
     rng = np.random.default_rng(7)
     for _ in range(20):
-        h, w = (int(v) for v in rng.integers(10, 40, size=2))
-        grid = np.zeros((h, w), bool)
-        for r in range(2, h, 4):
-            grid[r, :] = True
-            grid[r, rng.integers(0, w, size=2)] = False  # doors
-        for c in range(3, w, 5):
-            grid[:, c] |= rng.random(h) < 0.5
+        grid = rooms_and_corridors(rng)
         start = random_free_cell(rng, grid)
         costs = optimal_costs(grid, start, "no_corner_cut")
         for _ in range(5):

@@ -21,7 +21,7 @@ import pytest
 import rmbcore
 from oracle import assert_legal_path, movingai_tolerance, optimal_costs, random_free_cell, random_grid, spread
 from rmbcore import movingai
-from test_jps import assert_straight_segments, grid_from
+from test_jps import assert_straight_segments, grid_from, rooms_and_corridors
 from test_movingai import bench_rmb_executable, map_files
 
 SQRT2 = math.sqrt(2.0)
@@ -141,13 +141,7 @@ def test_random_maps_against_the_oracle_and_jps(seed: int) -> None:
 def test_mazes_and_rooms_against_the_oracle_and_jps() -> None:
     rng = np.random.default_rng(17)
     for _ in range(20):
-        h, w = (int(v) for v in rng.integers(10, 40, size=2))
-        grid = np.zeros((h, w), bool)
-        for r in range(2, h, 4):
-            grid[r, :] = True
-            grid[r, rng.integers(0, w, size=2)] = False  # doors
-        for c in range(3, w, 5):
-            grid[:, c] |= rng.random(h) < 0.5
+        grid = rooms_and_corridors(rng)
         start = random_free_cell(rng, grid)
         costs = optimal_costs(grid, start, "no_corner_cut")
         goals = [random_free_cell(rng, grid) for _ in range(5)]
