@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <atomic>
 #include <climits>
+#include <cstring>
 #include <exception>
 #include <memory>
 #include <mutex>
@@ -182,6 +183,7 @@ class PyPlanner {
 // large query does not pin memory.
 constexpr std::size_t pool_size = 2;
 constexpr std::size_t pool_max_state_bytes = std::size_t{64} << 20;
+constexpr std::size_t snapshot_max_cells = std::size_t{1} << 24;
 
 rmb::Result plan_pooled(const py::array& grid, std::pair<long long, long long> start,
                         std::pair<long long, long long> goal, const rmb::Options& options, const py::object& costs) {
@@ -194,16 +196,42 @@ rmb::Result plan_pooled(const py::array& grid, std::pair<long long, long long> s
     struct Entry {
         std::size_t cells;
         std::unique_ptr<rmb::Planner> planner;
+        // A copy of the cells the planner's jps / jps_plus tables were built
+        // from: the same cells again (memcmp, microseconds) keep the tables,
+        // which take a millisecond or more to build.
+        std::vector<std::uint8_t> snapshot;
     };
     thread_local std::vector<Entry> pool;  // most recently used last
+    const bool tabled = options.algorithm == rmb::Algorithm::jps || options.algorithm == rmb::Algorithm::jps_plus;
+    const auto same_cells = [&](const std::vector<std::uint8_t>& snapshot) {
+        if (snapshot.size() != cells) return false;
+        const auto cols = static_cast<std::size_t>(view.cols());
+        for (Eigen::Index r = 0; r < view.rows(); ++r)
+            if (std::memcmp(view.data() + r * view.outerStride(), snapshot.data() + r * cols, cols) != 0)
+                return false;
+        return true;
+    };
     auto hit = std::find_if(pool.begin(), pool.end(), [&](const Entry& e) { return e.cells == cells; });
     if (hit != pool.end()) {
         std::rotate(hit, hit + 1, pool.end());
-        pool.back().planner->rebind(view);
+        Entry& entry = pool.back();
+        if (tabled && same_cells(entry.snapshot)) {
+            entry.planner->rebind_unchanged(view);
+        } else {
+            entry.planner->rebind(view);
+            entry.snapshot.clear();
+        }
     } else {
         auto planner = std::make_unique<rmb::Planner>(view);
         if (pool.size() >= pool_size) pool.erase(pool.begin());
-        pool.push_back({cells, std::move(planner)});
+        pool.push_back({cells, std::move(planner), {}});
+    }
+    if (tabled && pool.back().snapshot.empty() && cells <= snapshot_max_cells) {
+        auto& snapshot = pool.back().snapshot;
+        snapshot.resize(cells);
+        const auto cols = static_cast<std::size_t>(view.cols());
+        for (Eigen::Index r = 0; r < view.rows(); ++r)
+            std::memcpy(snapshot.data() + r * cols, view.data() + r * view.outerStride(), cols);
     }
     rmb::Planner& planner = *pool.back().planner;
     rmb::Result result = planner.plan(to_cell(start), to_cell(goal), options);

@@ -230,3 +230,20 @@ def test_shared_planner_thread_safety_reproducer_from_the_report() -> None:
 
 if os.name != "posix":  # pragma: no cover
     pytestmark = pytest.mark.skip(reason="sparse files and rlimits are POSIX")
+
+
+@pytest.mark.parametrize("algorithm", ["jps", "jps_plus"])
+def test_one_off_jump_point_plans_see_a_grid_changed_in_place(algorithm: str) -> None:
+    # plan() keeps jps's tables for a grid whose cells did not change; a grid
+    # changed in place (same array, same memory) must be planned on as it is now.
+    grid = np.zeros((40, 40), bool)
+    first = rmbcore.plan(grid, (20, 0), (20, 39), algorithm=algorithm)
+    assert first.cost == 39.0
+    again = rmbcore.plan(grid, (20, 0), (20, 39), algorithm=algorithm)  # tables kept
+    assert again.cost == 39.0 and again.expanded == first.expanded
+    grid[5:40, 20] = True  # a wall across the straight line, in place
+    want = optimal_costs(grid, (20, 0), "no_corner_cut")[(20, 39)]
+    changed = rmbcore.plan(grid, (20, 0), (20, 39), algorithm=algorithm)
+    assert changed.cost == pytest.approx(want, rel=1e-9) and changed.cost > 39.0
+    cells = changed.cells()
+    assert not grid[cells[:, 0], cells[:, 1]].any()

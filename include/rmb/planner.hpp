@@ -62,6 +62,14 @@ class Planner {
         tables_ = std::make_unique<GridTables>();
     }
 
+    // Points the planner at a grid whose cells equal those of the current one
+    // (the caller checked), keeping the jps / jps_plus tables built from them.
+    void rebind_unchanged(const GridView& grid) {
+        grid_ = Grid(grid);
+        costs_ = {};
+        workspace_.prepare(grid_);
+    }
+
     // The bit-packed grid of jps, built on first use.
     const BitGrids& bit_grids() const {
         std::call_once(tables_->bits_built, [&] { tables_->bits = std::make_unique<const BitGrids>(grid_); });
