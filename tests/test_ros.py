@@ -534,3 +534,38 @@ def test_import_rmbcore_does_not_import_ros() -> None:
     code = "import sys, rmbcore, rmbcore.cli; rmbcore.cli.build_parser(); print('rclpy' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "False"
+
+
+def test_costmap_parameters_plan_over_inflation_costs(graph_factory) -> None:
+    # A corridor 2 m wide with a wall along its middle third: the occupancy-only
+    # path hugs the wall's end, the costmap path keeps away from it.
+    occ = np.zeros((40, 80), bool)
+    occ[0, :] = occ[-1, :] = True
+    occ[:26, 40] = True
+    gridmap = rmbcore.GridMap(occ, resolution=0.05)
+    g = graph_factory()
+    g.publish_map(gridmap)
+    start, goal = (0.5, 1.0), (3.5, 1.0)
+    s, t = rmbcore.world_to_cell(gridmap, start), rmbcore.world_to_cell(gridmap, goal)
+    (ok,) = g.set_parameters(algorithm="astar")
+    assert ok.successful
+    plain = g.request(start, goal)
+    results = g.set_parameters(costmap=True, inflation_radius=0.4, cost_scaling_factor=5.0)
+    assert all(r.successful for r in results), [r.reason for r in results]
+    weighted = g.request(start, goal)
+    # The same plan as rmbcore over the same costmap.
+    codes = rmbcore.costmap(gridmap, inflation_radius=0.4, cost_scaling_factor=5.0)
+    grid, costs = rmbcore.traversal_costs(codes, cost_travel_multiplier=2.0)
+    want = rmbcore.plan(grid, s, t, algorithm="astar", costs=costs)
+    assert want.found
+    cells = check_path(weighted, gridmap, grid)
+    assert math.isclose(length_m(weighted) / gridmap.resolution, want.cost, rel_tol=1e-9)
+    assert cells[0].tolist() == list(s) and cells[-1].tolist() == list(t)
+    # Longer in metres, farther from the wall's end.
+    assert length_m(weighted) > length_m(plain)
+    wall_end = np.array(rmbcore.cell_to_world(gridmap, (25, 40)))
+    clearance = lambda msg: np.hypot(*(_xy(msg) - wall_end).T).min()  # noqa: E731
+    assert clearance(weighted) > clearance(plain)
+    # jps cannot plan over costs: refused with the reason, the old value kept.
+    (refused,) = g.set_parameters(algorithm="jps")
+    assert not refused.successful and "uniform costs" in refused.reason

@@ -32,7 +32,10 @@ refused with the reason): the planner options of :func:`rmbcore.plan`
 (``algorithm``, ``n``, ``alpha``, ``diagonal``, ``heuristic``), the robot's
 ``robot_radius`` in metres (:func:`rmbcore.inflate`), ``unknown``
 (``blocked``/``free``: what ``-1`` cells are), ``smooth``
-(:func:`rmbcore.smooth`) and ``path_poses``.
+(:func:`rmbcore.smooth`), ``path_poses``, and the costmap: ``costmap`` (plan
+over nav2-style inflation costs, :func:`rmbcore.costmap`; ``robot_radius`` is
+then its inscribed radius), ``inflation_radius`` (metres),
+``cost_scaling_factor`` (per metre) and ``cost_travel_multiplier``.
 
 Planning runs in its own callback group with the GIL released, the map
 subscription in another, on a multi-threaded executor: a large map arriving
@@ -67,6 +70,7 @@ from std_msgs.msg import Header
 
 from ._planning import ALGORITHMS, DIAGONAL_RULES, HEURISTICS, Planner, plan
 from .errors import BlockedCellError, OutOfGridError
+from .costmap import costmap, traversal_costs
 from .geometry import cell_to_world, inflate, world_to_cell
 from .maps import UNKNOWN_POLICIES, GridMap, from_occupancy_grid, to_occupancy_grid
 from .smooth import smooth as smooth_path
@@ -128,6 +132,14 @@ PARAMETERS: tuple[Parameter, ...] = (
     ),
     Parameter("unknown", "blocked", "what unknown (-1) map cells are", stage="map", choices=UNKNOWN_POLICIES),
     Parameter("smooth", False, "shortcut the path's waypoints by line of sight (rmbcore.smooth)"),
+    # nav2-style costmap (rmbcore.costmap): inflation costs that keep paths off walls.
+    Parameter("costmap", False, "plan over a costmap of the map: inflation costs keep paths off walls", stage="map"),
+    Parameter("inflation_radius", 0.55, "costmap: cells farther than this (metres) from obstacles cost nothing extra",
+              stage="map", float_range=(0.0, 100.0)),
+    Parameter("cost_scaling_factor", 10.0, "costmap: decay of the inflation cost per metre (nav2's default 10)",
+              stage="map", float_range=(0.0, 1000.0)),
+    Parameter("cost_travel_multiplier", 2.0, "costmap: a cell of code c costs 1 + m * c / 252 to enter",
+              stage="map", float_range=(0.0, 100.0)),
     Parameter("path_poses", "waypoints", "a pose per path waypoint or per traversed cell", choices=PATH_POSES),
 )
 _BY_NAME = {p.name: p for p in PARAMETERS}
@@ -155,7 +167,8 @@ def check_config(config: dict[str, Any]) -> str | None:
         if p.choices and config[p.name] not in p.choices:
             return f"{p.name} must be one of: {', '.join(p.choices)}; got {config[p.name]!r}"
     try:
-        plan(_TWO_CELLS, (0, 0), (0, 1), **{k: config[k] for k in _SEARCH_OPTIONS})
+        costs = np.ones(_TWO_CELLS.shape, np.float32) if config["costmap"] else None
+        plan(_TWO_CELLS, (0, 0), (0, 1), costs=costs, **{k: config[k] for k in _SEARCH_OPTIONS})
     except (ValueError, TypeError) as exc:
         return str(exc)
     return None
@@ -230,12 +243,21 @@ class PreparedMap:
         self.gridmap = gridmap_from_message(message, unknown=config["unknown"])
         radius = config["robot_radius"]
         self.robot_radius = radius
-        self.grid = inflate(self.gridmap, radius) if radius > 0 else self.gridmap.occupancy
+        self.costs: np.ndarray | None = None
+        if config["costmap"]:
+            # The robot's radius is the costmap's inscribed radius (253, blocked), as in nav2.
+            codes = costmap(self.gridmap, inscribed_radius=radius,
+                            inflation_radius=max(config["inflation_radius"], radius),
+                            cost_scaling_factor=config["cost_scaling_factor"])
+            self.grid, self.costs = traversal_costs(
+                codes, cost_travel_multiplier=config["cost_travel_multiplier"], unknown=config["unknown"])
+        else:
+            self.grid = inflate(self.gridmap, radius) if radius > 0 else self.gridmap.occupancy
         self._planner: Planner | None = None
 
     def planner(self) -> Planner:
         if self._planner is None:
-            self._planner = Planner(self.grid)
+            self._planner = Planner(self.grid, costs=self.costs)
         return self._planner
 
 
@@ -265,7 +287,8 @@ def _blocked_reason(state: PreparedMap, cell: tuple[int, int], xy: tuple[float, 
         unknown = state.gridmap.unknown is not None and state.gridmap.unknown[cell]
         return f"{where} is {'unknown (unknown:=blocked)' if unknown else 'an obstacle'}"
     if state.grid[cell]:
-        return f"{where} is within robot_radius {state.robot_radius:g} m of an obstacle"
+        return f"{where} is within robot_radius {state.robot_radius:g} m of an obstacle" + (
+            " (inscribed in the costmap)" if state.costs is not None else "")
     return None
 
 
