@@ -69,8 +69,8 @@ from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import Header
 
 from ._planning import ALGORITHMS, DIAGONAL_RULES, HEURISTICS, Planner, plan
-from .errors import BlockedCellError, OutOfGridError
 from .costmap import costmap, traversal_costs
+from .errors import BlockedCellError, OutOfGridError
 from .geometry import cell_to_world, inflate, world_to_cell
 from .maps import UNKNOWN_POLICIES, GridMap, from_occupancy_grid, to_occupancy_grid
 from .smooth import smooth as smooth_path
