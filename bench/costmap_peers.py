@@ -41,12 +41,10 @@ Needs the optional extra: ``pip install rmbcore[bench]``.
 
 from __future__ import annotations
 
-import argparse
 import math
 import statistics
 import sys
 import time
-import warnings
 from collections import defaultdict
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -55,7 +53,7 @@ from typing import Any, Callable
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from peers import SHARED, Query, movingai_queries, paper_queries, versions  # noqa: E402
+from peers import Query, sample_parser, sample_queries, versions  # noqa: E402
 
 import rmbcore  # noqa: E402
 from rmbcore.inflation import distance_transform  # noqa: E402
@@ -308,29 +306,10 @@ def targets(planners: list[Planner], suites: list[str]) -> list[str]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--paper-dir", type=Path, default=SHARED / "motion_planning_datasets")
-    parser.add_argument("--movingai-dir", type=Path, default=SHARED / "movingai")
-    parser.add_argument("--per-family", type=int, default=4, help="paper maps per family and size (default 4)")
-    parser.add_argument("--per-map", type=int, default=6, help="MovingAI scenarios per map (default 6)")
-    parser.add_argument("--repeat", type=int, default=3, help="runs per query; the fastest counts (default 3)")
-    parser.add_argument("--quick", action="store_true", help="1 map per family, 2 scenarios per map, 1 run")
-    parser.add_argument("--out", type=Path, help="also write the Markdown report here")
+    parser = sample_parser(__doc__.split("\n\n")[0], per_family=4, per_map=6, quick=(1, 2, 1))
     args = parser.parse_args(argv)
-    if args.quick:
-        args.per_family, args.per_map, args.repeat = 1, 2, 1
-    warnings.simplefilter("ignore")
-    queries: list[Query] = []
-    if (args.paper_dir / "forest").is_dir():
-        queries += paper_queries(args.paper_dir, args.per_family)
-    else:
-        print(f"paper dataset not found in {args.paper_dir}: skipped", file=sys.stderr)
-    if any(args.movingai_dir.glob("*.map")):
-        queries += movingai_queries(args.movingai_dir, args.per_map)
-    else:
-        print(f"MovingAI maps not found in {args.movingai_dir}: skipped", file=sys.stderr)
+    queries = sample_queries(args)
     if not queries:
-        print("no maps: nothing to measure", file=sys.stderr)
         return 2
     # Two suites: the paper's maps and MovingAI's (per-type suites would hold a handful of queries each).
     for q in queries:

@@ -389,21 +389,27 @@ def versions() -> str:
     return f"{machine_description()}; Python {platform.python_version()}; " + ", ".join(found)
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+def sample_parser(description: str, per_family: int, per_map: int, quick: tuple[int, int, int]):
+    """The arguments every peer bench takes: where the maps are, how many, how often, where to write."""
+    parser = argparse.ArgumentParser(description=description)
     parser.add_argument("--paper-dir", type=Path, default=SHARED / "motion_planning_datasets")
     parser.add_argument("--movingai-dir", type=Path, default=SHARED / "movingai")
-    parser.add_argument("--per-family", type=int, default=8, help="paper maps per family and size (default 8)")
-    parser.add_argument("--per-map", type=int, default=12, help="MovingAI scenarios per map (default 12)")
+    parser.add_argument("--per-family", type=int, default=per_family,
+                        help=f"paper maps per family and size (default {per_family})")
+    parser.add_argument("--per-map", type=int, default=per_map, help=f"MovingAI scenarios per map (default {per_map})")
     parser.add_argument("--repeat", type=int, default=3, help="runs per query; the fastest counts (default 3)")
-    parser.add_argument("--skip", nargs="*", default=[], help="peer names to leave out")
-    parser.add_argument("--quick", action="store_true", help="2 maps per family, 4 scenarios per map, 1 run")
+    parser.add_argument("--quick", action="store_true",
+                        help=f"{quick[0]} maps per family, {quick[1]} scenarios per map, {quick[2]} run")
     parser.add_argument("--out", type=Path, help="also write the Markdown report here")
-    args = parser.parse_args(argv)
-    if args.quick:
-        args.per_family, args.per_map, args.repeat = 2, 4, 1
-    warnings.simplefilter("ignore")
+    parser.set_defaults(quick_sample=quick)
+    return parser
 
+
+def sample_queries(args: argparse.Namespace) -> list[Query]:
+    """The queries of a parsed :func:`sample_parser`; empty (with a line on stderr) when no map is found."""
+    if args.quick:
+        args.per_family, args.per_map, args.repeat = args.quick_sample
+    warnings.simplefilter("ignore")
     queries: list[Query] = []
     if (args.paper_dir / "forest").is_dir():
         queries += paper_queries(args.paper_dir, args.per_family)
@@ -415,6 +421,15 @@ def main(argv: list[str] | None = None) -> int:
         print(f"MovingAI maps not found in {args.movingai_dir}: skipped", file=sys.stderr)
     if not queries:
         print("no maps: nothing to measure", file=sys.stderr)
+    return queries
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = sample_parser(__doc__.split("\n\n")[0], per_family=8, per_map=12, quick=(2, 4, 1))
+    parser.add_argument("--skip", nargs="*", default=[], help="peer names to leave out")
+    args = parser.parse_args(argv)
+    queries = sample_queries(args)
+    if not queries:
         return 2
 
     planners = [rmbcore_planner("rmbcore astar", algorithm="astar"),

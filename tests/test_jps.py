@@ -189,28 +189,38 @@ def test_planner_reuse_gives_the_same_answers() -> None:
 # --- random maps against the scipy oracle -------------------------------------
 
 
-@pytest.mark.parametrize("seed", range(4))
-def test_random_maps_against_the_oracle(seed: int) -> None:
-    rng = np.random.default_rng(1000 + seed)
-    for trial in range(60):
+def random_oracle_cases(seed: int, trials: int = 60, goals: int = 3):
+    """Seeded random maps (2..44 per side, up to 45 % blocked) with a start, `goals` goals and the scipy
+    optimum from the start (no corner cutting): yields (trial, grid, start, goals, costs)."""
+    rng = np.random.default_rng(seed)
+    for trial in range(trials):
         shape = tuple(int(v) for v in rng.integers(2, 45, size=2))
         grid = random_grid(rng, shape, float(rng.uniform(0.0, 0.45)))
         if grid.all():
             continue
         start = random_free_cell(rng, grid)
         costs = optimal_costs(grid, start, "no_corner_cut")
-        for _ in range(3):
-            goal = random_free_cell(rng, grid)
-            heuristic = ("euclidean", "octile")[trial % 2]
+        yield trial, grid, start, [random_free_cell(rng, grid) for _ in range(goals)], costs
+
+
+def assert_optimal_jump_path(r, grid: np.ndarray, start, goal, best: float, where) -> None:
+    """A jps / jps_plus answer: no_path iff the oracle says so, else optimal, straight runs, legal moves."""
+    if math.isinf(best):
+        assert r.status == "no_path", where
+        return
+    assert r.found, where
+    assert r.cost == pytest.approx(best, abs=1e-9), where
+    assert_straight_segments(r.path)
+    assert_legal_path(grid, r.cells(), start, goal, "no_corner_cut")
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_random_maps_against_the_oracle(seed: int) -> None:
+    for trial, grid, start, goals, costs in random_oracle_cases(1000 + seed):
+        heuristic = ("euclidean", "octile")[trial % 2]
+        for goal in goals:
             r = rmbcore.plan(grid, start, goal, algorithm="jps", heuristic=heuristic)
-            where = (seed, trial, shape, start, goal)
-            if math.isinf(costs[goal]):
-                assert r.status == "no_path", where
-                continue
-            assert r.found, where
-            assert r.cost == pytest.approx(costs[goal], abs=1e-9), where
-            assert_straight_segments(r.path)
-            assert_legal_path(grid, r.cells(), start, goal, "no_corner_cut")
+            assert_optimal_jump_path(r, grid, start, goal, costs[goal], (seed, trial, grid.shape, start, goal))
 
 
 def rooms_and_corridors(rng: np.random.Generator) -> np.ndarray:

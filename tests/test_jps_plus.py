@@ -21,7 +21,13 @@ import pytest
 import rmbcore
 from oracle import assert_legal_path, movingai_tolerance, optimal_costs, random_free_cell, random_grid, spread
 from rmbcore import movingai
-from test_jps import assert_straight_segments, grid_from, rooms_and_corridors
+from test_jps import (
+    assert_optimal_jump_path,
+    assert_straight_segments,
+    grid_from,
+    random_oracle_cases,
+    rooms_and_corridors,
+)
 from test_movingai import bench_rmb_executable, map_files
 
 SQRT2 = math.sqrt(2.0)
@@ -116,25 +122,11 @@ def jps_and_jps_plus_agree(grid: np.ndarray, pairs, heuristic: str = "euclidean"
 
 @pytest.mark.parametrize("seed", range(3))
 def test_random_maps_against_the_oracle_and_jps(seed: int) -> None:
-    rng = np.random.default_rng(2000 + seed)
-    for trial in range(60):
-        shape = tuple(int(v) for v in rng.integers(2, 45, size=2))
-        grid = random_grid(rng, shape, float(rng.uniform(0.0, 0.45)))
-        if grid.all():
-            continue
-        start = random_free_cell(rng, grid)
-        costs = optimal_costs(grid, start, "no_corner_cut")
+    for trial, grid, start, goals, costs in random_oracle_cases(2000 + seed):
         heuristic = ("euclidean", "octile")[trial % 2]
-        goals = [random_free_cell(rng, grid) for _ in range(3)]
         for goal in goals:
             r = rmbcore.plan(grid, start, goal, algorithm="jps_plus", heuristic=heuristic)
-            where = (seed, trial, shape, start, goal)
-            if math.isinf(costs[goal]):
-                assert r.status == "no_path", where
-                continue
-            assert r.found and r.cost == pytest.approx(costs[goal], abs=1e-9), where
-            assert_straight_segments(r.path)
-            assert_legal_path(grid, r.cells(), start, goal, "no_corner_cut")
+            assert_optimal_jump_path(r, grid, start, goal, costs[goal], (seed, trial, grid.shape, start, goal))
         jps_and_jps_plus_agree(grid, [(start, g) for g in goals], heuristic)
 
 
