@@ -53,7 +53,7 @@ from typing import Any, Callable
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from peers import Query, sample_parser, sample_queries, versions  # noqa: E402
+from peers import Query, move_graph, sample_parser, sample_queries, versions  # noqa: E402
 
 import rmbcore  # noqa: E402
 from rmbcore.inflation import distance_transform  # noqa: E402
@@ -71,30 +71,17 @@ MODELS = {
 
 
 def weighted_graph(blocked: np.ndarray, costs: np.ndarray, model: str, diagonal: str):
-    from scipy.sparse import csr_matrix
+    c = costs.astype(np.float64).ravel()
 
-    h, w = blocked.shape
-    free = ~blocked
-    c = costs.astype(np.float64)
-    index = np.arange(h * w).reshape(h, w)
-    rows, cols, weights = [], [], []
-    for dr, dc in ((1, 0), (0, 1), (-1, 0), (0, -1), (-1, -1), (-1, 1), (1, -1), (1, 1)):
-        r0, r1, c0, c1 = max(0, -dr), h - max(0, dr), max(0, -dc), w - max(0, dc)
-        ok = free[r0:r1, c0:c1] & free[r0 + dr : r1 + dr, c0 + dc : c1 + dc]
-        if dr and dc and diagonal == "no_corner_cut":
-            ok &= free[r0 + dr : r1 + dr, c0:c1] & free[r0:r1, c0 + dc : c1 + dc]
-        rows.append(index[r0:r1, c0:c1][ok])
-        cols.append(index[r0 + dr : r1 + dr, c0 + dc : c1 + dc][ok])
-        entered = c[r0 + dr : r1 + dr, c0 + dc : c1 + dc][ok]
-        left = c[r0:r1, c0:c1][ok]
-        length = SQRT2 if dr and dc else 1.0
+    def weight(diagonal_move: bool, src: np.ndarray, dst: np.ndarray) -> np.ndarray:
+        length = SQRT2 if diagonal_move else 1.0
         if model == "enter":
-            weights.append(length * entered)
-        elif model == "enter_unit":
-            weights.append(entered)
-        else:
-            weights.append(length * (entered + left) / 2)
-    return csr_matrix((np.concatenate(weights), (np.concatenate(rows), np.concatenate(cols))), shape=(h * w,) * 2)
+            return length * c[dst]
+        if model == "enter_unit":
+            return c[dst]
+        return length * (c[dst] + c[src]) / 2
+
+    return move_graph(blocked, diagonal, weight)
 
 
 def model_cost(cells: np.ndarray, costs: np.ndarray, model: str) -> float:

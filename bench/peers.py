@@ -73,23 +73,38 @@ PEER_RULES = {
 }
 
 
-def grid_graph(blocked: np.ndarray, diagonal: str):
-    """The move graph of a grid (step costs 1 and sqrt 2) as a scipy CSR matrix."""
-    from scipy.sparse import csr_matrix
-
+def grid_moves(blocked: np.ndarray, diagonal: str):
+    """The legal single moves of a grid, a direction at a time: ``(diagonal_move, from, to)``, flat cell indices."""
     h, w = blocked.shape
     free = ~blocked
     index = np.arange(h * w).reshape(h, w)
-    rows, cols, weights = [], [], []
     for dr, dc in ((1, 0), (0, 1), (-1, 0), (0, -1), (-1, -1), (-1, 1), (1, -1), (1, 1)):
         r0, r1, c0, c1 = max(0, -dr), h - max(0, dr), max(0, -dc), w - max(0, dc)
         ok = free[r0:r1, c0:c1] & free[r0 + dr : r1 + dr, c0 + dc : c1 + dc]
         if dr and dc and diagonal == "no_corner_cut":
             ok &= free[r0 + dr : r1 + dr, c0:c1] & free[r0:r1, c0 + dc : c1 + dc]
-        rows.append(index[r0:r1, c0:c1][ok])
-        cols.append(index[r0 + dr : r1 + dr, c0 + dc : c1 + dc][ok])
-        weights.append(np.full(rows[-1].size, SQRT2 if dr and dc else 1.0))
-    return csr_matrix((np.concatenate(weights), (np.concatenate(rows), np.concatenate(cols))), shape=(h * w,) * 2)
+        yield bool(dr and dc), index[r0:r1, c0:c1][ok], index[r0 + dr : r1 + dr, c0 + dc : c1 + dc][ok]
+
+
+def move_graph(blocked: np.ndarray, diagonal: str, weight):
+    """The moves of :func:`grid_moves` as a scipy CSR matrix; ``weight(diagonal_move, from, to)`` gives their costs."""
+    from scipy.sparse import csr_matrix
+
+    rows, cols, weights = [], [], []
+    for diagonal_move, src, dst in grid_moves(blocked, diagonal):
+        rows.append(src)
+        cols.append(dst)
+        weights.append(weight(diagonal_move, src, dst))
+    n = blocked.size
+    return csr_matrix((np.concatenate(weights), (np.concatenate(rows), np.concatenate(cols))), shape=(n, n))
+
+
+def grid_graph(blocked: np.ndarray, diagonal: str):
+    """The move graph of a grid (step costs 1 and sqrt 2) as a scipy CSR matrix."""
+    def step(diagonal_move: bool, src: np.ndarray, _dst: np.ndarray) -> np.ndarray:
+        return np.full(src.size, SQRT2 if diagonal_move else 1.0)
+
+    return move_graph(blocked, diagonal, step)
 
 
 @dataclass

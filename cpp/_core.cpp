@@ -96,16 +96,6 @@ py::array_t<std::int32_t> cells_to_array(const std::vector<rmb::Cell>& cells) {
     return out;
 }
 
-std::vector<rmb::Cell> array_to_cells(const py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>& a) {
-    if (a.ndim() != 2 || a.shape(1) != 2)
-        throw rmb::InvalidOption("a path must be an (N, 2) array of (row, col) cells");
-    std::vector<rmb::Cell> cells(static_cast<std::size_t>(a.shape(0)));
-    auto view = a.unchecked<2>();
-    for (std::size_t i = 0; i < cells.size(); ++i)
-        cells[i] = {static_cast<int>(view(i, 0)), static_cast<int>(view(i, 1))};
-    return cells;
-}
-
 // A coordinate pair as a cell. A value beyond int range is outside every grid
 // (a grid has at most 2^31 - 1 cells): it maps to INT_MIN or INT_MAX, both
 // outside, so the grid's own check refuses it; nothing is clamped into range.
@@ -411,7 +401,7 @@ PYBIND11_MODULE(_core, m) {
     m.def(
         "densify",
         [](const py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>& path) {
-            return cells_to_array(rmb::densify(array_to_cells(path)));
+            return cells_to_array(rmb::densify(cells_of(path, "a path")));
         },
         py::arg("path"), "Every cell a waypoint path traverses, as a chain of single moves.");
 

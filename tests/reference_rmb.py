@@ -323,3 +323,13 @@ def astar(grid, start, goal, *, heuristic="euclidean", diagonal="no_corner_cut",
 
 def dijkstra(grid, start, goal, *, diagonal="no_corner_cut") -> dict:
     return rmb_astar(grid, start, goal, n=1, alpha=0.0, diagonal=diagonal, complete=False, weight=0.0)
+
+
+def assert_agrees(got, want: dict, what: str) -> None:
+    """A core PlanResult equals this reference's answer: status, counters, fallbacks, and path and cost when found."""
+    assert got.status == want["status"], what
+    assert (got.expanded, got.generated, got.checked, got.fallbacks) == (
+        want["expanded"], want["generated"], want["checked"], want["fallbacks"]), what
+    if want["status"] == "found":
+        assert got.path.tolist() == [list(p) for p in want["path"]], what
+        assert got.cost == want["cost"], what

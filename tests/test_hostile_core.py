@@ -23,6 +23,15 @@ import rmbcore
 from oracle import optimal_costs
 
 
+def run_threads(work, count: int) -> None:
+    """work(0) .. work(count - 1), each on its own thread, all started before any is joined."""
+    threads = [threading.Thread(target=work, args=(k,)) for k in range(count)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+
+
 def _shared_planner_queries(seed: int = 3, size: int = 120, count: int = 60):
     grid = np.random.default_rng(seed).random((size, size)) < 0.3
     free = [tuple(int(v) for v in c) for c in np.argwhere(~grid)]
@@ -45,11 +54,7 @@ def test_one_planner_shared_by_threads_gives_the_sequential_answers(algorithm: s
         except BaseException as exc:  # pragma: no cover - reported below
             errors.append(exc)
 
-    threads = [threading.Thread(target=work, args=(k,)) for k in range(4)]
-    for t in threads:
-        t.start()
-    for t in threads:
-        t.join()
+    run_threads(work, 4)
     assert not errors
     assert len(got) == 3 * len(queries)
     for (i, _), r in got.items():
@@ -68,11 +73,7 @@ def test_shared_planner_paths_are_correct_under_threads() -> None:
         for i in range(k, len(queries), 3):
             results[i] = planner.plan(*queries[i], algorithm="astar")
 
-    threads = [threading.Thread(target=work, args=(k,)) for k in range(3)]
-    for t in threads:
-        t.start()
-    for t in threads:
-        t.join()
+    run_threads(work, 3)
     for (s, g), r in zip(queries, results):
         best = optimal_costs(grid, s, "no_corner_cut")[g]
         if math.isinf(best):
@@ -220,11 +221,7 @@ def test_shared_planner_thread_safety_reproducer_from_the_report() -> None:
                 if grid[cells[:, 0], cells[:, 1]].any() or tuple(cells[0]) != s or tuple(cells[-1]) != g:
                     bad.append((s, g))
 
-    threads = [threading.Thread(target=work, args=(k,)) for k in range(4)]
-    for t in threads:
-        t.start()
-    for t in threads:
-        t.join()
+    run_threads(work, 4)
     assert not bad
 
 

@@ -268,12 +268,7 @@ def test_paper_rule_is_the_reference_paper_rule_on_adversarial_maps() -> None:
                 want = ref.rmb_astar(grid, start, goal, n=n, diagonal=diagonal, complete=complete,
                                      successors="paper")
                 what = f"{where} n={n} {diagonal} complete={complete}"
-                assert got.status == want["status"], what
-                assert (got.expanded, got.generated, got.checked, got.fallbacks) == (
-                    want["expanded"], want["generated"], want["checked"], want["fallbacks"]), what
-                if want["status"] == "found":
-                    assert got.path.tolist() == [list(p) for p in want["path"]], what
-                    assert got.cost == want["cost"], what
+                ref.assert_agrees(got, want, what)
                 compared += 1
     assert compared > 300
 
@@ -308,12 +303,7 @@ def test_core_agrees_with_reference_on_adversarial_maps(n: int) -> None:
         want = ref.rmb_astar(grid, start, goal, n=n, alpha=alpha, complete=complete, diagonal=diagonal,
                              heuristic=heuristic, successors="openings")
         what = f"{where} n={n} alpha={alpha} complete={complete} {diagonal} {heuristic} {start}->{goal}"
-        assert got.status == want["status"], what
-        assert (got.expanded, got.generated, got.checked, got.fallbacks) == (
-            want["expanded"], want["generated"], want["checked"], want["fallbacks"]), what
-        if want["status"] == "found":
-            assert got.path.tolist() == [list(p) for p in want["path"]], what
-            assert got.cost == want["cost"], what
+        ref.assert_agrees(got, want, what)
         fell_back += got.fallbacks > 0
         paper = rmbcore.plan(grid, start, goal, n=n, alpha=alpha, complete=complete, diagonal=diagonal,
                              heuristic=heuristic, successors="paper")

@@ -108,12 +108,7 @@ def test_core_agrees_with_python_reference(n: int, successors: str) -> None:
             want = ref.rmb_astar(grid, start, goal, n=n, alpha=alpha, complete=complete, diagonal=diagonal,
                                  heuristic=heuristic, successors=successors)
             where = f"n={n} alpha={alpha} complete={complete} {diagonal} {successors} {start}->{goal}"
-            assert got.status == want["status"], where
-            assert (got.expanded, got.generated, got.checked, got.fallbacks) == (
-                want["expanded"], want["generated"], want["checked"], want["fallbacks"]), where
-            if want["status"] == "found":
-                assert got.path.tolist() == [list(p) for p in want["path"]], where
-                assert got.cost == want["cost"], where
+            ref.assert_agrees(got, want, where)
             agreed += 1
     assert agreed >= 100
 

@@ -135,11 +135,11 @@ struct OctileHeuristic {
     double operator()(Cell q) const { return weight * octile(q, goal); }
 };
 
-// Calls `run(heuristic)` with the heuristic functor the options ask for, so
-// the search loop is compiled once per heuristic with no branch in it.
+// Calls `run(heuristic)` with the heuristic functor the options ask for,
+// scaled by `weight`, so the search loop is compiled once per heuristic with
+// no branch in it. (Dijkstra uses ZeroHeuristic directly.)
 template <class Run>
 Result with_heuristic(const Options& options, Cell goal, double weight, Run&& run) {
-    if (weight == 0.0) return run(ZeroHeuristic{});
     if (options.heuristic == Heuristic::octile) return run(OctileHeuristic{goal, weight});
     return run(EuclideanHeuristic{goal, weight});
 }

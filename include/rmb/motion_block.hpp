@@ -70,6 +70,15 @@
 
 namespace rmb {
 
+// g of a cell reached by a run of search cost `run` from a node of g `g`, with
+// the adaptive term of Eq. 3. With alpha = 0 the term adds exactly +0.0:
+// skipping it gives the same g bit for bit (and saves a square root).
+inline double adaptive_g(double g, double run, double alpha, Cell q, Cell goal) {
+    g += run;
+    if (alpha != 0.0) g += alpha * euclidean(q, goal);
+    return g;
+}
+
 // Conventional A* and Dijkstra: the 8-neighbourhood (4 with diagonal =
 // never) in motion-model order. The free cells around the expanded node are
 // read once into a 3 x 3 mask; each move then tests bits. Same successors,
@@ -147,14 +156,9 @@ struct NeighbourSuccessors {
             allowed &= allowed - 1;
             const auto [dr, dc] = motion_model[d];
             const Cell q{r + dr, c + dc};
-            double g = node.g;
-            if constexpr (Costs::uniform) {
-                g += step_length[d];
-            } else {
-                g += step_length[d] * costs.at(q.row, q.col);
-            }
-            if (alpha != 0.0) g += alpha * euclidean(q, goal);
-            relax(node.index + dr * cols + dc, q, g);
+            double step = step_length[d];
+            if constexpr (!Costs::uniform) step *= costs.at(q.row, q.col);
+            relax(node.index + dr * cols + dc, q, adaptive_g(node.g, step, alpha, q, goal));
         }
         return false;
     }
@@ -183,7 +187,6 @@ struct MotionBlockSuccessors {
     double alpha;
     bool complete;
     bool openings;                            // the openings rule is asked for
-    std::vector<DeferredSuccessor>& deferred;  // openings gathered when phase 2 begins
     bool openings_on = false;                 // phase 2: openings enter OPEN as they are met
     bool gathering = false;                   // walking phase 1's sweeps again for their openings
     bool dense = false;                       // the completeness fallback is on
@@ -193,13 +196,7 @@ struct MotionBlockSuccessors {
     double h(Cell q) const { return heuristic(q); }
 
     // g of q reached from the expanded node by a run of search cost `run`.
-    double g_of(const Expansion& node, Cell q, double run) const {
-        double g = node.g + run;
-        // With alpha = 0 the adaptive term adds exactly +0.0: skipping it gives
-        // the same g bit for bit (and saves a square root per relaxation).
-        if (alpha != 0.0) g += alpha * euclidean(q, goal);
-        return g;
-    }
+    double g_of(const Expansion& node, Cell q, double run) const { return adaptive_g(node.g, run, alpha, q, goal); }
 
     // Is the straight run from `from` by k steps of (dr, dc) free? Adds the
     // run's search cost to `run`.
@@ -225,8 +222,7 @@ struct MotionBlockSuccessors {
     bool expand(const Expansion& node, Relax& relax, Result& result) {
         const Cell x = node.cell;
         if (node.tag == lattice || dense) {
-            const int directions = direction_count(rule);
-            for (int d = 0; d < directions; ++d) sweep(node, motion_model[d].dr, motion_model[d].dc, lattice, relax, result);
+            sweep_all(node, relax, result);
         } else {
             // An opening node sweeps on from where it was reached, not in all
             // eight directions, so it spawns no second lattice over the same room.
@@ -255,14 +251,17 @@ struct MotionBlockSuccessors {
         return false;
     }
 
-    // An opening cell: relaxed as it is met in phase 2; gathered when phase 2 begins.
+    // A lattice node's sweeps: every direction of the motion model, in order.
+    template <class Relax>
+    void sweep_all(const Expansion& node, Relax& relax, Result& result) {
+        const int directions = direction_count(rule);
+        for (int d = 0; d < directions; ++d) sweep(node, motion_model[d].dr, motion_model[d].dc, lattice, relax, result);
+    }
+
+    // An opening cell enters OPEN as an opening node (where it improves).
     template <class Relax>
     void open_at(const Expansion& node, int r, int c, double run, Relax& relax) {
-        const double g = g_of(node, {r, c}, run);
-        if (gathering)
-            deferred.push_back({grid.index(r, c), node.index, g});
-        else
-            relax(grid.index(r, c), Cell{r, c}, g, opening);
+        relax(grid.index(r, c), Cell{r, c}, g_of(node, {r, c}, run), opening);
     }
 
     // The sweep of Eq. 1 from `node` in direction (dr, dc), k = 1..n. Its n-th
@@ -331,28 +330,26 @@ struct MotionBlockSuccessors {
         if (openings && n > 1 && !openings_on && !dense) {  // n = 1 has no openings
             // Phase 2 of the openings rule: the lattice alone ran dry. The
             // sweeps of every node it expanded are walked again (in expansion
-            // order, counted as checked) to gather the openings they met; those
-            // enter OPEN where they improve, and from now on openings enter as
-            // they are met. Phase 1 so pays nothing for the rule.
+            // order, counted as checked); the openings they pass enter OPEN
+            // where they improve, with that node as parent, and from now on
+            // openings enter as they are met. Phase 1 so pays nothing for the rule.
             openings_on = true;
             gathering = true;
-            const auto no_relax = [](std::int32_t, Cell, double, unsigned = 0) { return false; };
-            const int directions = direction_count(rule);
-            for (const std::int32_t i : ws.expanded_nodes) {
-                const Expansion node{i, grid.cell(i), ws.state.g(i), 0.0, lattice, ws.state.parent(i)};
-                for (int d = 0; d < directions; ++d)
-                    sweep(node, motion_model[d].dr, motion_model[d].dc, lattice, no_relax, result);
-            }
-            gathering = false;
             bool refilled = false;
-            for (const DeferredSuccessor& s : deferred) {
-                if (ws.state.closed(s.index) || !(s.g < ws.state.g(s.index))) continue;
-                ws.state.set(s.index, s.g, s.parent, opening);
-                ws.open.push(s.g + h(grid.cell(s.index)), s.g, s.index);
+            std::int32_t parent = SearchState::no_parent;
+            const auto gather = [&](std::int32_t qi, Cell q, double g, unsigned tag = lattice) {
+                if (!ws.state.improves(qi, g)) return false;
+                ws.state.set(qi, g, parent, tag);
+                ws.open.push(g + h(q), g, qi);
                 ++result.generated;
                 refilled = true;
+                return true;
+            };
+            for (const std::int32_t i : ws.expanded_nodes) {
+                parent = i;
+                sweep_all(Expansion{i, grid.cell(i), ws.state.g(i), 0.0, lattice, ws.state.parent(i)}, gather, result);
             }
-            deferred.clear();
+            gathering = false;
             if (refilled) return true;
         }
         // With n = 1 every swept cell is already a successor: nothing to fall back to.
@@ -420,8 +417,7 @@ inline Result rmb_search(const Grid& grid, Workspace& ws, Cell start, Cell goal,
             MotionBlockSuccessors<decltype(heuristic), decltype(costs)> successors{
                 grid,  options.diagonal,          heuristic,        costs,
                 start, goal,                      options.motion_block_size,
-                options.alpha, options.complete, options.successors == SuccessorRule::openings, ws.deferred};
-            ws.deferred.clear();
+                options.alpha, options.complete, options.successors == SuccessorRule::openings};
             return best_first_search(grid, ws, start, goal, options, successors);
         });
     });

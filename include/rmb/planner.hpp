@@ -49,17 +49,13 @@ class Planner {
     // Points the planner at another grid (and drops any costs), keeping its
     // buffers. The new grid's memory must outlive the next queries.
     void rebind(const GridView& grid) {
-        grid_ = Grid(grid);
-        costs_ = {};
-        workspace_.prepare(grid_);
+        rebind_unchanged(grid);
         tables_ = std::make_unique<GridTables>();
     }
     void rebind(const GridView& grid, const CostView& costs) {
-        Grid next(grid);
-        costs_ = checked_costs(next, costs);
-        grid_ = next;
-        workspace_.prepare(grid_);
-        tables_ = std::make_unique<GridTables>();
+        const GridCosts checked = checked_costs(Grid(grid), costs);  // throws before anything changes
+        rebind(grid);
+        costs_ = checked;
     }
 
     // Points the planner at a grid whose cells equal those of the current one

@@ -17,9 +17,7 @@
 #include <cstdint>
 #include <limits>
 #include <memory>
-#include <new>
 #include <queue>
-#include <string>
 #include <utility>
 #include <vector>
 
@@ -61,20 +59,20 @@ class SearchState {
     }
 
     // stamp = generation << 2 | tag << 1 | closed.
-    bool seen(std::int32_t i) const { return (node(i).stamp >> 2) == generation_; }
+    bool seen(std::int32_t i) const { return current(node(i)); }
     bool closed(std::int32_t i) const { return (node(i).stamp & ~2u) == ((generation_ << 2) | 1u); }
     // A planner's one-bit mark of how the cell was reached (RMB's openings rule).
     unsigned tag(std::int32_t i) const { return (node(i).stamp >> 1) & 1u; }
     // g of a seen cell; +inf for an unseen one.
     double g(std::int32_t i) const {
         const Node& n = node(i);
-        return (n.stamp >> 2) == generation_ ? n.g : std::numeric_limits<double>::infinity();
+        return current(n) ? n.g : std::numeric_limits<double>::infinity();
     }
     std::int32_t parent(std::int32_t i) const { return node(i).parent; }
     // Would g improve on the cell's g, the cell not being closed? (One lookup.)
     bool improves(std::int32_t i, double g) const {
         const Node& n = node(i);
-        const bool seen = (n.stamp >> 2) == generation_;
+        const bool seen = current(n);
         const double current = seen ? n.g : std::numeric_limits<double>::infinity();
         return (!seen | !(n.stamp & 1u)) & (g < current);  // branch-free: the outcome is data-dependent
     }
@@ -119,9 +117,10 @@ class SearchState {
     const Node& node(std::int32_t i) const {
         return tiles_[static_cast<std::uint32_t>(i) >> tile_shift][static_cast<std::uint32_t>(i) & (tile_cells - 1)];
     }
-    Node& mutable_node(std::int32_t i) {
-        return tiles_[static_cast<std::uint32_t>(i) >> tile_shift][static_cast<std::uint32_t>(i) & (tile_cells - 1)];
-    }
+    // Tiles are owned and writable; node() is the one index computation.
+    Node& mutable_node(std::int32_t i) { return const_cast<Node&>(node(i)); }
+    // Was the node written in the current search?
+    bool current(const Node& n) const { return (n.stamp >> 2) == generation_; }
     Node* allocate_tile() {
         // Zero stamps: every cell of a new tile is unseen in every generation >= 1.
         owned_.push_back(std::make_unique<Node[]>(tile_cells));
@@ -169,7 +168,6 @@ class OpenList {
     void push(double f, double g, std::int32_t index) { queue_.push(entry(f, g, index)); }
     void push(const OpenEntry& e) { queue_.push(e); }
     bool empty() const { return queue_.empty(); }
-    std::size_t size() const { return queue_.size(); }
     OpenEntry pop() {
         OpenEntry top = queue_.top();
         queue_.pop();

@@ -12,17 +12,9 @@
 
 namespace rmb {
 
-// A successor held back for later (RMB's openings rule).
-struct DeferredSuccessor {
-    std::int32_t index;
-    std::int32_t parent;
-    double g;
-};
-
 struct Workspace {
     SearchState state;
     OpenList open;
-    std::vector<DeferredSuccessor> deferred;
     std::vector<std::int32_t> expanded_nodes;  // closed list, in expansion order
     std::vector<std::int32_t> frontier;        // FIFO / LIFO for bfs, dfs and the flood fill
 

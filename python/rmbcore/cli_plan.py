@@ -34,6 +34,7 @@ import math
 import re
 from typing import Any
 
+from ._planning import SUCCESSOR_RULES
 from .errors import InvalidOptionError
 
 _UNSIGNED = r"(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?"
@@ -100,7 +101,7 @@ def register(subparsers: Any) -> None:
     planner.add_argument("--alpha", type=float, default=0.007, help="RMB adaptive-cost weight (0.007)")
     planner.add_argument("--heuristic", default="euclidean", help="euclidean or octile")
     planner.add_argument("--diagonal", default="no_corner_cut", help="no_corner_cut, allow or never")
-    planner.add_argument("--successors", default="openings", choices=("openings", "paper"),
+    planner.add_argument("--successors", default="openings", choices=SUCCESSOR_RULES,
                          help="RMB successor rule: openings (default) or paper (the paper's reading)")
     planner.add_argument("--strict", action="store_true",
                          help="RMB: the paper's strict search, which may give up (status not_found)")

@@ -38,14 +38,6 @@ from .inflation import (  # noqa: F401  (map preparation, re-exported here where
 )
 from .maps import GridMap
 
-
-def inflated_for_planning(
-    grid: Any, robot_radius: float, start: Sequence[int], goal: Sequence[int]
-) -> np.ndarray:
-    """The grid :func:`rmbcore.plan` searches when given ``robot_radius`` (see :func:`inflated_for_queries`)."""
-    return inflated_for_queries(grid, robot_radius, [("start", start), ("goal", goal)])
-
-
 # --------------------------------------------------------------------------------------------
 # Coordinates
 # --------------------------------------------------------------------------------------------
