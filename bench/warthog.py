@@ -6,24 +6,38 @@ folder, holding the ``warthog-jps`` program (jps, jps2, jps+, jps2+) and
 warthog-core's ``warthog`` program (astar). Nothing of warthog is part of
 rmbcore.
 
-For every map of ``--maps`` (default ../shared/datasets/movingai), the same
-``--limit`` scenarios (spread evenly over the .scen file) are written to a
-scratch folder and solved by ``bench_rmb`` (rmbcore astar with the octile
-heuristic, jps, jps_plus; per-grid tables built before the queries, untimed)
-and by warthog's astar, jps, jps2, jps+ and jps2+ (octile heuristic; its
-tables are built when the program loads the map, untimed), one process per
-planner, so a planner's queries run back to back on warm caches. Both report the
-time of each query from their own in-process timer (bench_rmb: steady_clock
-around ``Planner::plan``, path reconstruction included; warthog: its search
-timer, the ``nanos`` column). Each program runs ``--runs`` times per map, the
-order of the programs reversed from one run to the next; a query's time is its
-fastest run. The table gives per-map medians over the queries, the ratios of
-rmbcore to warthog, and their geometric means over the maps. Every query is
-checked: bench_rmb ``--check`` and warthog ``--checkopt`` against the .scen
-optimal lengths, and rmbcore's cost against warthog's.
+Queries, as a user would pick them: for every map of each ``--maps`` folder
+(any folder of MovingAI ``.map`` files with their ``.map.scen``; default
+../shared/datasets/movingai), ``--per-bucket`` scenarios from *every* bucket
+of its scenario file (spread evenly over the bucket), so short and long
+queries weigh alike, in a seeded shuffled order (the same for both
+programs). ``--trivial`` instead asks ``--trivial-queries`` queries per map
+whose goal is a free cardinal neighbour of the start (seeded), which
+measures what a query pays besides its search.
 
-    python bench/warthog.py --warthog /work/warthog/build
-    python bench/warthog.py --warthog DIR --limit 200 --runs 1   # quicker
+The same scenario file goes to ``bench_rmb`` (rmbcore astar with the octile
+heuristic, jps, jps_plus and any ``--ours`` planners; per-grid tables built
+before the queries, untimed) and to warthog's astar, jps, jps2, jps+ and jps2+
+(octile heuristic; its tables are built when the program loads the map,
+untimed), one process per planner, so a planner's queries run back to back on
+warm caches. Every process is pinned to ``--cpu`` (taskset). Per map, the
+programs alternate rmbcore / warthog and run ``--runs`` times, the order
+reversed from one run to the next; a query's time is its fastest run. Both
+report the time of each query from their own in-process timer over the same
+span: ``bench_rmb --timer search`` (the search from clearing OPEN to the goal
+settled, as warthog's; path reconstruction and result building excluded) and
+warthog's search timer (the ``nanos`` column). ``--timer plan`` times rmbcore's
+whole ``Planner::plan`` instead.
+
+The report: per-map medians over the queries, per map class (MovingAI naming:
+room, game, street, maze, random) and per bucket band, the ratios of rmbcore
+to warthog and their geometric means. Every query is checked: bench_rmb
+``--check`` and warthog ``--checkopt`` against the .scen optimal lengths, and
+rmbcore's costs against warthog A*'s.
+
+    python bench/warthog.py --warthog /work/peers/warthog/build
+    python bench/warthog.py --warthog DIR --maps DIR1 --maps DIR2 --per-bucket 1 --runs 1   # quicker
+    python bench/warthog.py --warthog DIR --trivial
 """
 
 from __future__ import annotations
@@ -33,6 +47,7 @@ import csv
 import io
 import math
 import os
+import random
 import shutil
 import statistics
 import subprocess
@@ -46,9 +61,25 @@ SHARED = Path(os.environ.get("RMBCORE_SHARED_DATASETS", ROOT.parent / "shared" /
 
 OURS = ("astar", "jps", "jps_plus")
 THEIRS = ("astar", "jps", "jps2", "jps+", "jps2+")
-#: (rmbcore, warthog) pairs whose time ratio is reported.
-RATIOS = [("astar", "astar"), ("jps", "jps"), ("jps", "jps2"), ("jps", "jps+"), ("jps", "jps2+"),
-          ("jps_plus", "jps+"), ("jps_plus", "jps2+")]
+#: (rmbcore, warthog) pairs whose time ratio is reported, the issue's targets first.
+RATIOS = [("astar", "astar"), ("jps", "jps"), ("jps_plus", "jps+"), ("jps_plus", "jps2+"),
+          ("jps", "jps2"), ("jps", "jps+"), ("jps", "jps2+")]
+#: Bucket bands of the per-bucket table (MovingAI: bucket = floor(optimal length / 4)).
+BANDS = [(0, 3), (4, 15), (16, 63), (64, 255), (256, 1 << 30)]
+
+
+def map_class(stem: str) -> str:
+    """The MovingAI benchmark set a map belongs to, from its name."""
+    name = stem.lower()
+    if "room" in name:
+        return "room"
+    if name.startswith("maze"):
+        return "maze"
+    if name.startswith("random"):
+        return "random"
+    if "_" in name and name.split("_")[-1].isdigit():  # cities: Berlin_0_256, Boston_0_512, ...
+        return "street"
+    return "game"  # Dragon Age (arena, brc202d, den312d, lak303d, orz900d, ...), Baldur's Gate, StarCraft
 
 
 def find_program(directory: Path, name: str) -> Path:
@@ -66,14 +97,40 @@ def find_bench_rmb(given: str | None) -> Path:
     sys.exit("warthog.py: bench_rmb not found (pip install . puts it next to python; or pass --bench-rmb)")
 
 
-def sample_scen(scen: Path, limit: int) -> list[str]:
-    """The header and ``limit`` scenario lines spread evenly over the file (bench_rmb's --limit rule)."""
+def sample_buckets(scen: Path, per_bucket: int) -> tuple[list[str], list[int]]:
+    """The header, and ``per_bucket`` lines of every bucket spread evenly over it; their buckets."""
     lines = scen.read_text().splitlines()
     header, body = lines[:1], [line for line in lines[1:] if line.strip()]
-    if limit < len(body):
-        stride = len(body) / limit
-        body = [body[int(i * stride)] for i in range(limit)]
-    return header + body
+    by_bucket: dict[int, list[str]] = defaultdict(list)
+    for line in body:
+        by_bucket[int(line.split()[0])].append(line)
+    picked = []
+    for bucket in sorted(by_bucket):
+        group = by_bucket[bucket]
+        k = min(per_bucket, len(group))
+        picked += [(bucket, group[(2 * i + 1) * len(group) // (2 * k)]) for i in range(k)]
+    # A seeded shuffle: the first queries of a process pay its cold caches and
+    # first allocations; in file order those would all be the shortest ones.
+    random.Random(f"18:{scen.name}").shuffle(picked)
+    return header + [line for _, line in picked], [bucket for bucket, _ in picked]
+
+
+def trivial_queries(map_path: Path, count: int, seed: int) -> tuple[list[str], list[int]]:
+    """``count`` queries whose goal is a free cardinal neighbour of the start."""
+    from rmbcore import movingai
+
+    blocked = movingai.read_map(map_path)
+    h, w = blocked.shape
+    rng = random.Random(f"{seed}:{map_path.name}")
+    free = [(r, c) for r in range(h) for c in range(w) if not blocked[r, c]]
+    lines = ["version 1"]
+    while len(lines) <= count:
+        r, c = rng.choice(free)
+        dr, dc = rng.choice([(0, 1), (1, 0), (0, -1), (-1, 0)])
+        gr, gc = r + dr, c + dc
+        if 0 <= gr < h and 0 <= gc < w and not blocked[gr, gc]:
+            lines.append(f"0\t{map_path.name}\t{w}\t{h}\t{c}\t{r}\t{gc}\t{gr}\t1.00000000")
+    return lines, [0] * count
 
 
 def run(cmd: list[str]) -> subprocess.CompletedProcess:
@@ -83,9 +140,11 @@ def run(cmd: list[str]) -> subprocess.CompletedProcess:
     return done
 
 
-def run_ours(bench_rmb: Path, alg: str, folder: Path, tables: dict) -> list:
+def run_ours(pin: list[str], bench_rmb: Path, alg: str, folder: Path, timer: str, tables: dict) -> list:
     """[(ns, expanded, cost)] by query; the table line, if any, goes to ``tables[alg]``."""
-    done = run([str(bench_rmb), "--maps", str(folder), "--algorithms", alg, "--heuristic", "octile", "--check"])
+    timed = ["--timer", timer] if timer != "plan" else []  # plan: bench_rmb's span before --timer existed
+    done = run(pin + [str(bench_rmb), "--maps", str(folder), "--algorithms", alg, "--heuristic", "octile",
+                      "--check"] + timed)
     rows = csv.DictReader(io.StringIO(done.stdout))
     for line in done.stderr.splitlines():
         parts = line.split()
@@ -94,115 +153,199 @@ def run_ours(bench_rmb: Path, alg: str, folder: Path, tables: dict) -> list:
     return [(int(r["time_ns"]), int(r["expanded"]), float(r["cost"])) for r in rows]
 
 
-def run_theirs(program: Path, alg: str, scen: Path, map_file: Path) -> list:
-    done = run([str(program), "--alg", alg, "--scen", str(scen), "--map", str(map_file), "--checkopt"])
+def run_theirs(pin: list[str], program: Path, alg: str, scen: Path, map_file: Path) -> list:
+    done = run(pin + [str(program), "--alg", alg, "--scen", str(scen), "--map", str(map_file), "--checkopt"])
     rows = csv.DictReader(io.StringIO(done.stdout), delimiter="\t")
     return [(int(r["nanos"]), int(r["expanded"]), float(r["pcost"])) for r in rows]
 
 
 def geomean(values: list[float]) -> float:
-    return math.exp(statistics.fmean(math.log(v) for v in values))
+    return math.exp(statistics.fmean(math.log(v) for v in values)) if values else float("nan")
+
+
+def load_average() -> str:
+    try:
+        return " ".join(f"{v:.2f}" for v in os.getloadavg())
+    except OSError:
+        return "unknown"
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--warthog", required=True, type=Path, help="warthog's build folder")
-    parser.add_argument("--maps", type=Path, default=SHARED / "movingai")
-    parser.add_argument("--limit", type=int, default=1000, help="scenarios per map (default 1000)")
+    parser.add_argument("--maps", type=Path, action="append",
+                        help="a MovingAI map folder, .map with .scen (repeatable; default ../shared/datasets/movingai)")
+    parser.add_argument("--per-bucket", type=int, default=1, help="scenarios per bucket (default 1)")
+    parser.add_argument("--trivial", action="store_true", help="queries whose goal is next to the start")
+    parser.add_argument("--trivial-queries", type=int, default=2000, help="queries per map with --trivial")
     parser.add_argument("--runs", type=int, default=2, help="runs per program and map, order alternating")
+    parser.add_argument("--cpu", type=int, default=1, help="the core every process is pinned to (-1: not pinned)")
+    parser.add_argument("--timer", choices=("search", "plan"), default="search", help="bench_rmb's timed span")
+    parser.add_argument("--ours", default="", help="more rmbcore planners beside astar,jps,jps_plus (comma-separated)")
     parser.add_argument("--bench-rmb", help="the bench_rmb program (default: next to this python)")
     parser.add_argument("--out", type=Path, help="also write the report there (markdown)")
+    parser.add_argument("--csv", type=Path, help="write every query's times there")
     args = parser.parse_args()
-    if args.limit < 1 or args.runs < 1:
-        parser.error("--limit and --runs must be >= 1")
+    if args.per_bucket < 1 or args.runs < 1 or args.trivial_queries < 1:
+        parser.error("--per-bucket, --trivial-queries and --runs must be >= 1")
+    folders = args.maps or [SHARED / "movingai"]
+    ours = list(OURS) + [a for a in args.ours.split(",") if a and a not in OURS]
+    ratios = RATIOS + [(a, b) for a in ours[len(OURS):] for b in ("jps", "jps+", "jps2", "jps2+")]
     jps_program = find_program(args.warthog, "warthog-jps")
     core_program = find_program(args.warthog, "warthog")
     bench_rmb = find_bench_rmb(args.bench_rmb)
-    maps = sorted(p for p in args.maps.glob("*.map") if Path(f"{p}.scen").exists())
-    if not maps:
-        sys.exit(f"warthog.py: no *.map with its .scen in {args.maps}")
+    pin = ["taskset", "-c", str(args.cpu)] if args.cpu >= 0 and shutil.which("taskset") else []
+    maps = []
+    for folder in folders:
+        found = sorted(p for p in folder.glob("*.map") if Path(f"{p}.scen").exists() or args.trivial)
+        if not found:
+            sys.exit(f"warthog.py: no *.map with its .scen in {folder}")
+        maps += found
+    loads = [load_average()]
 
-    medians: dict[str, dict[str, float]] = {}   # map -> planner -> median us
+    # per map: planner -> [fastest ns by query]; buckets by query
+    times: dict[str, dict[str, list[int]]] = {}
+    buckets_of: dict[str, list[int]] = {}
     rates: dict[str, tuple[float, float]] = {}  # map -> astar expansions per second (ours, warthog)
+    expansions: dict[str, dict[str, int]] = {}
     tables: dict[str, dict] = {}
-    counts: dict[str, int] = {}
     disagreements = 0
+    planners = [f"rmbcore {a}" for a in ours] + [f"warthog {a}" for a in THEIRS]
     with tempfile.TemporaryDirectory() as scratch:
         for map_path in maps:
-            folder = Path(scratch) / map_path.stem
+            key = map_path.name
+            if key in times:
+                key = f"{map_path.parent.name}/{map_path.name}"
+            folder = Path(scratch) / key.replace("/", "_")
             folder.mkdir()
             map_file = folder / map_path.name
             map_file.symlink_to(map_path.resolve())
             scen = folder / f"{map_path.name}.scen"
-            scen.write_text("\n".join(sample_scen(Path(f"{map_path}.scen"), args.limit)) + "\n")
-            # One process per planner and run, for both: a planner's queries
-            # run back to back, none evicting another planner's data.
-            jobs = [f"rmbcore {a}" for a in OURS] + [f"warthog {a}" for a in THEIRS]
+            if args.trivial:
+                lines, buckets = trivial_queries(map_path, args.trivial_queries, 18)
+            else:
+                lines, buckets = sample_buckets(Path(f"{map_path}.scen"), args.per_bucket)
+            scen.write_text("\n".join(lines) + "\n")
+            # rmbcore and warthog alternate; the order reverses from run to run.
+            jobs = [j for pair in zip([f"rmbcore {a}" for a in ours], [f"warthog {a}" for a in THEIRS]) for j in pair]
+            jobs += [f"rmbcore {a}" for a in ours[len(THEIRS):]] + [f"warthog {a}" for a in THEIRS[len(ours):]]
             results: dict[str, list] = defaultdict(list)  # planner -> per run -> rows
-            tables[map_path.name] = {}
+            tables[key] = {}
             for run_index in range(args.runs):
                 for job in jobs if run_index % 2 == 0 else jobs[::-1]:
                     who, alg = job.split()
                     if who == "rmbcore":
-                        results[job].append(run_ours(bench_rmb, alg, folder, tables[map_path.name]))
+                        results[job].append(run_ours(pin, bench_rmb, alg, folder, args.timer, tables[key]))
                     else:
                         program = core_program if alg == "astar" else jps_program
-                        results[job].append(run_theirs(program, alg, scen, map_file))
-            n = len(results["rmbcore astar"][0])
-            counts[map_path.name] = n
-            per_map = {}
+                        results[job].append(run_theirs(pin, program, alg, scen, map_file))
+            n = len(buckets)
+            times[key] = {}
+            expansions[key] = {}
             for planner, runs in results.items():
-                assert all(len(r) == n for r in runs), (map_path.name, planner)
-                fastest = [min(r[i][0] for r in runs) for i in range(n)]
-                per_map[planner] = statistics.median(fastest) / 1e3
-            medians[map_path.name] = per_map
+                assert all(len(r) == n for r in runs), (key, planner, n, [len(r) for r in runs])
+                times[key][planner] = [min(r[i][0] for r in runs) for i in range(n)]
+                expansions[key][planner] = sum(row[1] for row in runs[0])
+            buckets_of[key] = buckets
             reference = results["warthog astar"][0]
-            for planner in (f"rmbcore {a}" for a in OURS):
+            for planner in (f"rmbcore {a}" for a in ours):
                 for mine, theirs in zip(results[planner][0], reference):
                     disagreements += abs(mine[2] - theirs[2]) > 1e-5 * max(1.0, theirs[2])  # it prints 6 digits
             rate = []
             for planner in ("rmbcore astar", "warthog astar"):
-                rows = results[planner]
-                expanded = sum(r[1] for r in rows[0])
-                seconds = sum(min(run[i][0] for run in rows) for i in range(n)) / 1e9
-                rate.append(expanded / seconds)
-            rates[map_path.name] = (rate[0], rate[1])
-            print(f"{map_path.name}: {n} queries done", file=sys.stderr)
+                seconds = max(sum(times[key][planner]) / 1e9, 1e-12)
+                rate.append(expansions[key][planner] / seconds)
+            rates[key] = (rate[0], rate[1])
+            loads.append(load_average())
+            print(f"{key}: {n} queries done (load {loads[-1]})", file=sys.stderr)
 
-    planners = [f"rmbcore {a}" for a in OURS] + [f"warthog {a}" for a in THEIRS]
-    lines = [f"warthog.py: {len(maps)} maps of {args.maps}, up to {args.limit} scenarios each, {args.runs} runs "
-             f"in alternating order; bench_rmb {bench_rmb}; warthog {args.warthog}", ""]
+    if args.csv:
+        with args.csv.open("w", newline="") as f:
+            out = csv.writer(f)
+            out.writerow(["map", "class", "query", "bucket"] + planners)
+            for key, per_map in times.items():
+                for i, bucket in enumerate(buckets_of[key]):
+                    out.writerow([key, map_class(Path(key).stem), i, bucket] + [per_map[p][i] for p in planners])
+
+    def median_us(key: str, planner: str, band: tuple[int, int] | None = None) -> float | None:
+        values = [t for t, b in zip(times[key][planner], buckets_of[key]) if band is None or band[0] <= b <= band[1]]
+        return statistics.median(values) / 1e3 if values else None
+
+    def ratio_row(keys: list[str], band: tuple[int, int] | None = None) -> list[float]:
+        row = []
+        for a, b in ratios:
+            values = []
+            for key in keys:
+                mine, theirs = median_us(key, f"rmbcore {a}", band), median_us(key, f"warthog {b}", band)
+                if mine is not None and theirs:
+                    values.append(mine / theirs)
+            row.append(geomean(values))
+        return row
+
+    what = (f"{args.trivial_queries} trivial queries (goal a free cardinal neighbour of the start)" if args.trivial
+            else f"{args.per_bucket} scenario(s) of every bucket")
+    lines = [f"warthog.py: {len(maps)} maps of {', '.join(str(f) for f in folders)}; {what}; {args.runs} runs, "
+             f"rmbcore and warthog alternating, order reversed run to run; pinned to cpu {args.cpu}; "
+             f"bench_rmb --timer {args.timer}; load average (1, 5, 15 min) {loads[0]} at the start, "
+             f"{loads[-1]} at the end", ""]
     lines.append("Per-map median time per query, microseconds (fastest of the runs per query):")
     lines.append("")
-    lines.append("| map | queries | " + " | ".join(planners) + " |")
-    lines.append("|---|---:|" + "---:|" * len(planners))
-    for name, per_map in medians.items():
-        lines.append(f"| {name} | {counts[name]} | " + " | ".join(f"{per_map[p]:.2f}" for p in planners) + " |")
+    lines.append("| map | class | queries | " + " | ".join(planners) + " |")
+    lines.append("|---|---|---:|" + "---:|" * len(planners))
+    for key in times:
+        lines.append(f"| {key} | {map_class(Path(key).stem)} | {len(buckets_of[key])} | "
+                     + " | ".join(f"{median_us(key, p):.2f}" for p in planners) + " |")
     lines.append("")
-    labels = [f"{a} / w.{b}" for a, b in RATIOS] + ["astar exp/s / w.astar exp/s"]
-    lines.append("Ratios rmbcore / warthog of the per-map medians (below 1: rmbcore faster; "
-                 "last column: expansions per second, above 1: rmbcore faster):")
+    labels = [f"{a} / w.{b}" for a, b in ratios]
+    lines.append("Ratios rmbcore / warthog of the per-map medians (below 1: rmbcore faster); "
+                 "last column: A* expansions per second, rmbcore / warthog (above 1: rmbcore faster):")
     lines.append("")
-    lines.append("| map | " + " | ".join(labels) + " |")
-    lines.append("|---|" + "---:|" * len(labels))
-    columns: list[list[float]] = [[] for _ in labels]
-    for name, per_map in medians.items():
-        values = [per_map[f"rmbcore {a}"] / per_map[f"warthog {b}"] for a, b in RATIOS]
-        values.append(rates[name][0] / rates[name][1])
-        for column, v in zip(columns, values):
-            column.append(v)
-        lines.append(f"| {name} | " + " | ".join(f"{v:.2f}" for v in values) + " |")
-    lines.append("| **geometric mean** | " + " | ".join(f"**{geomean(c):.2f}**" for c in columns) + " |")
+    lines.append("| map | " + " | ".join(labels) + " | astar exp/s |")
+    lines.append("|---|" + "---:|" * (len(labels) + 1))
+    for key in times:
+        values = ratio_row([key])
+        lines.append(f"| {key} | " + " | ".join(f"{v:.2f}" for v in values)
+                     + f" | {rates[key][0] / rates[key][1]:.2f} |")
+    lines.append("| **geometric mean** | " + " | ".join(f"**{v:.2f}**" for v in ratio_row(list(times)))
+                 + f" | **{geomean([a / b for a, b in rates.values()]):.2f}** |")
     lines.append("")
-    lines.append("rmbcore per-grid tables (built once per map, untimed above):")
+    classes: dict[str, list[str]] = defaultdict(list)
+    for key in times:
+        classes[map_class(Path(key).stem)].append(key)
+    lines.append("By map class (geometric mean of the per-map ratios):")
     lines.append("")
-    lines.append("| map | jps bit grids: build ms | bytes per cell | jps_plus jump table: build ms | bytes per cell |")
-    lines.append("|---|---:|---:|---:|---:|")
-    for name, t in tables.items():
-        lines.append(f"| {name} | {t['jps'][0]:.3f} | {t['jps'][1]:.3f} | {t['jps_plus'][0]:.3f} | "
-                     f"{t['jps_plus'][1]:.0f} |")
+    lines.append("| class | maps | " + " | ".join(labels) + " |")
+    lines.append("|---|---:|" + "---:|" * len(labels))
+    for name in sorted(classes):
+        lines.append(f"| {name} | {len(classes[name])} | " + " | ".join(f"{v:.2f}" for v in ratio_row(classes[name]))
+                     + " |")
     lines.append("")
-    lines.append(f"Every query optimal for every planner (bench_rmb --check, warthog --checkopt); "
+    if not args.trivial:
+        lines.append("By bucket band (MovingAI bucket = optimal length // 4; geometric mean over the maps "
+                     "of the per-map, per-band median ratios):")
+        lines.append("")
+        lines.append("| buckets | maps | queries | " + " | ".join(labels) + " |")
+        lines.append("|---|---:|---:|" + "---:|" * len(labels))
+        for band in BANDS:
+            keys = [k for k in times if any(band[0] <= b <= band[1] for b in buckets_of[k])]
+            if not keys:
+                continue
+            count = sum(band[0] <= b <= band[1] for k in keys for b in buckets_of[k])
+            label = f"{band[0]}-{band[1]}" if band[1] < 1 << 29 else f">= {band[0]}"
+            lines.append(f"| {label} | {len(keys)} | {count} | " + " | ".join(f"{v:.2f}" for v in ratio_row(keys, band))
+                         + " |")
+        lines.append("")
+    if tables and all("jps" in t and "jps_plus" in t for t in tables.values()):
+        lines.append("rmbcore per-grid tables (built once per map, untimed above):")
+        lines.append("")
+        lines.append("| map | jps bit grids: build ms | bytes per cell | jps_plus jump table: build ms "
+                     "| bytes per cell |")
+        lines.append("|---|---:|---:|---:|---:|")
+        for name, t in tables.items():
+            lines.append(f"| {name} | {t['jps'][0]:.3f} | {t['jps'][1]:.3f} | {t['jps_plus'][0]:.3f} | "
+                         f"{t['jps_plus'][1]:.0f} |")
+        lines.append("")
+    lines.append("Every query optimal for every planner (bench_rmb --check, warthog --checkopt); "
                  f"rmbcore costs differing from warthog astar's by more than 1e-5 relative: {disagreements}.")
     report = "\n".join(lines)
     print(report)
