@@ -192,7 +192,7 @@ rmb::Result plan_pooled(const py::array& grid, std::pair<long long, long long> s
         std::vector<std::uint8_t> snapshot;
     };
     thread_local std::vector<Entry> pool;  // most recently used last
-    const bool tabled = options.algorithm == rmb::Algorithm::jps || options.algorithm == rmb::Algorithm::jps_plus;
+    const bool tabled = rmb::is_jump_point_search(options.algorithm);
     const auto same_cells = [&](const std::vector<std::uint8_t>& snapshot) {
         if (snapshot.size() != cells) return false;
         const auto cols = static_cast<std::size_t>(view.cols());
@@ -382,7 +382,8 @@ PYBIND11_MODULE(_core, m) {
         .def_readonly("checked", &rmb::Result::checked)
         .def_readonly("fallbacks", &rmb::Result::fallbacks)
         .def_readonly("weighted_cost", &rmb::Result::weighted_cost)
-        .def_readonly("time_s", &rmb::Result::time_s);
+        .def_readonly("time_s", &rmb::Result::time_s)
+        .def_readonly("search_time_s", &rmb::Result::search_time_s);
 
     py::class_<PyPlanner>(m, "Planner")
         .def(py::init<py::array, py::object>(), py::arg("grid"), py::arg("costs") = py::none())

@@ -2,9 +2,16 @@
 // maps and scenarios, one CSV row per (map, scenario, algorithm, n).
 //
 //   ./bench_rmb --maps DIR [--algorithms astar,rmb,...] [--n 1..6] [--alpha A]
-//               [--diagonal RULE] [--heuristic H] [--limit K] [--check] [--out FILE.csv]
+//               [--diagonal RULE] [--heuristic H] [--limit K] [--check] [--timer plan|search]
+//               [--out FILE.csv]
 //
-// --check exits non-zero when an optimal planner (astar, dijkstra, jps, jps_plus)
+// time_ns is, with --timer plan (the default), Result::time_s: Planner::plan's
+// search call, path reconstruction included; with --timer search,
+// Result::search_time_s: from the start of the search (OPEN cleared, the start
+// pushed) until the goal is settled or no path is proven, path reconstruction
+// and result building excluded -- the span warthog's search timer covers.
+//
+// --check exits non-zero when an optimal planner (astar, dijkstra, the jps family)
 // differs from the scenario's optimal length by more than max(1e-3 * ref, 0.006).
 // Per-grid tables (jps's bit-packed grid, jps_plus's jump table) are built
 // before a map's queries, untimed; their build time and size go to stderr as
@@ -39,20 +46,26 @@ struct Config {
     rmb::Options base;
     long limit = -1;  // scenarios per map; -1 = all
     bool check = false;
+    bool search_timer = false;  // --timer search
     std::string out;
 };
 
 const char* usage =
     "usage: bench_rmb --maps DIR [--algorithms LIST] [--n SIZES] [--alpha A]\n"
     "                 [--diagonal no_corner_cut|allow|never] [--heuristic euclidean|octile]\n"
-    "                 [--successors paper|openings] [--limit K] [--check] [--out FILE.csv]\n"
+    "                 [--successors paper|openings] [--limit K] [--check] [--timer plan|search]\n"
+    "                 [--out FILE.csv]\n"
     "  --maps DIR        directory of MovingAI *.map files with their *.map.scen\n"
     "  --algorithms LIST comma-separated (default: all)\n"
     "  --n SIZES         motion block sizes for rmb: 3, 1,3,5 or 1..6 (default 1..6)\n"
     "  --alpha A         adaptive-cost weight for rmb (default 0.007)\n"
     "  --successors R    rmb successor rule: paper (SPEC section 3) or openings (default)\n"
     "  --limit K         first K scenarios of each map, spread evenly over the file (default: all)\n"
-    "  --check           exit 1 if astar/dijkstra/jps/jps_plus differ from the optimal length\n"
+    "  --check           exit 1 if astar/dijkstra/jps/jps_plus/jps2/jps2_plus differ from the optimal length\n"
+    "  --timer T         the span time_ns covers: plan (default) = the planner's search call,\n"
+    "                    path reconstruction included; search = the search alone, from clearing\n"
+    "                    OPEN to the goal settled (or no path), reconstruction and result\n"
+    "                    building excluded (the span warthog's search timer covers)\n"
     "  --out FILE.csv    write rows there (default: standard output)\n";
 
 std::vector<std::string> split(const std::string& text, char sep) {
@@ -148,6 +161,11 @@ Config parse_args(int argc, char** argv) {
             if (config.limit < 1) throw UsageError("--limit must be >= 1");
         } else if (flag == "--check") {
             config.check = true;
+        } else if (flag == "--timer") {
+            const std::string timer = value();
+            if (timer != "plan" && timer != "search")
+                throw UsageError("--timer expects plan or search, got '" + timer + "'");
+            config.search_timer = timer == "search";
         } else if (flag == "--out") {
             config.out = value();
         } else {
@@ -159,9 +177,10 @@ Config parse_args(int argc, char** argv) {
     if (config.check && config.base.diagonal != rmb::DiagonalRule::no_corner_cut)
         throw UsageError("--check compares with MovingAI optimal lengths, which use --diagonal no_corner_cut");
     if (config.base.diagonal != rmb::DiagonalRule::no_corner_cut) {
-        // jps and jps_plus are defined for no corner cutting only: leave them out of the default list.
+        // The jump point searches are defined for no corner cutting only: leave them out of the default list.
         auto& a = config.algorithms;
-        for (const auto jps : {rmb::Algorithm::jps, rmb::Algorithm::jps_plus}) {
+        for (const auto jps : {rmb::Algorithm::jps, rmb::Algorithm::jps_plus, rmb::Algorithm::jps2,
+                               rmb::Algorithm::jps2_plus}) {
             const bool has_jps = std::find(a.begin(), a.end(), jps) != a.end();
             if (has_jps && algorithms_given)
                 throw UsageError(rmb::to_string(jps) + " supports --diagonal no_corner_cut only");
@@ -225,14 +244,14 @@ int run(const Config& config) {
             return std::find(config.algorithms.begin(), config.algorithms.end(), a) != config.algorithms.end();
         };
         const double cells = static_cast<double>(planner.grid().size());
-        if (uses(rmb::Algorithm::jps)) {
+        if (uses(rmb::Algorithm::jps) || uses(rmb::Algorithm::jps2)) {
             const auto t0 = std::chrono::steady_clock::now();
             const auto bytes = static_cast<double>(planner.bit_grids().bytes());
             const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
             std::fprintf(stderr, "bench_rmb: table %s jps build_ms %.3f bytes_per_cell %.3f\n", map_name.c_str(), ms,
                          bytes / cells);
         }
-        if (uses(rmb::Algorithm::jps_plus)) {
+        if (uses(rmb::Algorithm::jps_plus) || uses(rmb::Algorithm::jps2_plus)) {
             const auto& table = planner.jump_table();
             std::fprintf(stderr, "bench_rmb: table %s jps_plus build_ms %.3f bytes_per_cell %zu\n", map_name.c_str(),
                          table.build_seconds() * 1e3, table.bytes_per_cell());
@@ -254,17 +273,18 @@ int run(const Config& config) {
                                                          e.what());
                     }
                     const std::string label = rmb::to_string(algorithm) + (sized ? " n=" + std::to_string(n) : "");
+                    const double seconds = config.search_timer ? r.search_time_s : r.time_s;
                     out << map_name << ',' << id << ',' << q.bucket << ',' << rmb::to_string(algorithm) << ',' << n
                         << ',' << rmb::to_string(r.status) << ',' << r.cost << ',' << q.optimal_length << ','
                         << r.expanded << ',' << r.generated << ',' << r.checked << ','
-                        << static_cast<long long>(std::llround(r.time_s * 1e9)) << ',' << r.fallbacks << '\n';
+                        << static_cast<long long>(std::llround(seconds * 1e9)) << ',' << r.fallbacks << '\n';
                     auto& s = summary[label];
                     ++s.rows;
                     s.found += r.found();
-                    s.time_ms.push_back(r.time_s * 1e3);
+                    s.time_ms.push_back(seconds * 1e3);
                     s.expanded.push_back(static_cast<double>(r.expanded));
                     const bool optimal = algorithm == rmb::Algorithm::astar || algorithm == rmb::Algorithm::dijkstra ||
-                                         algorithm == rmb::Algorithm::jps || algorithm == rmb::Algorithm::jps_plus;
+                                         rmb::is_jump_point_search(algorithm);
                     if (config.check && optimal) {
                         const double tolerance = std::max(1e-3 * q.optimal_length, 0.006);
                         if (!r.found() || std::abs(r.cost - q.optimal_length) > tolerance) {

@@ -229,7 +229,7 @@ if os.name != "posix":  # pragma: no cover
     pytestmark = pytest.mark.skip(reason="sparse files and rlimits are POSIX")
 
 
-@pytest.mark.parametrize("algorithm", ["jps", "jps_plus"])
+@pytest.mark.parametrize("algorithm", ["jps", "jps_plus", "jps2", "jps2_plus"])
 def test_one_off_jump_point_plans_see_a_grid_changed_in_place(algorithm: str) -> None:
     # plan() keeps jps's tables for a grid whose cells did not change; a grid
     # changed in place (same array, same memory) must be planned on as it is now.

@@ -32,7 +32,7 @@ def map_files(directory: Path):
 def test_every_map_matches_published_optimal_lengths(movingai_dir: Path) -> None:
     maps = map_files(movingai_dir)
     assert len(maps) >= 5
-    optimal = [a for a in ("astar", "dijkstra", "jps", "jps_plus") if a in rmbcore.ALGORITHMS]
+    optimal = [a for a in ("astar", "dijkstra", "jps", "jps_plus", "jps2", "jps2_plus") if a in rmbcore.ALGORITHMS]
     for map_path in maps:
         grid, scenarios = movingai.read_map_and_scen(map_path)
         sample = spread(scenarios, PER_MAP)

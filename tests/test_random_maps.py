@@ -20,12 +20,13 @@ import reference_rmb as ref
 import rmbcore
 from oracle import assert_legal_path, optimal_costs, random_free_cell, random_grid
 
-OPTIMAL = {"astar", "dijkstra", "jps", "jps_plus"}
+JUMP_POINT_SEARCHES = ("jps", "jps_plus", "jps2", "jps2_plus")
+OPTIMAL = {"astar", "dijkstra", *JUMP_POINT_SEARCHES}
 RULES = ("no_corner_cut", "allow", "never")
 
 
 def supports(algorithm: str, diagonal: str) -> bool:
-    return algorithm not in ("jps", "jps_plus") or diagonal == "no_corner_cut"
+    return algorithm not in JUMP_POINT_SEARCHES or diagonal == "no_corner_cut"
 
 
 def cases(count: int, seed: int):

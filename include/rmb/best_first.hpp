@@ -29,6 +29,7 @@
 #pragma once
 
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "grid.hpp"
@@ -81,10 +82,11 @@ Result best_first_search(const Grid& grid, Workspace& ws, Cell start, Cell goal,
         return true;
     };
     const auto found = [&]() {
+        ws.mark_searched();
         result.status = Status::found;
         result.waypoints = reconstruct(grid, state, goal_index);
         successors.finish(result.waypoints);
-        return result;
+        return std::move(result);  // `result` is captured by reference: moved, not copied
     };
 
     state.set(current, 0.0, SearchState::no_parent);
@@ -117,6 +119,7 @@ Result best_first_search(const Grid& grid, Workspace& ws, Cell start, Cell goal,
         if (successors.expand(node, relax, result)) return found();
     }
     result.status = successors.unreached(ws);
+    ws.mark_searched();
     return result;
 }
 

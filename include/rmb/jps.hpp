@@ -94,6 +94,22 @@ class OnlineJumps {
         return dc > 0 ? walk_diagonal<-1, +1>(r, c, checked) : walk_diagonal<-1, -1>(r, c, checked);
     }
 
+    // The diagonal of JPS with intermediate pruning (jps2): walks the whole
+    // ray and calls visit(hit, elbow) for every jump point or goal that a
+    // cardinal jump from one of its cells (the elbow) finds, and for the goal
+    // on the ray itself (elbow == hit), instead of stopping at the first such
+    // cell. Stops early when visit returns true.
+    template <class Visit>
+    void diagonal_pruned(int r, int c, int dr, int dc, std::int64_t& checked, Visit&& visit) const {
+        if (dr > 0) {
+            if (dc > 0) walk_diagonal_pruned<+1, +1>(r, c, checked, visit);
+            else walk_diagonal_pruned<+1, -1>(r, c, checked, visit);
+        } else {
+            if (dc > 0) walk_diagonal_pruned<-1, +1>(r, c, checked, visit);
+            else walk_diagonal_pruned<-1, -1>(r, c, checked, visit);
+        }
+    }
+
     // Is the octile path from (r, c) to the goal, its diagonal run first,
     // free? Sets `elbow` to the cell where it turns.
     bool goal_in_view(int r, int c, Cell& elbow, std::int64_t& checked) const {
@@ -194,6 +210,46 @@ class OnlineJumps {
         return found;
     }
 
+    // walk_diagonal without stopping: both cardinal scans at every cell.
+    template <int dr, int dc, class Visit>
+    void walk_diagonal_pruned(int r, int c, std::int64_t& checked, Visit& visit) const {
+        const BitGrid& b = bits_.cells;
+        const BitGrid& t = bits_.transposed;
+        const auto row_step = static_cast<std::ptrdiff_t>(b.words_per_row());
+        const auto column_step = static_cast<std::ptrdiff_t>(t.words_per_row());
+        const std::uint64_t* row = b.row(r);
+        const std::uint64_t* column = t.row(c);
+        const auto bit = [](const std::uint64_t* line, int x) {
+            const unsigned at = static_cast<unsigned>(x + 64);
+            return (line[at / 64] >> (at % 64)) & 1u;
+        };
+        std::int64_t steps = 0;
+        for (;;) {
+            if (!bit(row + dr * row_step, c) || !bit(row, c + dc)) break;
+            r += dr;
+            c += dc;
+            row += dr * row_step;
+            column += dc * column_step;
+            ++steps;
+            if (!bit(row, c)) break;
+            if (r == goal_.row && c == goal_.col) {
+                visit(Cell{r, c}, Cell{r, c});
+                break;
+            }
+            bool hit = false;
+            int i = scan_line<(dr > 0)>(column, column - column_step, column + column_step, r,
+                                        goal_.col == c ? goal_.row : no_target, &hit);
+            steps += i - (dr > 0 ? r + i >= grid_.rows() : r - i < 0);
+            if (hit && visit(Cell{r + dr * i, c}, Cell{r, c})) break;
+            hit = false;
+            i = scan_line<(dc > 0)>(row, row - row_step, row + row_step, c, goal_.row == r ? goal_.col : no_target,
+                                    &hit);
+            steps += i - (dc > 0 ? c + i >= grid_.cols() : c - i < 0);
+            if (hit && visit(Cell{r, c + dc * i}, Cell{r, c})) break;
+        }
+        checked += steps;
+    }
+
     const Grid& grid_;
     const BitGrids& bits_;
     Cell goal_;
@@ -215,7 +271,21 @@ class OnlineJumps {
 // no node found later has a smaller one, so no path can be shorter. The search
 // then ends without scanning that node's other directions (on a straight,
 // open query that is most of the work).
-template <class Jumps, class Heuristic>
+//
+// With `Pruned` (jps2: intermediate pruning, Harabor & Grastien, "Improving
+// Jump Point Search", ICAPS 2014), the intermediate jump points of a diagonal
+// jump -- cells whose only reason to be a jump point is that a cardinal jump
+// from them finds one -- are not generated: the diagonal runs on, and the
+// jump points its cardinal scans find become successors of the node expanded
+// directly, reached by a diagonal run then a cardinal one (a link of octile
+// shape; the elbow is put back as a waypoint by `finish`). An intermediate
+// jump point has no forced neighbour under no corner cutting, so its
+// successors are exactly its two cardinal jumps and the diagonal onwards:
+// generating them from the node expanded finds the same costs with fewer
+// nodes through OPEN. The direction a node was reached in is that of the
+// last run of its link: diagonal when the link is a pure diagonal, else the
+// cardinal of its longer side.
+template <class Jumps, class Heuristic, bool Pruned = false>
 class JumpPointSuccessors {
   public:
     static constexpr bool keeps_closed_list = false;
@@ -250,7 +320,12 @@ class JumpPointSuccessors {
             for (const Direction d : motion_model) directions[count++] = d;
         } else {
             const Cell p = grid_.cell(node.parent);
-            const int dr = sign(cn.row - p.row), dc = sign(cn.col - p.col);
+            int dr = sign(cn.row - p.row), dc = sign(cn.col - p.col);
+            if constexpr (Pruned) {
+                const int lr = std::abs(cn.row - p.row), lc = std::abs(cn.col - p.col);
+                if (lr > lc) dc = 0;
+                if (lc > lr) dr = 0;
+            }
             if (dr != 0 && dc != 0) {
                 directions[count++] = {dr, 0};
                 directions[count++] = {0, dc};
@@ -277,6 +352,7 @@ class JumpPointSuccessors {
                 }
                 break;
             }
+        if constexpr (Pruned) return expand_pruned(node, directions, count, relax_jump_point, result);
         // All jumps first, then the relaxations: the successors' states,
         // prefetched, arrive from memory together rather than one by one.
         Cell found[8];
@@ -293,12 +369,76 @@ class JumpPointSuccessors {
 
     bool exhausted(Workspace&, Result&) { return false; }
     void finish(std::vector<Cell>& waypoints) const {
-        if (goal_elbow_.row >= 0) waypoints.insert(waypoints.end() - 1, goal_elbow_);
+        if constexpr (Pruned) {
+            insert_elbows(waypoints);
+        } else {
+            if (goal_elbow_.row >= 0) waypoints.insert(waypoints.end() - 1, goal_elbow_);
+        }
     }
     // JPS is complete: OPEN ran dry, so no path exists.
     Status unreached(Workspace&) const { return Status::no_path; }
 
   private:
+    // The successors of jps2: the cardinal jumps, then every jump point the
+    // diagonal runs find, gathered (their states prefetched) and relaxed a
+    // batch at a time.
+    template <class RelaxJumpPoint>
+    bool expand_pruned(const Expansion& node, const Direction* directions, int count, RelaxJumpPoint& relax_jump_point,
+                       Result& result) {
+        const Cell cn = node.cell;
+        constexpr int capacity = 32;
+        Cell hits[capacity], elbows[capacity];
+        int pending = 0;
+        const auto flush = [&]() {
+            for (int k = 0; k < pending; ++k)
+                if (relax_jump_point(hits[k], elbows[k])) return true;
+            pending = 0;
+            return false;
+        };
+        bool settled = false;
+        const auto visit = [&](Cell q, Cell elbow) {
+            state_.prefetch(grid_.index(q));
+            hits[pending] = q;
+            elbows[pending] = elbow;
+            if (++pending == capacity) settled = flush();
+            return settled;
+        };
+        for (int i = 0; i < count; ++i) {
+            const auto [dr, dc] = directions[i];
+            if (dr != 0 && dc != 0) continue;
+            const Cell q = jumps_.cardinal(cn.row, cn.col, dr, dc, result.checked);
+            if (q.row >= 0) visit(q, cn);
+        }
+        for (int i = 0; i < count && !settled; ++i) {
+            const auto [dr, dc] = directions[i];
+            if (dr != 0 && dc != 0) jumps_.diagonal_pruned(cn.row, cn.col, dr, dc, result.checked, visit);
+        }
+        return settled || flush();
+    }
+
+    // Puts back the turn of every link of octile shape (diagonal run first).
+    static void insert_elbows(std::vector<Cell>& waypoints) {
+        const auto bent = [](Cell a, Cell b) {
+            const int lr = std::abs(b.row - a.row), lc = std::abs(b.col - a.col);
+            return lr != 0 && lc != 0 && lr != lc;
+        };
+        std::size_t turns = 0;
+        for (std::size_t i = 1; i < waypoints.size(); ++i) turns += bent(waypoints[i - 1], waypoints[i]);
+        if (turns == 0) return;
+        std::vector<Cell> path;
+        path.reserve(waypoints.size() + turns);
+        path.push_back(waypoints.front());
+        for (std::size_t i = 1; i < waypoints.size(); ++i) {
+            const Cell a = waypoints[i - 1], b = waypoints[i];
+            if (bent(a, b)) {
+                const int k = std::min(std::abs(b.row - a.row), std::abs(b.col - a.col));
+                path.push_back({a.row + k * jps_detail::sign(b.row - a.row), a.col + k * jps_detail::sign(b.col - a.col)});
+            }
+            path.push_back(b);
+        }
+        waypoints = std::move(path);
+    }
+
     const Grid& grid_;
     const SearchState& state_;
     const Jumps& jumps_;
@@ -307,12 +447,13 @@ class JumpPointSuccessors {
     Cell goal_elbow_ = jps_detail::no_cell;  // the turn of the goal's current parent link, if it came into view
 };
 
-// Jump point search with the given jumps; the caller has checked the options.
-template <class Jumps>
+// Jump point search with the given jumps (with intermediate pruning when
+// `Pruned`); the caller has checked the options.
+template <bool Pruned = false, class Jumps>
 Result jump_point_search(const Grid& grid, Workspace& ws, const Jumps& jumps, Cell start, Cell goal,
                          const Options& options) {
     return with_heuristic(options, goal, 1.0, [&](auto heuristic) {
-        JumpPointSuccessors<Jumps, decltype(heuristic)> successors(grid, ws.state, jumps, goal, heuristic);
+        JumpPointSuccessors<Jumps, decltype(heuristic), Pruned> successors(grid, ws.state, jumps, goal, heuristic);
         return best_first_search(grid, ws, start, goal, options, successors);
     });
 }
@@ -322,6 +463,13 @@ inline Result jps_search(const Grid& grid, Workspace& ws, const BitGrids& bits, 
                          const Options& options) {
     jps_detail::require_no_corner_cut("jps", options);
     return jump_point_search(grid, ws, OnlineJumps(grid, bits, goal), start, goal, options);
+}
+
+// JPS with intermediate pruning (jps2) on the same bit-packed grid.
+inline Result jps2_search(const Grid& grid, Workspace& ws, const BitGrids& bits, Cell start, Cell goal,
+                          const Options& options) {
+    jps_detail::require_no_corner_cut("jps2", options);
+    return jump_point_search<true>(grid, ws, OnlineJumps(grid, bits, goal), start, goal, options);
 }
 
 }  // namespace rmb

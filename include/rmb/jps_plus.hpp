@@ -166,6 +166,27 @@ class TableJumps {
         return stop <= reach ? Cell{r + dr * stop, c + dc * stop} : jps_detail::no_cell;
     }
 
+    // The diagonal of jps2 (OnlineJumps::diagonal_pruned) from the table: on
+    // from stop to stop (the table's intermediate jump points and the goal's
+    // row or column), the two cardinal jumps from each.
+    template <class Visit>
+    void diagonal_pruned(int r, int c, int dr, int dc, std::int64_t& checked, Visit&& visit) const {
+        for (;;) {
+            const Cell x = diagonal(r, c, dr, dc, checked);
+            if (x.row < 0) return;
+            if (x == goal_) {
+                visit(x, x);
+                return;
+            }
+            Cell q = cardinal(x.row, x.col, dr, 0, checked);
+            if (q.row >= 0 && visit(q, x)) return;
+            q = cardinal(x.row, x.col, 0, dc, checked);
+            if (q.row >= 0 && visit(q, x)) return;
+            r = x.row;
+            c = x.col;
+        }
+    }
+
     // Is the octile path from (r, c) to the goal, its diagonal run first,
     // free? Sets `elbow` to the cell where it turns. Walks from jump point to
     // jump point along each run.
@@ -217,6 +238,14 @@ inline Result jps_plus_search(const Grid& grid, Workspace& ws, const JumpTable& 
                               const Options& options) {
     jps_detail::require_no_corner_cut("jps_plus", options);
     return jump_point_search(grid, ws, TableJumps(grid, table, goal), start, goal, options);
+}
+
+// JPS+ with intermediate pruning (jps2+): the successors of jps2, the jumps
+// from the table of `grid`.
+inline Result jps2_plus_search(const Grid& grid, Workspace& ws, const JumpTable& table, Cell start, Cell goal,
+                               const Options& options) {
+    jps_detail::require_no_corner_cut("jps2_plus", options);
+    return jump_point_search<true>(grid, ws, TableJumps(grid, table, goal), start, goal, options);
 }
 
 }  // namespace rmb

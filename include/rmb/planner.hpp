@@ -95,14 +95,17 @@ class Planner {
         options.validate();
         grid_.require_free(start, "start");
         grid_.require_free(goal, "goal");
-        if (has_costs() && (options.algorithm == Algorithm::jps || options.algorithm == Algorithm::jps_plus))
+        if (has_costs() && is_jump_point_search(options.algorithm))
             throw InvalidOption(to_string(options.algorithm) +
                                 " requires uniform costs; plan with astar, dijkstra or rmb over a cost grid");
         workspace.prepare(grid_);
+        workspace.searched = {};
         const auto t0 = std::chrono::steady_clock::now();
         Result result = dispatch(start, goal, options, workspace);
         const auto t1 = std::chrono::steady_clock::now();
         result.time_s = std::chrono::duration<double>(t1 - t0).count();
+        const auto searched = workspace.searched == decltype(t0){} ? t1 : workspace.searched;
+        result.search_time_s = std::chrono::duration<double>(searched - t0).count();
         if (result.found()) {
             result.cost = polyline_cost(result.waypoints);
             result.weighted_cost = has_costs() ? path_cost_over(result.waypoints) : result.cost;
@@ -150,6 +153,8 @@ class Planner {
             case Algorithm::rmb: return rmb_search(grid_, ws, start, goal, options, costs_);
             case Algorithm::jps: return jps_search(grid_, ws, bit_grids(), start, goal, options);
             case Algorithm::jps_plus: return jps_plus_search(grid_, ws, jump_table(), start, goal, options);
+            case Algorithm::jps2: return jps2_search(grid_, ws, bit_grids(), start, goal, options);
+            case Algorithm::jps2_plus: return jps2_plus_search(grid_, ws, jump_table(), start, goal, options);
         }
         throw InvalidOption("unknown algorithm");
     }

@@ -30,11 +30,17 @@ struct Cell {
 
 // The algorithm registry. The bindings, the command line and bench_rmb read
 // this list instead of keeping their own.
-enum class Algorithm { astar, dijkstra, bfs, dfs, rmb, jps, jps_plus };
+enum class Algorithm { astar, dijkstra, bfs, dfs, rmb, jps, jps_plus, jps2, jps2_plus };
 
-inline constexpr std::array<Algorithm, 7> all_algorithms{
+inline constexpr std::array<Algorithm, 9> all_algorithms{
     Algorithm::astar, Algorithm::dijkstra, Algorithm::bfs, Algorithm::dfs, Algorithm::rmb, Algorithm::jps,
-    Algorithm::jps_plus};
+    Algorithm::jps_plus, Algorithm::jps2, Algorithm::jps2_plus};
+
+// The jump point searches: uniform costs and diagonal='no_corner_cut' only;
+// jps and jps2 read the bit-packed grid, jps_plus and jps2_plus the jump table.
+inline constexpr bool is_jump_point_search(Algorithm a) {
+    return a == Algorithm::jps || a == Algorithm::jps_plus || a == Algorithm::jps2 || a == Algorithm::jps2_plus;
+}
 
 enum class Heuristic { euclidean, octile };
 
@@ -104,14 +110,16 @@ struct NameTable {
     }
 };
 
-inline constexpr NameTable<Algorithm, 7> algorithm_names{
+inline constexpr NameTable<Algorithm, 9> algorithm_names{
     {{{Algorithm::astar, "astar"},
       {Algorithm::dijkstra, "dijkstra"},
       {Algorithm::bfs, "bfs"},
       {Algorithm::dfs, "dfs"},
       {Algorithm::rmb, "rmb"},
       {Algorithm::jps, "jps"},
-      {Algorithm::jps_plus, "jps_plus"}}},
+      {Algorithm::jps_plus, "jps_plus"},
+      {Algorithm::jps2, "jps2"},
+      {Algorithm::jps2_plus, "jps2_plus"}}},
     "algorithm"};
 inline constexpr NameTable<Heuristic, 2> heuristic_names{
     {{{Heuristic::euclidean, "euclidean"}, {Heuristic::octile, "octile"}}}, "heuristic"};
@@ -176,6 +184,12 @@ inline std::string describe(Algorithm a) {
         case Algorithm::jps_plus:
             return "JPS+ (Rabin & Sturtevant): jump point search with jump distances precomputed once per "
                    "grid (16 bytes per cell); optimal, diagonal='no_corner_cut' only";
+        case Algorithm::jps2:
+            return "jps with intermediate pruning (Harabor & Grastien 2014): diagonal jumps generate the jump "
+                   "points their cardinal scans find, not the cells in between; optimal, fewer expansions";
+        case Algorithm::jps2_plus:
+            return "jps_plus with intermediate pruning (jps2 from the jump table); optimal, "
+                   "diagonal='no_corner_cut' only";
     }
     return "";
 }
@@ -221,6 +235,10 @@ struct Result {
     std::int64_t checked = 0;
     std::int64_t fallbacks = 0;   // rmb: times the global completeness fallback ran (0 or 1)
     double time_s = 0.0;          // wall time of the search alone (steady_clock)
+    // The part of time_s up to the end of the search proper (the goal settled,
+    // or no path), path reconstruction and result building excluded: the
+    // span a search timer such as warthog's covers.
+    double search_time_s = 0.0;
 
     bool found() const { return status == Status::found; }
     explicit operator bool() const { return found(); }

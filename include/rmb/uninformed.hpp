@@ -36,6 +36,7 @@ inline Result uninformed_search(const Grid& grid, Workspace& ws, Cell start, Cel
             frontier.pop_back();
         }
         if (i == goal_index) {
+            ws.mark_searched();
             result.status = Status::found;
             result.waypoints = reconstruct(grid, state, goal_index);
             return result;
@@ -56,6 +57,7 @@ inline Result uninformed_search(const Grid& grid, Workspace& ws, Cell start, Cel
             ++result.generated;
         }
     }
+    ws.mark_searched();
     result.status = Status::no_path;
     return result;
 }

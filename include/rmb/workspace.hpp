@@ -3,6 +3,7 @@
 // reconstruction and the reachability check behind `no_path`.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <vector>
 
@@ -17,6 +18,11 @@ struct Workspace {
     OpenList open;
     std::vector<std::int32_t> expanded_nodes;  // closed list, in expansion order
     std::vector<std::int32_t> frontier;        // FIFO / LIFO for bfs, dfs and the flood fill
+    // When the last search itself ended (the goal settled or the frontier
+    // dry), before its path was reconstructed: the end of Result::search_time_s.
+    std::chrono::steady_clock::time_point searched{};
+
+    void mark_searched() { searched = std::chrono::steady_clock::now(); }
 
     void prepare(const Grid& grid) { state.resize(grid.size()); }
 };

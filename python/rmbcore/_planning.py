@@ -276,7 +276,9 @@ def plan(
         ``"jps_plus"`` (JPS+: JPS with its jumps precomputed per grid, 16
         bytes per cell; this one-off call builds that table, milliseconds on a
         512 x 512 grid, so for many queries keep a :class:`Planner`, which
-        builds it once, or use :func:`plan_many`).
+        builds it once, or use :func:`plan_many`), ``"jps2"`` and
+        ``"jps2_plus"`` (jps and jps_plus with intermediate pruning: the same
+        costs, fewer expansions).
     n : int
         Motion block size of RMB A* (Eq. 1 of the paper); ignored by the others.
     alpha : float
