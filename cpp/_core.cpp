@@ -86,6 +86,63 @@ rmb::Options make_options(const std::string& algorithm, int n, double alpha, con
     return options;
 }
 
+// The registry's rows (registry.hpp) as Python dicts.
+py::list planner_rows() {
+    py::list rows;
+    for (const auto& spec : rmb::planner_specs) {
+        py::list diagonal, options;
+        for (const auto& rule : rmb::choices(rmb::Option::diagonal))
+            if (spec.supports(rmb::from_string<rmb::DiagonalRule>(rule))) diagonal.append(rule);
+        for (const auto& option : rmb::option_specs)
+            if (spec.uses(option.option)) options.append(std::string(option.name));
+        py::dict row;
+        row["name"] = std::string(spec.name);
+        row["description"] = std::string(spec.description);
+        row["optimal"] = spec.optimal;
+        row["diagonal"] = py::tuple(diagonal);
+        row["costs"] = rmb::to_string(spec.costs);
+        row["per_grid_table"] = spec.per_grid_table;
+        row["options"] = py::tuple(options);
+        rows.append(row);
+    }
+    return rows;
+}
+
+py::list option_rows() {
+    py::list rows;
+    for (const auto& spec : rmb::option_specs) {
+        py::dict row;
+        row["name"] = std::string(spec.name);
+        row["kind"] = rmb::to_string(spec.kind);
+        row["description"] = std::string(spec.description);
+        row["choices"] = py::tuple(py::cast(rmb::choices(spec.option)));
+        switch (spec.kind) {
+            case rmb::OptionKind::choice:
+                row["default"] = std::string(spec.default_choice);
+                row["min"] = py::none();
+                row["max"] = py::none();
+                break;
+            case rmb::OptionKind::integer:
+                row["default"] = static_cast<long long>(spec.default_value);
+                row["min"] = static_cast<long long>(spec.min);
+                row["max"] = static_cast<long long>(spec.max);
+                break;
+            case rmb::OptionKind::number:
+                row["default"] = spec.default_value;
+                row["min"] = spec.min;
+                row["max"] = spec.max;
+                break;
+            case rmb::OptionKind::flag:
+                row["default"] = spec.default_value != 0.0;
+                row["min"] = py::none();
+                row["max"] = py::none();
+                break;
+        }
+        rows.append(row);
+    }
+    return rows;
+}
+
 py::array_t<std::int32_t> cells_to_array(const std::vector<rmb::Cell>& cells) {
     py::array_t<std::int32_t> out({static_cast<py::ssize_t>(cells.size()), static_cast<py::ssize_t>(2)});
     auto view = out.mutable_unchecked<2>();
@@ -192,7 +249,7 @@ rmb::Result plan_pooled(const py::array& grid, std::pair<long long, long long> s
         std::vector<std::uint8_t> snapshot;
     };
     thread_local std::vector<Entry> pool;  // most recently used last
-    const bool tabled = options.algorithm == rmb::Algorithm::jps || options.algorithm == rmb::Algorithm::jps_plus;
+    const bool tabled = rmb::planner_spec(options.algorithm).per_grid_table;
     const auto same_cells = [&](const std::vector<std::uint8_t>& snapshot) {
         if (snapshot.size() != cells) return false;
         const auto cols = static_cast<std::size_t>(view.cols());
@@ -351,16 +408,23 @@ PYBIND11_MODULE(_core, m) {
     });
 
     py::list algorithms;
-    for (const auto a : rmb::all_algorithms) algorithms.append(py::make_tuple(rmb::to_string(a), rmb::describe(a)));
+    for (const auto& spec : rmb::planner_specs)
+        algorithms.append(py::make_tuple(std::string(spec.name), std::string(spec.description)));
     m.attr("ALGORITHMS") = algorithms;
-    m.attr("HEURISTICS") = py::make_tuple("euclidean", "octile");
-    m.attr("DIAGONAL_RULES") = py::make_tuple("no_corner_cut", "allow", "never");
-    m.attr("SUCCESSOR_RULES") = py::make_tuple("paper", "openings");
+    m.attr("HEURISTICS") = py::tuple(py::cast(rmb::choices(rmb::Option::heuristic)));
+    m.attr("DIAGONAL_RULES") = py::tuple(py::cast(rmb::choices(rmb::Option::diagonal)));
+    m.attr("SUCCESSOR_RULES") = py::tuple(py::cast(rmb::choices(rmb::Option::successors)));
+    m.attr("PLANNERS") = planner_rows();
+    m.attr("OPTIONS") = option_rows();
 
+    const rmb::Options defaults{};
     py::class_<rmb::Options>(m, "Options")
-        .def(py::init(&make_options), py::arg("algorithm") = "rmb", py::arg("n") = 3, py::arg("alpha") = 0.007,
-             py::arg("heuristic") = "euclidean", py::arg("diagonal") = "no_corner_cut", py::arg("complete") = true,
-             py::arg("weight") = 1.0, py::arg("record_expanded") = false, py::arg("successors") = "openings")
+        .def(py::init(&make_options), py::arg("algorithm") = rmb::to_string(defaults.algorithm),
+             py::arg("n") = defaults.motion_block_size, py::arg("alpha") = defaults.alpha,
+             py::arg("heuristic") = rmb::to_string(defaults.heuristic),
+             py::arg("diagonal") = rmb::to_string(defaults.diagonal), py::arg("complete") = defaults.complete,
+             py::arg("weight") = defaults.weight, py::arg("record_expanded") = defaults.record_expanded,
+             py::arg("successors") = rmb::to_string(defaults.successors))
         .def_property_readonly("algorithm", [](const rmb::Options& o) { return rmb::to_string(o.algorithm); })
         .def_readonly("n", &rmb::Options::motion_block_size)
         .def_readonly("alpha", &rmb::Options::alpha)
@@ -391,6 +455,11 @@ PYBIND11_MODULE(_core, m) {
         .def_property_readonly("has_costs", &PyPlanner::has_costs)
         .def_property_readonly("state_bytes_per_cell", &PyPlanner::state_bytes_per_cell)
         .def_property_readonly("state_allocated_bytes", &PyPlanner::state_allocated_bytes);
+
+    m.def(
+        "check", [](const rmb::Options& options, bool has_costs) { rmb::check(options, has_costs); },
+        py::arg("options"), py::arg("has_costs") = false,
+        "Raise InvalidOptionError when the options' planner cannot plan with them (registry.hpp).");
 
     m.def("plan", &plan_pooled, py::arg("grid"), py::arg("start"), py::arg("goal"), py::arg("options"),
           py::arg("costs") = py::none(),

@@ -4,8 +4,8 @@
 //   ./bench_rmb --maps DIR [--algorithms astar,rmb,...] [--n 1..6] [--alpha A]
 //               [--diagonal RULE] [--heuristic H] [--limit K] [--check] [--out FILE.csv]
 //
-// --check exits non-zero when an optimal planner (astar, dijkstra, jps, jps_plus)
-// differs from the scenario's optimal length by more than max(1e-3 * ref, 0.006).
+// --check exits non-zero when a planner the registry calls optimal
+// (registry.hpp; `bench_rmb --help` lists them) differs from the scenario's optimal length by more than max(1e-3 * ref, 0.006).
 // Per-grid tables (jps's bit-packed grid, jps_plus's jump table) are built
 // before a map's queries, untimed; their build time and size go to stderr as
 // "bench_rmb: table MAP NAME build_ms X bytes_per_cell Y".
@@ -52,7 +52,7 @@ const char* usage =
     "  --alpha A         adaptive-cost weight for rmb (default 0.007)\n"
     "  --successors R    rmb successor rule: paper (SPEC section 3) or openings (default)\n"
     "  --limit K         first K scenarios of each map, spread evenly over the file (default: all)\n"
-    "  --check           exit 1 if astar/dijkstra/jps/jps_plus differ from the optimal length\n"
+    "  --check           exit 1 if an optimal planner differs from the optimal length\n"
     "  --out FILE.csv    write rows there (default: standard output)\n";
 
 std::vector<std::string> split(const std::string& text, char sep) {
@@ -105,6 +105,20 @@ std::vector<int> parse_sizes(const std::string& text) {
     return sizes;
 }
 
+// A planner's row of the registry, as --help lists it.
+std::string capabilities(const rmb::PlannerSpec& spec) {
+    std::string text = std::string(spec.description) + "\n      optimal " + (spec.optimal ? "yes" : "no") +
+                       "; diagonal";
+    for (const auto& rule : rmb::choices(rmb::Option::diagonal))
+        if (spec.supports(rmb::from_string<rmb::DiagonalRule>(rule))) text += " " + rule;
+    text += "; costs " + rmb::to_string(spec.costs);
+    if (spec.per_grid_table) text += "; per-grid table";
+    std::string options;
+    for (const auto& option : rmb::option_specs)
+        if (spec.uses(option.option)) options += (options.empty() ? "" : ",") + std::string(option.name);
+    return text + "; options " + (options.empty() ? "-" : options);
+}
+
 Config parse_args(int argc, char** argv) {
     Config config;
     bool algorithms_given = false;
@@ -117,7 +131,7 @@ Config parse_args(int argc, char** argv) {
         };
         if (flag == "--help" || flag == "-h") {
             std::cout << usage << "algorithms:\n";
-            for (auto a : rmb::all_algorithms) std::cout << "  " << rmb::to_string(a) << " — " << rmb::describe(a) << "\n";
+            for (const auto& spec : rmb::planner_specs) std::cout << "  " << spec.name << " — " << capabilities(spec) << "\n";
             std::exit(0);
         } else if (flag == "--maps") {
             config.maps = value();
@@ -158,17 +172,15 @@ Config parse_args(int argc, char** argv) {
     if (!fs::is_directory(config.maps)) throw UsageError("--maps: '" + config.maps.string() + "' is not a directory");
     if (config.check && config.base.diagonal != rmb::DiagonalRule::no_corner_cut)
         throw UsageError("--check compares with MovingAI optimal lengths, which use --diagonal no_corner_cut");
-    if (config.base.diagonal != rmb::DiagonalRule::no_corner_cut) {
-        // jps and jps_plus are defined for no corner cutting only: leave them out of the default list.
-        auto& a = config.algorithms;
-        for (const auto jps : {rmb::Algorithm::jps, rmb::Algorithm::jps_plus}) {
-            const bool has_jps = std::find(a.begin(), a.end(), jps) != a.end();
-            if (has_jps && algorithms_given)
-                throw UsageError(rmb::to_string(jps) + " supports --diagonal no_corner_cut only");
-            a.erase(std::remove(a.begin(), a.end(), jps), a.end());
-        }
-        if (a.empty()) throw UsageError("--algorithms needs at least one name");
+    // Planners that do not support the diagonal rule leave the default list; named, they are refused.
+    auto& a = config.algorithms;
+    for (const auto& spec : rmb::planner_specs) {
+        if (spec.supports(config.base.diagonal)) continue;
+        if (algorithms_given && std::find(a.begin(), a.end(), spec.algorithm) != a.end())
+            rmb::require_capable(spec, config.base.diagonal, false);
+        a.erase(std::remove(a.begin(), a.end(), spec.algorithm), a.end());
     }
+    if (a.empty()) throw UsageError("--algorithms needs at least one name");
     config.base.validate();
     return config;
 }
@@ -263,9 +275,7 @@ int run(const Config& config) {
                     s.found += r.found();
                     s.time_ms.push_back(r.time_s * 1e3);
                     s.expanded.push_back(static_cast<double>(r.expanded));
-                    const bool optimal = algorithm == rmb::Algorithm::astar || algorithm == rmb::Algorithm::dijkstra ||
-                                         algorithm == rmb::Algorithm::jps || algorithm == rmb::Algorithm::jps_plus;
-                    if (config.check && optimal) {
+                    if (config.check && rmb::planner_spec(algorithm).optimal) {
                         const double tolerance = std::max(1e-3 * q.optimal_length, 0.006);
                         if (!r.found() || std::abs(r.cost - q.optimal_length) > tolerance) {
                             ++mismatches;

@@ -10,7 +10,8 @@
 // Conventions: cells are (row, col); 8-connected moves with the diagonal rule
 // of Options::diagonal (no corner cutting by default); a path's waypoints run
 // from start to goal, both included; cost is the polyline's Euclidean length.
-// See types.hpp for the registry and options, planner.hpp for Planner.
+// See registry.hpp for the planners, their capabilities and the options,
+// types.hpp for cells and results, planner.hpp for Planner.
 #pragma once
 
 #include "best_first.hpp"
@@ -20,6 +21,7 @@
 #include "jps_plus.hpp"
 #include "motion_block.hpp"
 #include "planner.hpp"
+#include "registry.hpp"
 #include "search_state.hpp"
 #include "types.hpp"
 #include "uninformed.hpp"

@@ -58,12 +58,6 @@ inline constexpr Cell no_cell{-1, -1};
 
 inline int sign(int v) { return (v > 0) - (v < 0); }
 
-inline void require_no_corner_cut(const char* algorithm, const Options& options) {
-    if (options.diagonal != DiagonalRule::no_corner_cut)
-        throw InvalidOption(std::string(algorithm) + " supports diagonal='no_corner_cut' only, got diagonal='" +
-                            to_string(options.diagonal) + "'");
-}
-
 }  // namespace jps_detail
 
 // The jumps of online JPS on a bit-packed grid. A jump from a free cell
@@ -320,7 +314,7 @@ Result jump_point_search(const Grid& grid, Workspace& ws, const Jumps& jumps, Ce
 // JPS on the bit-packed grid `bits` of `grid` (BitGrids(grid)).
 inline Result jps_search(const Grid& grid, Workspace& ws, const BitGrids& bits, Cell start, Cell goal,
                          const Options& options) {
-    jps_detail::require_no_corner_cut("jps", options);
+    require_capable(planner_spec(Algorithm::jps), options.diagonal, false);
     return jump_point_search(grid, ws, OnlineJumps(grid, bits, goal), start, goal, options);
 }
 

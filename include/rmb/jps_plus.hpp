@@ -215,7 +215,7 @@ class TableJumps {
 // JPS+ with the table of `grid` (JumpTable(grid)).
 inline Result jps_plus_search(const Grid& grid, Workspace& ws, const JumpTable& table, Cell start, Cell goal,
                               const Options& options) {
-    jps_detail::require_no_corner_cut("jps_plus", options);
+    require_capable(planner_spec(Algorithm::jps_plus), options.diagonal, false);
     return jump_point_search(grid, ws, TableJumps(grid, table, goal), start, goal, options);
 }
 

@@ -28,6 +28,7 @@
 #include "jps.hpp"
 #include "jps_plus.hpp"
 #include "motion_block.hpp"
+#include "registry.hpp"
 #include "types.hpp"
 #include "uninformed.hpp"
 #include "workspace.hpp"
@@ -92,12 +93,9 @@ class Planner {
     // The same with the caller's buffers: safe to call from several threads
     // at once, each with its own Workspace.
     Result plan(Cell start, Cell goal, const Options& options, Workspace& workspace) const {
-        options.validate();
+        check(options, has_costs());
         grid_.require_free(start, "start");
         grid_.require_free(goal, "goal");
-        if (has_costs() && (options.algorithm == Algorithm::jps || options.algorithm == Algorithm::jps_plus))
-            throw InvalidOption(to_string(options.algorithm) +
-                                " requires uniform costs; plan with astar, dijkstra or rmb over a cost grid");
         workspace.prepare(grid_);
         const auto t0 = std::chrono::steady_clock::now();
         Result result = dispatch(start, goal, options, workspace);

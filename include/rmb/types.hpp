@@ -1,5 +1,7 @@
-// rmb/types.hpp — the vocabulary every planner shares: cells, the algorithm
-// registry, options, results and the errors a caller can provoke.
+// rmb/types.hpp — the vocabulary every planner shares: cells, the diagonal
+// rule and other option values, results and the errors a caller can provoke.
+// The algorithms, Options and what each planner can do are in registry.hpp,
+// which this header brings in at its end.
 //
 // Conventions (SPEC sections 2 and 5):
 //  * A cell is (row, col) in a row-major grid of H rows by W columns.
@@ -27,14 +29,6 @@ struct Cell {
     friend bool operator==(Cell a, Cell b) { return a.row == b.row && a.col == b.col; }
     friend bool operator!=(Cell a, Cell b) { return !(a == b); }
 };
-
-// The algorithm registry. The bindings, the command line and bench_rmb read
-// this list instead of keeping their own.
-enum class Algorithm { astar, dijkstra, bfs, dfs, rmb, jps, jps_plus };
-
-inline constexpr std::array<Algorithm, 7> all_algorithms{
-    Algorithm::astar, Algorithm::dijkstra, Algorithm::bfs, Algorithm::dfs, Algorithm::rmb, Algorithm::jps,
-    Algorithm::jps_plus};
 
 enum class Heuristic { euclidean, octile };
 
@@ -86,10 +80,15 @@ struct NameTable {
     std::array<std::pair<Enum, std::string_view>, N> entries;
     const char* kind;
 
+    constexpr std::string_view name_of(Enum value) const {
+        for (const auto& entry : entries)
+            if (entry.first == value) return entry.second;
+        return {};
+    }
     std::string to_string(Enum value) const {
-        for (const auto& [e, name] : entries)
-            if (e == value) return std::string(name);
-        throw InvalidOption(std::string("unknown ") + kind + " value");
+        const std::string_view name = name_of(value);
+        if (name.empty()) throw InvalidOption(std::string("unknown ") + kind + " value");
+        return std::string(name);
     }
     Enum from_string(std::string_view text) const {
         for (const auto& [e, name] : entries)
@@ -104,15 +103,6 @@ struct NameTable {
     }
 };
 
-inline constexpr NameTable<Algorithm, 7> algorithm_names{
-    {{{Algorithm::astar, "astar"},
-      {Algorithm::dijkstra, "dijkstra"},
-      {Algorithm::bfs, "bfs"},
-      {Algorithm::dfs, "dfs"},
-      {Algorithm::rmb, "rmb"},
-      {Algorithm::jps, "jps"},
-      {Algorithm::jps_plus, "jps_plus"}}},
-    "algorithm"};
 inline constexpr NameTable<Heuristic, 2> heuristic_names{
     {{{Heuristic::euclidean, "euclidean"}, {Heuristic::octile, "octile"}}}, "heuristic"};
 inline constexpr NameTable<DiagonalRule, 3> diagonal_names{
@@ -127,7 +117,6 @@ inline constexpr NameTable<Status, 3> status_names{
     "status"};
 }  // namespace detail
 
-inline std::string to_string(Algorithm a) { return detail::algorithm_names.to_string(a); }
 inline std::string to_string(Heuristic h) { return detail::heuristic_names.to_string(h); }
 inline std::string to_string(DiagonalRule d) { return detail::diagonal_names.to_string(d); }
 inline std::string to_string(Status s) { return detail::status_names.to_string(s); }
@@ -135,10 +124,6 @@ inline std::string to_string(SuccessorRule s) { return detail::successor_names.t
 
 template <class Enum>
 Enum from_string(std::string_view text);
-template <>
-inline Algorithm from_string<Algorithm>(std::string_view t) {
-    return detail::algorithm_names.from_string(t);
-}
 template <>
 inline Heuristic from_string<Heuristic>(std::string_view t) {
     return detail::heuristic_names.from_string(t);
@@ -155,57 +140,6 @@ template <>
 inline Status from_string<Status>(std::string_view t) {
     return detail::status_names.from_string(t);
 }
-
-// One line per algorithm, for `rmbcore algorithms` and `bench_rmb --help`.
-inline std::string describe(Algorithm a) {
-    switch (a) {
-        case Algorithm::astar:
-            return "conventional A*: 8-neighbour moves, Euclidean (or octile) heuristic; optimal";
-        case Algorithm::dijkstra:
-            return "uniform-cost search (h = 0), step costs 1 and sqrt(2); optimal";
-        case Algorithm::bfs:
-            return "breadth-first search, unit cost per move; fewest moves, not shortest";
-        case Algorithm::dfs:
-            return "depth-first search in motion-model order; finds a path, usually a long one";
-        case Algorithm::rmb:
-            return "robot motion block A* (Kabir et al.): sweeps n cells per direction, "
-                   "adaptive cost alpha; fast, near-optimal";
-        case Algorithm::jps:
-            return "jump point search (Harabor & Grastien): long straight jumps, only jump points "
-                   "enter OPEN; optimal, diagonal='no_corner_cut' only";
-        case Algorithm::jps_plus:
-            return "JPS+ (Rabin & Sturtevant): jump point search with jump distances precomputed once per "
-                   "grid (16 bytes per cell); optimal, diagonal='no_corner_cut' only";
-    }
-    return "";
-}
-
-struct Options {
-    static constexpr int max_motion_block_size = 1000000;
-    static constexpr double max_factor = 1e6;  // the largest alpha and weight
-    Algorithm algorithm = Algorithm::rmb;
-    int motion_block_size = 3;   // n of Eq. 1; used by rmb only
-    double alpha = 0.007;        // adaptive-cost weight of Eq. 3; used by rmb only
-    Heuristic heuristic = Heuristic::euclidean;
-    DiagonalRule diagonal = DiagonalRule::no_corner_cut;
-    bool complete = true;        // rmb: fall back to short moves so a path is found whenever one exists
-    SuccessorRule successors = SuccessorRule::openings;  // rmb: which swept cells are successors
-    double weight = 1.0;         // weighted A*: f = g + weight * h (astar, rmb); cost <= weight * optimal for astar
-    bool record_expanded = false;  // fill Result::expanded_cells (for plots)
-
-    void validate() const {
-        if (motion_block_size < 1 || motion_block_size > max_motion_block_size)
-            throw InvalidOption("motion block size n must be between 1 and " +
-                                std::to_string(max_motion_block_size) + ", got " +
-                                std::to_string(motion_block_size));
-        // Beyond max_factor, g and f overflow to infinity on large maps and
-        // every relaxation would compare equal: refuse instead of answering wrongly.
-        if (!(alpha >= 0.0 && alpha <= max_factor))
-            throw InvalidOption("alpha must be a number between 0 and 1e6, got " + number_text(alpha));
-        if (!(weight >= 1.0 && weight <= max_factor))
-            throw InvalidOption("weight must be a number between 1 and 1e6, got " + number_text(weight));
-    }
-};
 
 struct Result {
     Status status = Status::no_path;
@@ -227,3 +161,6 @@ struct Result {
 };
 
 }  // namespace rmb
+
+// Options, Algorithm and the planner registry, built on the names above.
+#include "registry.hpp"  // IWYU pragma: export

@@ -10,6 +10,7 @@ non-zero cells are obstacles.
 (True, [0, 0], [49, 49])
 """
 
+from . import registry
 from ._planning import (
     ALGORITHMS,
     DIAGONAL_RULES,
@@ -29,6 +30,7 @@ from .costmap import Costmap, TraversalCosts, costmap, traversal_costs
 from .generators import generate
 from .geometry import cell_to_world, inflate, plan_world, world_to_cell
 from .maps import GridMap, from_occupancy_grid, load_map, save_map
+from .registry import planners
 from .smooth import smooth
 
 __version__ = "0.1.0"
@@ -70,5 +72,7 @@ __all__ = [
     "path_cost",
     "plan",
     "plan_many",
+    "planners",
+    "registry",
     "segment_free",
 ]

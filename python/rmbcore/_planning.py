@@ -43,13 +43,18 @@ __all__ = [
     "PlanResult", "Planner", "as_costs", "as_grid", "make_options", "path_cost", "plan", "segment_free",
 ]
 
-#: The planners of the registry, as the core defines it: ``name -> one-line description``.
+# The core's option table (include/rmb/registry.hpp; rmbcore.registry is its public reader):
+# every default, bound and choice below comes from it.
+_OPTIONS: dict[str, dict[str, Any]] = {row["name"]: row for row in _core.OPTIONS}
+_D = {name: row["default"] for name, row in _OPTIONS.items()}
+
+#: The planners of the registry (:mod:`rmbcore.registry`): ``name -> one-line description``.
 ALGORITHMS: dict[str, str] = dict(_core.ALGORITHMS)
-HEURISTICS: tuple[str, ...] = tuple(_core.HEURISTICS)
-DIAGONAL_RULES: tuple[str, ...] = tuple(_core.DIAGONAL_RULES)
-#: RMB's successor rules: ``"paper"`` (the paper's reading, SPEC section 3) and
+HEURISTICS: tuple[str, ...] = _OPTIONS["heuristic"]["choices"]
+DIAGONAL_RULES: tuple[str, ...] = _OPTIONS["diagonal"]["choices"]
+#: RMB's successor rules: ``"paper"`` (the paper's reading) and
 #: ``"openings"`` (beyond the paper: doors and corridors without the global fallback).
-SUCCESSOR_RULES: tuple[str, ...] = tuple(_core.SUCCESSOR_RULES)
+SUCCESSOR_RULES: tuple[str, ...] = _OPTIONS["successors"]["choices"]
 
 # Validated options by their exact arguments (values and types): the same
 # options, planned with again and again, are validated once. Bounded, so odd
@@ -60,15 +65,15 @@ _OPTIONS_CACHE_SIZE = 256
 
 def make_options(
     *,
-    algorithm: str = "rmb",
-    n: int = 3,
-    alpha: float = 0.007,
-    heuristic: str = "euclidean",
-    diagonal: str = "no_corner_cut",
-    complete: bool = True,
-    weight: float = 1.0,
-    record_expanded: bool = False,
-    successors: str = "openings",
+    algorithm: str = _D["algorithm"],
+    n: int = _D["n"],
+    alpha: float = _D["alpha"],
+    heuristic: str = _D["heuristic"],
+    diagonal: str = _D["diagonal"],
+    complete: bool = _D["complete"],
+    weight: float = _D["weight"],
+    record_expanded: bool = _D["record_expanded"],
+    successors: str = _D["successors"],
 ) -> _core.Options:
     """Validate planner options; errors name the value and the allowed ones.
 
@@ -90,14 +95,14 @@ def make_options(
 
 
 #: Largest ``alpha`` and ``weight`` (the core's bound: beyond it g and f overflow to infinity on large maps).
-OPTION_MAX = 1e6
+OPTION_MAX: float = _OPTIONS["alpha"]["max"]
 
 
 def _validated_options(
     algorithm: Any, n: Any, alpha: Any, heuristic: Any, diagonal: Any, complete: Any, weight: Any,
     record_expanded: Any, successors: Any,
 ) -> _core.Options:
-    # The defaults live in make_options alone; this checks the values it was given. One rule for
+    # The defaults and bounds are the registry's; this checks the values it was given. One rule for
     # every option: a value of the wrong type is a TypeError (bool is not an integer, "no" is not
     # a bool), a value of the right type out of range an InvalidOptionError; both name the value.
     for name, value, allowed in (("algorithm", algorithm, tuple(ALGORITHMS)), ("heuristic", heuristic, HEURISTICS),
@@ -118,18 +123,20 @@ def _validated_options(
         )
     if isinstance(n, (bool, np.bool_)) or not isinstance(n, (int, np.integer)):
         raise TypeError(f"n (motion block size) must be an integer >= 1, got {number_text(n)}")
-    if n < 1 or n > 1_000_000:
-        raise InvalidOptionError(f"n (motion block size) must be between 1 and 1000000, got {number_text(n)}")
-    for name, value, low in (("alpha", alpha, 0.0), ("weight", weight, 1.0)):
+    n_low, n_high = _OPTIONS["n"]["min"], _OPTIONS["n"]["max"]
+    if n < n_low or n > n_high:
+        raise InvalidOptionError(f"n (motion block size) must be between {n_low} and {n_high}, got {number_text(n)}")
+    for name, value in (("alpha", alpha), ("weight", weight)):
+        low, high = _OPTIONS[name]["min"], _OPTIONS[name]["max"]
         if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
             raise TypeError(f"{name} must be a number, got {number_text(value)}")
         try:
             number = float(value)
         except OverflowError:  # an int beyond the float range
             number = math.inf
-        if not (low <= number <= OPTION_MAX):
+        if not (low <= number <= high):
             raise InvalidOptionError(
-                f"{name} must be a finite number between {low:g} and {OPTION_MAX:g}, got {number_text(value)}"
+                f"{name} must be a finite number between {low:g} and {high:g}, got {number_text(value)}"
             )
     for name, value in (("complete", complete), ("record_expanded", record_expanded)):
         if not isinstance(value, (bool, np.bool_)):
@@ -248,16 +255,16 @@ def plan(
     start: Sequence[int],
     goal: Sequence[int],
     *,
-    algorithm: str = "rmb",
-    n: int = 3,
-    alpha: float = 0.007,
-    heuristic: str = "euclidean",
-    diagonal: str = "no_corner_cut",
-    complete: bool = True,
-    weight: float = 1.0,
-    record_expanded: bool = False,
+    algorithm: str = _D["algorithm"],
+    n: int = _D["n"],
+    alpha: float = _D["alpha"],
+    heuristic: str = _D["heuristic"],
+    diagonal: str = _D["diagonal"],
+    complete: bool = _D["complete"],
+    weight: float = _D["weight"],
+    record_expanded: bool = _D["record_expanded"],
     robot_radius: float = 0.0,
-    successors: str = "openings",
+    successors: str = _D["successors"],
     costs: Any = None,
 ) -> PlanResult:
     """Plan a path on an occupancy grid, optionally over per-cell traversal costs.
@@ -291,7 +298,7 @@ def plan(
         ``PlanResult.fallbacks`` counts the times that global fallback ran.
     successors : {"openings", "paper"}
         RMB only: which swept cells become successors. ``"paper"`` is the
-        paper's reading (SPEC section 3), what ``rmbcore reproduce`` runs;
+        paper's reading, what ``rmbcore reproduce`` runs;
         ``"openings"`` also keeps the last free cell of a sweep stopped early
         and the cells where a side opens (doors, corridor mouths), and lets
         them into OPEN when the motion-block lattice runs dry, before the

@@ -1,0 +1,286 @@
+// rmb/registry.hpp — what each planner is and can do, said once (in the
+// manner of OMPL's PlannerSpecs): one row per planner in `planner_specs`
+// (name, description, optimality, the diagonal rules and cost handling it
+// supports, whether it builds a per-grid table, which options it reads), one
+// row per option in `option_specs` (kind, default, bounds), the Options
+// struct those describe and `check(options, has_costs)`, which refuses what
+// a planner cannot do with the typed errors of types.hpp. The bindings, the
+// command line and bench_rmb read these tables instead of keeping their own
+// lists; adding a planner is one row here, one enum value and its successor
+// policy.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "types.hpp"
+
+namespace rmb {
+
+// The planners, in the order of `planner_specs` (checked below).
+enum class Algorithm { astar, dijkstra, bfs, dfs, rmb, jps, jps_plus };
+
+// The options of Options, in declaration order; a planner's row says which it reads.
+enum class Option { algorithm, n, alpha, weight, heuristic, diagonal, complete, successors, record_expanded };
+
+constexpr unsigned option_bit(Option o) { return 1u << static_cast<unsigned>(o); }
+constexpr unsigned diagonal_bit(DiagonalRule d) { return 1u << static_cast<unsigned>(d); }
+
+// What a planner does with per-cell traversal costs (planner.hpp).
+//  minimised — searches over them: an optimal planner returns the least weighted cost;
+//  ignored   — plans as if there were none (every move costs its length or 1);
+//  refused   — raises InvalidOption: the planner needs uniform costs.
+enum class CostSupport { minimised, ignored, refused };
+
+namespace detail {
+inline constexpr NameTable<CostSupport, 3> cost_support_names{
+    {{{CostSupport::minimised, "minimised"}, {CostSupport::ignored, "ignored"}, {CostSupport::refused, "refused"}}},
+    "cost support"};
+}  // namespace detail
+inline std::string to_string(CostSupport c) { return detail::cost_support_names.to_string(c); }
+
+struct PlannerSpec {
+    Algorithm algorithm;
+    std::string_view name;
+    std::string_view description;
+    // Returns a shortest path (least weighted cost over cell costs it
+    // minimises) whenever one exists, under every diagonal rule it supports,
+    // with weight = 1.
+    bool optimal;
+    unsigned diagonal_rules;  // diagonal_bit of each rule it supports
+    CostSupport costs;
+    // Builds a table per grid on its first query, which a Planner keeps
+    // until `rebind` (jps: the bit-packed grid; jps_plus: the jump table).
+    bool per_grid_table;
+    // option_bit of each option it reads beyond those every planner reads
+    // (algorithm, diagonal, record_expanded).
+    unsigned options;
+
+    constexpr bool supports(DiagonalRule d) const { return (diagonal_rules & diagonal_bit(d)) != 0; }
+    constexpr bool uses(Option o) const { return (options & option_bit(o)) != 0; }
+};
+
+namespace detail {
+inline constexpr unsigned every_diagonal_rule = diagonal_bit(DiagonalRule::no_corner_cut) |
+                                                diagonal_bit(DiagonalRule::allow) | diagonal_bit(DiagonalRule::never);
+inline constexpr unsigned rmb_options = option_bit(Option::n) | option_bit(Option::alpha) |
+                                        option_bit(Option::weight) | option_bit(Option::heuristic) |
+                                        option_bit(Option::complete) | option_bit(Option::successors);
+}  // namespace detail
+
+// The planner registry.
+inline constexpr std::array<PlannerSpec, 7> planner_specs{{
+    {Algorithm::astar, "astar",
+     "conventional A*: 8-neighbour moves, Euclidean (or octile) heuristic; optimal", true,
+     detail::every_diagonal_rule, CostSupport::minimised, false,
+     option_bit(Option::heuristic) | option_bit(Option::weight)},
+    {Algorithm::dijkstra, "dijkstra", "uniform-cost search (h = 0), step costs 1 and sqrt(2); optimal", true,
+     detail::every_diagonal_rule, CostSupport::minimised, false, 0},
+    {Algorithm::bfs, "bfs", "breadth-first search, unit cost per move; fewest moves, not shortest", false,
+     detail::every_diagonal_rule, CostSupport::ignored, false, 0},
+    {Algorithm::dfs, "dfs", "depth-first search in motion-model order; finds a path, usually a long one", false,
+     detail::every_diagonal_rule, CostSupport::ignored, false, 0},
+    {Algorithm::rmb, "rmb",
+     "robot motion block A* (Kabir et al.): sweeps n cells per direction, adaptive cost alpha; fast, near-optimal",
+     false, detail::every_diagonal_rule, CostSupport::minimised, false, detail::rmb_options},
+    {Algorithm::jps, "jps",
+     "jump point search (Harabor & Grastien): long straight jumps, only jump points enter OPEN; optimal, "
+     "diagonal='no_corner_cut' only",
+     true, diagonal_bit(DiagonalRule::no_corner_cut), CostSupport::refused, true, option_bit(Option::heuristic)},
+    {Algorithm::jps_plus, "jps_plus",
+     "JPS+ (Rabin & Sturtevant): jump point search with jump distances precomputed once per grid (16 bytes per "
+     "cell); optimal, diagonal='no_corner_cut' only",
+     true, diagonal_bit(DiagonalRule::no_corner_cut), CostSupport::refused, true, option_bit(Option::heuristic)},
+}};
+
+namespace detail {
+constexpr bool specs_in_enum_order() {
+    for (std::size_t i = 0; i < planner_specs.size(); ++i)
+        if (static_cast<std::size_t>(planner_specs[i].algorithm) != i) return false;
+    return true;
+}
+static_assert(specs_in_enum_order(), "planner_specs must list every Algorithm once, in enum order");
+
+constexpr std::array<Algorithm, planner_specs.size()> algorithms_of_specs() {
+    std::array<Algorithm, planner_specs.size()> out{};
+    for (std::size_t i = 0; i < out.size(); ++i) out[i] = planner_specs[i].algorithm;
+    return out;
+}
+}  // namespace detail
+
+inline constexpr std::array<Algorithm, planner_specs.size()> all_algorithms = detail::algorithms_of_specs();
+
+inline const PlannerSpec& planner_spec(Algorithm a) {
+    const auto i = static_cast<std::size_t>(a);
+    if (i >= planner_specs.size()) throw InvalidOption("unknown algorithm value " + std::to_string(i));
+    return planner_specs[i];
+}
+
+inline std::string to_string(Algorithm a) { return std::string(planner_spec(a).name); }
+template <>
+inline Algorithm from_string<Algorithm>(std::string_view text) {
+    for (const auto& spec : planner_specs)
+        if (spec.name == text) return spec.algorithm;
+    std::string allowed;
+    for (const auto& spec : planner_specs) {
+        if (!allowed.empty()) allowed += ", ";
+        allowed += spec.name;
+    }
+    throw InvalidOption("unknown algorithm '" + std::string(text) + "'; expected one of: " + allowed);
+}
+
+// One line per algorithm, for `rmbcore algorithms` and `bench_rmb --help`.
+inline std::string describe(Algorithm a) { return std::string(planner_spec(a).description); }
+
+// The options of every planner. Their defaults are the member initializers
+// below; their bounds the static members; `option_specs` describes both.
+struct Options {
+    static constexpr int min_motion_block_size = 1;
+    static constexpr int max_motion_block_size = 1000000;
+    static constexpr double min_alpha = 0.0;
+    static constexpr double min_weight = 1.0;
+    // The largest alpha and weight: beyond it g and f overflow to infinity on
+    // large maps and every relaxation would compare equal.
+    static constexpr double max_factor = 1e6;
+
+    Algorithm algorithm = Algorithm::rmb;
+    int motion_block_size = 3;   // n of Eq. 1; used by rmb only
+    double alpha = 0.007;        // adaptive-cost weight of Eq. 3; used by rmb only
+    Heuristic heuristic = Heuristic::euclidean;
+    DiagonalRule diagonal = DiagonalRule::no_corner_cut;
+    bool complete = true;        // rmb: fall back to short moves so a path is found whenever one exists
+    SuccessorRule successors = SuccessorRule::openings;  // rmb: which swept cells are successors
+    double weight = 1.0;         // weighted A*: f = g + weight * h (astar, rmb); cost <= weight * optimal for astar
+    bool record_expanded = false;  // fill Result::expanded_cells (for plots)
+
+    // Throws InvalidOption, naming the value, for an option out of its bounds.
+    void validate() const {
+        if (motion_block_size < min_motion_block_size || motion_block_size > max_motion_block_size)
+            throw InvalidOption("motion block size n must be between " + std::to_string(min_motion_block_size) +
+                                " and " + std::to_string(max_motion_block_size) + ", got " +
+                                std::to_string(motion_block_size));
+        if (!(alpha >= min_alpha && alpha <= max_factor))
+            throw InvalidOption("alpha must be a number between 0 and 1e6, got " + number_text(alpha));
+        if (!(weight >= min_weight && weight <= max_factor))
+            throw InvalidOption("weight must be a number between 1 and 1e6, got " + number_text(weight));
+    }
+};
+
+enum class OptionKind { choice, integer, number, flag };
+
+namespace detail {
+inline constexpr NameTable<OptionKind, 4> option_kind_names{
+    {{{OptionKind::choice, "choice"}, {OptionKind::integer, "integer"}, {OptionKind::number, "number"},
+      {OptionKind::flag, "flag"}}},
+    "option kind"};
+}  // namespace detail
+inline std::string to_string(OptionKind k) { return detail::option_kind_names.to_string(k); }
+
+// One option as the bindings and the command line see it. `default_value`,
+// `min` and `max` hold integer, number and flag (0 or 1) values; a choice's
+// default is `default_choice` and its values `choices()`.
+struct OptionSpec {
+    Option option;
+    std::string_view name;
+    OptionKind kind;
+    double default_value;
+    double min;
+    double max;
+    std::string_view default_choice;
+    std::string_view description;
+};
+
+namespace detail {
+inline constexpr Options default_options{};
+}  // namespace detail
+
+inline constexpr std::array<OptionSpec, 9> option_specs{{
+    {Option::algorithm, "algorithm", OptionKind::choice, 0, 0, 0,
+     planner_specs[static_cast<std::size_t>(detail::default_options.algorithm)].name, "the planner"},
+    {Option::n, "n", OptionKind::integer, detail::default_options.motion_block_size,
+     Options::min_motion_block_size, Options::max_motion_block_size, "",
+     "motion block size of RMB A* (Eq. 1), in cells"},
+    {Option::alpha, "alpha", OptionKind::number, detail::default_options.alpha, Options::min_alpha,
+     Options::max_factor, "", "adaptive-cost weight of RMB A* (Eq. 3); 0 gives A* over the motion block"},
+    {Option::weight, "weight", OptionKind::number, detail::default_options.weight, Options::min_weight,
+     Options::max_factor, "", "heuristic weight of weighted A*: f = g + weight * h"},
+    {Option::heuristic, "heuristic", OptionKind::choice, 0, 0, 0,
+     detail::heuristic_names.name_of(detail::default_options.heuristic), "the distance heuristic"},
+    {Option::diagonal, "diagonal", OptionKind::choice, 0, 0, 0,
+     detail::diagonal_names.name_of(detail::default_options.diagonal), "when a diagonal step is legal"},
+    {Option::complete, "complete", OptionKind::flag, detail::default_options.complete ? 1.0 : 0.0, 0, 1, "",
+     "RMB A*: fall back to short moves when the motion-block search runs dry, so a path is found whenever one "
+     "exists"},
+    {Option::successors, "successors", OptionKind::choice, 0, 0, 0,
+     detail::successor_names.name_of(detail::default_options.successors),
+     "RMB A*: which swept cells become successors (paper: the paper's reading)"},
+    {Option::record_expanded, "record_expanded", OptionKind::flag, detail::default_options.record_expanded ? 1.0 : 0.0,
+     0, 1, "", "also return the expanded cells in expansion order"},
+}};
+
+namespace detail {
+constexpr bool option_specs_in_enum_order() {
+    for (std::size_t i = 0; i < option_specs.size(); ++i)
+        if (static_cast<std::size_t>(option_specs[i].option) != i) return false;
+    return true;
+}
+static_assert(option_specs_in_enum_order(), "option_specs must list every Option once, in enum order");
+}  // namespace detail
+
+inline const OptionSpec& option_spec(Option o) { return option_specs.at(static_cast<std::size_t>(o)); }
+
+// The values a choice option takes (empty for the others).
+inline std::vector<std::string> choices(Option o) {
+    std::vector<std::string> out;
+    const auto add = [&](const auto& table) {
+        for (const auto& entry : table.entries) out.emplace_back(entry.second);
+    };
+    switch (o) {
+        case Option::algorithm:
+            for (const auto& spec : planner_specs) out.emplace_back(spec.name);
+            break;
+        case Option::heuristic: add(detail::heuristic_names); break;
+        case Option::diagonal: add(detail::diagonal_names); break;
+        case Option::successors: add(detail::successor_names); break;
+        default: break;
+    }
+    return out;
+}
+
+// Throws InvalidOption, naming the value, when `spec`'s planner cannot plan
+// with the diagonal rule `diagonal` or, when `has_costs`, over cell costs.
+inline void require_capable(const PlannerSpec& spec, DiagonalRule diagonal, bool has_costs) {
+    if (!spec.supports(diagonal)) {
+        std::string rules;
+        for (const auto& [rule, name] : detail::diagonal_names.entries)
+            if (spec.supports(rule)) rules += (rules.empty() ? "'" : ", '") + std::string(name) + "'";
+        const bool one = (spec.diagonal_rules & (spec.diagonal_rules - 1)) == 0;
+        throw InvalidOption(std::string(spec.name) + " supports diagonal=" + rules + (one ? " only" : "") +
+                            ", got diagonal='" + to_string(diagonal) + "'");
+    }
+    if (has_costs && spec.costs == CostSupport::refused) {
+        std::string minimising;
+        for (const auto& other : planner_specs)
+            if (other.costs == CostSupport::minimised)
+                minimising += (minimising.empty() ? "" : ", ") + std::string(other.name);
+        const auto last = minimising.rfind(", ");
+        if (last != std::string::npos) minimising.replace(last, 2, " or ");
+        throw InvalidOption(std::string(spec.name) + " requires uniform costs; plan with " + minimising +
+                            " over a cost grid");
+    }
+}
+
+// Throws InvalidOption, naming the value, when the options are out of bounds
+// or ask their planner for what its row says it cannot do (a diagonal rule it
+// does not support, cell costs it refuses). `has_costs`: the grid has cell
+// costs. Planner::plan runs this before every search.
+inline void check(const Options& options, bool has_costs = false) {
+    options.validate();
+    require_capable(planner_spec(options.algorithm), options.diagonal, has_costs);
+}
+
+}  // namespace rmb
