@@ -71,7 +71,7 @@ std::unique_ptr<rmb::Planner> make_planner(const GridMap& grid, const std::optio
 
 rmb::Options make_options(const std::string& algorithm, int n, double alpha, const std::string& heuristic,
                           const std::string& diagonal, bool complete, double weight, bool record_expanded,
-                          const std::string& successors) {
+                          const std::string& successors, long long max_expansions, double time_limit_s) {
     rmb::Options options;
     options.algorithm = rmb::from_string<rmb::Algorithm>(algorithm);
     options.motion_block_size = n;
@@ -82,6 +82,8 @@ rmb::Options make_options(const std::string& algorithm, int n, double alpha, con
     options.weight = weight;
     options.record_expanded = record_expanded;
     options.successors = rmb::from_string<rmb::SuccessorRule>(successors);
+    options.max_expansions = max_expansions;
+    options.time_limit_s = time_limit_s;
     options.validate();
     return options;
 }
@@ -360,7 +362,8 @@ PYBIND11_MODULE(_core, m) {
     py::class_<rmb::Options>(m, "Options")
         .def(py::init(&make_options), py::arg("algorithm") = "rmb", py::arg("n") = 3, py::arg("alpha") = 0.007,
              py::arg("heuristic") = "euclidean", py::arg("diagonal") = "no_corner_cut", py::arg("complete") = true,
-             py::arg("weight") = 1.0, py::arg("record_expanded") = false, py::arg("successors") = "openings")
+             py::arg("weight") = 1.0, py::arg("record_expanded") = false, py::arg("successors") = "openings",
+             py::arg("max_expansions") = 0, py::arg("time_limit_s") = 0.0)
         .def_property_readonly("algorithm", [](const rmb::Options& o) { return rmb::to_string(o.algorithm); })
         .def_readonly("n", &rmb::Options::motion_block_size)
         .def_readonly("alpha", &rmb::Options::alpha)
@@ -369,7 +372,9 @@ PYBIND11_MODULE(_core, m) {
         .def_readonly("complete", &rmb::Options::complete)
         .def_readonly("weight", &rmb::Options::weight)
         .def_readonly("record_expanded", &rmb::Options::record_expanded)
-        .def_property_readonly("successors", [](const rmb::Options& o) { return rmb::to_string(o.successors); });
+        .def_property_readonly("successors", [](const rmb::Options& o) { return rmb::to_string(o.successors); })
+        .def_readonly("max_expansions", &rmb::Options::max_expansions)
+        .def_readonly("time_limit_s", &rmb::Options::time_limit_s);
 
     py::class_<rmb::Result>(m, "RawResult")
         .def_property_readonly("status", [](const rmb::Result& r) { return rmb::to_string(r.status); })

@@ -23,6 +23,10 @@
 // g (and a one-bit tag the policy reads back when it expands the cell) when it
 // improves on the cell's g and the cell is not closed.
 //
+// Bounds (limits.hpp): before each expansion the loop checks the options'
+// max_expansions, time_limit_s and cancel flag, one integer compare per
+// expansion; a search stopped by one returns no path.
+//
 // Order of OPEN: least f, then greatest g, then least cell index (search_state.hpp).
 // Counting (types.hpp): expanded = nodes taken from OPEN and expanded, the goal
 // excluded; generated = pushes onto OPEN, the start included.
@@ -32,6 +36,7 @@
 #include <vector>
 
 #include "grid.hpp"
+#include "limits.hpp"
 #include "workspace.hpp"
 
 namespace rmb {
@@ -50,6 +55,7 @@ template <class Successors>
 Result best_first_search(const Grid& grid, Workspace& ws, Cell start, Cell goal, const Options& options,
                          Successors& successors) {
     Result result;
+    SearchLimits limits(options);
     auto& state = ws.state;
     auto& open = ws.open;
     state.begin();
@@ -107,6 +113,7 @@ Result best_first_search(const Grid& grid, Workspace& ws, Cell start, Cell goal,
         // f than the cell's current entry, so it pops after the cell is closed.
         if (state.closed(entry.index)) continue;
         if (entry.index == goal_index) return found();
+        if (limits.reached(result.expanded, result.status)) return result;
         current = entry.index;
         const double g = state.g(current);
         state.close(current);

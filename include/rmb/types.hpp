@@ -12,6 +12,7 @@
 #pragma once
 
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <cstdio>
 #include <stdexcept>
@@ -45,7 +46,12 @@ enum class Heuristic { euclidean, octile };
 //  never         — 4-connected grid.
 enum class DiagonalRule { no_corner_cut, allow, never };
 
-enum class Status { found, no_path, not_found };
+// found, no_path (the goal is unreachable), not_found (strict RMB gave up
+// although a path may exist), and the three ends of a bounded search
+// (limits.hpp), which return no path: expansion_limit
+// (Options::max_expansions), time_limit (Options::time_limit_s), cancelled
+// (Options::cancel was set).
+enum class Status { found, no_path, not_found, expansion_limit, time_limit, cancelled };
 
 // Which swept cells of RMB's motion block become successors (motion_block.hpp):
 //  paper    — the paper's reading (SPEC section 3): the n-th cell of each
@@ -122,8 +128,13 @@ inline constexpr NameTable<DiagonalRule, 3> diagonal_names{
     "diagonal rule"};
 inline constexpr NameTable<SuccessorRule, 2> successor_names{
     {{{SuccessorRule::paper, "paper"}, {SuccessorRule::openings, "openings"}}}, "successor rule"};
-inline constexpr NameTable<Status, 3> status_names{
-    {{{Status::found, "found"}, {Status::no_path, "no_path"}, {Status::not_found, "not_found"}}},
+inline constexpr NameTable<Status, 6> status_names{
+    {{{Status::found, "found"},
+      {Status::no_path, "no_path"},
+      {Status::not_found, "not_found"},
+      {Status::expansion_limit, "expansion_limit"},
+      {Status::time_limit, "time_limit"},
+      {Status::cancelled, "cancelled"}}},
     "status"};
 }  // namespace detail
 
@@ -192,6 +203,13 @@ struct Options {
     SuccessorRule successors = SuccessorRule::openings;  // rmb: which swept cells are successors
     double weight = 1.0;         // weighted A*: f = g + weight * h (astar, rmb); cost <= weight * optimal for astar
     bool record_expanded = false;  // fill Result::expanded_cells (for plots)
+    // Bounds on one search (limits.hpp); a search stopped by one returns no
+    // path with status expansion_limit, time_limit or cancelled.
+    std::int64_t max_expansions = 0;  // most nodes expanded; 0 = no bound
+    double time_limit_s = 0.0;        // most seconds of search (wall time); 0 = no bound
+    // Set (from any thread) to stop the searches planning with these options;
+    // read every few thousand expansions. Must outlive those searches.
+    const std::atomic<bool>* cancel = nullptr;
 
     void validate() const {
         if (motion_block_size < 1 || motion_block_size > max_motion_block_size)
@@ -204,6 +222,10 @@ struct Options {
             throw InvalidOption("alpha must be a number between 0 and 1e6, got " + number_text(alpha));
         if (!(weight >= 1.0 && weight <= max_factor))
             throw InvalidOption("weight must be a number between 1 and 1e6, got " + number_text(weight));
+        if (max_expansions < 0)
+            throw InvalidOption("max_expansions must be >= 0 (0: no bound), got " + std::to_string(max_expansions));
+        if (!(time_limit_s >= 0.0))
+            throw InvalidOption("time_limit_s must be a number >= 0 (0: no bound), got " + number_text(time_limit_s));
     }
 };
 

@@ -2,10 +2,12 @@
 //  * bfs — FIFO, unit cost per move, a cell is marked when first pushed;
 //  * dfs — LIFO, a cell is marked when first pushed, neighbours pushed in the
 //    motion-model order. Its paths are long: that is the paper's point.
-// Both take the goal when it is popped, like the best-first planners.
+// Both take the goal when it is popped, like the best-first planners, and
+// honour the options' bounds as they do (limits.hpp).
 #pragma once
 
 #include "grid.hpp"
+#include "limits.hpp"
 #include "workspace.hpp"
 
 namespace rmb {
@@ -15,6 +17,7 @@ enum class Frontier { fifo, lifo };
 inline Result uninformed_search(const Grid& grid, Workspace& ws, Cell start, Cell goal, const Options& options,
                                 Frontier order) {
     Result result;
+    SearchLimits limits(options);
     auto& state = ws.state;
     auto& frontier = ws.frontier;
     state.begin();
@@ -40,6 +43,7 @@ inline Result uninformed_search(const Grid& grid, Workspace& ws, Cell start, Cel
             result.waypoints = reconstruct(grid, state, goal_index);
             return result;
         }
+        if (limits.reached(result.expanded, result.status)) return result;
         ++result.expanded;
         const Cell c = grid.cell(i);
         if (options.record_expanded) result.expanded_cells.push_back(c);

@@ -69,13 +69,18 @@ def make_options(
     weight: float = 1.0,
     record_expanded: bool = False,
     successors: str = "openings",
+    max_expansions: int | None = None,
+    time_limit: float | None = None,
 ) -> _core.Options:
     """Validate planner options; errors name the value and the allowed ones.
 
     >>> make_options(algorithm="astar", n=1).algorithm
     'astar'
+    >>> make_options(max_expansions=1000).max_expansions
+    1000
     """
-    values = (algorithm, n, alpha, heuristic, diagonal, complete, weight, record_expanded, successors)
+    values = (algorithm, n, alpha, heuristic, diagonal, complete, weight, record_expanded, successors,
+              max_expansions, time_limit)
     key = values + tuple(map(type, values))
     try:
         return _OPTIONS_CACHE[key]
@@ -93,9 +98,13 @@ def make_options(
 OPTION_MAX = 1e6
 
 
+#: Largest ``max_expansions`` (the core counts expansions in a signed 64-bit integer).
+MAX_EXPANSIONS = 2**63 - 1
+
+
 def _validated_options(
     algorithm: Any, n: Any, alpha: Any, heuristic: Any, diagonal: Any, complete: Any, weight: Any,
-    record_expanded: Any, successors: Any,
+    record_expanded: Any, successors: Any, max_expansions: Any = None, time_limit: Any = None,
 ) -> _core.Options:
     # The defaults live in make_options alone; this checks the values it was given. One rule for
     # every option: a value of the wrong type is a TypeError (bool is not an integer, "no" is not
@@ -134,9 +143,34 @@ def _validated_options(
     for name, value in (("complete", complete), ("record_expanded", record_expanded)):
         if not isinstance(value, (bool, np.bool_)):
             raise TypeError(f"{name} must be True or False, got {number_text(value)}")
+    # The bounds of one search: None is no bound (the core's 0).
+    expansions = 0
+    if max_expansions is not None:
+        if isinstance(max_expansions, (bool, np.bool_)) or not isinstance(max_expansions, (int, np.integer)):
+            raise TypeError(f"max_expansions must be an integer >= 1 or None, got {number_text(max_expansions)}")
+        if not 1 <= max_expansions <= MAX_EXPANSIONS:
+            raise InvalidOptionError(
+                f"max_expansions must be between 1 and {MAX_EXPANSIONS} (None: no bound), "
+                f"got {number_text(max_expansions)}"
+            )
+        expansions = int(max_expansions)
+    seconds = 0.0
+    if time_limit is not None:
+        if isinstance(time_limit, (bool, np.bool_)) or not isinstance(
+            time_limit, (int, float, np.integer, np.floating)
+        ):
+            raise TypeError(f"time_limit must be a number of seconds > 0 or None, got {number_text(time_limit)}")
+        try:
+            seconds = float(time_limit)
+        except OverflowError:  # an int beyond the float range: no bound in practice
+            seconds = math.inf
+        if not seconds > 0.0:
+            raise InvalidOptionError(
+                f"time_limit must be a number of seconds > 0 (None: no bound), got {number_text(time_limit)}"
+            )
     return _core.Options(
         algorithm, int(n), float(alpha), heuristic, diagonal, bool(complete), float(weight), bool(record_expanded),
-        successors,
+        successors, expansions, seconds,
     )
 
 
@@ -144,9 +178,13 @@ def _validated_options(
 class PlanResult:
     """The outcome of one query. ``bool(result)`` is ``result.found``.
 
-    ``status`` is ``"found"``, ``"no_path"`` (the goal is unreachable) or
+    ``status`` is ``"found"``, ``"no_path"`` (the goal is unreachable),
     ``"not_found"`` (strict RMB, ``complete=False``, gave up although a path
-    may exist). ``path`` holds the waypoints, start and goal included (shape
+    may exist), or, for a bounded search, ``"expansion_limit"``
+    (``max_expansions`` reached), ``"time_limit"`` (``time_limit`` seconds
+    passed) or ``"cancelled"`` (the search's cancellation flag was set, as
+    an interrupted :func:`rmbcore.plan_many` does); those three return no path.
+    ``path`` holds the waypoints, start and goal included (shape
     ``(0, 2)`` when none); ``cost`` is their polyline length (``math.inf``
     when none). ``expanded`` counts nodes taken from OPEN and expanded (the
     paper's "search cells"), ``generated`` pushes onto OPEN, ``checked`` cells
@@ -240,6 +278,8 @@ def _options_values(options: _core.Options) -> dict[str, Any]:
         "weight": options.weight,
         "record_expanded": options.record_expanded,
         "successors": options.successors,
+        "max_expansions": options.max_expansions or None,
+        "time_limit": options.time_limit_s or None,
     }
 
 
@@ -259,6 +299,8 @@ def plan(
     robot_radius: float = 0.0,
     successors: str = "openings",
     costs: Any = None,
+    max_expansions: int | None = None,
+    time_limit: float | None = None,
 ) -> PlanResult:
     """Plan a path on an occupancy grid, optionally over per-cell traversal costs.
 
@@ -319,6 +361,15 @@ def plan(
         refuses them. C-contiguous float32 is viewed without a copy; other
         numeric dtypes (uint8, float64, ...) are converted (a copy). Make them
         from a map with :func:`rmbcore.costmap` and :func:`rmbcore.traversal_costs`.
+    max_expansions : int, optional
+        Stop the search after this many expansions (``>= 1``) with status
+        ``"expansion_limit"`` and no path. ``None`` (default): no bound.
+    time_limit : float, optional
+        Stop the search after this many seconds of wall time (``> 0``) with
+        status ``"time_limit"`` and no path; the clock is read every 1024
+        expansions, so the search overruns the limit by at most that many.
+        The time is the search's own (a ``jps_plus`` table this call builds
+        first is not counted). ``None`` (default): no bound.
 
     Returns
     -------
@@ -351,6 +402,7 @@ def plan(
     options = make_options(
         algorithm=algorithm, n=n, alpha=alpha, heuristic=heuristic, diagonal=diagonal,
         complete=complete, weight=weight, record_expanded=record_expanded, successors=successors,
+        max_expansions=max_expansions, time_limit=time_limit,
     )
     s, g = _as_cell(start, "start"), _as_cell(goal, "goal")
     _check_cell(array, s, "start")

@@ -124,7 +124,8 @@ def plan_many(
     **options
         The planner options of :func:`rmbcore.plan` (``algorithm``, ``n``,
         ``alpha``, ``heuristic``, ``diagonal``, ``complete``, ``weight``,
-        ``record_expanded``); the same for every query.
+        ``record_expanded``, ``successors``, and the bounds ``max_expansions``
+        and ``time_limit``, which apply to each query); the same for every query.
 
     Returns
     -------
