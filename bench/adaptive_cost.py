@@ -1,6 +1,6 @@
 """Two readings of the paper's adaptive cost (Eqs. 2-3), side by side with A*.
 
-* accumulated (SPEC section 3, the default): g(q) = g(cn) + |q - cn| + alpha h(q)
+* accumulated (docs/design.md §3, the default): g(q) = g(cn) + |q - cn| + alpha h(q)
 * ordering only: g stays geometric and OPEN is ordered by f = g + (1 + alpha) h,
   i.e. ``rmbcore.plan(..., alpha=0, weight=1 + alpha)``
 

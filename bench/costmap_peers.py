@@ -1,7 +1,7 @@
 """Planning over costmaps: rmbcore's weighted search against the weighted-grid peers, in one process.
 
 Maps: a sample of the paper's prepared maps (261 x 261 and 462 x 462, every
-family, the SPEC section 6 queries) and of the MovingAI maps and scenarios
+family, the queries of docs/design.md §7) and of the MovingAI maps and scenarios
 (../shared/datasets), the same loaders as bench/peers.py. Each map is turned
 into a nav2 costmap with the same inflation (``rmbcore.costmap``: inscribed
 radius 0, inflation radius 6 cells, cost_scaling_factor 0.4 per cell) and then

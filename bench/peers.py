@@ -1,7 +1,7 @@
 """rmbcore against the grid planners a user could install instead, in one process.
 
 Maps: a fixed sample of the paper's prepared maps (261 x 261 and 462 x 462,
-every family, the SPEC section 6 queries) from ../shared/datasets/motion_planning_datasets,
+every family, the queries of docs/design.md §7) from ../shared/datasets/motion_planning_datasets,
 and a sample of scenarios from the MovingAI maps in ../shared/datasets/movingai.
 
 Planners: rmbcore astar, dijkstra, jps and rmb (n = 1..6); tcod (AStar,

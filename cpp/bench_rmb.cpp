@@ -50,7 +50,7 @@ const char* usage =
     "  --algorithms LIST comma-separated (default: all)\n"
     "  --n SIZES         motion block sizes for rmb: 3, 1,3,5 or 1..6 (default 1..6)\n"
     "  --alpha A         adaptive-cost weight for rmb (default 0.007)\n"
-    "  --successors R    rmb successor rule: paper (SPEC section 3) or openings (default)\n"
+    "  --successors R    rmb successor rule: paper (the paper's reading) or openings (default)\n"
     "  --limit K         first K scenarios of each map, spread evenly over the file (default: all)\n"
     "  --check           exit 1 if astar/dijkstra/jps/jps_plus differ from the optimal length\n"
     "  --out FILE.csv    write rows there (default: standard output)\n";

@@ -1,6 +1,6 @@
 """A small, readable pure-Python reference of RMB A* (and so of A* and Dijkstra).
 
-It follows SPEC section 3 line by line and shares no code with the C++ core:
+It follows docs/design.md §3 line by line and shares no code with the C++ core:
 the supercover line is computed from exact rational crossing points
 (``fractions.Fraction``) rather than the core's integer walk. The test suite
 checks that the core agrees with it on status, cost and expansions.
@@ -11,7 +11,7 @@ as the core's so that ties break identically. A diagonal step counts
 ``SEARCH_SQRT2`` (sqrt 2 rounded to float precision, so sums of moves are
 exact); a path's reported cost is its exact Euclidean length.
 
-Both successor rules are here: ``"paper"`` (SPEC section 3) and
+Both successor rules are here: ``"paper"`` (docs/design.md §3) and
 ``"openings"`` (the local rule beyond the paper, described at the top of
 ``include/rmb/motion_block.hpp``), written from that description.
 """

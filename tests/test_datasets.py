@@ -1,4 +1,4 @@
-"""Map preparation of the paper (SPEC section 6) on the real motion_planning_datasets images."""
+"""Map preparation of the paper (docs/design.md §7) on the real motion_planning_datasets images."""
 
 from __future__ import annotations
 

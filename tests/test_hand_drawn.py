@@ -1,5 +1,5 @@
 """Tiny hand-drawn grids with exact expected waypoints, costs and counts
-(tier 1). Every number below was worked out by hand from the rules in SPEC
+(tier 1). Every number below was worked out by hand from the rules in docs/design.md
 sections 3–5 (see the comments); none was copied from a run.
 
 Counting rules: `expanded` = nodes taken from OPEN and expanded (the goal,

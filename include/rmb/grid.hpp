@@ -1,4 +1,4 @@
-// rmb/grid.hpp — the grid model every planner shares (SPEC section 2):
+// rmb/grid.hpp — the grid model every planner shares (docs/design.md §2):
 // a row-major view over std::uint8_t cells (non-zero = obstacle), the
 // 8-neighbourhood in the paper's motion-model order (Eq. 1), the diagonal
 // rule, straight-segment traversal (supercover line) and polyline cost.
@@ -164,7 +164,7 @@ inline int lowest_bit(unsigned v) {
 #endif
 }
 
-// Per-cell traversal costs (SPEC: costmaps). A move's search cost is its
+// Per-cell traversal costs (docs/design.md §6). A move's search cost is its
 // length (1, or search_sqrt2 for a diagonal) times the cost of the cell it
 // enters; costs are >= 1, so the distance heuristics stay admissible.
 // UniformCosts is the occupancy-only case and compiles to no load at all.

@@ -3,7 +3,7 @@
 // Path Planning", Section III) and of its special cases, conventional A*
 // (n = 1, alpha = 0) and Dijkstra (h = 0), for the engine of best_first.hpp.
 //
-// How the paper is read (SPEC section 3; successors = "paper"):
+// How the paper is read (docs/design.md §3; successors = "paper"):
 //  * Motion block of size n (Eq. 1): from node cn, in each of the 8 directions
 //    of the motion model, sweep p_k = cn + k * dir for k = 1..n. The sweep
 //    stops at the grid edge, an obstacle, or a step the diagonal rule forbids.

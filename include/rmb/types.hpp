@@ -1,7 +1,7 @@
 // rmb/types.hpp — the vocabulary every planner shares: cells, the algorithm
 // registry, options, results and the errors a caller can provoke.
 //
-// Conventions (SPEC sections 2 and 5):
+// Conventions (docs/design.md §2 and §5):
 //  * A cell is (row, col) in a row-major grid of H rows by W columns.
 //  * A path is a list of waypoints, start first and goal last; its cost is
 //    always the Euclidean length of the polyline through the waypoints,
@@ -48,7 +48,7 @@ enum class DiagonalRule { no_corner_cut, allow, never };
 enum class Status { found, no_path, not_found };
 
 // Which swept cells of RMB's motion block become successors (motion_block.hpp):
-//  paper    — the paper's reading (SPEC section 3): the n-th cell of each
+//  paper    — the paper's reading (docs/design.md §3): the n-th cell of each
 //             sweep, and the goal; what `rmbcore reproduce` runs;
 //  openings — beyond the paper: also the last free cell of a sweep stopped
 //             early and the cells where a side neighbour opens, so RMB passes

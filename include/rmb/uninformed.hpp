@@ -1,4 +1,4 @@
-// rmb/uninformed.hpp — the paper's uninformed baselines (SPEC section 4):
+// rmb/uninformed.hpp — the paper's uninformed baselines (docs/design.md §4):
 //  * bfs — FIFO, unit cost per move, a cell is marked when first pushed;
 //  * dfs — LIFO, a cell is marked when first pushed, neighbours pushed in the
 //    motion-model order. Its paths are long: that is the paper's point.

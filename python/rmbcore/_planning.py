@@ -47,7 +47,7 @@ __all__ = [
 ALGORITHMS: dict[str, str] = dict(_core.ALGORITHMS)
 HEURISTICS: tuple[str, ...] = tuple(_core.HEURISTICS)
 DIAGONAL_RULES: tuple[str, ...] = tuple(_core.DIAGONAL_RULES)
-#: RMB's successor rules: ``"paper"`` (the paper's reading, SPEC section 3) and
+#: RMB's successor rules: ``"paper"`` (the paper's reading, docs/design.md §3) and
 #: ``"openings"`` (beyond the paper: doors and corridors without the global fallback).
 SUCCESSOR_RULES: tuple[str, ...] = tuple(_core.SUCCESSOR_RULES)
 
@@ -291,7 +291,7 @@ def plan(
         ``PlanResult.fallbacks`` counts the times that global fallback ran.
     successors : {"openings", "paper"}
         RMB only: which swept cells become successors. ``"paper"`` is the
-        paper's reading (SPEC section 3), what ``rmbcore reproduce`` runs;
+        paper's reading (docs/design.md §3), what ``rmbcore reproduce`` runs;
         ``"openings"`` also keeps the last free cell of a sweep stopped early
         and the cells where a side opens (doors, corridor mouths), and lets
         them into OPEN when the motion-block lattice runs dry, before the

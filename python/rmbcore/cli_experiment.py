@@ -152,7 +152,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     """Add ``prepare``, ``reproduce``, ``results`` and ``report`` to the ``rmbcore`` command line."""
     p = subparsers.add_parser(
         "prepare", help="write the paper's prepared maps and queries as MovingAI .map + .scen files",
-        description="Tile, border and query the dataset's images as the paper does (SPEC section 6) and write "
+        description="Tile, border and query the dataset's images as the paper does (docs/design.md §7) and write "
                     "OUT/maps/<size>/<family>/<index>.map with a .map.scen holding the A* optimal length.",
     )
     _add_selection(p)

@@ -1,7 +1,7 @@
 """The paper's maps: image loading, tiling, borders, queries, MovingAI export.
 
 Implements the map preparation of Section IV-A of Kabir et al. ("Enhanced Robot
-Motion Block of A-star Algorithm for Robotic Path Planning") as SPEC section 6
+Motion Block of A-star Algorithm for Robotic Path Planning") as docs/design.md §7
 reads it:
 
 * Images of the ``motion_planning_datasets`` (201 x 201 PNG, 0 = obstacle,
@@ -95,7 +95,7 @@ def load_image(path: str | os.PathLike[str], threshold: int = 128, negate: bool 
 
 
 def prepare_map(tiles: Sequence[np.ndarray]) -> np.ndarray:
-    """Tile 1, 2 or 4 images and add the free and obstacle borders (SPEC section 6).
+    """Tile 1, 2 or 4 images and add the free and obstacle borders (docs/design.md §7).
 
     Two tiles are placed side by side (``[t0 t1]``); four form a 2 x 2 block in
     row-major order (``[[t0 t1], [t2 t3]]``). Around the result go a
@@ -138,7 +138,7 @@ def prepare_map(tiles: Sequence[np.ndarray]) -> np.ndarray:
 
 
 def queries_for(shape: Sequence[int], k: int) -> tuple[tuple[int, int], tuple[int, int], str]:
-    """The start, goal and direction label of map ``k`` (SPEC section 6).
+    """The start, goal and direction label of map ``k`` (docs/design.md §7).
 
     With ``m = QUERY_MARGIN`` (22) and an ``H x W`` map, map ``k`` uses direction
     ``k mod 4``:

@@ -118,7 +118,7 @@ class Config:
     alpha: float = 0.0
 
     def options(self, diagonal: str) -> dict[str, Any]:
-        # The paper's reading of RMB (SPEC section 3), whatever plan()'s default rule is.
+        # The paper's reading of RMB (docs/design.md §3), whatever plan()'s default rule is.
         return {"algorithm": self.algorithm, "n": self.n, "alpha": self.alpha, "diagonal": diagonal,
                 "successors": "paper"}
 

@@ -199,7 +199,7 @@ def _differences(results: Results) -> list[str]:
             b = _average_over_sizes(results.per_size(plain, "expanded"))
             changes.append(f"n = {n}: {a:.1f} vs {b:.1f} ({_percent_change(a, b)})")
         text = ("**What alpha does.** Mean search cells with alpha = 0.007 vs alpha = 0 (same n, same maps): "
-                + "; ".join(changes) + ". (Eqs. 2-3 are read additively, SPEC section 3: alpha * h(q) is added "
+                + "; ".join(changes) + ". (Eqs. 2-3 are read additively, docs/design.md §3: alpha * h(q) is added "
                 "to g at every step, so it accumulates along a path.)")
         if "astar" in results.configs and "rmb_n1_a0" in results.configs:
             by_map = _rows_by_map(results)
@@ -251,7 +251,7 @@ def _differences(results: Results) -> list[str]:
     return out
 
 
-#: Maps per map type and size of the paper's experiment (the train split, SPEC section 6).
+#: Maps per map type and size of the paper's experiment (the train split, docs/design.md §7).
 PAPER_MAPS_PER_FAMILY: dict[str, int] = {"261x261": 800, "462x261": 400, "462x462": 200}
 
 
