@@ -71,7 +71,7 @@ std::unique_ptr<rmb::Planner> make_planner(const GridMap& grid, const std::optio
 
 rmb::Options make_options(const std::string& algorithm, int n, double alpha, const std::string& heuristic,
                           const std::string& diagonal, bool complete, double weight, bool record_expanded,
-                          const std::string& successors) {
+                          const std::string& successors, long long max_expansions, double time_limit_s) {
     rmb::Options options;
     options.algorithm = rmb::from_string<rmb::Algorithm>(algorithm);
     options.motion_block_size = n;
@@ -82,6 +82,8 @@ rmb::Options make_options(const std::string& algorithm, int n, double alpha, con
     options.weight = weight;
     options.record_expanded = record_expanded;
     options.successors = rmb::from_string<rmb::SuccessorRule>(successors);
+    options.max_expansions = max_expansions;
+    options.time_limit_s = time_limit_s;
     options.validate();
     return options;
 }
@@ -123,17 +125,17 @@ py::list option_rows() {
                 row["max"] = py::none();
                 break;
             case rmb::OptionKind::integer:
-                row["default"] = static_cast<long long>(spec.default_value);
-                row["min"] = static_cast<long long>(spec.min);
-                row["max"] = static_cast<long long>(spec.max);
+                row["default"] = spec.integer_default;
+                row["min"] = spec.integer_min;
+                row["max"] = spec.integer_max;
                 break;
             case rmb::OptionKind::number:
-                row["default"] = spec.default_value;
-                row["min"] = spec.min;
-                row["max"] = spec.max;
+                row["default"] = spec.number_default;
+                row["min"] = spec.number_min;
+                row["max"] = spec.number_max;
                 break;
             case rmb::OptionKind::flag:
-                row["default"] = spec.default_value != 0.0;
+                row["default"] = spec.number_default != 0.0;
                 row["min"] = py::none();
                 row["max"] = py::none();
                 break;
@@ -424,7 +426,8 @@ PYBIND11_MODULE(_core, m) {
              py::arg("heuristic") = rmb::to_string(defaults.heuristic),
              py::arg("diagonal") = rmb::to_string(defaults.diagonal), py::arg("complete") = defaults.complete,
              py::arg("weight") = defaults.weight, py::arg("record_expanded") = defaults.record_expanded,
-             py::arg("successors") = rmb::to_string(defaults.successors))
+             py::arg("successors") = rmb::to_string(defaults.successors),
+             py::arg("max_expansions") = defaults.max_expansions, py::arg("time_limit_s") = defaults.time_limit_s)
         .def_property_readonly("algorithm", [](const rmb::Options& o) { return rmb::to_string(o.algorithm); })
         .def_readonly("n", &rmb::Options::motion_block_size)
         .def_readonly("alpha", &rmb::Options::alpha)
@@ -433,7 +436,9 @@ PYBIND11_MODULE(_core, m) {
         .def_readonly("complete", &rmb::Options::complete)
         .def_readonly("weight", &rmb::Options::weight)
         .def_readonly("record_expanded", &rmb::Options::record_expanded)
-        .def_property_readonly("successors", [](const rmb::Options& o) { return rmb::to_string(o.successors); });
+        .def_property_readonly("successors", [](const rmb::Options& o) { return rmb::to_string(o.successors); })
+        .def_readonly("max_expansions", &rmb::Options::max_expansions)
+        .def_readonly("time_limit_s", &rmb::Options::time_limit_s);
 
     py::class_<rmb::Result>(m, "RawResult")
         .def_property_readonly("status", [](const rmb::Result& r) { return rmb::to_string(r.status); })

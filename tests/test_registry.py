@@ -20,6 +20,8 @@ from rmbcore import registry
 
 PLANNERS = registry.PLANNERS
 RULES = registry.OPTIONS["diagonal"].choices
+# The search bounds: the core's 0 ("no bound") is None in the Python API, which refuses 0.
+NONE_IS_NO_BOUND = ("max_expansions", "time_limit")
 
 
 def _cases(count: int = 6, shape=(24, 31)):
@@ -38,18 +40,24 @@ def test_registry_lists_every_algorithm_once_with_its_description() -> None:
         assert spec.diagonal and set(spec.diagonal) <= set(RULES)
         assert spec.costs in ("minimised", "ignored", "refused")
         assert set(spec.options) <= set(registry.OPTIONS)
+    assert set(registry.EVERY_PLANNER_READS) <= set(registry.OPTIONS)
 
 
 def test_defaults_are_plans_and_make_options_defaults() -> None:
     for function in (rmbcore.plan, rmbcore._planning.make_options):
         signature = inspect.signature(function).parameters
         for name, spec in registry.OPTIONS.items():
-            assert signature[name].default == spec.default, (function.__name__, name)
+            expected = None if name in NONE_IS_NO_BOUND else spec.default
+            assert signature[name].default == expected, (function.__name__, name)
     made = rmbcore._planning.make_options()
-    assert {name: getattr(made, name) for name in registry.OPTIONS} == registry.defaults()
+    assert (made.max_expansions, made.time_limit_s) == (registry.defaults()["max_expansions"],
+                                                        registry.defaults()["time_limit"]) == (0, 0.0)
+    names = [name for name in registry.OPTIONS if name not in NONE_IS_NO_BOUND]
+    assert {name: getattr(made, name) for name in names} == {name: registry.defaults()[name] for name in names}
 
 
-@pytest.mark.parametrize("name", [n for n, s in registry.OPTIONS.items() if s.kind in ("integer", "number")])
+@pytest.mark.parametrize("name", [n for n, s in registry.OPTIONS.items()
+                                  if s.kind in ("integer", "number") and n not in NONE_IS_NO_BOUND])
 def test_bounds_are_where_the_errors_start(name: str) -> None:
     spec = registry.OPTIONS[name]
     grid = np.zeros((3, 4), bool)

@@ -11,7 +11,10 @@
 #pragma once
 
 #include <array>
+#include <atomic>
 #include <cstddef>
+#include <cstdint>
+#include <limits>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -25,7 +28,9 @@ namespace rmb {
 enum class Algorithm { astar, dijkstra, bfs, dfs, rmb, jps, jps_plus };
 
 // The options of Options, in declaration order; a planner's row says which it reads.
-enum class Option { algorithm, n, alpha, weight, heuristic, diagonal, complete, successors, record_expanded };
+enum class Option {
+    algorithm, n, alpha, weight, heuristic, diagonal, complete, successors, record_expanded, max_expansions, time_limit
+};
 
 constexpr unsigned option_bit(Option o) { return 1u << static_cast<unsigned>(o); }
 constexpr unsigned diagonal_bit(DiagonalRule d) { return 1u << static_cast<unsigned>(d); }
@@ -57,7 +62,7 @@ struct PlannerSpec {
     // until `rebind` (jps: the bit-packed grid; jps_plus: the jump table).
     bool per_grid_table;
     // option_bit of each option it reads beyond those every planner reads
-    // (algorithm, diagonal, record_expanded).
+    // (algorithm, diagonal, record_expanded, max_expansions, time_limit).
     unsigned options;
 
     constexpr bool supports(DiagonalRule d) const { return (diagonal_rules & diagonal_bit(d)) != 0; }
@@ -156,6 +161,13 @@ struct Options {
     SuccessorRule successors = SuccessorRule::openings;  // rmb: which swept cells are successors
     double weight = 1.0;         // weighted A*: f = g + weight * h (astar, rmb); cost <= weight * optimal for astar
     bool record_expanded = false;  // fill Result::expanded_cells (for plots)
+    // Bounds on one search (limits.hpp); a search stopped by one returns no
+    // path with status expansion_limit, time_limit or cancelled.
+    std::int64_t max_expansions = 0;  // most nodes expanded; 0 = no bound
+    double time_limit_s = 0.0;        // most seconds of search (wall time); 0 = no bound
+    // Set (from any thread) to stop the searches planning with these options;
+    // read every few thousand expansions. Must outlive those searches.
+    const std::atomic<bool>* cancel = nullptr;
 
     // Throws InvalidOption, naming the value, for an option out of its bounds.
     void validate() const {
@@ -167,6 +179,10 @@ struct Options {
             throw InvalidOption("alpha must be a number between 0 and 1e6, got " + number_text(alpha));
         if (!(weight >= min_weight && weight <= max_factor))
             throw InvalidOption("weight must be a number between 1 and 1e6, got " + number_text(weight));
+        if (max_expansions < 0)
+            throw InvalidOption("max_expansions must be >= 0 (0: no bound), got " + std::to_string(max_expansions));
+        if (!(time_limit_s >= 0.0))
+            throw InvalidOption("time_limit_s must be a number >= 0 (0: no bound), got " + number_text(time_limit_s));
     }
 };
 
@@ -180,46 +196,70 @@ inline constexpr NameTable<OptionKind, 4> option_kind_names{
 }  // namespace detail
 inline std::string to_string(OptionKind k) { return detail::option_kind_names.to_string(k); }
 
-// One option as the bindings and the command line see it. `default_value`,
-// `min` and `max` hold integer, number and flag (0 or 1) values; a choice's
-// default is `default_choice` and its values `choices()`.
+// One option as the bindings and the command line see it (its name is the
+// Python keyword). An integer option's default and bounds are the integer_
+// fields, a number's the number_ fields (a flag's default is number_default,
+// 0 or 1), a choice's default is default_choice and its values `choices()`.
+// Bounds are inclusive.
 struct OptionSpec {
     Option option;
     std::string_view name;
     OptionKind kind;
-    double default_value;
-    double min;
-    double max;
+    std::int64_t integer_default, integer_min, integer_max;
+    double number_default, number_min, number_max;
     std::string_view default_choice;
     std::string_view description;
 };
 
 namespace detail {
 inline constexpr Options default_options{};
+
+constexpr OptionSpec integer_option(Option o, std::string_view name, std::int64_t value, std::int64_t min,
+                                    std::int64_t max, std::string_view description) {
+    return {o, name, OptionKind::integer, value, min, max, 0, 0, 0, {}, description};
+}
+constexpr OptionSpec number_option(Option o, std::string_view name, double value, double min, double max,
+                                   std::string_view description) {
+    return {o, name, OptionKind::number, 0, 0, 0, value, min, max, {}, description};
+}
+constexpr OptionSpec flag_option(Option o, std::string_view name, bool value, std::string_view description) {
+    return {o, name, OptionKind::flag, 0, 0, 0, value ? 1.0 : 0.0, 0, 1, {}, description};
+}
+constexpr OptionSpec choice_option(Option o, std::string_view name, std::string_view value,
+                                   std::string_view description) {
+    return {o, name, OptionKind::choice, 0, 0, 0, 0, 0, 0, value, description};
+}
 }  // namespace detail
 
-inline constexpr std::array<OptionSpec, 9> option_specs{{
-    {Option::algorithm, "algorithm", OptionKind::choice, 0, 0, 0,
-     planner_specs[static_cast<std::size_t>(detail::default_options.algorithm)].name, "the planner"},
-    {Option::n, "n", OptionKind::integer, detail::default_options.motion_block_size,
-     Options::min_motion_block_size, Options::max_motion_block_size, "",
-     "motion block size of RMB A* (Eq. 1), in cells"},
-    {Option::alpha, "alpha", OptionKind::number, detail::default_options.alpha, Options::min_alpha,
-     Options::max_factor, "", "adaptive-cost weight of RMB A* (Eq. 3); 0 gives A* over the motion block"},
-    {Option::weight, "weight", OptionKind::number, detail::default_options.weight, Options::min_weight,
-     Options::max_factor, "", "heuristic weight of weighted A*: f = g + weight * h"},
-    {Option::heuristic, "heuristic", OptionKind::choice, 0, 0, 0,
-     detail::heuristic_names.name_of(detail::default_options.heuristic), "the distance heuristic"},
-    {Option::diagonal, "diagonal", OptionKind::choice, 0, 0, 0,
-     detail::diagonal_names.name_of(detail::default_options.diagonal), "when a diagonal step is legal"},
-    {Option::complete, "complete", OptionKind::flag, detail::default_options.complete ? 1.0 : 0.0, 0, 1, "",
-     "RMB A*: fall back to short moves when the motion-block search runs dry, so a path is found whenever one "
-     "exists"},
-    {Option::successors, "successors", OptionKind::choice, 0, 0, 0,
-     detail::successor_names.name_of(detail::default_options.successors),
-     "RMB A*: which swept cells become successors (paper: the paper's reading)"},
-    {Option::record_expanded, "record_expanded", OptionKind::flag, detail::default_options.record_expanded ? 1.0 : 0.0,
-     0, 1, "", "also return the expanded cells in expansion order"},
+inline constexpr std::array<OptionSpec, 11> option_specs{{
+    detail::choice_option(Option::algorithm, "algorithm",
+                          planner_specs[static_cast<std::size_t>(detail::default_options.algorithm)].name,
+                          "the planner"),
+    detail::integer_option(Option::n, "n", detail::default_options.motion_block_size, Options::min_motion_block_size,
+                           Options::max_motion_block_size, "motion block size of RMB A* (Eq. 1), in cells"),
+    detail::number_option(Option::alpha, "alpha", detail::default_options.alpha, Options::min_alpha,
+                          Options::max_factor,
+                          "adaptive-cost weight of RMB A* (Eq. 3); 0 gives A* over the motion block"),
+    detail::number_option(Option::weight, "weight", detail::default_options.weight, Options::min_weight,
+                          Options::max_factor, "heuristic weight of weighted A*: f = g + weight * h"),
+    detail::choice_option(Option::heuristic, "heuristic",
+                          detail::heuristic_names.name_of(detail::default_options.heuristic),
+                          "the distance heuristic"),
+    detail::choice_option(Option::diagonal, "diagonal",
+                          detail::diagonal_names.name_of(detail::default_options.diagonal),
+                          "when a diagonal step is legal"),
+    detail::flag_option(Option::complete, "complete", detail::default_options.complete,
+                        "RMB A*: fall back to short moves when the motion-block search runs dry, so a path is "
+                        "found whenever one exists"),
+    detail::choice_option(Option::successors, "successors",
+                          detail::successor_names.name_of(detail::default_options.successors),
+                          "RMB A*: which swept cells become successors (paper: the paper's reading)"),
+    detail::flag_option(Option::record_expanded, "record_expanded", detail::default_options.record_expanded,
+                        "also return the expanded cells in expansion order"),
+    detail::integer_option(Option::max_expansions, "max_expansions", detail::default_options.max_expansions, 0,
+                           std::numeric_limits<std::int64_t>::max(), "most nodes one search expands; 0: no bound"),
+    detail::number_option(Option::time_limit, "time_limit", detail::default_options.time_limit_s, 0.0,
+                          std::numeric_limits<double>::infinity(), "most seconds one search runs; 0: no bound"),
 }};
 
 namespace detail {

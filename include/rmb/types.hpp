@@ -3,7 +3,7 @@
 // The algorithms, Options and what each planner can do are in registry.hpp,
 // which this header brings in at its end.
 //
-// Conventions (SPEC sections 2 and 5):
+// Conventions (docs/design.md §2 and §5):
 //  * A cell is (row, col) in a row-major grid of H rows by W columns.
 //  * A path is a list of waypoints, start first and goal last; its cost is
 //    always the Euclidean length of the polyline through the waypoints,
@@ -14,6 +14,7 @@
 #pragma once
 
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <cstdio>
 #include <stdexcept>
@@ -39,10 +40,15 @@ enum class Heuristic { euclidean, octile };
 //  never         — 4-connected grid.
 enum class DiagonalRule { no_corner_cut, allow, never };
 
-enum class Status { found, no_path, not_found };
+// found, no_path (the goal is unreachable), not_found (strict RMB gave up
+// although a path may exist), and the three ends of a bounded search
+// (limits.hpp), which return no path: expansion_limit
+// (Options::max_expansions), time_limit (Options::time_limit_s), cancelled
+// (Options::cancel was set).
+enum class Status { found, no_path, not_found, expansion_limit, time_limit, cancelled };
 
 // Which swept cells of RMB's motion block become successors (motion_block.hpp):
-//  paper    — the paper's reading (SPEC section 3): the n-th cell of each
+//  paper    — the paper's reading (docs/design.md §3): the n-th cell of each
 //             sweep, and the goal; what `rmbcore reproduce` runs;
 //  openings — beyond the paper: also the last free cell of a sweep stopped
 //             early and the cells where a side neighbour opens, so RMB passes
@@ -112,8 +118,13 @@ inline constexpr NameTable<DiagonalRule, 3> diagonal_names{
     "diagonal rule"};
 inline constexpr NameTable<SuccessorRule, 2> successor_names{
     {{{SuccessorRule::paper, "paper"}, {SuccessorRule::openings, "openings"}}}, "successor rule"};
-inline constexpr NameTable<Status, 3> status_names{
-    {{{Status::found, "found"}, {Status::no_path, "no_path"}, {Status::not_found, "not_found"}}},
+inline constexpr NameTable<Status, 6> status_names{
+    {{{Status::found, "found"},
+      {Status::no_path, "no_path"},
+      {Status::not_found, "not_found"},
+      {Status::expansion_limit, "expansion_limit"},
+      {Status::time_limit, "time_limit"},
+      {Status::cancelled, "cancelled"}}},
     "status"};
 }  // namespace detail
 

@@ -18,6 +18,8 @@ refuses options a planner cannot plan with, with the same typed errors as
 >>> n = OPTIONS["n"]
 >>> n.kind, n.default, n.min, n.max
 ('integer', 3, 1, 1000000)
+>>> OPTIONS["time_limit"].default, OPTIONS["time_limit"].description   # rmbcore.plan spells "no bound" None
+(0.0, 'most seconds one search runs; 0: no bound')
 >>> OPTIONS["diagonal"].choices
 ('no_corner_cut', 'allow', 'never')
 >>> check(algorithm="astar", diagonal="allow")          # None: astar plans with that
@@ -40,7 +42,11 @@ from typing import Any
 
 from . import _core
 
-__all__ = ["OPTIONS", "PLANNERS", "OptionSpec", "PlannerSpec", "check", "defaults", "planners"]
+__all__ = ["EVERY_PLANNER_READS", "OPTIONS", "PLANNERS", "OptionSpec", "PlannerSpec", "check", "defaults", "planners"]
+
+
+#: The options every planner reads (a row's ``options`` lists the others it reads).
+EVERY_PLANNER_READS: tuple[str, ...] = ("algorithm", "diagonal", "record_expanded", "max_expansions", "time_limit")
 
 
 @dataclass(frozen=True)
@@ -54,8 +60,8 @@ class PlannerSpec:
     them), ``"ignored"`` (plans as if there were none) or ``"refused"``
     (raises :class:`~rmbcore.InvalidOptionError`). ``per_grid_table``: it
     builds a table per grid on its first query, which a :class:`~rmbcore.Planner`
-    keeps. ``options``: the options it reads beyond ``algorithm``, ``diagonal``
-    and ``record_expanded``, which every planner reads.
+    keeps. ``options``: the options it reads beyond those every planner
+    reads (:data:`EVERY_PLANNER_READS`).
     """
 
     name: str
@@ -68,7 +74,7 @@ class PlannerSpec:
 
     def uses(self, option: str) -> bool:
         """Does this planner read ``option``?"""
-        return option in self.options or option in ("algorithm", "diagonal", "record_expanded")
+        return option in self.options or option in EVERY_PLANNER_READS
 
 
 @dataclass(frozen=True)
