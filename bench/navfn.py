@@ -404,7 +404,7 @@ def main(argv=None) -> int:
     for p, label in [(p, f"{p.removeprefix('rmbcore ')} / NavFn dijkstra") for p in ours] + [
             ("astar/astar", "astar / NavFn astar")]:
         cells = []
-        for g, names in groups.items():
+        for names in groups.values():
             if not names:
                 continue
             worst = max(names, key=lambda n: ratio_cols[p][n])
@@ -415,11 +415,12 @@ def main(argv=None) -> int:
               "min over the path, then the mean over queries; weighted: rmbcore's weighted cost / astar's):", "",
               "| planner | found | not found (reachable) | enters a blocked cell | cuts a blocked corner or edge | "
               "length / astar's | "
-              "clearance min | clearance mean | weighted / optimum mean | max |", "|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|"]
+              "clearance min | clearance mean | weighted / optimum mean | max |",
+              "|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|"]
     for p in planners:
         found = reachable_missed = blocked = touching = 0
         lengths, cmin, cmean, weighted, notes = [], [], [], [], {}
-        for name, r in results.items():
+        for r in results.values():
             for o, a in zip(r[p], r["rmbcore astar"]):
                 if o.found:
                     found += 1
@@ -436,7 +437,8 @@ def main(argv=None) -> int:
                     notes[o.note] = notes.get(o.note, 0) + 1
         note = "; ".join(f"{v} {k}" for k, v in notes.items())
         lines.append(f"| {p} | {found} | {reachable_missed}{f' ({note})' if note else ''} | {blocked} | {touching} | "
-                     f"{statistics.fmean(lengths):.4f} | {statistics.fmean(cmin):.2f} | {statistics.fmean(cmean):.2f} | "
+                     f"{statistics.fmean(lengths):.4f} | {statistics.fmean(cmin):.2f} | "
+                     f"{statistics.fmean(cmean):.2f} | "
                      + (f"{statistics.fmean(weighted):.4f} | {max(weighted):.4f} |" if weighted else "— | — |"))
     lines.append("")
     prep_names = list(next(iter(preps.values())))
