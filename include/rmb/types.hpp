@@ -1,7 +1,9 @@
-// rmb/types.hpp — the vocabulary every planner shares: cells, the algorithm
-// registry, options, results and the errors a caller can provoke.
+// rmb/types.hpp — the vocabulary every planner shares: cells, the diagonal
+// rule and other option values, results and the errors a caller can provoke.
+// The algorithms, Options and what each planner can do are in registry.hpp,
+// which this header brings in at its end.
 //
-// Conventions (SPEC sections 2 and 5):
+// Conventions (docs/design.md §2 and §5):
 //  * A cell is (row, col) in a row-major grid of H rows by W columns.
 //  * A path is a list of waypoints, start first and goal last; its cost is
 //    always the Euclidean length of the polyline through the waypoints,
@@ -12,6 +14,7 @@
 #pragma once
 
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <cstdio>
 #include <stdexcept>
@@ -28,20 +31,6 @@ struct Cell {
     friend bool operator!=(Cell a, Cell b) { return !(a == b); }
 };
 
-// The algorithm registry. The bindings, the command line and bench_rmb read
-// this list instead of keeping their own.
-enum class Algorithm { astar, dijkstra, bfs, dfs, rmb, jps, jps_plus, jps2, jps2_plus };
-
-inline constexpr std::array<Algorithm, 9> all_algorithms{
-    Algorithm::astar, Algorithm::dijkstra, Algorithm::bfs, Algorithm::dfs, Algorithm::rmb, Algorithm::jps,
-    Algorithm::jps_plus, Algorithm::jps2, Algorithm::jps2_plus};
-
-// The jump point searches: uniform costs and diagonal='no_corner_cut' only;
-// jps and jps2 read the bit-packed grid, jps_plus and jps2_plus the jump table.
-inline constexpr bool is_jump_point_search(Algorithm a) {
-    return a == Algorithm::jps || a == Algorithm::jps_plus || a == Algorithm::jps2 || a == Algorithm::jps2_plus;
-}
-
 enum class Heuristic { euclidean, octile };
 
 // How diagonal moves are allowed (one option for every planner):
@@ -51,10 +40,15 @@ enum class Heuristic { euclidean, octile };
 //  never         — 4-connected grid.
 enum class DiagonalRule { no_corner_cut, allow, never };
 
-enum class Status { found, no_path, not_found };
+// found, no_path (the goal is unreachable), not_found (strict RMB gave up
+// although a path may exist), and the three ends of a bounded search
+// (limits.hpp), which return no path: expansion_limit
+// (Options::max_expansions), time_limit (Options::time_limit_s), cancelled
+// (Options::cancel was set).
+enum class Status { found, no_path, not_found, expansion_limit, time_limit, cancelled };
 
 // Which swept cells of RMB's motion block become successors (motion_block.hpp):
-//  paper    — the paper's reading (SPEC section 3): the n-th cell of each
+//  paper    — the paper's reading (docs/design.md §3): the n-th cell of each
 //             sweep, and the goal; what `rmbcore reproduce` runs;
 //  openings — beyond the paper: also the last free cell of a sweep stopped
 //             early and the cells where a side neighbour opens, so RMB passes
@@ -92,10 +86,15 @@ struct NameTable {
     std::array<std::pair<Enum, std::string_view>, N> entries;
     const char* kind;
 
+    constexpr std::string_view name_of(Enum value) const {
+        for (const auto& entry : entries)
+            if (entry.first == value) return entry.second;
+        return {};
+    }
     std::string to_string(Enum value) const {
-        for (const auto& [e, name] : entries)
-            if (e == value) return std::string(name);
-        throw InvalidOption(std::string("unknown ") + kind + " value");
+        const std::string_view name = name_of(value);
+        if (name.empty()) throw InvalidOption(std::string("unknown ") + kind + " value");
+        return std::string(name);
     }
     Enum from_string(std::string_view text) const {
         for (const auto& [e, name] : entries)
@@ -110,17 +109,6 @@ struct NameTable {
     }
 };
 
-inline constexpr NameTable<Algorithm, 9> algorithm_names{
-    {{{Algorithm::astar, "astar"},
-      {Algorithm::dijkstra, "dijkstra"},
-      {Algorithm::bfs, "bfs"},
-      {Algorithm::dfs, "dfs"},
-      {Algorithm::rmb, "rmb"},
-      {Algorithm::jps, "jps"},
-      {Algorithm::jps_plus, "jps_plus"},
-      {Algorithm::jps2, "jps2"},
-      {Algorithm::jps2_plus, "jps2_plus"}}},
-    "algorithm"};
 inline constexpr NameTable<Heuristic, 2> heuristic_names{
     {{{Heuristic::euclidean, "euclidean"}, {Heuristic::octile, "octile"}}}, "heuristic"};
 inline constexpr NameTable<DiagonalRule, 3> diagonal_names{
@@ -130,12 +118,16 @@ inline constexpr NameTable<DiagonalRule, 3> diagonal_names{
     "diagonal rule"};
 inline constexpr NameTable<SuccessorRule, 2> successor_names{
     {{{SuccessorRule::paper, "paper"}, {SuccessorRule::openings, "openings"}}}, "successor rule"};
-inline constexpr NameTable<Status, 3> status_names{
-    {{{Status::found, "found"}, {Status::no_path, "no_path"}, {Status::not_found, "not_found"}}},
+inline constexpr NameTable<Status, 6> status_names{
+    {{{Status::found, "found"},
+      {Status::no_path, "no_path"},
+      {Status::not_found, "not_found"},
+      {Status::expansion_limit, "expansion_limit"},
+      {Status::time_limit, "time_limit"},
+      {Status::cancelled, "cancelled"}}},
     "status"};
 }  // namespace detail
 
-inline std::string to_string(Algorithm a) { return detail::algorithm_names.to_string(a); }
 inline std::string to_string(Heuristic h) { return detail::heuristic_names.to_string(h); }
 inline std::string to_string(DiagonalRule d) { return detail::diagonal_names.to_string(d); }
 inline std::string to_string(Status s) { return detail::status_names.to_string(s); }
@@ -143,10 +135,6 @@ inline std::string to_string(SuccessorRule s) { return detail::successor_names.t
 
 template <class Enum>
 Enum from_string(std::string_view text);
-template <>
-inline Algorithm from_string<Algorithm>(std::string_view t) {
-    return detail::algorithm_names.from_string(t);
-}
 template <>
 inline Heuristic from_string<Heuristic>(std::string_view t) {
     return detail::heuristic_names.from_string(t);
@@ -163,63 +151,6 @@ template <>
 inline Status from_string<Status>(std::string_view t) {
     return detail::status_names.from_string(t);
 }
-
-// One line per algorithm, for `rmbcore algorithms` and `bench_rmb --help`.
-inline std::string describe(Algorithm a) {
-    switch (a) {
-        case Algorithm::astar:
-            return "conventional A*: 8-neighbour moves, Euclidean (or octile) heuristic; optimal";
-        case Algorithm::dijkstra:
-            return "uniform-cost search (h = 0), step costs 1 and sqrt(2); optimal";
-        case Algorithm::bfs:
-            return "breadth-first search, unit cost per move; fewest moves, not shortest";
-        case Algorithm::dfs:
-            return "depth-first search in motion-model order; finds a path, usually a long one";
-        case Algorithm::rmb:
-            return "robot motion block A* (Kabir et al.): sweeps n cells per direction, "
-                   "adaptive cost alpha; fast, near-optimal";
-        case Algorithm::jps:
-            return "jump point search (Harabor & Grastien): long straight jumps, only jump points "
-                   "enter OPEN; optimal, diagonal='no_corner_cut' only";
-        case Algorithm::jps_plus:
-            return "JPS+ (Rabin & Sturtevant): jump point search with jump distances precomputed once per "
-                   "grid (16 bytes per cell); optimal, diagonal='no_corner_cut' only";
-        case Algorithm::jps2:
-            return "jps with intermediate pruning (Harabor & Grastien 2014): diagonal jumps generate the jump "
-                   "points their cardinal scans find, not the cells in between; optimal, fewer expansions";
-        case Algorithm::jps2_plus:
-            return "jps_plus with intermediate pruning (jps2 from the jump table); optimal, "
-                   "diagonal='no_corner_cut' only";
-    }
-    return "";
-}
-
-struct Options {
-    static constexpr int max_motion_block_size = 1000000;
-    static constexpr double max_factor = 1e6;  // the largest alpha and weight
-    Algorithm algorithm = Algorithm::rmb;
-    int motion_block_size = 3;   // n of Eq. 1; used by rmb only
-    double alpha = 0.007;        // adaptive-cost weight of Eq. 3; used by rmb only
-    Heuristic heuristic = Heuristic::euclidean;
-    DiagonalRule diagonal = DiagonalRule::no_corner_cut;
-    bool complete = true;        // rmb: fall back to short moves so a path is found whenever one exists
-    SuccessorRule successors = SuccessorRule::openings;  // rmb: which swept cells are successors
-    double weight = 1.0;         // weighted A*: f = g + weight * h (astar, rmb); cost <= weight * optimal for astar
-    bool record_expanded = false;  // fill Result::expanded_cells (for plots)
-
-    void validate() const {
-        if (motion_block_size < 1 || motion_block_size > max_motion_block_size)
-            throw InvalidOption("motion block size n must be between 1 and " +
-                                std::to_string(max_motion_block_size) + ", got " +
-                                std::to_string(motion_block_size));
-        // Beyond max_factor, g and f overflow to infinity on large maps and
-        // every relaxation would compare equal: refuse instead of answering wrongly.
-        if (!(alpha >= 0.0 && alpha <= max_factor))
-            throw InvalidOption("alpha must be a number between 0 and 1e6, got " + number_text(alpha));
-        if (!(weight >= 1.0 && weight <= max_factor))
-            throw InvalidOption("weight must be a number between 1 and 1e6, got " + number_text(weight));
-    }
-};
 
 struct Result {
     Status status = Status::no_path;
@@ -245,3 +176,6 @@ struct Result {
 };
 
 }  // namespace rmb
+
+// Options, Algorithm and the planner registry, built on the names above.
+#include "registry.hpp"  // IWYU pragma: export
