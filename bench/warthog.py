@@ -182,6 +182,7 @@ def main() -> None:
     parser.add_argument("--cpu", type=int, default=1, help="the core every process is pinned to (-1: not pinned)")
     parser.add_argument("--timer", choices=("search", "plan"), default="search", help="bench_rmb's timed span")
     parser.add_argument("--ours", default="", help="more rmbcore planners beside astar,jps,jps_plus (comma-separated)")
+    parser.add_argument("--no-astar", action="store_true", help="leave out both A*s (the slowest part of a run)")
     parser.add_argument("--bench-rmb", help="the bench_rmb program (default: next to this python)")
     parser.add_argument("--out", type=Path, help="also write the report there (markdown)")
     parser.add_argument("--csv", type=Path, help="write every query's times there")
@@ -190,7 +191,12 @@ def main() -> None:
         parser.error("--per-bucket, --trivial-queries and --runs must be >= 1")
     folders = args.maps or [SHARED / "movingai"]
     ours = list(OURS) + [a for a in args.ours.split(",") if a and a not in OURS]
+    warthogs = list(THEIRS)
     ratios = RATIOS + [(a, b) for a in ours[len(OURS):] for b in ("jps", "jps+", "jps2", "jps2+")]
+    if args.no_astar:
+        ours.remove("astar")
+        warthogs.remove("astar")
+        ratios = [(a, b) for a, b in ratios if a != "astar"]
     jps_program = find_program(args.warthog, "warthog-jps")
     core_program = find_program(args.warthog, "warthog")
     bench_rmb = find_bench_rmb(args.bench_rmb)
@@ -210,7 +216,7 @@ def main() -> None:
     expansions: dict[str, dict[str, int]] = {}
     tables: dict[str, dict] = {}
     disagreements = 0
-    planners = [f"rmbcore {a}" for a in ours] + [f"warthog {a}" for a in THEIRS]
+    planners = [f"rmbcore {a}" for a in ours] + [f"warthog {a}" for a in warthogs]
     with tempfile.TemporaryDirectory() as scratch:
         for map_path in maps:
             key = map_path.name
@@ -227,8 +233,8 @@ def main() -> None:
                 lines, buckets = sample_buckets(Path(f"{map_path}.scen"), args.per_bucket)
             scen.write_text("\n".join(lines) + "\n")
             # rmbcore and warthog alternate; the order reverses from run to run.
-            jobs = [j for pair in zip([f"rmbcore {a}" for a in ours], [f"warthog {a}" for a in THEIRS]) for j in pair]
-            jobs += [f"rmbcore {a}" for a in ours[len(THEIRS):]] + [f"warthog {a}" for a in THEIRS[len(ours):]]
+            jobs = [j for pair in zip([f"rmbcore {a}" for a in ours], [f"warthog {a}" for a in warthogs]) for j in pair]
+            jobs += [f"rmbcore {a}" for a in ours[len(warthogs):]] + [f"warthog {a}" for a in warthogs[len(ours):]]
             results: dict[str, list] = defaultdict(list)  # planner -> per run -> rows
             tables[key] = {}
             for run_index in range(args.runs):
@@ -247,15 +253,16 @@ def main() -> None:
                 times[key][planner] = [min(r[i][0] for r in runs) for i in range(n)]
                 expansions[key][planner] = sum(row[1] for row in runs[0])
             buckets_of[key] = buckets
-            reference = results["warthog astar"][0]
+            reference = results["warthog jps"][0]
             for planner in (f"rmbcore {a}" for a in ours):
                 for mine, theirs in zip(results[planner][0], reference):
                     disagreements += abs(mine[2] - theirs[2]) > 1e-5 * max(1.0, theirs[2])  # it prints 6 digits
-            rate = []
-            for planner in ("rmbcore astar", "warthog astar"):
-                seconds = max(sum(times[key][planner]) / 1e9, 1e-12)
-                rate.append(expansions[key][planner] / seconds)
-            rates[key] = (rate[0], rate[1])
+            if not args.no_astar:
+                rate = []
+                for planner in ("rmbcore astar", "warthog astar"):
+                    seconds = max(sum(times[key][planner]) / 1e9, 1e-12)
+                    rate.append(expansions[key][planner] / seconds)
+                rates[key] = (rate[0], rate[1])
             loads.append(load_average())
             print(f"{key}: {n} queries done (load {loads[-1]})", file=sys.stderr)
 
@@ -300,14 +307,15 @@ def main() -> None:
     lines.append("Ratios rmbcore / warthog of the per-map medians (below 1: rmbcore faster); "
                  "last column: A* expansions per second, rmbcore / warthog (above 1: rmbcore faster):")
     lines.append("")
-    lines.append("| map | " + " | ".join(labels) + " | astar exp/s |")
-    lines.append("|---|" + "---:|" * (len(labels) + 1))
+    rate_label = " astar exp/s |" if rates else ""
+    lines.append("| map | " + " | ".join(labels) + " |" + rate_label)
+    lines.append("|---|" + "---:|" * (len(labels) + bool(rates)))
     for key in times:
         values = ratio_row([key])
-        lines.append(f"| {key} | " + " | ".join(f"{v:.2f}" for v in values)
-                     + f" | {rates[key][0] / rates[key][1]:.2f} |")
-    lines.append("| **geometric mean** | " + " | ".join(f"**{v:.2f}**" for v in ratio_row(list(times)))
-                 + f" | **{geomean([a / b for a, b in rates.values()]):.2f}** |")
+        rate = f" {rates[key][0] / rates[key][1]:.2f} |" if rates else ""
+        lines.append(f"| {key} | " + " | ".join(f"{v:.2f}" for v in values) + " |" + rate)
+    rate = f" **{geomean([a / b for a, b in rates.values()]):.2f}** |" if rates else ""
+    lines.append("| **geometric mean** | " + " | ".join(f"**{v:.2f}**" for v in ratio_row(list(times))) + " |" + rate)
     lines.append("")
     classes: dict[str, list[str]] = defaultdict(list)
     for key in times:
@@ -346,7 +354,7 @@ def main() -> None:
                          f"{t['jps_plus'][1]:.0f} |")
         lines.append("")
     lines.append("Every query optimal for every planner (bench_rmb --check, warthog --checkopt); "
-                 f"rmbcore costs differing from warthog astar's by more than 1e-5 relative: {disagreements}.")
+                 f"rmbcore costs differing from warthog jps's by more than 1e-5 relative: {disagreements}.")
     report = "\n".join(lines)
     print(report)
     if args.out:
