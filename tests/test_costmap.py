@@ -290,21 +290,26 @@ BELOW_PLANNING = {
     "_grid": {"_core", "errors"},
     "inflation": {"_core", "errors", "_grid", "maps", "movingai"},
     "costmap": {"_core", "errors", "_grid", "maps", "movingai", "inflation"},
-    "maps": {"_core", "errors", "_grid", "movingai"},
+    # maps reads and writes costmap files (rmbcore.costmap holds the Costmap class), lazily.
+    "maps": {"_core", "errors", "_grid", "movingai", "_files", "costmap"},
     "_planning": {"_core", "errors", "_grid", "maps", "movingai", "inflation"},
 }
 
 
 def _package_imports(module: str) -> set[str]:
-    tree = ast.parse((PACKAGE / f"{module}.py").read_text())
+    """The rmbcore modules ``module`` (a module or a package: all its files) imports, itself excluded."""
+    path = PACKAGE / module
+    files = sorted(path.glob("*.py")) if path.is_dir() else [PACKAGE / f"{module}.py"]
     found = set()
-    for node in ast.walk(tree):
-        if isinstance(node, ast.ImportFrom) and node.level == 1:
-            if node.module is None:  # from . import x
-                found.update(alias.name for alias in node.names)
-            else:
-                found.add(node.module.split(".")[0])
-    return found
+    for file in files:
+        depth = 2 if path.is_dir() else 1  # "from .. import x" inside a package is "from . import x" outside
+        for node in ast.walk(ast.parse(file.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.level == depth:
+                if node.module is None:  # from . import x
+                    found.update(alias.name for alias in node.names)
+                else:
+                    found.add(node.module.split(".")[0])
+    return found - {module}
 
 
 @pytest.mark.parametrize("module", sorted(BELOW_PLANNING))

@@ -184,8 +184,7 @@ _COSTMAP_DEFAULTS = {"inflation_radius": 0.55, "cost_scaling_factor": 10.0, "cos
 
 def _costmap_for(args: argparse.Namespace, gridmap: Any) -> Any:
     """The costmap to plan over, or None when planning on occupancy alone."""
-    from .costmap import costmap
-    from .maps import Costmap
+    from .costmap import Costmap, costmap
 
     inflation_options = ("inflation_radius", "cost_scaling_factor")
     given = [name for name in inflation_options if getattr(args, name) is not None]

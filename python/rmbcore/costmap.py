@@ -49,6 +49,7 @@ at least the Euclidean length and the heuristics stay admissible.
 
 from __future__ import annotations
 
+import math
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -56,19 +57,103 @@ import numpy as np
 from ._grid import as_cell, as_grid
 from .errors import BlockedCellError, InvalidOptionError, OutOfGridError
 from .inflation import nonnegative, squared_distance_transform
-from .maps import (
-    INSCRIBED_INFLATED_OBSTACLE,
-    LETHAL_OBSTACLE,
-    MAX_NON_OBSTACLE,
-    NO_INFORMATION,
-    Costmap,
-    GridMap,
-)
+from .maps import GridMap
 
-__all__ = ["Costmap", "TraversalCosts", "check_cells", "costmap", "inflation_cost", "traversal_costs"]
+__all__ = ["INSCRIBED_INFLATED_OBSTACLE", "LETHAL_OBSTACLE", "MAX_NON_OBSTACLE", "NO_INFORMATION", "Costmap",
+           "TraversalCosts", "check_cells", "costmap", "inflation_cost", "traversal_costs"]
 
 UNKNOWN_COST_POLICIES = ("blocked", "free")
 _TOUCH = 1e-9  # distances within this of a radius count as on it (float rounding of d * resolution)
+
+#: nav2's costmap codes (nav2_costmap_2d ``cost_values.hpp``; docs/design.md §6): the highest
+#: inflated code, the inscribed, lethal and unknown ones. Free is 0.
+MAX_NON_OBSTACLE, INSCRIBED_INFLATED_OBSTACLE, LETHAL_OBSTACLE, NO_INFORMATION = 252, 253, 254, 255
+
+
+class Costmap(GridMap):
+    """A nav2-style costmap: one uint8 code per cell, with the map's place in the world.
+
+    ``values`` holds nav2's codes: 0 free, 1..252 inflated (the higher, the
+    nearer an obstacle), 253 inscribed (the robot's centre there puts its
+    disc on an obstacle), 254 lethal (an obstacle), 255 unknown. It is a
+    :class:`GridMap` whose ``occupancy`` is ``values >= 253`` (inscribed,
+    lethal and unknown cells blocked) and whose ``unknown`` is ``values ==
+    255``, so anything that takes a GridMap takes a Costmap; to plan *over* the
+    costs use :func:`rmbcore.traversal_costs`. :func:`rmbcore.costmap` makes
+    one; ``inscribed_radius``, ``inflation_radius`` and ``cost_scaling_factor``
+    record how (``nan`` when unknown), in metres (per metre) when the map has
+    a resolution, in cells otherwise.
+
+    :func:`rmbcore.save_map` writes a Costmap as ROS map_server YAML in ``raw`` mode
+    with a PGM of the codes and an ``rmbcore_costmap`` key holding the
+    parameters; :func:`rmbcore.load_map` reads it back exactly. (ROS's own map_server
+    reads raw pixels above 100 as unknown, so ROS tools see lethal and
+    inscribed cells there as unknown; it is a costmap file, not an occupancy
+    map.)
+
+    >>> import numpy as np
+    >>> c = Costmap(np.array([[0, 128, 253], [254, 255, 0]], np.uint8), resolution=0.05)
+    >>> c.occupancy.astype(int).tolist(), c.unknown.astype(int).tolist()
+    ([[0, 0, 1], [1, 1, 0]], [[0, 0, 0], [0, 1, 0]])
+    """
+
+    def __init__(
+        self,
+        values: Any,
+        resolution: float = 1.0,
+        origin: tuple[float, float, float] = (0.0, 0.0, 0.0),
+        source: str | None = None,
+        *,
+        inscribed_radius: float = math.nan,
+        inflation_radius: float = math.nan,
+        cost_scaling_factor: float = math.nan,
+    ) -> None:
+        codes = np.asarray(values)
+        if codes.dtype == object or codes.dtype == np.bool_ or not np.issubdtype(codes.dtype, np.number):
+            raise InvalidOptionError(f"Costmap values must be uint8 codes 0..255, got dtype {codes.dtype}")
+        if codes.ndim != 2 or codes.size == 0:
+            raise InvalidOptionError(f"Costmap values must be a non-empty 2-D array, got shape {codes.shape}")
+        if codes.dtype != np.uint8:
+            bad = ~((codes >= 0) & (codes <= 255) & (codes == np.round(codes)))
+            if bad.any():
+                r, c = np.argwhere(bad)[0]
+                raise InvalidOptionError(
+                    f"Costmap values[{r}, {c}] is {codes[r, c]!r}, not a code 0..255"
+                )
+        codes = np.ascontiguousarray(codes, dtype=np.uint8)
+        codes.setflags(write=False)
+        GridMap.__init__(self, codes >= INSCRIBED_INFLATED_OBSTACLE, resolution, origin, source,
+                         codes == NO_INFORMATION)
+        object.__setattr__(self, "values", codes)
+        for name, v in (("inscribed_radius", inscribed_radius), ("inflation_radius", inflation_radius),
+                        ("cost_scaling_factor", cost_scaling_factor)):
+            if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)):
+                raise InvalidOptionError(f"Costmap {name} must be a number, got {v!r}")
+            object.__setattr__(self, name, float(v))
+
+    values: np.ndarray
+    inscribed_radius: float
+    inflation_radius: float
+    cost_scaling_factor: float
+
+    @property
+    def parameters(self) -> dict[str, float]:
+        """``inscribed_radius``, ``inflation_radius`` and ``cost_scaling_factor`` as a dict."""
+        return {
+            "inscribed_radius": self.inscribed_radius,
+            "inflation_radius": self.inflation_radius,
+            "cost_scaling_factor": self.cost_scaling_factor,
+        }
+
+    def __repr__(self) -> str:
+        where = f", source={self.source!r}" if self.source else ""
+        v = self.values
+        return (
+            f"Costmap(shape={self.shape}, resolution={self.resolution:g}, origin={self.origin}, "
+            f"lethal={int((v == LETHAL_OBSTACLE).sum())}, inscribed={int((v == INSCRIBED_INFLATED_OBSTACLE).sum())}, "
+            f"inflated={int(((v > 0) & (v <= MAX_NON_OBSTACLE)).sum())}, unknown={int((v == NO_INFORMATION).sum())}"
+            f"{where})"
+        )
 
 
 def inflation_cost(distance: Any, inscribed_radius: float, cost_scaling_factor: float) -> np.ndarray:
@@ -97,7 +182,7 @@ def costmap(
     cost_scaling_factor: float,
     inflate_unknown: bool = False,
 ) -> Costmap:
-    """nav2's static + inflation layers of a map, as a :class:`~rmbcore.maps.Costmap` of uint8 codes.
+    """nav2's static + inflation layers of a map, as a :class:`Costmap` of uint8 codes.
 
     Parameters
     ----------

@@ -193,7 +193,7 @@ def find_maps(sources: Iterable[str | os.PathLike[str]]) -> list[tuple[Path, str
     FileNotFoundError
         A source does not exist, or a folder holds no map file.
     """
-    from .maps import _read_ros_meta
+    from .maps import read_ros_metadata
 
     found: list[tuple[Path, str]] = []
     suffixes = _MAP_SUFFIXES + _image_suffixes()
@@ -208,7 +208,7 @@ def find_maps(sources: Iterable[str | os.PathLike[str]]) -> list[tuple[Path, str
         pictures = set()
         for f in files:
             if f.suffix.lower() in (".yaml", ".yml"):
-                pictures.add(Path(_read_ros_meta(f)["image"]).resolve())
+                pictures.add(read_ros_metadata(f).image.resolve())
         maps = [f for f in files if f.resolve() not in pictures]
         if not maps:
             raise FileNotFoundError(
