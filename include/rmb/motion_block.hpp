@@ -149,7 +149,9 @@ struct NeighbourSuccessors {
             allowed |= static_cast<unsigned>((free & needed[d]) == needed[d]) << d;
         }
         allowed &= in_grid;
-        result.checked += popcount(in_grid);
+        // In the interior every direction is in the grid: no bit count (without
+        // a popcnt instruction in the target, __builtin_popcount is a call).
+        result.checked += inside == 0x1FFu ? directions : popcount(in_grid);
         const int cols = grid.cols();
         while (allowed) {
             const int d = lowest_bit(allowed);
