@@ -381,19 +381,22 @@ class JumpPointSuccessors {
                        Result& result) {
         const Cell cn = node.cell;
         constexpr int capacity = 32;
-        Cell hits[capacity], elbows[capacity];
+        struct Hit {
+            int row, col, elbow_row, elbow_col;  // no initialisers: the buffer is not zeroed per expansion
+        };
+        Hit hits[capacity];
         int pending = 0;
         const auto flush = [&]() {
             for (int k = 0; k < pending; ++k)
-                if (relax_jump_point(hits[k], elbows[k])) return true;
+                if (relax_jump_point(Cell{hits[k].row, hits[k].col}, Cell{hits[k].elbow_row, hits[k].elbow_col}))
+                    return true;
             pending = 0;
             return false;
         };
         bool settled = false;
         const auto visit = [&](Cell q, Cell elbow) {
             state_.prefetch(grid_.index(q));
-            hits[pending] = q;
-            elbows[pending] = elbow;
+            hits[pending] = Hit{q.row, q.col, elbow.row, elbow.col};
             if (++pending == capacity) settled = flush();
             return settled;
         };
