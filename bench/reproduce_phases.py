@@ -100,13 +100,13 @@ def main() -> int:
     options = parser.parse_args()
     cli_args = options.cli[1:] if options.cli[:1] == ["--"] else options.cli
 
-    from rmbcore import cli, cli_experiment, datasets, experiment, report
+    from rmbcore import cli, cli_experiment, datasets, experiment, report, runner
 
     phases: dict[str, float] = defaultdict(float)
     phases_cpu: dict[str, float] = defaultdict(float)
     _wrap(experiment, "write_prepared_map", phases, phases_cpu, "parent: .map export")
     _wrap(experiment, "store_case", phases, phases_cpu, "parent: sqlite rows")
-    _wrap(experiment, "_run_cases", phases, phases_cpu, "parent: run (workers + saving)")
+    _wrap(runner, "run_cases", phases, phases_cpu, "parent: run (workers + saving)")
     _wrap(report, "write_report", phases, phases_cpu, "parent: report")
     _wrap(cli_experiment, "run_experiment", phases, phases_cpu, "parent: experiment")
     del datasets

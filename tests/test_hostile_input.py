@@ -327,7 +327,9 @@ def test_disk_full_during_a_run_is_not_hidden_by_the_bookkeeping_after_it(tmp_pa
         disk_full.append(True)
         raise OSError(errno.ENOSPC, "No space left on device", "maps/261x261/mazes/0000.map")
 
-    real_set_meta = experiment._set_meta
+    from rmbcore import results
+
+    real_set_meta = results.set_meta
 
     def set_meta(con, items):
         if disk_full:  # the database is on the same full disk
@@ -335,7 +337,7 @@ def test_disk_full_during_a_run_is_not_hidden_by_the_bookkeeping_after_it(tmp_pa
         real_set_meta(con, items)
 
     monkeypatch.setattr(experiment, "write_prepared_map", write_map)
-    monkeypatch.setattr(experiment, "_set_meta", set_meta)
+    monkeypatch.setattr(results, "set_meta", set_meta)
     assert main(_reproduce(tmp_path / "run", "astar")[3:] + ["--export-maps"]) == 3
     err = _one_line(capsys)
     assert "No space left on device: 'maps/261x261/mazes/0000.map'" in err and "database or disk" not in err

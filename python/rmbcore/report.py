@@ -52,24 +52,19 @@ from typing import Any
 import numpy as np
 
 from .datasets import FAMILIES, SIZES
+from .experiment import rmb_config
 from .report_data import (
-    ALGORITHM_LABELS,
-    BASELINES,
     EXPECTED_CONFIGS,
-    FAMILY_ABBREVIATIONS,
     PAPER_OPTIMAL_N,
     Results,
-    Summary,
-    _average_over_sizes,
-    _paired_impact,
-    _rows_by_map,
+    average_over_sizes,
     load_results,
+    paired_impact,
     paper_values,
-    rmb_config,
+    rows_by_map,
 )
 from .report_figures import (
-    FIG8_FAMILIES,
-    _Replanner,
+    Replanner,
     figure_8,
     figure_9_11,
     figure_12,
@@ -78,33 +73,15 @@ from .report_figures import (
 )
 from .report_tables import (
     REPRODUCED_PERCENT,
-    Table,
     all_tables,
-    our_table_iii,
     paper_selections,
     selected_n,
     selections,
-    table_alpha,
     table_cells_vs_paper,
-    table_i,
-    table_ii,
-    table_iii,
-    table_impact,
-    table_iv,
-    table_optimal,
-    table_performance,
 )
 from .selection import (
     N_VALUES,
-    PARAMETER_LABELS,
     PARAMETERS,
-    R_RANGE,
-    Selection,
-    impact,
-    optimal_rmb,
-    performance,
-    ranged,
-    ranged_average,
 )
 
 # ---------------------------------------------------------------------------------------------
@@ -125,7 +102,7 @@ def _percent_change(new: float, old: float) -> str:
     return f"{(new - old) / old * 100:+.2f} %" if old else "—"
 
 
-def _missing_section(results: Results, replanner: _Replanner, skipped: Sequence[str]) -> list[str]:
+def _missing_section(results: Results, replanner: Replanner, skipped: Sequence[str]) -> list[str]:
     lines = []
     configs = [c for c in EXPECTED_CONFIGS if c not in results.configs]
     if configs:
@@ -180,7 +157,7 @@ def _differences(results: Results) -> list[str]:
         for n in sorted({ours_sel["overall"].n if "overall" in ours_sel else PAPER_OPTIMAL_N, PAPER_OPTIMAL_N}):
             config = rmb_config(n)
             if config in results.configs:
-                cells, cost, time_s = (_paired_impact(results, "astar", config, p) for p in PARAMETERS)
+                cells, cost, time_s = (paired_impact(results, "astar", config, p) for p in PARAMETERS)
                 over = f"the {len(results.sizes)} sizes" if len(results.sizes) > 1 else f"size {results.sizes[0]}"
                 sentences.append(f"RMB n = {n} vs conventional A* (Eq. 8 over {over}): "
                                  f"search cells {_reduction(cells)}, time {_reduction(time_s)}, path cost "
@@ -195,14 +172,14 @@ def _differences(results: Results) -> list[str]:
     if pairs:
         changes = []
         for n, adaptive, plain in pairs:
-            a = _average_over_sizes(results.per_size(adaptive, "expanded"))
-            b = _average_over_sizes(results.per_size(plain, "expanded"))
+            a = average_over_sizes(results.per_size(adaptive, "expanded"))
+            b = average_over_sizes(results.per_size(plain, "expanded"))
             changes.append(f"n = {n}: {a:.1f} vs {b:.1f} ({_percent_change(a, b)})")
         text = ("**What alpha does.** Mean search cells with alpha = 0.007 vs alpha = 0 (same n, same maps): "
                 + "; ".join(changes) + ". (Eqs. 2-3 are read additively, docs/design.md §3: alpha * h(q) is added "
                 "to g at every step, so it accumulates along a path.)")
         if "astar" in results.configs and "rmb_n1_a0" in results.configs:
-            by_map = _rows_by_map(results)
+            by_map = rows_by_map(results)
             same = [m for m, r in by_map.items() if "astar" in r and "rmb_n1_a0" in r
                     and r["astar"]["expanded"] == r["rmb_n1_a0"]["expanded"]]
             both = [m for m, r in by_map.items() if "astar" in r and "rmb_n1_a0" in r]
@@ -210,22 +187,22 @@ def _differences(results: Results) -> list[str]:
                      f"of {len(both)} maps.")
         if "astar" in results.configs and "rmb_n1" in results.configs:
             text += (f" At n = 1, alpha = 0.007 vs conventional A* (Eq. 8): search cells "
-                     f"{_reduction(_paired_impact(results, 'astar', 'rmb_n1', 'expanded'))} (the paper: reduced "
+                     f"{_reduction(paired_impact(results, 'astar', 'rmb_n1', 'expanded'))} (the paper: reduced "
                      f"by {paper['table_I']['reductions_percent']['expanded']} %).")
         out.append(text)
     timing = []
     for config, paper_row in (("astar", paper["table_IV"]["rows"]["astar"]),
                               (rmb_config(PAPER_OPTIMAL_N), paper["table_IV"]["rows"]["proposed"])):
         if config in results.configs:
-            ours = _average_over_sizes(results.per_size(config, "time_s"))
+            ours = average_over_sizes(results.per_size(config, "time_s"))
             printed = paper_row["average"]["time_s"]
             timing.append(f"{config} {ours * 1e3:.3f} ms vs the paper's {printed} s "
                           f"(the paper's is {printed / ours:.0f} times longer)" if ours > 0 else config)
     if timing:
         text = "**Time.** Times here are the search alone, measured in C++ (steady_clock): " + "; ".join(timing) + "."
         if "astar" in results.configs and rmb_config(PAPER_OPTIMAL_N) in results.configs:
-            ours_ratio = (_average_over_sizes(results.per_size("astar", "time_s"))
-                          / _average_over_sizes(results.per_size(rmb_config(PAPER_OPTIMAL_N), "time_s")))
+            ours_ratio = (average_over_sizes(results.per_size("astar", "time_s"))
+                          / average_over_sizes(results.per_size(rmb_config(PAPER_OPTIMAL_N), "time_s")))
             paper_ratio = (paper["table_IV"]["rows"]["astar"]["average"]["time_s"]
                            / paper["table_IV"]["rows"]["proposed"]["average"]["time_s"])
             text += (f" Within one implementation, A* takes {ours_ratio:.1f} times as long as RMB n = 3 here, "
@@ -390,7 +367,7 @@ def write_report(out_dir: str | os.PathLike[str]) -> Path:
         table.write(tables_dir)
     by_name = {t.name: t for t in tables}
 
-    replanner = _Replanner(results)
+    replanner = Replanner(results)
     skipped: list[str] = []
     figures: list[tuple[str, str]] = []
 
@@ -457,49 +434,27 @@ def write_report(out_dir: str | os.PathLike[str]) -> Path:
     return report
 
 
-__all__ = [
-    "ALGORITHM_LABELS",
-    "BASELINES",
-    "EXPECTED_CONFIGS",
-    "FAMILIES",
-    "FAMILY_ABBREVIATIONS",
-    "FIG8_FAMILIES",
-    "N_VALUES",
-    "PAPER_OPTIMAL_N",
-    "PARAMETERS",
-    "PARAMETER_LABELS",
-    "R_RANGE",
-    "Results",
-    "SIZES",
-    "Selection",
-    "Summary",
-    "Table",
-    "all_tables",
-    "figure_12",
-    "figure_13",
-    "figure_14",
-    "figure_8",
-    "figure_9_11",
-    "impact",
-    "load_results",
-    "optimal_rmb",
-    "our_table_iii",
-    "paper_selections",
-    "paper_values",
-    "performance",
-    "ranged",
-    "ranged_average",
-    "rmb_config",
-    "selected_n",
-    "selections",
-    "table_alpha",
-    "table_cells_vs_paper",
-    "table_i",
-    "table_ii",
-    "table_iii",
-    "table_impact",
-    "table_iv",
-    "table_optimal",
-    "table_performance",
-    "write_report",
-]
+__all__ = ["load_results", "paper_values", "write_report"]
+
+# The names the report's modules define, importable from here as they always were; each has one home.
+_HOMES = {
+    "rmbcore.datasets": ("FAMILIES", "SIZES"),
+    "rmbcore.report_data": ("ALGORITHM_LABELS", "BASELINES", "EXPECTED_CONFIGS", "FAMILY_ABBREVIATIONS",
+                            "PAPER_OPTIMAL_N", "Results", "Summary"),
+    "rmbcore.experiment": ("rmb_config",),
+    "rmbcore.report_figures": ("FIG8_FAMILIES", "figure_8", "figure_9_11", "figure_12", "figure_13", "figure_14"),
+    "rmbcore.report_tables": ("Table", "all_tables", "our_table_iii", "paper_selections", "selected_n", "selections",
+                              "table_alpha", "table_cells_vs_paper", "table_i", "table_ii", "table_iii",
+                              "table_impact", "table_iv", "table_optimal", "table_performance"),
+    "rmbcore.selection": ("N_VALUES", "PARAMETERS", "PARAMETER_LABELS", "R_RANGE", "Selection", "impact",
+                          "optimal_rmb", "performance", "ranged", "ranged_average"),
+}
+
+
+def __getattr__(name: str) -> Any:
+    import importlib
+
+    for module, names in _HOMES.items():
+        if name in names:
+            return getattr(importlib.import_module(module), name)
+    raise AttributeError(f"module 'rmbcore.report' has no attribute {name!r}")

@@ -23,7 +23,8 @@ from urllib.parse import quote
 import numpy as np
 
 from .datasets import FAMILIES, SIZES
-from .selection import N_VALUES, impact
+from .experiment import CONFIGS, rmb_config  # noqa: F401  (rmb_config was defined here; importable still)
+from .selection import impact
 
 #: The paper's optimal motion block (Section IV-B-3).
 PAPER_OPTIMAL_N = 3
@@ -36,21 +37,8 @@ FAMILY_ABBREVIATIONS: dict[str, str] = {
 }
 
 
-def rmb_config(n: int, adaptive: bool = True) -> str:
-    """The ``runs.config`` name of RMB A* with motion block ``n`` (alpha 0.007, or 0).
-
-    >>> rmb_config(3), rmb_config(3, adaptive=False)
-    ('rmb_n3', 'rmb_n3_a0')
-    """
-    return f"rmb_n{int(n)}" if adaptive else f"rmb_n{int(n)}_a0"
-
-
-#: Every configuration of the full experiment.
-EXPECTED_CONFIGS: tuple[str, ...] = (
-    ("dijkstra", "bfs", "dfs", "astar")
-    + tuple(rmb_config(n) for n in N_VALUES)
-    + tuple(rmb_config(n, adaptive=False) for n in N_VALUES)
-)
+#: Every configuration of the full experiment, named as the experiment names them.
+EXPECTED_CONFIGS: tuple[str, ...] = tuple(c.name for c in CONFIGS)
 
 
 @functools.lru_cache(maxsize=1)
@@ -224,12 +212,12 @@ def load_results(out_dir: str | os.PathLike[str]) -> Results:
     )
 
 
-def _average_over_sizes(per_size: Mapping[str, float]) -> float:
+def average_over_sizes(per_size: Mapping[str, float]) -> float:
     values = [v for v in per_size.values() if math.isfinite(v)]
     return float(np.mean(values)) if values else math.nan
 
 
-def _paired_impact(results: Results, conventional: str, proposed: str, parameter: str) -> float:
+def paired_impact(results: Results, conventional: str, proposed: str, parameter: str) -> float:
     """Eq. 8 over the sizes where both configurations have a value."""
     x = results.per_size(conventional, parameter)
     y = results.per_size(proposed, parameter)
@@ -239,14 +227,14 @@ def _paired_impact(results: Results, conventional: str, proposed: str, parameter
     return impact([x[s] for s in sizes], [y[s] for s in sizes])
 
 
-def _paper_block(table: str, family: str, size: str) -> dict[str, Any] | None:
+def paper_block(table: str, family: str, size: str) -> dict[str, Any] | None:
     for block in paper_values()[table]["blocks"]:
         if block["family"] == family and block["size"] == size:
             return block
     return None
 
 
-def _protocol(results: Results) -> dict[str, Any]:
+def protocol_of(results: Results) -> dict[str, Any]:
     try:
         protocol = json.loads(results.meta.get("protocol", "{}"))
     except json.JSONDecodeError:
@@ -254,10 +242,15 @@ def _protocol(results: Results) -> dict[str, Any]:
     return protocol if isinstance(protocol, dict) else {}
 
 
-def _rows_by_map(results: Results) -> dict[str, dict[str, dict[str, Any]]]:
+def rows_by_map(results: Results) -> dict[str, dict[str, dict[str, Any]]]:
     """``{map_id: {config: row}}`` for query 0 of every map."""
     by_map: dict[str, dict[str, dict[str, Any]]] = {}
     for row in results.rows:
         if row["query"] == 0:
             by_map.setdefault(row["map_id"], {})[row["config"]] = row
     return by_map
+
+
+# The names these helpers had before they were shared by the report's modules.
+_average_over_sizes, _paired_impact, _rows_by_map, _paper_block, _protocol = (
+    average_over_sizes, paired_impact, rows_by_map, paper_block, protocol_of)

@@ -18,18 +18,18 @@ from typing import Any
 import numpy as np
 
 from .datasets import FAMILIES, SIZES, map_path_for, prepared_map
+from .experiment import rmb_config
 from .report_data import (
     ALGORITHM_LABELS,
     FAMILY_ABBREVIATIONS,
     PAPER_OPTIMAL_N,
     Results,
-    _paper_block,
-    _protocol,
-    _rows_by_map,
+    paper_block,
     paper_values,
-    rmb_config,
+    protocol_of,
+    rows_by_map,
 )
-from .report_tables import Table, _short_label, our_table_iii, paper_selections, selected_n, selections
+from .report_tables import Table, our_table_iii, paper_selections, selected_n, selections, short_label
 from .selection import N_VALUES, PARAMETER_LABELS, PARAMETERS
 
 #: Families drawn in Fig. 8, per size, as in the paper (a: bugtrap_forest, b: gaps_and_forest, c: mazes).
@@ -75,7 +75,7 @@ def _pick_map(results: Results, size: str, configs: Sequence[str], family: str |
     lowest map id. A typical map rather than the first shows what the tables
     average.
     """
-    by_map = _rows_by_map(results)
+    by_map = rows_by_map(results)
     candidates = [m for m, rows in by_map.items()
                   if all(c in rows for c in configs) and rows[configs[0]]["size"] == size]
     of_family = [m for m in candidates if by_map[m][configs[0]]["family"] == family]
@@ -86,12 +86,12 @@ def _pick_map(results: Results, size: str, configs: Sequence[str], family: str |
     return min(candidates, key=lambda m: (abs(by_map[m][configs[0]]["expanded"] - median), m))
 
 
-class _Replanner:
+class Replanner:
     """Re-plans stored queries with ``record_expanded=True`` and notes where they disagree with the DB."""
 
     def __init__(self, results: Results) -> None:
         self.results = results
-        protocol = _protocol(results)
+        protocol = protocol_of(results)
         self.complete = bool(protocol.get("complete", True))
         self.heuristic = str(protocol.get("heuristic", "euclidean"))
         self.mismatches: list[str] = []
@@ -143,14 +143,14 @@ def _draw(ax: Any, grid: np.ndarray, result: Any, title: str, scale: float) -> N
     ax.title.set_fontsize(7)
 
 
-def figure_8(results: Results, replanner: _Replanner, path: Path) -> str | None:
+def figure_8(results: Results, replanner: Replanner, path: Path) -> str | None:
     """Fig. 8: one map per size, RMB n = 1..6 (path red, searched cells cyan, start green, goal blue)."""
     configs = [rmb_config(n) for n in N_VALUES if rmb_config(n) in results.configs]
     if not configs:
         return "Fig. 8 needs RMB runs (rmb_n1..rmb_n6); none are in the results."
     # The map is picked by A*'s search cells when A* ran (as Fig. 13), so both show a typical map.
     typical = ["astar"] if "astar" in results.configs else []
-    by_map = _rows_by_map(results)
+    by_map = rows_by_map(results)
     picked = []
     for size in results.sizes:
         map_id = _pick_map(results, size, typical + configs, FIG8_FAMILIES.get(size))
@@ -216,7 +216,7 @@ def figure_9_11(results: Results, size: str, path: Path, number: int) -> str | N
     for j, parameter in enumerate(PARAMETERS):
         ours = {n: [results.value(rmb_config(n), f, size, parameter) for f in results.families] for n in N_VALUES
                 if rmb_config(n) in results.configs}
-        blocks = {f: _paper_block("table_II", f, size) for f in FAMILIES}
+        blocks = {f: paper_block("table_II", f, size) for f in FAMILIES}
         paper = {n: [block[parameter][n - 1] if block else math.nan for block in blocks.values()] for n in N_VALUES}
         for i, (source, families, series) in enumerate((("ours", results.families, ours),
                                                          ("paper", FAMILIES, paper))):
@@ -226,7 +226,7 @@ def figure_9_11(results: Results, size: str, path: Path, number: int) -> str | N
                 _cost_limits(ax, [v for values in series.values() for v in values])
             ax.set_title(f"{source}: {PARAMETER_LABELS[parameter]}", fontsize=8)
     _legend_above(figure, axes[0][0])
-    missing = [f for f in FAMILIES if _paper_block("table_II", f, size) is None]
+    missing = [f for f in FAMILIES if paper_block("table_II", f, size) is None]
     note = f" (paper: no Table II block for {', '.join(missing)})" if missing else ""
     figure.suptitle(f"Fig. {number} — RMB A* per map type, size {size}{note}; "
                     "AG alternating_gaps, Fr forest, BF bugtrap_forest, GF gaps_and_forest, Mz mazes", fontsize=9)
@@ -244,7 +244,7 @@ def figure_12(results: Results, path: Path) -> str | None:
     axes = figure.subplots(2, len(SIZES), squeeze=False)
     for j, size in enumerate(SIZES):
         ours = {f: list(b["average"]) for (f, s), b in ours_blocks.items() if s == size}
-        paper = {f: (_paper_block("table_III", f, size) or {}).get("average", [math.nan] * 6) for f in FAMILIES}
+        paper = {f: (paper_block("table_III", f, size) or {}).get("average", [math.nan] * 6) for f in FAMILIES}
         for i, (source, rows, selection) in enumerate((("ours", ours, ours_sel.get(size)),
                                                        ("paper", paper, paper_sel[size]))):
             ax = axes[i][j]
@@ -259,7 +259,7 @@ def figure_12(results: Results, path: Path) -> str | None:
     return None
 
 
-def figure_13(results: Results, replanner: _Replanner, path: Path) -> str | None:
+def figure_13(results: Results, replanner: Replanner, path: Path) -> str | None:
     """Fig. 13: one map, the five algorithms side by side, with CS / PC / TC captions (ours, then the paper's)."""
     chosen = selected_n(results) or PAPER_OPTIMAL_N
     proposed = rmb_config(chosen)
@@ -275,7 +275,7 @@ def figure_13(results: Results, replanner: _Replanner, path: Path) -> str | None
             break
     if map_id is None:
         return f"Fig. 13 needs the map files under {results.out_dir / 'maps'} or the run's dataset; neither was found."
-    rows = _rows_by_map(results)[map_id]
+    rows = rows_by_map(results)[map_id]
     paper = paper_values()["fig_13"]["panels"]
     grid = replanner.grid(map_id)
     figure = _new_figure(12, 9, top_in=1.15, bottom_in=0.1, hspace=0.42)
@@ -320,7 +320,7 @@ def figure_14(performance_table: Table, path: Path) -> str | None:
     fig14_maxima = paper_values()["fig_14"]["maxima_used"]
     x = np.arange(len(labels))
     for ax, parameter in zip(axes, PARAMETERS):
-        base = _short_label(parameter)
+        base = short_label(parameter)
         ours = performance_table.column(f"{base} % (ours)")
         paper = performance_table.column(f"{base} % (paper)")
         ax.bar(x - 0.2, ours, 0.4, label="ours")
@@ -332,3 +332,5 @@ def figure_14(performance_table: Table, path: Path) -> str | None:
     figure.savefig(path, dpi=110)
     return None
 
+
+_Replanner = Replanner  # its name before the report's modules shared it

@@ -16,16 +16,16 @@ from typing import Any
 import numpy as np
 
 from .datasets import FAMILIES, SIZES
+from .experiment import rmb_config
 from .report_data import (
     ALGORITHM_LABELS,
     BASELINES,
     PAPER_OPTIMAL_N,
     Results,
-    _average_over_sizes,
-    _paired_impact,
-    _paper_block,
+    average_over_sizes,
+    paired_impact,
+    paper_block,
     paper_values,
-    rmb_config,
 )
 from .selection import (
     N_VALUES,
@@ -108,7 +108,7 @@ def _compare_columns(label: str) -> list[str]:
     return [f"{label} (ours)", f"{label} (paper)", f"{label} Δ"]
 
 
-def _short_label(parameter: str) -> str:
+def short_label(parameter: str) -> str:
     """``"search cells"``, ``"path cost"``, ``"time"``."""
     return PARAMETER_LABELS[parameter].replace(" (s)", "")
 
@@ -138,7 +138,7 @@ def table_i(results: Results) -> Table:
             continue
         row: list[Any] = [label, results.queries(config)]
         for parameter in PARAMETERS:
-            ours = _average_over_sizes(results.per_size(config, parameter))
+            ours = average_over_sizes(results.per_size(config, parameter))
             row += _compare(ours, None if paper_row is None else paper_row[parameter])
         table.rows.append(row)
     if "astar" in results.configs:
@@ -149,7 +149,7 @@ def table_i(results: Results) -> Table:
             if config in results.configs:
                 row = [label, None]
                 for parameter in PARAMETERS:
-                    ours = _paired_impact(results, "astar", config, parameter)
+                    ours = paired_impact(results, "astar", config, parameter)
                     row += _compare(ours, None if paper_row is None else paper_row[parameter])
                 table.rows.append(row)
     table.notes.append(f"Paper: {paper['source']}; reductions: {paper['reductions_percent']['source']}.")
@@ -166,7 +166,7 @@ def table_ii(results: Results) -> Table:
                   [None, None, "d", "d", "d"] + formats)
     for family in results.families:
         for size in results.sizes:
-            block = _paper_block("table_II", family, size)
+            block = paper_block("table_II", family, size)
             for j, n in enumerate(N_VALUES):
                 summary = results.get(rmb_config(n), family, size)
                 if summary is None:
@@ -202,7 +202,7 @@ def table_iii(results: Results) -> Table:
                   ["family", "size", "n"] + columns + ["paper note"],
                   [None, None, "d"] + [".2f"] * 12 + [None])
     for (family, size), block in our_table_iii(results).items():
-        printed = _paper_block("table_III", family, size)
+        printed = paper_block("table_III", family, size)
         flagged = set(printed.get("inconsistent", [])) if printed else set()
         for j, n in enumerate(N_VALUES):
             row: list[Any] = [family, size, n]
@@ -302,7 +302,7 @@ def table_iv(results: Results) -> Table:
                 row += [results.queries(config, size), results.found(config, size)]
             for parameter in PARAMETERS:
                 per_size = results.per_size(config, parameter)
-                ours = _average_over_sizes(per_size) if size == "average" else per_size[size]
+                ours = average_over_sizes(per_size) if size == "average" else per_size[size]
                 printed = None if paper_row is None or size not in paper_row else paper_row[size][parameter]
                 row += _compare(ours, printed)
             table.rows.append(row)
@@ -389,7 +389,7 @@ def table_impact(results: Results) -> Table:
             paper_row = published.get(config, {}) if adaptive else {}
             row: list[Any] = [config, n, 0.007 if adaptive else 0.0, "selected" if adaptive and n == chosen else None]
             for parameter in PARAMETERS:
-                row += _compare(_paired_impact(results, "astar", config, parameter), paper_row.get(parameter))
+                row += _compare(paired_impact(results, "astar", config, parameter), paper_row.get(parameter))
             table.rows.append(row)
     astar = paper_values_["table_IV"]["rows"]["astar"]["average"]
     proposed = paper_values_["table_IV"]["rows"]["proposed"]["average"]
@@ -405,7 +405,7 @@ def table_performance(results: Results) -> Table:
     """Eq. 9 performance percentages (Fig. 14) with the paper's maxima."""
     fig = paper_values()["fig_14"]
     maxima = fig["maxima_used"]
-    columns = [c for p in PARAMETERS for c in _compare_columns(f"{_short_label(p)} %")]
+    columns = [c for p in PARAMETERS for c in _compare_columns(f"{short_label(p)} %")]
     table = Table("table_performance", "Eq. 9 — performance percentages (Fig. 14), using the paper's maxima",
                   ["algorithm"] + columns, [None] + [".2f"] * len(columns))
     entries = [(c, ALGORITHM_LABELS[c], fig["percent"][c]) for c in BASELINES if c in results.configs]
@@ -436,7 +436,7 @@ def table_alpha(results: Results) -> Table:
         adaptive, plain = rmb_config(n), rmb_config(n, adaptive=False)
         if adaptive not in results.configs or plain not in results.configs:
             continue
-        values = {(c, p): _average_over_sizes(results.per_size(c, p)) for c in (adaptive, plain) for p in PARAMETERS}
+        values = {(c, p): average_over_sizes(results.per_size(c, p)) for c in (adaptive, plain) for p in PARAMETERS}
         plain_cells = values[(plain, "expanded")]
         ratio = values[(adaptive, "expanded")] / plain_cells if plain_cells else math.nan
         table.rows.append([n, values[(adaptive, "expanded")], values[(plain, "expanded")], ratio,
@@ -465,3 +465,5 @@ def all_tables(results: Results) -> list[Table]:
                                   f"{', '.join(results.configs)}.")
     return tables
 
+
+_short_label = short_label  # its name before the report's modules shared it
