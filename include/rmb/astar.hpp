@@ -16,6 +16,7 @@
 
 #include "best_first.hpp"
 #include "bitgrid.hpp"
+#include "bits.hpp"
 #include "grid.hpp"
 #include "jps.hpp"
 #include "jps_plus.hpp"

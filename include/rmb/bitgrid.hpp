@@ -20,37 +20,10 @@
 #include <cstring>
 #include <vector>
 
+#include "bits.hpp"
 #include "grid.hpp"
 
 namespace rmb {
-
-// Index of the lowest set bit; v != 0.
-inline int count_trailing_zeros(std::uint64_t v) {
-#if defined(__GNUC__) || defined(__clang__)
-    return __builtin_ctzll(v);
-#else
-    int n = 0;
-    while (!(v & 1u)) {
-        v >>= 1;
-        ++n;
-    }
-    return n;
-#endif
-}
-
-// Number of zero bits above the highest set bit; v != 0.
-inline int count_leading_zeros(std::uint64_t v) {
-#if defined(__GNUC__) || defined(__clang__)
-    return __builtin_clzll(v);
-#else
-    int n = 0;
-    while (!(v & (std::uint64_t{1} << 63))) {
-        v <<= 1;
-        ++n;
-    }
-    return n;
-#endif
-}
 
 class BitGrid {
   public:

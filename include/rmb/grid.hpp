@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "bits.hpp"
 #include "types.hpp"
 
 namespace rmb {
@@ -143,25 +144,25 @@ class Grid {
     std::ptrdiff_t stride_;
 };
 
-inline int popcount(unsigned v) {
-#if defined(__GNUC__) || defined(__clang__)
-    return __builtin_popcount(v);
-#else
-    int n = 0;
-    for (; v; v &= v - 1) ++n;
-    return n;
-#endif
-}
+// The sign of v: -1, 0 or +1 (the unit step from one cell towards another, per axis).
+constexpr int sign(int v) { return (v > 0) - (v < 0); }
 
-// Index of the lowest set bit of v (v != 0).
-inline int lowest_bit(unsigned v) {
-#if defined(__GNUC__) || defined(__clang__)
-    return __builtin_ctz(v);
-#else
-    int i = 0;
-    while (!(v & 1u)) v >>= 1, ++i;
-    return i;
-#endif
+// The forced-neighbour test of jump point search under no corner cutting
+// (Harabor & Grastien, AAAI 2011, adapted as jps.hpp describes), which RMB's
+// openings rule uses as well: at the cell (r, c), reached by the cardinal
+// step (dr, dc), the side (sr, sc) opens when the cell beside (r, c) on that
+// side is free and the one beside the cell behind (r - dr, c - dc) is not —
+// a path from behind reaches the side cell only through (r, c).
+// `free(r, c)` is the caller's test of a cell (outside the grid: blocked).
+template <class Free>
+bool side_opens(const Free& free, int r, int c, int dr, int dc, int sr, int sc) {
+    return free(r + sr, c + sc) && !free(r - dr + sr, c - dc + sc);
+}
+// Either side of the cardinal step opens at (r, c).
+template <class Free>
+bool a_side_opens(const Free& free, int r, int c, int dr, int dc) {
+    const int sr = dc != 0 ? 1 : 0, sc = dr != 0 ? 1 : 0;  // perpendicular unit steps
+    return side_opens(free, r, c, dr, dc, sr, sc) || side_opens(free, r, c, dr, dc, -sr, -sc);
 }
 
 // Per-cell traversal costs (docs/design.md §6). A move's search cost is its

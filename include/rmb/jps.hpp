@@ -56,8 +56,6 @@ namespace jps_detail {
 // "No jump point": a row no cell has.
 inline constexpr Cell no_cell{-1, -1};
 
-inline int sign(int v) { return (v > 0) - (v < 0); }
-
 }  // namespace jps_detail
 
 // The jumps of online JPS on a bit-packed grid. A jump from a free cell
@@ -91,7 +89,7 @@ class OnlineJumps {
     // Is the octile path from (r, c) to the goal, its diagonal run first,
     // free? Sets `elbow` to the cell where it turns.
     bool goal_in_view(int r, int c, Cell& elbow, std::int64_t& checked) const {
-        const int sr = jps_detail::sign(goal_.row - r), sc = jps_detail::sign(goal_.col - c);
+        const int sr = sign(goal_.row - r), sc = sign(goal_.col - c);
         for (int k = std::min(std::abs(goal_.row - r), std::abs(goal_.col - c)); k > 0; --k) {
             if (!free(r + sr, c) || !free(r, c + sc) || !free(r + sr, c + sc)) return false;
             r += sr;
@@ -209,13 +207,13 @@ class OnlineJumps {
 // no node found later has a smaller one, so no path can be shorter. The search
 // then ends without scanning that node's other directions (on a straight,
 // open query that is most of the work).
-template <class Jumps, class Heuristic>
+template <class Jumps, class H>
 class JumpPointSuccessors {
   public:
     static constexpr bool keeps_closed_list = false;
 
     JumpPointSuccessors(const Grid& grid, const SearchState& state, const Jumps& jumps, Cell goal,
-                        Heuristic heuristic)
+                        H heuristic)
         : grid_(grid), state_(state), jumps_(jumps), goal_(goal), heuristic_(heuristic) {}
 
     double h(Cell q) const { return heuristic_(q); }
@@ -223,7 +221,6 @@ class JumpPointSuccessors {
     template <class Relax>
     bool expand(const Expansion& node, Relax& relax, Result& result) {
         using jps_detail::no_cell;
-        using jps_detail::sign;
         const Cell cn = node.cell;
         // Relaxes the jump point q, reached from cn by a straight segment (or,
         // for the goal, by an octile path turning at `elbow`); true once the
@@ -238,6 +235,7 @@ class JumpPointSuccessors {
             return g <= node.f;
         };
 
+        const auto jumps_free = [this](int r, int c) { return jumps_.free(r, c); };
         Direction directions[8];
         int count = 0;
         if (node.parent == SearchState::no_parent) {
@@ -255,7 +253,7 @@ class JumpPointSuccessors {
                 for (const int side : {+1, -1}) {
                     const int ar = side * sr, ac = side * sc;
                     // Forced: the diagonal from the cell behind to cn + side would cut a corner.
-                    if (jumps_.free(cn.row + ar, cn.col + ac) && !jumps_.free(cn.row - dr + ar, cn.col - dc + ac)) {
+                    if (side_opens(jumps_free, cn.row, cn.col, dr, dc, ar, ac)) {
                         directions[count++] = {ar, ac};
                         directions[count++] = {dr + ar, dc + ac};
                     }
@@ -297,7 +295,7 @@ class JumpPointSuccessors {
     const SearchState& state_;
     const Jumps& jumps_;
     Cell goal_;
-    Heuristic heuristic_;
+    H heuristic_;
     Cell goal_elbow_ = jps_detail::no_cell;  // the turn of the goal's current parent link, if it came into view
 };
 

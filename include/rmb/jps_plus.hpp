@@ -91,10 +91,7 @@ class JumpTable {
             const auto [dr, dc] = motion_model[d];
             const int nr = r + dr, nc = c + dc;
             if (!free(nr, nc)) return 0;
-            const int sr = dc, sc = dr;  // a side of the ray; the other is (-sr, -sc)
-            // Forced at the next cell: a side cell is free, the one beside it behind is blocked.
-            if ((free(nr + sr, nc + sc) && !free(r + sr, c + sc)) || (free(nr - sr, nc - sc) && !free(r - sr, c - sc)))
-                return 1;
+            if (a_side_opens(free, nr, nc, dr, dc)) return 1;  // a forced neighbour at the next cell
             const int next = at(nr, nc)[d];
             return next > 0 ? next + 1 : next - 1;
         };
@@ -170,7 +167,7 @@ class TableJumps {
     // free? Sets `elbow` to the cell where it turns. Walks from jump point to
     // jump point along each run.
     bool goal_in_view(int r, int c, Cell& elbow, std::int64_t& checked) const {
-        const int sr = jps_detail::sign(goal_.row - r), sc = jps_detail::sign(goal_.col - c);
+        const int sr = sign(goal_.row - r), sc = sign(goal_.col - c);
         const int k = std::min(std::abs(goal_.row - r), std::abs(goal_.col - c));
         if (!run_free(r, c, sr, sc, k, checked)) return false;
         r += sr * k;

@@ -209,14 +209,10 @@ struct MotionBlockSuccessors {
         return true;
     }
 
-    // Does a side neighbour open at (r, c), reached by the cardinal step (dr, dc)?
-    bool side_opens(int r, int c, int dr, int dc) const {
-        const int sr = dc != 0 ? 1 : 0, sc = dr != 0 ? 1 : 0;  // perpendicular unit steps
-        return (grid.free(r + sr, c + sc) && !grid.free(r - dr + sr, c - dc + sc)) ||
-               (grid.free(r - sr, c - sc) && !grid.free(r - dr - sr, c - dc - sc));
+    // The grid's cell test, for side_opens (grid.hpp).
+    auto grid_free() const {
+        return [this](int r, int c) { return grid.free(r, c); };
     }
-
-    static int sign(int v) { return (v > 0) - (v < 0); }
 
     template <class Relax>
     bool expand(const Expansion& node, Relax& relax, Result& result) {
@@ -236,7 +232,7 @@ struct MotionBlockSuccessors {
                 if (cardinal)
                     for (const int side : {+1, -1}) {
                         const int sr = side * (dc != 0), sc = side * (dr != 0);
-                        if (grid.free(x.row + sr, x.col + sc) && !grid.free(x.row - dr + sr, x.col - dc + sc))
+                        if (side_opens(grid_free(), x.row, x.col, dr, dc, sr, sc))
                             sweep(node, sr, sc, lattice, relax, result);
                     }
             } else if (cardinal) {  // stopped by a wall across the ray: follow it both ways
@@ -291,7 +287,7 @@ struct MotionBlockSuccessors {
                     relax(grid.index(r, c), Cell{r, c}, g_of(node, {r, c}, run), is_goal ? lattice : tag) && is_goal)
                     goal_elbow = SearchState::no_parent;
                 if (is_goal) return;
-            } else if (local && cardinal && side_opens(r, c, dr, dc)) {
+            } else if (local && cardinal && a_side_opens(grid_free(), r, c, dr, dc)) {
                 open_at(node, r, c, run, relax);
             } else {
                 last_taken = false;
