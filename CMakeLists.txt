@@ -38,6 +38,26 @@ target_compile_options(rmb INTERFACE
 add_executable(bench_rmb cpp/bench_rmb.cpp)
 target_link_libraries(bench_rmb PRIVATE rmb)
 
+# C++ tests of the core (tests/cpp), run with ctest; outside the Python build:
+#   cmake -S . -B build/ctest -DRMB_BUILD_TESTS=ON && cmake --build build/ctest
+#   ctest --test-dir build/ctest --output-on-failure
+# The movingai test reads RMB_MOVINGAI_DIR (default ../shared/datasets/movingai
+# beside this folder) and is skipped when it holds no maps.
+option(RMB_BUILD_TESTS "Build the C++ tests of the core (ctest)" OFF)
+if(RMB_BUILD_TESTS AND NOT SKBUILD)
+  enable_testing()
+  add_executable(rmb_tests tests/cpp/test_core.cpp)
+  target_link_libraries(rmb_tests PRIVATE rmb)
+  target_compile_options(rmb_tests PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang,AppleClang>:-Werror>)
+  set(RMB_MOVINGAI_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/datasets/movingai"
+      CACHE PATH "MovingAI maps and .scen files for the movingai test")
+  foreach(group hand_drawn registry errors)
+    add_test(NAME ${group} COMMAND rmb_tests ${group})
+  endforeach()
+  add_test(NAME movingai COMMAND rmb_tests movingai "${RMB_MOVINGAI_DIR}")
+  set_tests_properties(movingai PROPERTIES SKIP_RETURN_CODE 77)
+endif()
+
 if(SKBUILD)
   find_package(Python COMPONENTS Interpreter Development.Module REQUIRED)
   find_package(pybind11 CONFIG REQUIRED)

@@ -24,16 +24,27 @@ import importlib
 import sys
 from collections.abc import Sequence
 
-from . import ALGORITHMS
+from .registry import EVERY_PLANNER_READS, OPTIONS, PLANNERS
 
 # Modules that add subcommands, in the order --help lists them.
 _COMMAND_MODULES = ("rmbcore.cli_plan", "rmbcore.cli_experiment", "rmbcore.cli_selection", "rmbcore.cli_ros")
 
 
 def _algorithms(args: argparse.Namespace) -> int:
-    width = max(len(name) for name in ALGORITHMS)
-    for name, description in ALGORITHMS.items():
-        print(f"{name:<{width}}  {description}")
+    """Print the registry: each planner, its description and what it can do, then the options."""
+    width = max(len(name) for name in PLANNERS)
+    for name, spec in PLANNERS.items():
+        print(f"{name:<{width}}  {spec.description}")
+        print(f"{'':<{width}}  optimal {'yes' if spec.optimal else 'no'}; diagonal {', '.join(spec.diagonal)}; "
+              f"costs {spec.costs}{'; per-grid table' if spec.per_grid_table else ''}; "
+              f"options {', '.join(spec.options) or '-'}")
+    print("\noptions (every planner reads " + ", ".join(EVERY_PLANNER_READS) + "):")
+    width = max(len(name) for name in OPTIONS)
+    for name, option in OPTIONS.items():
+        values = (f"{option.min:g} to {option.max:g}" if option.kind == "number" else
+                  f"{option.min} to {option.max}" if option.kind == "integer" else
+                  ", ".join(option.choices) if option.kind == "choice" else "true or false")
+        print(f"{name:<{width}}  default {option.default}; {values}; {option.description}")
     return 0
 
 

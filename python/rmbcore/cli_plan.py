@@ -34,8 +34,8 @@ import math
 import re
 from typing import Any
 
-from ._planning import SUCCESSOR_RULES
 from .errors import InvalidOptionError
+from .registry import OPTIONS
 
 _UNSIGNED = r"(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?"
 _NUMBER = rf"[+-]?{_UNSIGNED}"
@@ -96,13 +96,20 @@ def register(subparsers: Any) -> None:
     where.add_argument("--start-world", metavar="X,Y", help="start in metres in the map frame")
     where.add_argument("--goal-world", metavar="X,Y", help="goal in metres in the map frame")
     planner = p.add_argument_group("planner")
-    planner.add_argument("--algorithm", default="rmb", help="planner (see 'rmbcore algorithms'); default rmb")
-    planner.add_argument("--n", type=int, default=3, help="RMB motion block size (default 3)")
-    planner.add_argument("--alpha", type=float, default=0.007, help="RMB adaptive-cost weight (0.007)")
-    planner.add_argument("--heuristic", default="euclidean", help="euclidean or octile")
-    planner.add_argument("--diagonal", default="no_corner_cut", help="no_corner_cut, allow or never")
-    planner.add_argument("--successors", default="openings", choices=SUCCESSOR_RULES,
-                         help="RMB successor rule: openings (default) or paper (the paper's reading)")
+    # Defaults and choices are the registry's (rmbcore.registry); the values are checked by plan().
+    o = OPTIONS
+    planner.add_argument("--algorithm", default=o["algorithm"].default,
+                         help=f"planner (see 'rmbcore algorithms'); default {o['algorithm'].default}")
+    planner.add_argument("--n", type=int, default=o["n"].default,
+                         help=f"RMB motion block size (default {o['n'].default})")
+    planner.add_argument("--alpha", type=float, default=o["alpha"].default,
+                         help=f"RMB adaptive-cost weight ({o['alpha'].default:g})")
+    planner.add_argument("--heuristic", default=o["heuristic"].default, help=" or ".join(o["heuristic"].choices))
+    planner.add_argument("--diagonal", default=o["diagonal"].default,
+                         help=", ".join(o["diagonal"].choices[:-1]) + " or " + o["diagonal"].choices[-1])
+    planner.add_argument("--successors", default=o["successors"].default, choices=o["successors"].choices,
+                         help=f"RMB successor rule: {o['successors'].default} (default) or paper "
+                              "(the paper's reading)")
     planner.add_argument("--strict", action="store_true",
                          help="RMB: the paper's strict search, which may give up (status not_found)")
     robot = p.add_argument_group("robot and map")

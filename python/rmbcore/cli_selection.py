@@ -12,9 +12,9 @@ import argparse
 import sys
 from typing import Any
 
-from . import DIAGONAL_RULES, HEURISTICS
 from .cli_experiment import _names, _positive
 from .experiment import ExperimentError
+from .registry import OPTIONS
 from .selection import DEFAULT_MAX_N, DEFAULT_SCENARIOS, PARAMETERS, select_n
 
 
@@ -83,10 +83,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help=f"at most K scenarios per .scen, a seeded spread over its buckets (default "
                         f"{DEFAULT_SCENARIOS}; 'all' for every one)")
     p.add_argument("--seed", type=int, default=0, help="seed of the scenario spread and random queries (0)")
-    p.add_argument("--alpha", type=float, default=0.007, help="RMB adaptive-cost weight (0.007)")
-    p.add_argument("--diagonal", choices=DIAGONAL_RULES, default="no_corner_cut",
-                   help="diagonal rule (default no_corner_cut)")
-    p.add_argument("--heuristic", choices=HEURISTICS, default="euclidean", help="heuristic (default euclidean)")
+    o = OPTIONS  # defaults and choices: the registry's
+    p.add_argument("--alpha", type=float, default=o["alpha"].default,
+                   help=f"RMB adaptive-cost weight ({o['alpha'].default:g})")
+    p.add_argument("--diagonal", choices=o["diagonal"].choices, default=o["diagonal"].default,
+                   help=f"diagonal rule (default {o['diagonal'].default})")
+    p.add_argument("--heuristic", choices=o["heuristic"].choices, default=o["heuristic"].default,
+                   help=f"heuristic (default {o['heuristic'].default})")
     strict = p.add_mutually_exclusive_group()
     strict.add_argument("--complete", dest="complete", action="store_true", default=True,
                         help="fall back to short moves so a path is found whenever one exists (default)")

@@ -27,7 +27,9 @@ from typing import Any, NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike
 
+from . import registry
 from .errors import InvalidOptionError, MapFormatError
+from .registry import OPTIONS
 
 #: Range of Eq. 5's ranged values.
 R_RANGE = 1000.0
@@ -485,10 +487,10 @@ def select_n(
     queries: int | None = None,
     scenarios: int | None = DEFAULT_SCENARIOS,
     seed: int = 0,
-    alpha: float = 0.007,
-    diagonal: str = "no_corner_cut",
-    heuristic: str = "euclidean",
-    complete: bool = True,
+    alpha: float = OPTIONS["alpha"].default,
+    diagonal: str = OPTIONS["diagonal"].default,
+    heuristic: str = OPTIONS["heuristic"].default,
+    complete: bool = OPTIONS["complete"].default,
     parameters: Sequence[str] = PARAMETERS,
     group: str = "map",
     workers: int | None = None,
@@ -544,7 +546,6 @@ def select_n(
         Bad options or files; the message names the value.
     """
     from . import experiment
-    from ._planning import Planner
     from .maps import load_map
     from .movingai import read_map
 
@@ -563,7 +564,7 @@ def select_n(
     n_values = tuple(range(1, max_n + 1))
     plan_options = {"alpha": alpha, "diagonal": diagonal, "heuristic": heuristic, "complete": complete, **options}
     # Bad options fail here, with the planner's own message, before any map is read (as the workers plan).
-    Planner(np.zeros((1, 2), bool)).plan((0, 0), (0, 1), algorithm="rmb", n=max_n, **plan_options)
+    registry.check(algorithm="rmb", n=max_n, **plan_options)
 
     if isinstance(maps, (str, os.PathLike)):
         maps = [maps]
