@@ -6,22 +6,28 @@
 // no sweep, goal capture or fallback branch of RMB's, and a new successor rule
 // or cell costs plug in at one place.
 //
-// A successor policy provides:
-//   double h(Cell q) const                    — the heuristic term of f = g + h;
-//   bool expand(Expansion&, Relax&)           — relax the successors of the node
-//                                               being expanded; true ends the
-//                                               search with the goal (settled);
-//   bool exhausted(Workspace&, Result&)       — OPEN ran dry: refill it and
-//                                               return true to go on (RMB's
-//                                               completeness fallback), or false;
-//   void finish(std::vector<Cell>& waypoints) — adjust the found path (RMB's
-//                                               goal-capture elbow);
-//   Status unreached(Workspace&)              — the status when OPEN is dry;
-//   static constexpr bool keeps_closed_list   — record the expanded nodes in
-//                                               Workspace::expanded_nodes.
+// A successor policy provides (the engine owns OPEN and the search state; a
+// policy generates successors and reads the state, it never writes it):
+//   double h(Cell q) const
+//       the heuristic term of f = g + h;
+//   template <class Relax> bool expand(const Expansion& node, Relax& relax, Result& result)
+//       relax the successors of the node being expanded (counting the cells
+//       it examines in result.checked); true ends the search with the goal,
+//       settled;
+//   template <class Refill> bool exhausted(Refill& refill, Result& result)
+//       OPEN ran dry: add nodes to it through `refill` and return true to go
+//       on (RMB's openings phase and completeness fallback), or false;
+//   void finish(std::vector<Cell>& waypoints)
+//       adjust the found path (RMB's goal-capture elbow, JPS's goal turn);
+//   Status unreached(Workspace& ws)
+//       the status when OPEN stays dry (after the search; it may use the
+//       workspace's buffers, e.g. for a flood fill);
+//   static constexpr bool keeps_closed_list
+//       record the expanded nodes, in order, for `Refill::expanded_nodes`.
 // `Relax` is relax(index, cell, g, tag = 0) -> bool: pushes the cell with that
-// g (and a one-bit tag the policy reads back when it expands the cell) when it
-// improves on the cell's g and the cell is not closed.
+// g (and a one-bit tag the policy reads back when it expands the cell), the
+// node being expanded as its parent, when it improves on the cell's g and
+// the cell is not closed. `Refill` is below.
 //
 // Bounds (limits.hpp): before each expansion the loop checks the options'
 // max_expansions, time_limit_s and cancel flag, one integer compare per
@@ -49,6 +55,43 @@ struct Expansion {
     double f;
     unsigned tag;          // the tag the node was relaxed with
     std::int32_t parent;   // SearchState::no_parent for the start
+};
+
+// What a policy may do when OPEN runs dry (Successors::exhausted): read the
+// nodes expanded so far and have the engine push nodes onto OPEN. Every push
+// is counted in Result::generated.
+template <class Successors>
+class Refill {
+  public:
+    Refill(Workspace& ws, Result& result, const Successors& successors)
+        : ws_(ws), result_(result), successors_(successors) {}
+
+    // The nodes expanded so far, in expansion order (when the policy keeps_closed_list).
+    const std::vector<std::int32_t>& expanded_nodes() const { return ws_.expanded_nodes; }
+    double g(std::int32_t i) const { return ws_.state.g(i); }
+    std::int32_t parent(std::int32_t i) const { return ws_.state.parent(i); }
+
+    // Pushes cell q (index qi) with g, parent and tag when g improves on the
+    // cell's and the cell is not closed, as relax does; true if pushed.
+    bool push(std::int32_t qi, Cell q, double g, std::int32_t parent, unsigned tag) {
+        if (!ws_.state.improves(qi, g)) return false;
+        ws_.state.set(qi, g, parent, tag);
+        ws_.open.push(g + successors_.h(q), g, qi);
+        ++result_.generated;
+        return true;
+    }
+    // Reopens the expanded node i and pushes it again with its g.
+    void reopen(std::int32_t i, Cell cell) {
+        ws_.state.reopen(i);
+        const double g = ws_.state.g(i);
+        ws_.open.push(g + successors_.h(cell), g, i);
+        ++result_.generated;
+    }
+
+  private:
+    Workspace& ws_;
+    Result& result_;
+    const Successors& successors_;
 };
 
 template <class Successors>
@@ -103,7 +146,8 @@ Result best_first_search(const Grid& grid, Workspace& ws, Cell start, Cell goal,
             has_next = false;
         } else {
             if (open.empty()) {
-                if (successors.exhausted(ws, result)) continue;
+                Refill<Successors> refill(ws, result, successors);
+                if (successors.exhausted(refill, result)) continue;
                 break;
             }
             expanding = open.pop();

@@ -283,7 +283,8 @@ class JumpPointSuccessors {
         return false;
     }
 
-    bool exhausted(Workspace&, Result&) { return false; }
+    template <class Refill>
+    bool exhausted(Refill&, Result&) { return false; }
     void finish(std::vector<Cell>& waypoints) const {
         if (goal_elbow_.row >= 0) waypoints.insert(waypoints.end() - 1, goal_elbow_);
     }

@@ -163,7 +163,8 @@ struct NeighbourSuccessors {
         return false;
     }
 
-    bool exhausted(Workspace&, Result&) const { return false; }
+    template <class Refill>
+    bool exhausted(Refill&, Result&) const { return false; }
     void finish(std::vector<Cell>&) const {}
     Status unreached(Workspace&) const { return Status::no_path; }  // every move was tried
 };
@@ -322,7 +323,8 @@ struct MotionBlockSuccessors {
             if (relax(goal_index, goal, g_of(node, goal, run))) goal_elbow = grid.index(straight_first);
     }
 
-    bool exhausted(Workspace& ws, Result& result) {
+    template <class Refill>
+    bool exhausted(Refill& refill, Result& result) {
         if (openings && n > 1 && !openings_on && !dense) {  // n = 1 has no openings
             // Phase 2 of the openings rule: the lattice alone ran dry. The
             // sweeps of every node it expanded are walked again (in expansion
@@ -334,30 +336,24 @@ struct MotionBlockSuccessors {
             bool refilled = false;
             std::int32_t parent = SearchState::no_parent;
             const auto gather = [&](std::int32_t qi, Cell q, double g, unsigned tag = lattice) {
-                if (!ws.state.improves(qi, g)) return false;
-                ws.state.set(qi, g, parent, tag);
-                ws.open.push(g + h(q), g, qi);
-                ++result.generated;
+                if (!refill.push(qi, q, g, parent, tag)) return false;
                 refilled = true;
                 return true;
             };
-            for (const std::int32_t i : ws.expanded_nodes) {
+            for (const std::int32_t i : refill.expanded_nodes()) {
                 parent = i;
-                sweep_all(Expansion{i, grid.cell(i), ws.state.g(i), 0.0, lattice, ws.state.parent(i)}, gather, result);
+                sweep_all(Expansion{i, grid.cell(i), refill.g(i), 0.0, lattice, refill.parent(i)}, gather, result);
             }
             gathering = false;
             if (refilled) return true;
         }
         // With n = 1 every swept cell is already a successor: nothing to fall back to.
-        if (!complete || n == 1 || dense || ws.expanded_nodes.empty()) return false;
+        if (!complete || n == 1 || dense || refill.expanded_nodes().empty()) return false;
+        // The completeness fallback: every expanded node is reopened and, from
+        // now on, every swept cell is a successor.
         dense = true;
         ++result.fallbacks;
-        for (const std::int32_t i : ws.expanded_nodes) {
-            ws.state.reopen(i);
-            const double g = ws.state.g(i);
-            ws.open.push(g + h(grid.cell(i)), g, i);
-            ++result.generated;
-        }
+        for (const std::int32_t i : refill.expanded_nodes()) refill.reopen(i, grid.cell(i));
         return true;
     }
 

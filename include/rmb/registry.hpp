@@ -103,12 +103,15 @@ inline constexpr std::array<PlannerSpec, 7> planner_specs{{
 }};
 
 namespace detail {
-constexpr bool specs_in_enum_order() {
-    for (std::size_t i = 0; i < planner_specs.size(); ++i)
-        if (static_cast<std::size_t>(planner_specs[i].algorithm) != i) return false;
+// Row i of `table` is the one of enum value i (its `key` member), for every row.
+template <class Row, std::size_t N, class Key>
+constexpr bool in_enum_order(const std::array<Row, N>& table, Key Row::*key) {
+    for (std::size_t i = 0; i < N; ++i)
+        if (static_cast<std::size_t>(table[i].*key) != i) return false;
     return true;
 }
-static_assert(specs_in_enum_order(), "planner_specs must list every Algorithm once, in enum order");
+static_assert(in_enum_order(planner_specs, &PlannerSpec::algorithm),
+              "planner_specs must list every Algorithm once, in enum order");
 
 constexpr std::array<Algorithm, planner_specs.size()> algorithms_of_specs() {
     std::array<Algorithm, planner_specs.size()> out{};
@@ -262,14 +265,8 @@ inline constexpr std::array<OptionSpec, 11> option_specs{{
                           std::numeric_limits<double>::infinity(), "most seconds one search runs; 0: no bound"),
 }};
 
-namespace detail {
-constexpr bool option_specs_in_enum_order() {
-    for (std::size_t i = 0; i < option_specs.size(); ++i)
-        if (static_cast<std::size_t>(option_specs[i].option) != i) return false;
-    return true;
-}
-static_assert(option_specs_in_enum_order(), "option_specs must list every Option once, in enum order");
-}  // namespace detail
+static_assert(detail::in_enum_order(option_specs, &OptionSpec::option),
+              "option_specs must list every Option once, in enum order");
 
 inline const OptionSpec& option_spec(Option o) { return option_specs.at(static_cast<std::size_t>(o)); }
 
