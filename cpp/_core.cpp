@@ -8,18 +8,12 @@
 #include <pybind11/stl.h>
 
 #include <rmb/astar.hpp>
+#include <rmb/reuse.hpp>
 
-#include <algorithm>
-#include <atomic>
 #include <climits>
-#include <cstring>
-#include <exception>
 #include <memory>
-#include <mutex>
 #include <optional>
-#include <system_error>
 #include <string>
-#include <thread>
 #include <utility>
 #include <vector>
 
@@ -64,11 +58,6 @@ std::optional<CostMap> cost_view(const py::object& costs) {
                    Eigen::OuterStride<>(array.strides(0) / static_cast<py::ssize_t>(sizeof(float))));
 }
 
-std::unique_ptr<rmb::Planner> make_planner(const GridMap& grid, const std::optional<CostMap>& costs) {
-    if (costs) return std::make_unique<rmb::Planner>(grid, *costs);
-    return std::make_unique<rmb::Planner>(grid);
-}
-
 rmb::Options make_options(const std::string& algorithm, int n, double alpha, const std::string& heuristic,
                           const std::string& diagonal, bool complete, double weight, bool record_expanded,
                           const std::string& successors, long long max_expansions, double time_limit_s) {
@@ -108,127 +97,56 @@ rmb::Cell to_cell(const std::pair<long long, long long>& rc) {
     return {narrow(rc.first), narrow(rc.second)};
 }
 
+std::unique_ptr<rmb::SharedPlanner> make_shared_planner(const GridMap& grid, const std::optional<CostMap>& costs) {
+    if (costs) return std::make_unique<rmb::SharedPlanner>(grid, *costs);
+    return std::make_unique<rmb::SharedPlanner>(grid);
+}
+
 // A planner bound to one numpy grid (and its costs), keeping the arrays
-// alive. Safe to share between Python threads: the GIL is released during a
-// search, and each concurrent call takes a Workspace of its own from a small
-// pool (the grid and costs are only read), so calls run in parallel and never
-// share buffers.
+// alive; threads may share it (rmb::SharedPlanner), the GIL released while
+// a search runs. `rebind` points it at another grid (and costs).
 class PyPlanner {
   public:
     PyPlanner(py::array grid, py::object costs) : array_(std::move(grid)), costs_(std::move(costs)) {
-        planner_ = make_planner(grid_view(array_), cost_view(costs_));
+        planner_ = make_shared_planner(grid_view(array_), cost_view(costs_));
     }
 
     rmb::Result plan(std::pair<long long, long long> start, std::pair<long long, long long> goal,
                      const rmb::Options& options) {
         py::gil_scoped_release release;
-        std::unique_ptr<rmb::Workspace> workspace = take();
-        struct Return {
-            PyPlanner* self;
-            std::unique_ptr<rmb::Workspace>& workspace;
-            ~Return() { self->give_back(std::move(workspace)); }
-        } give_back_on_exit{this, workspace};
-        return planner_->plan(to_cell(start), to_cell(goal), options, *workspace);
+        return planner_->plan(to_cell(start), to_cell(goal), options);
     }
-    py::tuple shape() const { return py::make_tuple(planner_->grid().rows(), planner_->grid().cols()); }
-    bool has_costs() const { return planner_->has_costs(); }
+    void rebind(py::array grid, py::object costs) {
+        const GridMap view = grid_view(grid);
+        const std::optional<CostMap> cost = cost_view(costs);
+        {
+            py::gil_scoped_release release;  // waits for the searches in progress
+            if (cost) planner_->rebind(view, *cost);
+            else planner_->rebind(view);
+        }
+        array_ = std::move(grid);
+        costs_ = std::move(costs);
+    }
+    py::tuple shape() const { return py::make_tuple(planner_->planner().grid().rows(), planner_->planner().grid().cols()); }
+    bool has_costs() const { return planner_->planner().has_costs(); }
     std::size_t state_bytes_per_cell() const { return rmb::Planner::state_bytes_per_cell(); }
-    std::size_t state_allocated_bytes() {
-        std::lock_guard<std::mutex> lock(mutex_);
-        std::size_t total = 0;
-        for (const auto& w : idle_) total += w->state.allocated_bytes();
-        return total;
-    }
+    std::size_t state_allocated_bytes() { return planner_->state_allocated_bytes(); }
 
   private:
-    // Workspaces kept idle; more than this are freed when returned.
-    static constexpr std::size_t max_idle = 4;
-
-    std::unique_ptr<rmb::Workspace> take() {
-        {
-            std::lock_guard<std::mutex> lock(mutex_);
-            if (!idle_.empty()) {
-                auto w = std::move(idle_.back());
-                idle_.pop_back();
-                return w;
-            }
-        }
-        return std::make_unique<rmb::Workspace>();
-    }
-    void give_back(std::unique_ptr<rmb::Workspace> workspace) {
-        std::lock_guard<std::mutex> lock(mutex_);
-        if (idle_.size() < max_idle) idle_.push_back(std::move(workspace));
-    }
-
     py::array array_;
     py::object costs_;
-    std::unique_ptr<rmb::Planner> planner_;
-    std::mutex mutex_;
-    std::vector<std::unique_ptr<rmb::Workspace>> idle_;
+    std::unique_ptr<rmb::SharedPlanner> planner_;
 };
 
-// plan() without a Planner object: each thread keeps the native planners of
-// the last `pool_size` grid sizes (by cell count) it planned on, so a query
-// allocates and clears nothing proportional to the grid — a new search only
-// bumps a generation counter. The search state grows with what a query
-// touches; past `pool_max_state_bytes` it is freed after the query, so one
-// large query does not pin memory.
-constexpr std::size_t pool_size = 2;
-constexpr std::size_t pool_max_state_bytes = std::size_t{64} << 20;
-constexpr std::size_t snapshot_max_cells = std::size_t{1} << 24;
-
+// plan() without a Planner object: this thread's rmb::PlannerPool.
 rmb::Result plan_pooled(const py::array& grid, std::pair<long long, long long> start,
                         std::pair<long long, long long> goal, const rmb::Options& options, const py::object& costs) {
     const GridMap view = grid_view(grid);
     const std::optional<CostMap> cost = cost_view(costs);
     py::gil_scoped_release release;
-    if (cost) return rmb::Planner(view, *cost).plan(to_cell(start), to_cell(goal), options);
-    const std::size_t cells = static_cast<std::size_t>(view.rows()) * static_cast<std::size_t>(view.cols());
-
-    struct Entry {
-        std::size_t cells;
-        std::unique_ptr<rmb::Planner> planner;
-        // A copy of the cells the planner's jps / jps_plus tables were built
-        // from: the same cells again (memcmp, microseconds) keep the tables,
-        // which take a millisecond or more to build.
-        std::vector<std::uint8_t> snapshot;
-    };
-    thread_local std::vector<Entry> pool;  // most recently used last
-    const bool tabled = options.algorithm == rmb::Algorithm::jps || options.algorithm == rmb::Algorithm::jps_plus;
-    const auto same_cells = [&](const std::vector<std::uint8_t>& snapshot) {
-        if (snapshot.size() != cells) return false;
-        const auto cols = static_cast<std::size_t>(view.cols());
-        for (Eigen::Index r = 0; r < view.rows(); ++r)
-            if (std::memcmp(view.data() + r * view.outerStride(), snapshot.data() + r * cols, cols) != 0)
-                return false;
-        return true;
-    };
-    auto hit = std::find_if(pool.begin(), pool.end(), [&](const Entry& e) { return e.cells == cells; });
-    if (hit != pool.end()) {
-        std::rotate(hit, hit + 1, pool.end());
-        Entry& entry = pool.back();
-        if (tabled && same_cells(entry.snapshot)) {
-            entry.planner->rebind_unchanged(view);
-        } else {
-            entry.planner->rebind(view);
-            entry.snapshot.clear();
-        }
-    } else {
-        auto planner = std::make_unique<rmb::Planner>(view);
-        if (pool.size() >= pool_size) pool.erase(pool.begin());
-        pool.push_back({cells, std::move(planner), {}});
-    }
-    if (tabled && pool.back().snapshot.empty() && cells <= snapshot_max_cells) {
-        auto& snapshot = pool.back().snapshot;
-        snapshot.resize(cells);
-        const auto cols = static_cast<std::size_t>(view.cols());
-        for (Eigen::Index r = 0; r < view.rows(); ++r)
-            std::memcpy(snapshot.data() + r * cols, view.data() + r * view.outerStride(), cols);
-    }
-    rmb::Planner& planner = *pool.back().planner;
-    rmb::Result result = planner.plan(to_cell(start), to_cell(goal), options);
-    if (planner.state_allocated_bytes() > pool_max_state_bytes) planner.release_buffers();
-    return result;
+    if (cost) return rmb::PlannerPool::plan(view, *cost, to_cell(start), to_cell(goal), options);
+    thread_local rmb::PlannerPool pool;
+    return pool.plan(view, to_cell(start), to_cell(goal), options);
 }
 
 std::vector<rmb::Cell> cells_of(const py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>& a,
@@ -242,93 +160,32 @@ std::vector<rmb::Cell> cells_of(const py::array_t<std::int64_t, py::array::c_sty
     return cells;
 }
 
-// Rethrows the exception of query `index` with "query <index>: " in front of
-// its message, keeping its type.
-[[noreturn]] void rethrow_for_query(std::exception_ptr error, std::size_t index) {
-    const std::string prefix = "query " + std::to_string(index) + ": ";
-    try {
-        std::rethrow_exception(error);
-    } catch (const rmb::OutOfGrid& e) {
-        throw rmb::OutOfGrid(prefix + e.what());
-    } catch (const rmb::BlockedCell& e) {
-        throw rmb::BlockedCell(prefix + e.what());
-    } catch (const rmb::InvalidOption& e) {
-        throw rmb::InvalidOption(prefix + e.what());
-    }
-}
-
-// Many queries on one grid across `threads` std::threads (0 = all cores), the
-// GIL released. The threads share one rmb::Planner (read-only) and each owns
-// one Workspace, reused for every query it takes; queries are handed out one
-// at a time, so uneven queries balance. A query's result does not depend on
-// which thread ran it or what it ran before, so the results equal one-by-one
-// plan() calls. Per-grid tables (jps's bit grids, jps_plus's jump table)
-// are the shared Planner's: built once for the batch, by the first query
-// that needs them, and read by every thread. Threads are capped at
-// `max_threads_per_core` per core; a thread the system cannot start is simply
-// not used (at least the calling thread runs), and every started thread is
-// joined before returning.
-constexpr std::size_t max_threads_per_core = 4;
-
+// Many queries on one grid: rmb::plan_batch with the GIL released. The
+// calling thread checks for signals every 20 ms; a KeyboardInterrupt (or
+// any exception a signal handler raises) cancels the batch, which joins its
+// threads, and is then raised.
 std::vector<rmb::Result> plan_many(const py::array& grid,
                                    const py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>& starts,
                                    const py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>& goals,
                                    const rmb::Options& options, long long threads, const py::object& costs) {
     const GridMap view = grid_view(grid);
     const std::vector<rmb::Cell> from = cells_of(starts, "starts"), to = cells_of(goals, "goals");
-    if (from.size() != to.size())
-        throw rmb::InvalidOption("starts and goals differ in length: " + std::to_string(from.size()) + " and " +
-                                 std::to_string(to.size()));
     if (threads < 0 || threads > 4096)
         throw rmb::InvalidOption("threads must be between 0 (all cores) and 4096, got " + std::to_string(threads));
-    options.validate();
-    const std::unique_ptr<rmb::Planner> planner = make_planner(view, cost_view(costs));
-    const std::size_t count = from.size();
-    std::vector<rmb::Result> results(count);
-    if (count == 0) return results;
-    const std::size_t cores = std::max(1u, std::thread::hardware_concurrency());
-    std::size_t workers = threads > 0 ? static_cast<std::size_t>(threads) : cores;
-    workers = std::max<std::size_t>(1, std::min({workers, count, max_threads_per_core * cores}));
-
-    py::gil_scoped_release release;
-    std::atomic<std::size_t> next{0};
-    std::atomic<bool> failed{false};
-    std::vector<std::exception_ptr> errors(count);       // one slot per query
-    std::vector<std::exception_ptr> worker_errors(workers);  // one slot per thread
-    const auto work = [&](std::size_t worker) {
-        try {
-            rmb::Workspace workspace;
-            for (;;) {
-                const std::size_t i = next.fetch_add(1);
-                if (i >= count || failed) return;
-                try {
-                    results[i] = planner->plan(from[i], to[i], options, workspace);
-                } catch (...) {
-                    errors[i] = std::current_exception();
-                    failed = true;
-                }
-            }
-        } catch (...) {  // e.g. std::bad_alloc outside a query
-            worker_errors[worker] = std::current_exception();
-            failed = true;
-        }
-    };
-    std::vector<std::thread> pool;
-    pool.reserve(workers - 1);
-    for (std::size_t t = 1; t < workers; ++t) {
-        try {
-            pool.emplace_back(work, t);
-        } catch (const std::system_error&) {
-            break;  // no more threads to be had: run with those started
-        }
+    const std::optional<CostMap> cost = cost_view(costs);
+    const rmb::Planner planner = cost ? rmb::Planner(view, *cost) : rmb::Planner(view);
+    bool interrupted = false;
+    std::vector<rmb::Result> results;
+    {
+        py::gil_scoped_release release;
+        results = rmb::plan_batch(planner, from, to, options, static_cast<std::size_t>(threads), [&] {
+            if (interrupted) return false;  // the error stays set until raised below
+            py::gil_scoped_acquire acquire;
+            interrupted = PyErr_CheckSignals() != 0;
+            return !interrupted;
+        });
     }
-    work(0);
-    for (auto& thread : pool) thread.join();
-    for (std::size_t i = 0; i < count; ++i)
-        if (errors[i]) rethrow_for_query(errors[i], i);
-    for (const auto& error : worker_errors)
-        if (error) std::rethrow_exception(error);
-    // Failed with no error recorded cannot happen; keep the results whole regardless.
+    if (interrupted) throw py::error_already_set();
     return results;
 }
 
@@ -392,6 +249,7 @@ PYBIND11_MODULE(_core, m) {
     py::class_<PyPlanner>(m, "Planner")
         .def(py::init<py::array, py::object>(), py::arg("grid"), py::arg("costs") = py::none())
         .def("plan", &PyPlanner::plan, py::arg("start"), py::arg("goal"), py::arg("options"))
+        .def("rebind", &PyPlanner::rebind, py::arg("grid"), py::arg("costs") = py::none())
         .def_property_readonly("shape", &PyPlanner::shape)
         .def_property_readonly("has_costs", &PyPlanner::has_costs)
         .def_property_readonly("state_bytes_per_cell", &PyPlanner::state_bytes_per_cell)

@@ -9,6 +9,10 @@
 // Per-grid tables (jps's bit-packed grid, jps_plus's jump table) are built
 // before a map's queries, untimed; their build time and size go to stderr as
 // "bench_rmb: table MAP NAME build_ms X bytes_per_cell Y".
+//
+// Exit status: 0 done, 1 --check found a mismatch, 2 bad input, 3 the rows
+// could not be written (to the --out file or standard output; the message
+// names it): a full disk never passes for a complete run.
 #include <rmb/astar.hpp>
 #include <rmb/movingai.hpp>
 
@@ -29,6 +33,11 @@ namespace fs = std::filesystem;
 namespace {
 
 struct UsageError : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+
+// The rows could not be written.
+struct WriteError : std::runtime_error {
     using std::runtime_error::runtime_error;
 };
 
@@ -201,6 +210,12 @@ int run(const Config& config) {
         if (!file) throw UsageError("--out: cannot write '" + config.out + "'");
     }
     std::ostream& out = config.out.empty() ? std::cout : file;
+    const std::string destination = config.out.empty() ? "standard output" : "'" + config.out + "'";
+    // A stream that failed stays failed: checked after each map and once
+    // everything is flushed (and the file closed), so no lost row goes unnoticed.
+    const auto require_written = [&] {
+        if (!out) throw WriteError("cannot write the rows to " + destination + " (disk full?)");
+    };
     out << "map,id,bucket,algorithm,n,status,cost,ref_cost,expanded,generated,checked,time_ns,fallbacks\n";
     out.precision(10);
 
@@ -277,7 +292,11 @@ int run(const Config& config) {
                 }
             }
         }
+        require_written();
     }
+    out.flush();
+    if (file.is_open()) file.close();
+    require_written();
     if (queries_run == 0)
         throw UsageError("no scenarios in '" + config.maps.string() + "': every *.map needs its *.map.scen beside it");
     std::fprintf(stderr, "%-14s %8s %8s %14s %14s\n", "algorithm", "queries", "found", "median ms", "median expanded");
@@ -299,6 +318,9 @@ int main(int argc, char** argv) {
     } catch (const UsageError& e) {
         std::cerr << "bench_rmb: " << e.what() << "\n" << usage;
         return 2;
+    } catch (const WriteError& e) {
+        std::cerr << "bench_rmb: " << e.what() << "\n";
+        return 3;
     } catch (const std::exception& e) {
         std::cerr << "bench_rmb: " << e.what() << "\n";
         return 2;

@@ -16,6 +16,9 @@
 // Per-grid tables are built on the first query that needs them (once, even
 // when threads share the Planner) and kept until `rebind`: the bit-packed
 // grid of jps (bitgrid.hpp) and the jump table of jps_plus (jps_plus.hpp).
+// They are not checked against the grid per query: after changing the
+// grid's cells, call rebind(grid), or jps and jps_plus plan on the cells as
+// they were. reuse.hpp pools Planners for one-off queries and checks.
 #pragma once
 
 #include <chrono>

@@ -419,29 +419,58 @@ class Planner:
     touches only a generation counter, and the search state grows with the
     cells a search touches (16 bytes each), not with the map. The per-grid
     tables of ``jps`` (the bit-packed grid) and ``jps_plus`` (the jump table)
-    are built on the first query that needs them and kept. The grid is
-    viewed, not copied, when it is bool/uint8/int8 and row-major, and so are
-    ``costs`` when they are row-major float32 (validated once, here, as
-    :func:`plan` does); do not modify either while planning.
+    are built on the first query that needs them and kept until :meth:`update`.
+
+    The Planner plans on its own copy of the grid, taken here (one byte per
+    cell; :attr:`grid`, read-only): changing the array it was made from
+    afterwards changes nothing for it, for every algorithm alike, until
+    :meth:`update` takes a new copy (and drops the tables, rebuilt on the
+    next query that needs them). So a wall built in place is never crossed
+    by a planner that was told of it, and never half-seen (by astar but not
+    by the jump tables of jps). ``costs`` are viewed, not copied, when they
+    are row-major float32 (validated here, as :func:`plan` does, and again by
+    :meth:`update`); do not modify them while planning.
 
     One Planner may be shared by several threads: the search runs with the GIL
     released and each concurrent call gets search buffers of its own, so calls
-    proceed in parallel and never see each other's state.
+    proceed in parallel and never see each other's state; :meth:`update`
+    waits for the searches in progress.
 
     >>> import numpy as np
-    >>> p = Planner(np.zeros((4, 4)))
+    >>> grid = np.zeros((4, 4), bool)
+    >>> p = Planner(grid)
     >>> [round(p.plan((0, 0), (3, c), algorithm="astar").cost, 6) for c in (0, 3)]
     [3.0, 4.242641]
+    >>> grid[:, 1] = True                        # a wall, built in place
+    >>> p.plan((0, 0), (0, 3), algorithm="jps").status  # the Planner's copy has no wall
+    'found'
+    >>> p.update()                               # take the grid as it is now
+    >>> p.plan((0, 0), (0, 3), algorithm="jps").status, p.plan((0, 0), (0, 3), algorithm="astar").status
+    ('no_path', 'no_path')
     """
 
     def __init__(self, grid: Any, costs: Any = None) -> None:
-        self.grid = as_grid(grid)
+        self._source = grid
+        self.grid = _owned_copy(as_grid(grid))
         self.costs = as_costs(costs, self.grid)
         self._native = _core.Planner(self.grid, self.costs)
 
     @property
     def shape(self) -> tuple[int, int]:
         return tuple(self.grid.shape)  # type: ignore[return-value]
+
+    def update(self, grid: Any = None) -> None:
+        """Plan from now on on a new copy of ``grid``, or of the array the Planner was made from.
+
+        The jps / jps_plus tables are dropped (rebuilt on the next query that
+        needs them); the search buffers are kept. The costs, if any, stay and
+        are validated again against the new grid (its shape must match them).
+        """
+        source = self._source if grid is None else grid
+        array = _owned_copy(as_grid(source))
+        costs = None if self.costs is None else as_costs(self.costs, array)
+        self._native.rebind(array, costs)
+        self._source, self.grid, self.costs = source, array, costs
 
     def plan(self, start: Sequence[int], goal: Sequence[int], **options: Any) -> PlanResult:
         """Same as :func:`plan` on this planner's grid."""
@@ -450,6 +479,13 @@ class Planner:
         _check_cell(self.grid, s, "start")
         _check_cell(self.grid, g, "goal")
         return PlanResult._from_raw(self._native.plan(s, g, opts), opts, self.costs is not None)
+
+
+def _owned_copy(array: np.ndarray) -> np.ndarray:
+    """A read-only C-contiguous copy of a one-byte grid, owned by the caller alone."""
+    copy = np.array(array, order="C", copy=True)
+    copy.flags.writeable = False
+    return copy
 
 
 def segment_free(grid: Any, a: Sequence[int], b: Sequence[int], diagonal: str = "no_corner_cut") -> bool:
