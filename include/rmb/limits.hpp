@@ -20,7 +20,7 @@
 #include <cstdint>
 #include <limits>
 
-#include "types.hpp"
+#include "registry.hpp"  // Options
 
 namespace rmb {
 

@@ -28,11 +28,12 @@
 #include <vector>
 
 #include "planner.hpp"
+#include "registry.hpp"
 
 namespace rmb {
 
-// Does the algorithm read a per-grid table of the Planner?
-inline bool uses_grid_tables(Algorithm a) { return a == Algorithm::jps || a == Algorithm::jps_plus; }
+// Does the algorithm read a per-grid table of the Planner? (registry.hpp)
+inline bool uses_grid_tables(Algorithm a) { return planner_spec(a).per_grid_table; }
 
 // The cells a Planner's per-grid tables were built from. The tables are a
 // function of the grid's shape and of which cells are blocked, and of nothing
