@@ -85,6 +85,25 @@ def run(baseline: str | None, size: int) -> dict[str, float]:
     return json.loads(out.stdout)
 
 
+BOUNDS = r"""
+import json, statistics, sys
+import numpy as np
+import rmbcore
+
+size = int(sys.argv[1])
+grid = np.zeros((size, size), bool)
+grid[size // 2, 1:-1] = True
+planner = rmbcore.Planner(grid)
+kinds = {"no bound": {}, "time_limit=3600": {"time_limit": 3600.0}, "max_expansions=1e9": {"max_expansions": 10**9}}
+per = {k: [] for k in kinds}
+for _ in range(15):
+    for kind, bound in kinds.items():
+        r = planner.plan((0, 0), (size - 1, size - 1), algorithm="dijkstra", **bound)
+        per[kind].append(1e9 * r.time_s / r.expanded)
+print(json.dumps({k: [statistics.median(v), min(v)] for k, v in per.items()}))
+"""
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--baseline", required=True, help="site directory of the baseline build (pip --target)")
@@ -103,6 +122,12 @@ def main() -> None:
         a = statistics.median(r[key] for r in old)
         b = statistics.median(r[key] for r in new)
         print(f"| {key} | {a:.3f} | {b:.3f} | {b / a:.2f} |" if a == a else f"| {key} | - | {b:.3f} | - |")
+    out = subprocess.run([sys.executable, "-c", BOUNDS, str(args.size)], capture_output=True, text=True, check=True)
+    print("\nthis build, dijkstra ns per expansion, bounds alternating in one interpreter (15 runs each)")
+    print("| bound | median | best |")
+    print("|---|--:|--:|")
+    for kind, (median, best) in json.loads(out.stdout).items():
+        print(f"| {kind} | {median:.1f} | {best:.1f} |")
 
 
 if __name__ == "__main__":
