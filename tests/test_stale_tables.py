@@ -157,3 +157,38 @@ def test_update_validates_the_costs_again():
     with pytest.raises(rmbcore.InvalidOptionError, match="shape"):
         planner.update(np.zeros((3, 3), bool))
     assert planner.shape == (6, 6)  # a refused update changes nothing
+
+
+def test_update_while_threads_plan():
+    # Threads plan on one Planner while the grid is swapped under them: every
+    # answer is the right one for one of the two grids, never a mix.
+    import threading
+
+    open_grid = np.zeros((60, 60), bool)
+    walled = open_grid.copy()
+    walled[:, 30] = True
+    walled[45, 30] = False  # a door
+    start, goal = (10, 0), (10, 59)
+    expected = {
+        name: {round(rmbcore.Planner(g).plan(start, goal, algorithm="astar").cost, 9) for g in (open_grid, walled)}
+        for name in ("jps", "jps_plus", "astar")
+    }
+    planner = rmbcore.Planner(open_grid)
+    wrong: list[str] = []
+    stop = threading.Event()
+
+    def work(name: str) -> None:
+        while not stop.is_set():
+            r = planner.plan(start, goal, algorithm=name)
+            if not r.found or round(r.cost, 9) not in expected[name]:
+                wrong.append(f"{name}: {r.status} {r.cost}")
+
+    threads = [threading.Thread(target=work, args=(name,)) for name in ("jps", "jps_plus", "astar")]
+    for t in threads:
+        t.start()
+    for i in range(200):
+        planner.update(walled if i % 2 == 0 else open_grid)
+    stop.set()
+    for t in threads:
+        t.join()
+    assert not wrong, wrong[:5]
