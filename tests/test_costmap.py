@@ -288,11 +288,12 @@ PACKAGE = Path(rmbcore.__file__).resolve().parent
 # module -> the package modules it may import (directly or lazily); map preparation below planning.
 BELOW_PLANNING = {
     "_grid": {"_core", "errors"},
-    "inflation": {"_core", "errors", "_grid", "maps", "movingai"},
-    "costmap": {"_core", "errors", "_grid", "maps", "movingai", "inflation"},
+    "_checks": {"errors"},
+    "inflation": {"_core", "errors", "_grid", "_checks", "maps", "movingai"},
+    "costmap": {"_core", "errors", "_grid", "_checks", "maps", "movingai", "inflation"},
     # maps reads and writes costmap files (rmbcore.costmap holds the Costmap class), lazily.
-    "maps": {"_core", "errors", "_grid", "movingai", "_files", "costmap"},
-    "_planning": {"_core", "errors", "_grid", "maps", "movingai", "inflation"},
+    "maps": {"_core", "errors", "_grid", "_checks", "movingai", "_files", "costmap"},
+    "_planning": {"_core", "errors", "_grid", "_checks", "maps", "movingai", "inflation"},
 }
 
 

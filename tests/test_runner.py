@@ -72,7 +72,7 @@ def test_worker_count_is_bounded_by_the_items_and_the_machine():
 @pytest.mark.parametrize("bad, error", [(0, InvalidOptionError), (-3, InvalidOptionError), (True, TypeError),
                                         ("4", TypeError), (2.0, TypeError)])
 def test_worker_count_refuses_what_is_no_count(bad, error):
-    with pytest.raises(error, match=f"workers must be an integer >= 1, got {bad!r}"):
+    with pytest.raises(error, match=f"workers must be an integer >= 1 or None, got {bad!r}"):
         runner.worker_count(bad, items=5)
 
 

@@ -24,7 +24,6 @@ from .experiment import (
     CONFIGS_BY_NAME,
     DB_NAME,
     DEFAULT_MAPS_PER_FAMILY,
-    ExperimentError,
     configs_named,
     export_csv,
     prepare_maps,
@@ -117,16 +116,13 @@ def _reproduce(args: argparse.Namespace) -> int:
     extent = "all maps" if maps_per_family is None else f"{maps_per_family} maps per family and size"
     print(f"Running {extent}, {len(configs)} configurations, diagonal rule {args.diagonal}, "
           f"into {args.out}")
-    try:
-        summary = run_experiment(
-            args.out, dataset=dataset, families=args.families, sizes=args.sizes,
-            maps_per_family=maps_per_family, configs=configs,
-            diagonal=args.diagonal, seed=args.seed, split=args.split, workers=args.workers,
-            scheduler=args.scheduler, export_maps=args.export_maps,
-        )
-    except ExperimentError as exc:
-        print(f"rmbcore: error: {exc}", file=sys.stderr)
-        return 1
+    # A run that stops (ExperimentError) is exit status 1, as cli.main classifies it.
+    summary = run_experiment(
+        args.out, dataset=dataset, families=args.families, sizes=args.sizes,
+        maps_per_family=maps_per_family, configs=configs,
+        diagonal=args.diagonal, seed=args.seed, split=args.split, workers=args.workers,
+        scheduler=args.scheduler, export_maps=args.export_maps,
+    )
     print(f"{summary.cases_run} maps planned now, {summary.cases_skipped} already done "
           f"({summary.cases_total} in all); {summary.rows} rows in {summary.db_path}; "
           f"{summary.wall_s:.1f} s")

@@ -9,12 +9,10 @@ selected n, and writes CSV/JSON with ``--out``.
 from __future__ import annotations
 
 import argparse
-import sys
 from typing import Any
 
 from . import DIAGONAL_RULES, HEURISTICS
 from .cli_experiment import _names, _positive
-from .experiment import ExperimentError
 from .selection import DEFAULT_MAX_N, DEFAULT_SCENARIOS, PARAMETERS, select_n
 
 
@@ -45,16 +43,12 @@ def _run(args: argparse.Namespace) -> int:
     for key in ("algorithm", "n", "alpha", "diagonal", "heuristic", "complete"):
         if key in extra:
             raise ValueError(f"--option {key}=...: {key} has its own flag (or is fixed: algorithm rmb, n 1..N)")
-    try:
-        table = select_n(
-            args.maps, max_n=args.max_n, queries=args.queries, scenarios=args.scenarios, seed=args.seed,
-            alpha=args.alpha, diagonal=args.diagonal, heuristic=args.heuristic, complete=args.complete,
-            parameters=args.parameters, group=args.group, workers=args.workers, scheduler=args.scheduler,
-            **extra,
-        )
-    except ExperimentError as exc:
-        print(f"rmbcore: error: {exc}", file=sys.stderr)
-        return 1
+    table = select_n(  # a run that stops (ExperimentError) is exit status 1, as cli.main classifies it
+        args.maps, max_n=args.max_n, queries=args.queries, scenarios=args.scenarios, seed=args.seed,
+        alpha=args.alpha, diagonal=args.diagonal, heuristic=args.heuristic, complete=args.complete,
+        parameters=args.parameters, group=args.group, workers=args.workers, scheduler=args.scheduler,
+        **extra,
+    )
     settings = table.settings
     print(f"{len(settings['maps'])} maps, {settings['queries']} queries, RMB A* n = 1..{args.max_n}; "
           + ", ".join(f"{k}={v}" for k, v in settings["options"].items()))

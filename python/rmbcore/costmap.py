@@ -54,6 +54,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from . import _checks
 from ._grid import as_cell, as_grid
 from .errors import BlockedCellError, InvalidOptionError, OutOfGridError
 from .inflation import nonnegative, squared_distance_transform
@@ -127,9 +128,7 @@ class Costmap(GridMap):
         object.__setattr__(self, "values", codes)
         for name, v in (("inscribed_radius", inscribed_radius), ("inflation_radius", inflation_radius),
                         ("cost_scaling_factor", cost_scaling_factor)):
-            if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)):
-                raise InvalidOptionError(f"Costmap {name} must be a number, got {v!r}")
-            object.__setattr__(self, name, float(v))
+            object.__setattr__(self, name, _checks.number(v, f"Costmap {name}", finite=False))
 
     values: np.ndarray
     inscribed_radius: float

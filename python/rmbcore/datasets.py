@@ -31,6 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
+from . import _checks
 from .errors import InvalidOptionError, MapFormatError
 
 #: The five dataset families the paper uses, in its order.
@@ -85,9 +86,7 @@ def load_image(path: str | os.PathLike[str], threshold: int = 128, negate: bool 
     """
     from .maps import image_occupancy
 
-    valid = isinstance(threshold, (int, np.integer)) and not isinstance(threshold, bool)
-    if not valid or not 0 <= threshold <= 256:
-        raise InvalidOptionError(f"threshold must be an integer in 0..256, got {threshold!r}")
+    _checks.integer(threshold, "threshold", minimum=0, maximum=256)
     if not Path(path).is_file():
         raise MapFormatError(f"{path}: no such image file")
     occupancy, _, _ = image_occupancy(path, threshold=int(threshold), negate=bool(negate))
@@ -324,8 +323,7 @@ def prepared_map(
     """Map ``index`` of ``family`` at ``size``; see :func:`prepared_maps`."""
     per_map = tiles_per_map(size)
     check_family(family)
-    if isinstance(index, bool) or not isinstance(index, (int, np.integer)) or index < 0:
-        raise InvalidOptionError(f"map index must be an integer >= 0, got {index!r}")
+    _checks.integer(index, "map index", minimum=0)
     first = int(index) * per_map
     tiles, names = _tile_images(source, family, range(first, first + per_map), split, seed)
     grid = prepare_map(tiles)

@@ -42,12 +42,11 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
-from . import results, runner
+from . import _checks, results, runner
 from .datasets import (
     FAMILIES,
     SIZES,
+    SPLITS,
     PreparedMap,
     check_family,
     check_size,
@@ -337,19 +336,10 @@ def run_experiment(
         A worker died or a case failed; every finished case is saved and a
         rerun resumes.
     """
-    from ._planning import DIAGONAL_RULES
-
-    families = [check_family(f) for f in families]
-    sizes = [check_size(s) for s in sizes]
+    families, sizes, maps_per_family, seed = _check_run(families, sizes, maps_per_family, diagonal, split, seed)
     configs = tuple(configs)
     if not configs:
         raise InvalidOptionError("at least one configuration is needed")
-    if diagonal not in DIAGONAL_RULES:
-        raise InvalidOptionError(f"unknown diagonal rule {diagonal!r}; expected one of: {', '.join(DIAGONAL_RULES)}")
-    if maps_per_family is not None and (isinstance(maps_per_family, bool) or maps_per_family < 1):
-        raise InvalidOptionError(f"maps_per_family must be an integer >= 1 or None (all), got {maps_per_family!r}")
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise InvalidOptionError(f"seed must be an integer >= 0, got {seed!r}")
     source = None if dataset is None else str(Path(dataset).resolve())
     dataset_label = f"procedural:{seed}" if source is None else source
     protocol = {
@@ -461,9 +451,8 @@ def prepare_maps(
     Runs the A* reference of each map (for the scenario's optimal length) in
     worker processes, like :func:`run_experiment` with only ``astar``.
     """
+    families, sizes, maps_per_family, seed = _check_run(families, sizes, maps_per_family, diagonal, split, seed)
     source = None if dataset is None else str(Path(dataset).resolve())
-    families = [check_family(f) for f in families]
-    sizes = [check_size(s) for s in sizes]
     cases = plan_cases(source, families, sizes, maps_per_family, configs_named(["astar"]), diagonal, split, seed)
     protocol = {"dataset": f"procedural:{seed}" if source is None else source, "split": split,
                 "families": families, "sizes": sizes, "diagonal": diagonal,
@@ -484,6 +473,21 @@ def prepare_maps(
                          describe_saved=lambda: f"{written} of {len(cases)} maps are written in {maps_dir}",
                          bar=runner.progress_bar(len(cases), 0, progress), shutdown=True)
     return len(cases)
+
+
+def _check_run(families: Sequence[str], sizes: Sequence[str], maps_per_family: Any, diagonal: Any, split: Any,
+               seed: Any) -> tuple[list[str], list[str], int | None, int]:
+    """The settings every run and every ``prepare`` shares, checked (docs/design.md §9)."""
+    from ._planning import DIAGONAL_RULES
+
+    if isinstance(families, str) or isinstance(sizes, str):
+        raise _checks.OptionTypeError(f"families and sizes must be sequences of names, got {families!r}, {sizes!r}")
+    checked_families = [check_family(f) for f in families]
+    checked_sizes = [check_size(s) for s in sizes]
+    _checks.choice(diagonal, "diagonal rule", DIAGONAL_RULES)
+    _checks.choice(split, "split", SPLITS)
+    count = _checks.integer(maps_per_family, "maps_per_family", minimum=1, none="all")
+    return checked_families, checked_sizes, count, _checks.seed(seed)
 
 
 def store_case(con: sqlite3.Connection, result: CaseResult) -> None:

@@ -35,6 +35,7 @@ from typing import Callable
 
 import numpy as np
 
+from . import _checks
 from .errors import InvalidOptionError
 
 #: Side of the dataset's images; feature counts are scaled by area relative to it.
@@ -198,9 +199,7 @@ def generate(family: str, shape: Sequence[int] = (201, 201), seed: int = 0) -> n
         raise TypeError(f"shape must be a (rows, cols) pair of integers, got {shape!r}") from None
     if rows < 32 or cols < 32:
         raise InvalidOptionError(f"shape must be at least (32, 32), got {(rows, cols)}")
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise InvalidOptionError(f"seed must be an integer >= 0, got {seed!r}")
-    rng = np.random.default_rng(int(seed))
+    rng = np.random.default_rng(_checks.seed(seed))
     return np.ascontiguousarray(_GENERATORS[family]((rows, cols), rng))
 
 

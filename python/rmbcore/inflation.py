@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from . import _checks
 from ._grid import as_cell, as_grid, check_cell
 from .errors import BlockedCellError, InvalidOptionError
 from .maps import GridMap
@@ -53,9 +54,7 @@ class InflatedCellError(BlockedCellError):
 
 def nonnegative(value: Any, what: str) -> float:
     """``value`` as a finite float >= 0; ``TypeError`` / ``InvalidOptionError`` naming ``what`` otherwise."""
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise TypeError(f"{what} must be a number, got {value!r}")
-    v = float(value)
+    v = _checks.number(value, what, finite=False)
     if not math.isfinite(v) or v < 0:
         raise InvalidOptionError(f"{what} must be a finite number >= 0, got {value!r}")
     return v

@@ -35,6 +35,7 @@ from typing import Any, Callable
 
 import numpy as np
 
+from . import _checks
 from .errors import InvalidOptionError
 
 __all__ = [
@@ -248,11 +249,7 @@ def worker_count(workers: int | None, items: int | None = None) -> int:
     >>> worker_count(2, items=5)
     2
     """
-    if workers is not None:
-        if isinstance(workers, bool) or not isinstance(workers, (int, np.integer)):
-            raise TypeError(f"workers must be an integer >= 1, got {workers!r}")
-        if workers < 1:
-            raise InvalidOptionError(f"workers must be an integer >= 1, got {workers!r}")
+    workers = _checks.integer(workers, "workers", minimum=1, none=True)
     count = int(workers) if workers else (os.cpu_count() or 1)
     if items is not None:
         count = max(1, min(count, int(items)))

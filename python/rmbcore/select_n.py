@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from . import runner
+from . import _checks, runner
 from .errors import InvalidOptionError, MapFormatError
 from .selection import PARAMETERS, Selection, select_from_rows
 
@@ -286,15 +286,6 @@ def _scenario_queries(path: Path, name: str, grid: np.ndarray, limit: int | None
     return out
 
 
-def _check_count(value: Any, what: str, allow_none: bool = False) -> Any:
-    """``value`` as an int >= 1 (or None when ``allow_none``); anything else is an InvalidOptionError."""
-    if value is None and allow_none:
-        return None
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
-        raise InvalidOptionError(f"{what} must be an integer >= 1{' or None' if allow_none else ''}, got {value!r}")
-    return int(value)
-
-
 def select_n(
     maps: str | os.PathLike[str] | Iterable[str | os.PathLike[str]],
     *,
@@ -364,18 +355,16 @@ def select_n(
     from .maps import load_map
     from .movingai import read_map
 
-    max_n = _check_count(max_n, "max_n")
-    queries = _check_count(queries, "queries", allow_none=True)
-    scenarios = _check_count(scenarios, "scenarios", allow_none=True)
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise InvalidOptionError(f"seed must be an integer >= 0, got {seed!r}")
+    max_n = _checks.integer(max_n, "max_n", minimum=1)
+    queries = _checks.integer(queries, "queries", minimum=1, none=True)
+    scenarios = _checks.integer(scenarios, "scenarios", minimum=1, none=True)
+    seed = _checks.seed(seed)
     parameters = tuple(parameters)
     unknown = [p for p in parameters if p not in PARAMETERS]
     if unknown or not parameters or len(set(parameters)) != len(parameters):
         raise InvalidOptionError(f"parameters must be distinct names among {', '.join(PARAMETERS)}, "
                                  f"got {list(parameters)!r}")
-    if group not in ("map", "folder"):
-        raise InvalidOptionError(f"group must be 'map' or 'folder', got {group!r}")
+    _checks.choice(group, "group", ("map", "folder"))
     n_values = tuple(range(1, max_n + 1))
     plan_options = {"alpha": alpha, "diagonal": diagonal, "heuristic": heuristic, "complete": complete, **options}
     # Bad options fail here, with the planner's own message, before any map is read (as the workers plan).

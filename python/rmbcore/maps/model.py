@@ -37,6 +37,7 @@ from typing import Any
 
 import numpy as np
 
+from .. import _checks
 from ..errors import InvalidOptionError, MapFormatError
 
 __all__ = ["UNKNOWN_POLICIES", "GridMap", "from_occupancy_grid", "to_occupancy_grid"]
@@ -158,12 +159,8 @@ def bool_copy(array: np.ndarray) -> np.ndarray:
 
 
 def finite(value: Any, what: str) -> float:
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise InvalidOptionError(f"{what} must be a number, got {value!r}")
-    v = float(value)
-    if not math.isfinite(v):
-        raise InvalidOptionError(f"{what} must be finite, got {value!r}")
-    return v
+    """``value`` as a finite float (docs/design.md §9: wrong type TypeError, bad value InvalidOptionError)."""
+    return _checks.number(value, what)
 
 
 def check_extent(
@@ -234,8 +231,7 @@ def from_occupancy_grid(
     """
     policy = check_unknown_policy(unknown)
     for name, v in (("width", width), ("height", height), ("threshold", threshold)):
-        if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, np.integer)):
-            raise InvalidOptionError(f"{name} must be an integer, got {v!r}")
+        _checks.integer(v, name)
     if width <= 0 or height <= 0:
         raise InvalidOptionError(f"width and height must be positive, got width {width}, height {height}")
     if not 0 <= threshold <= 101:

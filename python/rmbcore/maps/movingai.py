@@ -28,6 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import _checks
 from .._files import replacing
 from ..errors import MapFormatError
 
@@ -224,7 +225,8 @@ def scen_lines(
             raise InvalidOptionError(
                 f"scenario {i}: expected (bucket, start, goal, optimal_length), got {query!r}"
             ) from None
-        if not _is_int(bucket) or abs(int(bucket)) > INT_MAX:
+        _checks.integer(bucket, f"scenario {i}: the bucket")
+        if abs(int(bucket)) > INT_MAX:
             raise InvalidOptionError(f"scenario {i}: the bucket must be an integer, got {bucket!r}")
         cells = []
         for what, cell in (("start", start), ("goal", goal)):
@@ -239,8 +241,7 @@ def scen_lines(
                     f"scenario {i}: {what} ({int(row)}, {int(col)}) is outside the map of shape {(height, width)}"
                 )
             cells.append((int(row), int(col)))
-        if isinstance(length, bool) or not isinstance(length, (int, float, np.integer, np.floating)):
-            raise InvalidOptionError(f"scenario {i}: the optimal length must be a number, got {length!r}")
+        _checks.number(length, f"scenario {i}: the optimal length", finite=False)
         try:
             value = float(length)
         except OverflowError:
