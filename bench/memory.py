@@ -28,6 +28,12 @@ Cases (``S`` = 4096, 16384, 20000):
   below and above 2^24 cells.
 * ``limit``: the error a grid of 2^31 cells (65536 x 32768) gives.
 
+* ``costmap`` (``--costmap SIDE ...``): the peak of ``rmbcore.costmap`` on a
+  SIDE^2 bool map with 2 % obstacles, beyond its input and its output, in
+  bytes per cell; ``--baseline DIR`` runs another rmbcore package (a folder
+  put first on ``PYTHONPATH``) alternating with this one and prints the
+  ratios and whether the codes are the same.
+
 Run the same script with the build before the change and the build after it,
 then compare::
 
@@ -117,6 +123,8 @@ def run_case(kind: str, side: int, via: str, directory: str) -> dict:
     import rmbcore
 
     out: dict = {"case": kind, "side": side, "via": via}
+    if kind == "costmap":
+        return costmap_case(side, out)
     base_kib = status_kib("VmRSS")
     if kind == "limit":
         grid = np.zeros((2**16, 2**15), bool)
@@ -200,6 +208,71 @@ def run_case(kind: str, side: int, via: str, directory: str) -> dict:
         out.update(found=result.found, expanded=result.expanded, generated=result.generated, search_s=result.time_s,
                    cost=result.cost, touched_fraction=result.generated / (side * side))
     return out
+
+
+def costmap_case(side: int, out: dict) -> dict:
+    """Peak memory of ``rmbcore.costmap`` on a side x side bool map, beyond its input and its output.
+
+    The input (a bool grid, 2 % obstacles in seeded random blocks) is built a
+    row block at a time, so building it leaves no peak behind; the peak RSS is
+    then reset (``/proc/self/clear_refs``) and read after the call. The output
+    is the Costmap's arrays (codes, occupancy, unknown: 3 bytes a cell).
+    """
+    import numpy as np
+
+    import rmbcore
+
+    grid = np.zeros((side, side), bool)
+    rng = np.random.default_rng(0)
+    for r in range(0, side, 256):
+        block = grid[r:r + 256]
+        block[rng.random(block.shape, dtype=np.float32) < 0.02] = True
+    with open("/proc/self/clear_refs", "w") as f:
+        f.write("5")  # reset VmHWM to the current RSS
+    before = status_kib("VmHWM")
+    t0 = time.perf_counter()
+    cm = rmbcore.costmap(grid, inscribed_radius=3.0, inflation_radius=12.0, cost_scaling_factor=0.5)
+    out["time_s"] = time.perf_counter() - t0
+    peak = status_kib("VmHWM")
+    output = cm.values.nbytes + cm.occupancy.nbytes + cm.unknown.nbytes
+    cells = side * side
+    out.update(peak_kib=peak - before, output_bytes_per_cell=output / cells,
+               beyond_bytes_per_cell=((peak - before) * 1024 - output) / cells,
+               checksum=int(cm.values.astype(np.int64).sum()))
+    return out
+
+
+def costmap_compare(sides, baseline: str | None, repeats: int, tmpdir: str) -> None:
+    """``rmbcore.costmap``'s peak beyond input and output, this build against ``baseline``, runs alternating."""
+    builds = [("this build", None)] + ([("baseline", baseline)] if baseline else [])
+    for side in sides:
+        rows = {}
+        for _ in range(repeats):
+            for name, path in builds:
+                env = dict(os.environ)
+                if path:
+                    env["PYTHONPATH"] = path + os.pathsep + env.get("PYTHONPATH", "")
+                proc = subprocess.run([sys.executable, __file__, "--case", "costmap", str(side), "codes",
+                                       "--tmpdir", tmpdir], capture_output=True, text=True, env=env)
+                if proc.returncode != 0:
+                    raise SystemExit(f"{name}, {side}^2: {proc.stderr[-2000:]}")
+                run = json.loads(proc.stdout.strip().splitlines()[-1])
+                best = rows.get(name)
+                if best is None or run["time_s"] < best["time_s"]:
+                    peak = max(run["beyond_bytes_per_cell"], best["beyond_bytes_per_cell"]) if best else None
+                    rows[name] = run | ({"beyond_bytes_per_cell": peak} if peak is not None else {})
+                else:
+                    best["beyond_bytes_per_cell"] = max(best["beyond_bytes_per_cell"], run["beyond_bytes_per_cell"])
+        for name, row in rows.items():
+            print(f"costmap {side}^2, {name}: {row['beyond_bytes_per_cell']:.1f} bytes/cell beyond input and "
+                  f"output ({row['output_bytes_per_cell']:.0f} B/cell output), {row['time_s']:.2f} s, "
+                  f"checksum {row['checksum']}", flush=True)
+        if len(rows) == 2:
+            a, b = rows["this build"], rows["baseline"]
+            same = "same codes" if a["checksum"] == b["checksum"] else "DIFFERENT codes"
+            print(f"costmap {side}^2: memory {a['beyond_bytes_per_cell'] / b['beyond_bytes_per_cell']:.2f} x, "
+                  f"time {a['time_s'] / b['time_s']:.2f} x the baseline; {same}; "
+                  f"load average {os.getloadavg()[0]:.1f}", flush=True)
 
 
 def cases(sizes) -> list[tuple[str, int, str]]:
@@ -339,8 +412,14 @@ def main() -> None:
     parser.add_argument("--tmpdir", default=tempfile.gettempdir(), help="where the sparse grid files go")
     parser.add_argument("--case", nargs=3, metavar=("KIND", "SIDE", "VIA"), help=argparse.SUPPRESS)
     parser.add_argument("--compare", nargs=2, metavar=("BEFORE", "AFTER"))
+    parser.add_argument("--costmap", type=int, nargs="+", metavar="SIDE",
+                        help="only rmbcore.costmap's peak beyond input and output on SIDE^2 maps")
+    parser.add_argument("--baseline", metavar="DIR",
+                        help="with --costmap: a folder holding another rmbcore package to compare with (PYTHONPATH)")
     args = parser.parse_args()
-    if args.case:
+    if args.costmap:
+        costmap_compare(args.costmap, args.baseline, args.repeats, args.tmpdir)
+    elif args.case:
         kind, side, via = args.case
         print(json.dumps(run_case(kind, int(side), via, args.tmpdir)))
     elif args.compare:

@@ -1,27 +1,18 @@
-"""A short run of the parser fuzzer (bench/fuzz_parsers.py): only documented, typed errors come out."""
+"""A short run of the parser fuzzer (tests/parser_fuzz.py; bench/fuzz_parsers.py runs it long): typed errors only."""
 
 from __future__ import annotations
 
-import importlib.util
+import importlib
 import random
-import sys
-from pathlib import Path
 
 import pytest
 
 pytest.importorskip("hypothesis")
 
-FUZZ_SCRIPT = Path(__file__).resolve().parent.parent / "bench" / "fuzz_parsers.py"
-
 
 @pytest.fixture(scope="module")
 def fuzz():
-    spec = importlib.util.spec_from_file_location("fuzz_parsers", FUZZ_SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    sys.modules["fuzz_parsers"] = module
-    spec.loader.exec_module(module)
-    yield module
-    sys.modules.pop("fuzz_parsers", None)
+    return importlib.import_module("parser_fuzz")
 
 
 def test_short_fuzz_run(fuzz) -> None:

@@ -245,8 +245,7 @@ def run(args: argparse.Namespace) -> int:
         planned_on = inflate(gridmap, args.robot_radius) if args.robot_radius else gridmap
         result = smooth(result, planned_on)
     metric = gridmap.resolution != 1.0 or gridmap.origin != (0.0, 0.0, 0.0)
-    if args.plot:
-        _plot(gridmap, result, args, start, goal, cm, occupancy_result)
+    plot_path = _plot(gridmap, result, args, start, goal, cm, occupancy_result) if args.plot else None
     if args.json:
         doc: dict[str, Any] = {
             "map": str(args.map), "format": kind, "shape": list(gridmap.shape),
@@ -269,7 +268,7 @@ def run(args: argparse.Namespace) -> int:
             },
             "path": result.path.tolist(),
             "path_world": cell_to_world(gridmap, result.path).tolist() if len(result.path) else [],
-            "plot": args.plot,
+            "plot": None if plot_path is None else str(plot_path),
         }
         print(json.dumps(_json_safe(doc), allow_nan=False))
     else:
@@ -299,8 +298,8 @@ def run(args: argparse.Namespace) -> int:
             ("expanded", str(result.expanded)),
             ("time", f"{result.time_s * 1e3:.3f} ms"),
         ]
-        if args.plot:
-            lines.append(("plot", args.plot))
+        if plot_path is not None:
+            lines.append(("plot", str(plot_path)))
         width = max(len(k) for k, _ in lines)
         for key, value in lines:
             print(f"{key:<{width}}  {value}")
@@ -346,14 +345,15 @@ def _algorithm_line(result: Any, args: argparse.Namespace) -> str:
 def _plot(
     gridmap: Any, result: Any, args: argparse.Namespace, start: Any, goal: Any, cm: Any = None,
     occupancy_result: Any = None,
-) -> None:
+) -> Any:
+    """Draw the plan into ``args.plot``; return the path written (``.png`` added to a path without extension)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     from .geometry import inflate
-    from .plot import plot_result
+    from .plot import plot_result, save_figure
 
     bits = [f"{gridmap.source}"]
     if args.robot_radius:
@@ -370,8 +370,8 @@ def _plot(
     ax = plot_result(gridmap, result, caption=", ".join(bits), inflated=inflated, costs=cm,
                      compare=occupancy_result)
     try:
-        ax.figure.savefig(args.plot, dpi=120, bbox_inches="tight")
-    except (OSError, ValueError) as exc:
-        raise OSError(f"--plot: cannot write {args.plot!r} ({exc})") from None
+        return save_figure(ax.figure, args.plot, dpi=120, bbox_inches="tight")
+    except OSError as exc:  # the errno stays: a full disk is out of resources (exit 3), a missing folder bad input
+        raise OSError(exc.errno, f"--plot: cannot write {args.plot!r} ({exc.strerror or exc})") from None
     finally:
         plt.close(ax.figure)

@@ -57,7 +57,7 @@ import numpy as np
 from . import _checks
 from ._grid import as_cell, as_grid
 from .errors import BlockedCellError, InvalidOptionError, OutOfGridError
-from .inflation import nonnegative, squared_distance_transform
+from .inflation import nonnegative, squared_distance_strips
 from .maps import GridMap
 
 __all__ = ["INSCRIBED_INFLATED_OBSTACLE", "LETHAL_OBSTACLE", "MAX_NON_OBSTACLE", "NO_INFORMATION", "Costmap",
@@ -238,9 +238,28 @@ def costmap(
     if isinstance(gridmap_or_grid, Costmap):
         raise InvalidOptionError("costmap() takes an occupancy map; this is already a Costmap")
     lethal = blocked & ~unknown
-    d = np.sqrt(squared_distance_transform(lethal)) * resolution  # metres (cells for a bare grid)
+    codes = np.empty(lethal.shape, np.uint8)
+    # A strip at a time (docs/design.md §6): the distance transform's and the cost rule's
+    # temporaries are those of one strip, so the peak is a few bytes a cell beyond input and output.
+    for index, squared in squared_distance_strips(lethal):
+        codes[index] = _strip_codes(squared, lethal[index], unknown[index], None if static is None else static[index],
+                                    resolution, inscribed, inflation, scaling, inflate_unknown)
+        del squared
+    return Costmap(
+        codes, resolution, origin, source,
+        inscribed_radius=inscribed, inflation_radius=inflation, cost_scaling_factor=scaling,
+    )
+
+
+def _strip_codes(
+    squared: np.ndarray, lethal: np.ndarray, unknown: np.ndarray, static: np.ndarray | None, resolution: float,
+    inscribed: float, inflation: float, scaling: float, inflate_unknown: bool,
+) -> np.ndarray:
+    """The codes of one strip of :func:`costmap` from its squared distances (cells) to the nearest lethal cell."""
+    d = np.sqrt(squared) * resolution  # metres (cells for a bare grid)
     codes = inflation_cost(d, inscribed, scaling)
     codes[d > inflation + _TOUCH] = 0
+    del d
     if static is not None:
         scaled = np.floor(np.clip(static, 0, 100).astype(np.float64) * LETHAL_OBSTACLE / 100).astype(np.uint8)
         scaled = np.minimum(scaled, MAX_NON_OBSTACLE)  # the map's threshold, not 100, decides lethal
@@ -248,10 +267,7 @@ def costmap(
     keep_unknown = unknown & (codes < (1 if inflate_unknown else INSCRIBED_INFLATED_OBSTACLE))
     codes[keep_unknown] = NO_INFORMATION
     codes[lethal] = LETHAL_OBSTACLE
-    return Costmap(
-        codes, resolution, origin, source,
-        inscribed_radius=inscribed, inflation_radius=inflation, cost_scaling_factor=scaling,
-    )
+    return codes
 
 
 class TraversalCosts(NamedTuple):

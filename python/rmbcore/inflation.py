@@ -18,7 +18,7 @@ Distances are centre to centre, in cells (metres only where a
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from typing import Any
 
 import numpy as np
@@ -132,6 +132,63 @@ def squared_distance_transform(blocked: Any) -> np.ndarray:
     f = np.where(dy >= far - h, float(far) ** 2, dy * dy)
     # Pass 2, along each row: the lower envelope of parabolas.
     return _lower_envelope(f)
+
+
+#: Cells of one block of rows of the column pass of :func:`squared_distance_strips`.
+_STRIP_CELLS = 1 << 22
+#: Maps of more cells than this are done in :data:`_STRIPS` strips (smaller maps in one: a few MB at most).
+_ONE_STRIP_CELLS = 1 << 20
+#: Strips of a large map: the envelope's temporaries (about 40 bytes a cell of a strip) are 1/8 of the map's.
+_STRIPS = 8
+
+
+def squared_distance_strips(blocked: np.ndarray) -> Iterator[tuple[Any, np.ndarray]]:
+    """:func:`squared_distance_transform` of a 2-D bool array, a strip at a time: ``(index, values)`` pairs.
+
+    ``blocked[index]`` is the strip and ``values`` its squared distances
+    (float64, the same numbers as the whole transform gives). The strips cover
+    the grid. What is held at once is the column pass (2 or 4 bytes a cell)
+    and one strip's envelope (about 40 bytes per cell of the strip, a strip
+    being 1/8 of a map of over 2^20 cells), not the 66 bytes a cell of the whole
+    transform: :func:`rmbcore.costmap` peaks at a few bytes a cell this way.
+    """
+    h, w = blocked.shape
+    if w > h:  # the envelope loops over columns: run it along the shorter side
+        for index, values in squared_distance_strips(blocked.T):
+            yield (slice(None), index[0]), values.T
+        return
+    if not blocked.any():
+        step = max(1, _STRIP_CELLS // max(w, 1))
+        for r in range(0, h, step):
+            yield (slice(r, min(h, r + step)), slice(None)), np.full((min(h, r + step) - r, w), np.inf)
+        return
+    far = 2 * (h + w) + 2
+    dy = np.empty((h, w), np.uint16 if far < 2**16 else np.uint32)
+    step = max(1, min(_STRIP_CELLS // w, -(-h // _STRIPS)))  # a block's temporaries: ~40 bytes a cell of it
+    # Pass 1, down and up each column, a block of rows at a time: distance to the nearest blocked
+    # cell above or below (capped at far: a column without obstacles).
+    last = np.full(w, -far, np.int64)
+    for r in range(0, h, step):
+        end = min(h, r + step)
+        index = np.arange(r, end)[:, None]
+        above = np.maximum(np.maximum.accumulate(np.where(blocked[r:end], index, -far), axis=0), last)
+        last = above[-1].copy()
+        dy[r:end] = np.minimum(index - above, far)
+    last = np.full(w, far + h, np.int64)
+    for end in range(h, 0, -step):
+        r = max(0, end - step)
+        index = np.arange(r, end)[:, None]
+        below = np.minimum(np.minimum.accumulate(np.where(blocked[r:end], index, far + h)[::-1], axis=0)[::-1], last)
+        last = below[0].copy()
+        np.minimum(dy[r:end], np.minimum(below - index, far), out=dy[r:end], casting="unsafe")
+    # Pass 2, along each row of a strip: the lower envelope of parabolas.
+    rows = -(-h // _STRIPS) if h * w > _ONE_STRIP_CELLS else h
+    for r in range(0, h, rows):
+        end = min(h, r + rows)
+        d = dy[r:end].astype(np.float64)
+        f = np.where(d >= far - h, float(far) ** 2, d * d)
+        del d
+        yield (slice(r, end), slice(None)), _lower_envelope(f)
 
 
 def distance_transform(blocked: Any) -> np.ndarray:

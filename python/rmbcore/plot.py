@@ -223,3 +223,53 @@ def _length_text(result: Any, grid: Any, metric: bool) -> str:
     if not result.found:
         return "no path"
     return f"{result.cost * grid.resolution:.2f} m" if metric else f"{result.cost:.2f}"
+
+
+def save_figure(figure: Any, path: str | Any, *, dpi: int = 120, **options: Any) -> Any:
+    """Save ``figure`` where ``path`` says and return the path actually written (a :class:`pathlib.Path`).
+
+    The format is the extension's (``.png``, ``.svg``, ``.pdf``, ...; one
+    matplotlib cannot write is an :class:`~rmbcore.errors.InvalidOptionError`).
+    A path without an extension gets ``.png`` appended, as matplotlib does,
+    and that is the path returned, unless it names an existing device or
+    pipe (``/dev/stdout``): then the PNG is written into it. The picture is
+    drawn in memory first and written by Python, checking every write, to a
+    temporary file renamed over the target (docs/design.md §8): a full disk
+    or a file size limit raises ``OSError`` (with its errno) and leaves no
+    empty or partial file, and the old picture, if any, as it was.
+    """
+    import io
+    import os
+    import stat
+    from pathlib import Path
+
+    from ._files import replacing
+    from .errors import InvalidOptionError
+
+    target = Path(path)
+    special = False
+    if target.suffix:
+        image_format = target.suffix[1:].lower()
+    else:
+        image_format = "png"
+        try:
+            special = not stat.S_ISREG(os.stat(target).st_mode) and not target.is_dir()
+        except OSError:
+            special = False
+        if not special:
+            target = target.with_name(target.name + ".png")
+    supported = figure.canvas.get_supported_filetypes()
+    if image_format not in supported:
+        raise InvalidOptionError(
+            f"{path}: matplotlib cannot write {image_format!r} pictures; use one of: {', '.join(sorted(supported))}"
+        )
+    encoded = io.BytesIO()
+    figure.savefig(encoded, format=image_format, dpi=dpi, **options)
+    if special:
+        with open(target, "wb") as f:
+            f.write(encoded.getbuffer())
+        return target
+    with replacing(target) as (tmp,):
+        with open(tmp, "wb") as f:
+            f.write(encoded.getbuffer())
+    return target
