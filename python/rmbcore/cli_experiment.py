@@ -34,7 +34,7 @@ DEFAULT_OUT = "rmb_results"
 DATASET_ENV = "RMBCORE_DATASET"
 
 
-def _names(allowed: tuple[str, ...], what: str) -> Callable[[str], list[str]]:
+def name_list(allowed: tuple[str, ...], what: str) -> Callable[[str], list[str]]:
     def parse(text: str) -> list[str]:
         names = [t for t in text.replace(",", " ").split() if t]
         for name in names:
@@ -47,7 +47,7 @@ def _names(allowed: tuple[str, ...], what: str) -> Callable[[str], list[str]]:
     return parse
 
 
-def _positive(text: str) -> int:
+def positive_int(text: str) -> int:
     try:
         value = int(text)
     except ValueError:
@@ -55,6 +55,9 @@ def _positive(text: str) -> int:
     if value < 1:
         raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {value}")
     return value
+
+
+_names, _positive = name_list, positive_int  # their names before select-n shared them
 
 
 def _dataset(args: argparse.Namespace) -> str | None:
@@ -73,16 +76,16 @@ def _dataset(args: argparse.Namespace) -> str | None:
 def _add_selection(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--dataset", metavar="DIR",
                         help=f"motion_planning_datasets folder (default: ${DATASET_ENV}, else procedural maps)")
-    parser.add_argument("--families", type=_names(FAMILIES, "family"), default=list(FAMILIES),
+    parser.add_argument("--families", type=name_list(FAMILIES, "family"), default=list(FAMILIES),
                         metavar="LIST", help=f"comma-separated subset of: {', '.join(FAMILIES)}")
-    parser.add_argument("--sizes", type=_names(SIZES, "size"), default=list(SIZES), metavar="LIST",
+    parser.add_argument("--sizes", type=name_list(SIZES, "size"), default=list(SIZES), metavar="LIST",
                         help=f"comma-separated subset of: {', '.join(SIZES)} (462x261 = 261 rows x 462 columns)")
     parser.add_argument("--split", choices=("train", "validation", "test"), default="train",
                         help="dataset split to read (default: train, as the paper)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the procedural maps (default: 0)")
     parser.add_argument("--diagonal", choices=DIAGONAL_RULES, default="no_corner_cut",
                         help="diagonal rule of every planner (default: no_corner_cut)")
-    parser.add_argument("--workers", type=_positive, metavar="N", help="local worker processes (default: CPU count)")
+    parser.add_argument("--workers", type=positive_int, metavar="N", help="local worker processes (default: CPU count)")
 
 
 def _prepare(args: argparse.Namespace) -> int:
@@ -153,7 +156,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     _add_selection(p)
     p.add_argument("--out", required=True, metavar="OUT", help="output folder (maps go to OUT/maps)")
-    p.add_argument("--maps-per-family", type=_positive, metavar="K",
+    p.add_argument("--maps-per-family", type=positive_int, metavar="K",
                    help="only the first K maps of each family and size (default: all)")
     p.set_defaults(func=_prepare)
 
@@ -165,14 +168,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     _add_selection(p)
     extent = p.add_mutually_exclusive_group()
-    extent.add_argument("--maps-per-family", type=_positive, metavar="K",
+    extent.add_argument("--maps-per-family", type=positive_int, metavar="K",
                         help=f"the first K maps of each family and size (default: {DEFAULT_MAPS_PER_FAMILY})")
     extent.add_argument("--full", action="store_true",
                         help="all maps: 800 / 400 / 200 per family, 7,000 queries")
     p.add_argument("--out", default=DEFAULT_OUT, metavar="DIR", help=f"output folder (default: {DEFAULT_OUT})")
     p.add_argument("--scheduler", metavar="ADDRESS",
                    help="Dask distributed scheduler (tcp://HOST:PORT) instead of local processes")
-    p.add_argument("--configs", type=_names(tuple(CONFIGS_BY_NAME), "configuration"), metavar="LIST",
+    p.add_argument("--configs", type=name_list(tuple(CONFIGS_BY_NAME), "configuration"), metavar="LIST",
                    help="comma-separated subset of the configurations (default: all)")
     p.add_argument("--no-report", action="store_true", help="only run the experiment; do not write the report")
     p.add_argument("--export-maps", action="store_true",

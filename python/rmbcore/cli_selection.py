@@ -11,13 +11,13 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from .cli_experiment import _names, _positive
+from .cli_experiment import name_list, positive_int
 from .registry import OPTIONS
 from .selection import DEFAULT_MAX_N, DEFAULT_SCENARIOS, PARAMETERS, select_n
 
 
 def _scenarios(text: str) -> int | None:
-    return None if text == "all" else _positive(text)
+    return None if text == "all" else positive_int(text)
 
 
 def _option(text: str) -> tuple[str, Any]:
@@ -69,9 +69,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                     "YAML, images, .npy) need --queries K.",
     )
     p.add_argument("maps", nargs="+", metavar="MAPS", help="map files or folders (searched recursively)")
-    p.add_argument("--max-n", type=_positive, default=DEFAULT_MAX_N, metavar="N",
+    p.add_argument("--max-n", type=positive_int, default=DEFAULT_MAX_N, metavar="N",
                    help=f"try n = 1..N (default {DEFAULT_MAX_N})")
-    p.add_argument("--queries", type=_positive, metavar="K",
+    p.add_argument("--queries", type=positive_int, metavar="K",
                    help="K seeded random reachable start/goal pairs per map without a .scen")
     p.add_argument("--scenarios", type=_scenarios, default=DEFAULT_SCENARIOS, metavar="K",
                    help=f"at most K scenarios per .scen, a seeded spread over its buckets (default "
@@ -92,11 +92,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--successors", metavar="NAME", help="RMB successor rule, passed to plan() when given")
     p.add_argument("--option", type=_option, action="append", metavar="KEY=VALUE",
                    help="any other plan() option, e.g. --option weight=1.5 (repeatable)")
-    p.add_argument("--parameters", type=_names(PARAMETERS, "parameter"), default=list(PARAMETERS),
+    p.add_argument("--parameters", type=name_list(PARAMETERS, "parameter"), default=list(PARAMETERS),
                    metavar="LIST", help="Eq. 6's parameters, some of: expanded,cost,time_s (default all three)")
     p.add_argument("--group", choices=("map", "folder"), default="map",
                    help="a map type of Eq. 7 is each map (default) or each folder of maps")
-    p.add_argument("--workers", type=_positive, metavar="N", help="local worker processes (default: CPU count)")
+    p.add_argument("--workers", type=positive_int, metavar="N", help="local worker processes (default: CPU count)")
     p.add_argument("--scheduler", metavar="ADDRESS",
                    help="Dask distributed scheduler (tcp://HOST:PORT) instead of local processes")
     p.add_argument("--out", metavar="PATH", help="write the table: X.json, X.csv, or a folder for both")

@@ -87,11 +87,11 @@ def _ros_pixels_to_occupancy(grey: Any, alpha: Any = None, *, mode: str = "trina
                              occupied_thresh: float = 0.65, free_thresh: float = 0.196) -> Any:
     import numpy as np
 
-    from .ros_yaml import _ros_rule
+    from .ros_yaml import map_server_rule
 
     grey = np.asarray(grey, dtype=np.float64)
-    values = _ros_rule(mode, negate, occupied_thresh, free_thresh)(grey)
+    values = map_server_rule(mode, negate, occupied_thresh, free_thresh)(grey)
     if mode == "scale" and alpha is not None:
-        between = _ros_rule(mode, negate, occupied_thresh, free_thresh, between=True)(grey)
+        between = map_server_rule(mode, negate, occupied_thresh, free_thresh, between=True)(grey)
         values[between & (np.asarray(alpha) < 255)] = -1
     return values

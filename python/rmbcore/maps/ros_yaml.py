@@ -34,7 +34,7 @@ from ..errors import MapFormatError
 from .images import grey_levels, open_image, save_image
 from .model import GridMap, check_extent, check_unknown_policy, from_occupancy_grid
 
-__all__ = ["ROS_MODES", "RosMapMetadata", "read_ros_metadata", "read_ros_yaml", "write_ros_yaml"]
+__all__ = ["ROS_MODES", "RosMapMetadata", "map_server_rule", "read_ros_metadata", "read_ros_yaml", "write_ros_yaml"]
 
 #: The ``mode`` values of a map_server YAML file.
 ROS_MODES = ("trinary", "scale", "raw")
@@ -107,10 +107,10 @@ def read_ros_yaml(
             codes = grey.apply(lambda v: np.clip(np.rint(v), 0, 255).astype(np.uint8))
             return Costmap(codes, meta.resolution, meta.origin, str(path), **meta.costmap)
         options = (meta.mode, meta.negate, meta.occupied_thresh, meta.free_thresh)
-        values = grey.apply(_ros_rule(*options))
+        values = grey.apply(map_server_rule(*options))
         if meta.mode == "scale" and grey.has_alpha:
             translucent = grey.alpha_below(255)
-            translucent &= grey.apply(_ros_rule(*options, between=True))
+            translucent &= grey.apply(map_server_rule(*options, between=True))
             values[translucent] = -1
             del translucent
     finally:
@@ -121,15 +121,15 @@ def read_ros_yaml(
     )
 
 
-def _ros_rule(mode: str, negate: bool, occupied_thresh: float, free_thresh: float, between: bool = False) -> Any:
+def map_server_rule(mode: str, negate: bool, occupied_thresh: float, free_thresh: float, between: bool = False) -> Any:
     """map_server's rule as a function grey level -> OccupancyGrid value (int8, -1 unknown).
 
     With ``between``, the function tells instead which grey levels fall between
     the thresholds (scale mode makes those unknown when not opaque).
 
-    >>> _ros_rule("trinary", False, 0.65, 0.196)(np.array([[0.0, 254, 205, 128]])).tolist()
+    >>> map_server_rule("trinary", False, 0.65, 0.196)(np.array([[0.0, 254, 205, 128]])).tolist()
     [[100, 0, -1, -1]]
-    >>> _ros_rule("scale", False, 0.65, 0.196)(np.array([[0.0, 254, 128]])).tolist()
+    >>> map_server_rule("scale", False, 0.65, 0.196)(np.array([[0.0, 254, 128]])).tolist()
     [[100, 0, 67]]
     """
 
