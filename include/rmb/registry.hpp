@@ -7,7 +7,7 @@
 // a planner cannot do with the typed errors of types.hpp. The bindings, the
 // command line and bench_rmb read these tables instead of keeping their own
 // lists; adding a planner is one row here, one enum value and its successor
-// policy.
+// policy (docs/design.md §4, "The registry").
 #pragma once
 
 #include <array>
