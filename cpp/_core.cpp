@@ -16,6 +16,7 @@
 #include <exception>
 #include <memory>
 #include <mutex>
+#include <shared_mutex>
 #include <optional>
 #include <system_error>
 #include <string>
@@ -41,6 +42,21 @@ GridMap grid_view(const py::array& array) {
                                  std::string(py::str(array.dtype())));
     if (array.strides(1) != 1 || array.strides(0) < array.shape(1))
         throw rmb::InvalidOption("the native grid must be row-major with unit column stride");
+    return GridMap(static_cast<const std::uint8_t*>(array.data()), array.shape(0), array.shape(1),
+                   Eigen::OuterStride<>(array.strides(0)));
+}
+
+// Checks a numpy array is a 2-D uint8 array of costmap codes with unit
+// column stride and returns a view over its memory.
+GridMap code_view(const py::array& array, const char* what) {
+    if (array.ndim() != 2)
+        throw rmb::InvalidOption(std::string("the ") + what + " must be 2-D, got " + std::to_string(array.ndim()) +
+                                 " dimensions");
+    if (!array.dtype().is(py::dtype::of<std::uint8_t>()))
+        throw rmb::InvalidOption(std::string("the native ") + what + " must be uint8 codes, got dtype " +
+                                 std::string(py::str(array.dtype())));
+    if (array.strides(1) != 1 || array.strides(0) < array.shape(1))
+        throw rmb::InvalidOption(std::string("the native ") + what + " must be row-major with unit column stride");
     return GridMap(static_cast<const std::uint8_t*>(array.data()), array.shape(0), array.shape(1),
                    Eigen::OuterStride<>(array.strides(0)));
 }
@@ -71,7 +87,8 @@ std::unique_ptr<rmb::Planner> make_planner(const GridMap& grid, const std::optio
 
 rmb::Options make_options(const std::string& algorithm, int n, double alpha, const std::string& heuristic,
                           const std::string& diagonal, bool complete, double weight, bool record_expanded,
-                          const std::string& successors, long long max_expansions, double time_limit_s) {
+                          const std::string& successors, long long max_expansions, double time_limit_s,
+                          const std::string& open_list) {
     rmb::Options options;
     options.algorithm = rmb::from_string<rmb::Algorithm>(algorithm);
     options.motion_block_size = n;
@@ -84,6 +101,7 @@ rmb::Options make_options(const std::string& algorithm, int n, double alpha, con
     options.successors = rmb::from_string<rmb::SuccessorRule>(successors);
     options.max_expansions = max_expansions;
     options.time_limit_s = time_limit_s;
+    options.open_list = rmb::from_string<rmb::OpenListKind>(open_list);
     options.validate();
     return options;
 }
@@ -118,10 +136,42 @@ class PyPlanner {
     PyPlanner(py::array grid, py::object costs) : array_(std::move(grid)), costs_(std::move(costs)) {
         planner_ = make_planner(grid_view(array_), cost_view(costs_));
     }
+    // A costmap planner: the core copies the codes (one byte per cell).
+    PyPlanner(const py::array& codes, double cost_travel_multiplier, int unknown) {
+        rmb::CostmapModel model;
+        model.cost_travel_multiplier = cost_travel_multiplier;
+        model.unknown = unknown;
+        planner_ = std::make_unique<rmb::Planner>(code_view(codes, "costmap"), model);
+    }
+    // A changed costmap, or the window of it from (row, col) on. Waits for
+    // the searches running on this planner, and they for it.
+    void update_costmap(const py::array& codes, long long row, long long col, bool window) {
+        const GridMap view = code_view(codes, window ? "costmap window" : "costmap");
+        py::gil_scoped_release release;
+        std::unique_lock<std::shared_mutex> lock(planning_);
+        if (window) {
+            const auto narrow = [](long long v) {
+                return static_cast<int>(v < INT_MIN ? INT_MIN : (v > INT_MAX ? INT_MAX : v));
+            };
+            planner_->update_costmap(view, narrow(row), narrow(col));
+        } else {
+            planner_->update_costmap(view);
+        }
+    }
+    bool is_costmap() const { return planner_->is_costmap(); }
+    // A copy of the costmap as the planner holds it (codes 0..252 free, 254 blocked).
+    py::array_t<std::uint8_t> costmap_codes() {
+        std::shared_lock<std::shared_mutex> lock(planning_);
+        const rmb::GridMatrix& codes = planner_->costmap_codes();
+        py::array_t<std::uint8_t> out({static_cast<py::ssize_t>(codes.rows()), static_cast<py::ssize_t>(codes.cols())});
+        std::memcpy(out.mutable_data(), codes.data(), static_cast<std::size_t>(codes.size()));
+        return out;
+    }
 
     rmb::Result plan(std::pair<long long, long long> start, std::pair<long long, long long> goal,
                      const rmb::Options& options) {
         py::gil_scoped_release release;
+        std::shared_lock<std::shared_mutex> lock(planning_);
         std::unique_ptr<rmb::Workspace> workspace = take();
         struct Return {
             PyPlanner* self;
@@ -164,6 +214,7 @@ class PyPlanner {
     py::object costs_;
     std::unique_ptr<rmb::Planner> planner_;
     std::mutex mutex_;
+    std::shared_mutex planning_;  // shared by searches, exclusive for a costmap update
     std::vector<std::unique_ptr<rmb::Workspace>> idle_;
 };
 
@@ -358,12 +409,13 @@ PYBIND11_MODULE(_core, m) {
     m.attr("HEURISTICS") = py::make_tuple("euclidean", "octile");
     m.attr("DIAGONAL_RULES") = py::make_tuple("no_corner_cut", "allow", "never");
     m.attr("SUCCESSOR_RULES") = py::make_tuple("paper", "openings");
+    m.attr("OPEN_LISTS") = py::make_tuple("heap", "radix");
 
     py::class_<rmb::Options>(m, "Options")
         .def(py::init(&make_options), py::arg("algorithm") = "rmb", py::arg("n") = 3, py::arg("alpha") = 0.007,
              py::arg("heuristic") = "euclidean", py::arg("diagonal") = "no_corner_cut", py::arg("complete") = true,
              py::arg("weight") = 1.0, py::arg("record_expanded") = false, py::arg("successors") = "openings",
-             py::arg("max_expansions") = 0, py::arg("time_limit_s") = 0.0)
+             py::arg("max_expansions") = 0, py::arg("time_limit_s") = 0.0, py::arg("open_list") = "heap")
         .def_property_readonly("algorithm", [](const rmb::Options& o) { return rmb::to_string(o.algorithm); })
         .def_readonly("n", &rmb::Options::motion_block_size)
         .def_readonly("alpha", &rmb::Options::alpha)
@@ -374,7 +426,8 @@ PYBIND11_MODULE(_core, m) {
         .def_readonly("record_expanded", &rmb::Options::record_expanded)
         .def_property_readonly("successors", [](const rmb::Options& o) { return rmb::to_string(o.successors); })
         .def_readonly("max_expansions", &rmb::Options::max_expansions)
-        .def_readonly("time_limit_s", &rmb::Options::time_limit_s);
+        .def_readonly("time_limit_s", &rmb::Options::time_limit_s)
+        .def_property_readonly("open_list", [](const rmb::Options& o) { return rmb::to_string(o.open_list); });
 
     py::class_<rmb::Result>(m, "RawResult")
         .def_property_readonly("status", [](const rmb::Result& r) { return rmb::to_string(r.status); })
@@ -391,7 +444,13 @@ PYBIND11_MODULE(_core, m) {
 
     py::class_<PyPlanner>(m, "Planner")
         .def(py::init<py::array, py::object>(), py::arg("grid"), py::arg("costs") = py::none())
+        .def(py::init<const py::array&, double, int>(), py::arg("codes"), py::arg("cost_travel_multiplier"),
+             py::arg("unknown"))
         .def("plan", &PyPlanner::plan, py::arg("start"), py::arg("goal"), py::arg("options"))
+        .def("update_costmap", &PyPlanner::update_costmap, py::arg("codes"), py::arg("row"), py::arg("col"),
+             py::arg("window"))
+        .def_property_readonly("is_costmap", &PyPlanner::is_costmap)
+        .def("costmap_codes", &PyPlanner::costmap_codes)
         .def_property_readonly("shape", &PyPlanner::shape)
         .def_property_readonly("has_costs", &PyPlanner::has_costs)
         .def_property_readonly("state_bytes_per_cell", &PyPlanner::state_bytes_per_cell)

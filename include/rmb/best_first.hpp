@@ -33,6 +33,7 @@
 #pragma once
 
 #include <cstdint>
+#include <type_traits>
 #include <vector>
 
 #include "grid.hpp"
@@ -40,6 +41,15 @@
 #include "workspace.hpp"
 
 namespace rmb {
+
+template <class Open>
+Open& open_list_of(Workspace& ws) {
+    if constexpr (std::is_same_v<Open, RadixOpenList>) {
+        return ws.radix_open;
+    } else {
+        return ws.open;
+    }
+}
 
 // The node being expanded, as a policy sees it.
 struct Expansion {
@@ -51,13 +61,16 @@ struct Expansion {
     std::int32_t parent;   // SearchState::no_parent for the start
 };
 
-template <class Successors>
+// OPEN is `Open`: OpenList (the binary heap, every planner's default) or
+// RadixOpenList (Options::open_list = radix; astar and dijkstra only, whose
+// f is monotone). A policy that refills OPEN itself (RMB) uses OpenList.
+template <class Successors, class Open = OpenList>
 Result best_first_search(const Grid& grid, Workspace& ws, Cell start, Cell goal, const Options& options,
                          Successors& successors) {
     Result result;
     SearchLimits limits(options);
     auto& state = ws.state;
-    auto& open = ws.open;
+    Open& open = open_list_of<Open>(ws);
     state.begin();
     open.clear();
     ws.expanded_nodes.clear();
@@ -75,7 +88,7 @@ Result best_first_search(const Grid& grid, Workspace& ws, Cell start, Cell goal,
     const auto relax = [&](std::int32_t qi, Cell q, double g, unsigned tag = 0) {
         if (!state.improves(qi, g)) return false;
         state.set(qi, g, current, tag);
-        const OpenEntry e = OpenList::entry(g + successors.h(q), g, qi);
+        const OpenEntry e = Open::entry(g + successors.h(q), g, qi);
         ++result.generated;
         if (has_next ? later(next, e) : !later(e, expanding)) {
             if (has_next) open.push(next);

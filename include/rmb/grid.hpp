@@ -76,9 +76,12 @@ class Grid {
   public:
     static constexpr std::int64_t max_cells = std::numeric_limits<std::int32_t>::max();
 
-    explicit Grid(const GridView& view)
+    // A cell is blocked when its byte is >= `blocked_from`: 1 for an
+    // occupancy grid (non-zero = obstacle); 253 for a grid of nav2 costmap
+    // codes (planner.hpp), whose free cells hold their cost code 0..252.
+    explicit Grid(const GridView& view, std::uint8_t blocked_from = 1)
         : data_(view.data()), rows_(checked_side(view.rows(), view.cols())), cols_(static_cast<int>(view.cols())),
-          stride_(static_cast<std::ptrdiff_t>(view.outerStride())) {}
+          stride_(static_cast<std::ptrdiff_t>(view.outerStride())), blocked_from_(blocked_from) {}
 
     int rows() const { return rows_; }
     int cols() const { return cols_; }
@@ -88,7 +91,9 @@ class Grid {
                static_cast<unsigned>(c) < static_cast<unsigned>(cols_);
     }
     bool inside(Cell c) const { return inside(c.row, c.col); }
-    bool blocked(int r, int c) const { return data_[r * stride_ + c] != 0; }
+    bool blocked(int r, int c) const { return blocked_code(data_[r * stride_ + c]); }
+    bool blocked_code(std::uint8_t v) const { return v >= blocked_from_; }
+    std::uint8_t blocked_from() const { return blocked_from_; }
     // The cells of row r (0 <= r < rows()), contiguous; for scans along a row or column.
     const std::uint8_t* row_data(int r) const { return data_ + r * stride_; }
     std::ptrdiff_t stride() const { return stride_; }
@@ -141,6 +146,7 @@ class Grid {
     int rows_;
     int cols_;
     std::ptrdiff_t stride_;
+    std::uint8_t blocked_from_;
 };
 
 inline int popcount(unsigned v) {
@@ -177,6 +183,30 @@ struct GridCosts {
     const float* data = nullptr;
     std::ptrdiff_t stride = 0;  // in floats
     double at(int r, int c) const { return data[r * stride + c]; }
+};
+
+// Costs of a grid of nav2 costmap codes (planner.hpp): the grid's own byte
+// is the free cell's code, and a 256-entry table gives its cost, so a cell's
+// blocked bit and cost are one load. `table` holds each code's float cost
+// (as a float cost array would), `diagonal` search_sqrt2 times it.
+struct CodeCosts {
+    static constexpr bool uniform = false;
+    const std::uint8_t* data = nullptr;
+    std::ptrdiff_t stride = 0;
+    const double* table = nullptr;     // 256 entries
+    const double* diagonal = nullptr;  // 256 entries
+    double at(int r, int c) const { return table[data[r * stride + c]]; }
+};
+
+// A planner's cell costs: none (uniform), a float array, or costmap codes.
+struct CellCosts {
+    GridCosts floats{};
+    CodeCosts codes{};
+    CellCosts() = default;
+    CellCosts(const GridCosts& f) : floats(f) {}  // NOLINT: a float cost array is cell costs
+    CellCosts(const CodeCosts& c) : codes(c) {}   // NOLINT: and so are costmap codes
+    bool any() const { return floats.data != nullptr || codes.data != nullptr; }
+    double at(int r, int c) const { return codes.data ? codes.at(r, c) : floats.data ? floats.at(r, c) : 1.0; }
 };
 
 // The cost of the move (dr, dc) into cell (r, c) under `costs`.

@@ -63,6 +63,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdlib>
+#include <type_traits>
 
 #include "best_first.hpp"
 #include "grid.hpp"
@@ -122,11 +123,23 @@ struct NeighbourSuccessors {
     bool expand(const Expansion& node, Relax& relax, Result& result) const {
         const int r = node.cell.row, c = node.cell.col;
         unsigned inside = 0, free = 0;
+        // Over costmap codes the 3 x 3 bytes read for the mask are also the
+        // neighbours' costs (CodeCosts): one load per cell for both.
+        constexpr bool coded = std::is_same_v<Costs, CodeCosts>;
+        std::array<std::uint8_t, 9> code{};
+        const std::uint8_t blocked_from = grid.blocked_from();
         if (r > 0 && c > 0 && r + 1 < grid.rows() && c + 1 < grid.cols()) {
             inside = 0x1FFu;
             for (int dr = -1; dr <= 1; ++dr) {
                 const std::uint8_t* row = grid.row_data(r + dr) + c;
-                free |= (row[-1] ? 0u : bit(dr, -1)) | (row[0] ? 0u : bit(dr, 0)) | (row[1] ? 0u : bit(dr, 1));
+                const std::uint8_t a = row[-1], b = row[0], e = row[1];
+                if constexpr (coded) {
+                    code[(dr + 1) * 3] = a;
+                    code[(dr + 1) * 3 + 1] = b;
+                    code[(dr + 1) * 3 + 2] = e;
+                }
+                free |= (a >= blocked_from ? 0u : bit(dr, -1)) | (b >= blocked_from ? 0u : bit(dr, 0)) |
+                        (e >= blocked_from ? 0u : bit(dr, 1));
             }
         } else {
             for (int dr = -1; dr <= 1; ++dr) {
@@ -135,7 +148,8 @@ struct NeighbourSuccessors {
                 for (int dc = -1; dc <= 1; ++dc) {
                     if (static_cast<unsigned>(c + dc) >= static_cast<unsigned>(grid.cols())) continue;
                     inside |= bit(dr, dc);
-                    if (!row[c + dc]) free |= bit(dr, dc);
+                    if (row[c + dc] < blocked_from) free |= bit(dr, dc);
+                    if constexpr (coded) code[(dr + 1) * 3 + (dc + 1)] = row[c + dc];
                 }
             }
         }
@@ -157,7 +171,13 @@ struct NeighbourSuccessors {
             const auto [dr, dc] = motion_model[d];
             const Cell q{r + dr, c + dc};
             double step = step_length[d];
-            if constexpr (!Costs::uniform) step *= costs.at(q.row, q.col);
+            if constexpr (coded) {
+                // The same double as step_length[d] * table[code] (the table holds both products).
+                const std::uint8_t k = code[(dr + 1) * 3 + (dc + 1)];
+                step = d < 4 ? costs.table[k] : costs.diagonal[k];
+            } else if constexpr (!Costs::uniform) {
+                step *= costs.at(q.row, q.col);
+            }
             relax(node.index + dr * cols + dc, q, adaptive_g(node.g, step, alpha, q, goal));
         }
         return false;
@@ -377,34 +397,44 @@ struct MotionBlockSuccessors {
     }
 };
 
-// Runs `search(costs)` with the cost functor of the planner's cost view.
+// Runs `search(costs)` with the cost functor of the planner's costs.
 template <class Search>
-Result with_costs(const GridCosts& costs, Search&& search) {
-    if (costs.data == nullptr) return search(UniformCosts{});
-    return search(costs);
+Result with_costs(const CellCosts& costs, Search&& search) {
+    if (costs.codes.data != nullptr) return search(costs.codes);
+    if (costs.floats.data != nullptr) return search(costs.floats);
+    return search(UniformCosts{});
+}
+
+// The engine with the OPEN list the options name (astar and dijkstra).
+template <class Successors>
+Result search_with_open_list(const Grid& grid, Workspace& ws, Cell start, Cell goal, const Options& options,
+                             Successors& successors) {
+    if (options.open_list == OpenListKind::radix)
+        return best_first_search<Successors, RadixOpenList>(grid, ws, start, goal, options, successors);
+    return best_first_search(grid, ws, start, goal, options, successors);
 }
 
 inline Result astar_search(const Grid& grid, Workspace& ws, Cell start, Cell goal, const Options& options,
-                           const GridCosts& cell_costs = {}) {
+                           const CellCosts& cell_costs = {}) {
     return with_heuristic(options, goal, options.weight, [&](auto heuristic) {
         return with_costs(cell_costs, [&](auto costs) {
             NeighbourSuccessors<decltype(heuristic), decltype(costs)> successors{grid, options.diagonal, heuristic,
                                                                                 costs};
-            return best_first_search(grid, ws, start, goal, options, successors);
+            return search_with_open_list(grid, ws, start, goal, options, successors);
         });
     });
 }
 
 inline Result dijkstra_search(const Grid& grid, Workspace& ws, Cell start, Cell goal, const Options& options,
-                              const GridCosts& cell_costs = {}) {
+                              const CellCosts& cell_costs = {}) {
     return with_costs(cell_costs, [&](auto costs) {
         NeighbourSuccessors<ZeroHeuristic, decltype(costs)> successors{grid, options.diagonal, ZeroHeuristic{}, costs};
-        return best_first_search(grid, ws, start, goal, options, successors);
+        return search_with_open_list(grid, ws, start, goal, options, successors);
     });
 }
 
 inline Result rmb_search(const Grid& grid, Workspace& ws, Cell start, Cell goal, const Options& options,
-                         const GridCosts& cell_costs = {}) {
+                         const CellCosts& cell_costs = {}) {
     return with_heuristic(options, goal, options.weight, [&](auto heuristic) {
         return with_costs(cell_costs, [&](auto costs) {
             if (options.motion_block_size == 1) {

@@ -3,11 +3,14 @@
 //   rmb::Planner planner(grid);               // owns the search buffers
 //   rmb::Result r = planner.plan(start, goal, options);
 //   rmb::Planner weighted(grid, costs);       // per-cell traversal costs (float, >= 1)
+//   rmb::Planner costmap(codes, rmb::CostmapModel{2.0});  // nav2 costmap codes, copied
+//   costmap.update_costmap(new_codes);        // a changed costmap, or a window of it
 //
 // A Planner keeps its buffers between queries on the same grid, so a query
 // allocates nothing proportional to the grid, and its search state grows with
 // what the searches touch (search_state.hpp). The grid's (and costs') memory
-// must outlive the Planner.
+// must outlive the Planner; a costmap Planner owns its copy of the codes
+// (one byte per cell) and changes only through update_costmap.
 //
 // Threads: plan(start, goal, options) uses the Planner's own buffers and is
 // not thread-safe. plan(start, goal, options, workspace) only reads the
@@ -18,6 +21,7 @@
 // grid of jps (bitgrid.hpp) and the jump table of jps_plus (jps_plus.hpp).
 #pragma once
 
+#include <array>
 #include <chrono>
 #include <limits>
 #include <memory>
@@ -38,12 +42,91 @@ using CostMatrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::R
 // A read-only view of per-cell traversal costs over caller memory.
 using CostView = Eigen::Ref<const CostMatrix, 0, Eigen::OuterStride<>>;
 
+// How nav2 costmap codes (0 free, 1..252 inflated, 253 inscribed, 254
+// lethal, 255 unknown) become what a Planner searches, the rule of
+// rmbcore.traversal_costs (docs/design.md §6): a free or inflated cell with
+// code c costs float(1 + cost_travel_multiplier * c / 252) to enter,
+// inscribed and lethal cells are blocked, unknown cells are blocked
+// (unknown = -1) or cost as the code `unknown` (0..252).
+struct CostmapModel {
+    static constexpr int blocked_unknown = -1;
+    double cost_travel_multiplier = 2.0;
+    int unknown = blocked_unknown;
+
+    void validate() const {
+        if (!(cost_travel_multiplier >= 0.0) ||
+            !(1.0 + cost_travel_multiplier <= static_cast<double>(std::numeric_limits<float>::max())))
+            throw InvalidOption("cost_travel_multiplier must be a number >= 0 whose costs fit in float32, got " +
+                                number_text(cost_travel_multiplier));
+        if (unknown < blocked_unknown || unknown > 252)
+            throw InvalidOption("unknown must be -1 (blocked) or a code 0..252, got " + std::to_string(unknown));
+    }
+};
+
 class Planner {
   public:
+    // The first code a costmap Planner's grid treats as blocked.
+    static constexpr std::uint8_t costmap_blocked_from = 253;
     explicit Planner(const GridView& grid) : grid_(grid) { workspace_.prepare(grid_); }
     Planner(const GridView& grid, const CostView& costs) : grid_(grid) {
         costs_ = checked_costs(grid_, costs);
         workspace_.prepare(grid_);
+    }
+
+    // Plans over a nav2 costmap: the codes are copied (and mapped as `model`
+    // says: one pass, one byte per cell), so the caller's array may change
+    // afterwards without effect; update_costmap hands the Planner a new one.
+    Planner(const GridView& codes, const CostmapModel& model) : grid_(codes), costmap_(std::make_unique<Costmap>()) {
+        model.validate();
+        for (int c = 0; c < 256; ++c) {
+            // The float a cost array from traversal_costs holds, widened: the
+            // same search, bit for bit, as planning over that array.
+            const double cost = c <= 252 ? static_cast<double>(static_cast<float>(
+                                               1.0 + (model.cost_travel_multiplier / 252.0) * static_cast<double>(c)))
+                                         : std::numeric_limits<double>::infinity();
+            costmap_->table[c] = cost;
+            costmap_->diagonal[c] = search_sqrt2 * cost;
+            costmap_->stored[c] = static_cast<std::uint8_t>(
+                c <= 252 ? c : (c == 255 && model.unknown != CostmapModel::blocked_unknown ? model.unknown : 254));
+        }
+        costmap_->model = model;
+        costmap_->codes.resize(codes.rows(), codes.cols());
+        copy_codes(codes, 0, 0);
+        bind_costmap();
+    }
+
+    bool is_costmap() const { return costmap_ != nullptr && costmap_->codes.size() > 0; }
+
+    // A changed costmap of the same shape: every cell re-read (and mapped)
+    // from `codes`. Not to be called while another thread plans on this Planner.
+    void update_costmap(const GridView& codes) {
+        require_costmap();
+        if (codes.rows() != grid_.rows() || codes.cols() != grid_.cols())
+            throw InvalidOption("the updated costmap has shape (" + std::to_string(codes.rows()) + ", " +
+                                std::to_string(codes.cols()) + "), the planner's (" + std::to_string(grid_.rows()) +
+                                ", " + std::to_string(grid_.cols()) + ")");
+        copy_codes(codes, 0, 0);
+    }
+    // A changed window of the costmap (what nav2's costmap_updates carries):
+    // `window` replaces the cells from (row, col) on.
+    void update_costmap(const GridView& window, int row, int col) {
+        require_costmap();
+        if (row < 0 || col < 0 || window.rows() > grid_.rows() - row || window.cols() > grid_.cols() - col)
+            throw InvalidOption("a window of shape (" + std::to_string(window.rows()) + ", " +
+                                std::to_string(window.cols()) + ") at " + cell_text({row, col}) +
+                                " does not fit the costmap of shape (" + std::to_string(grid_.rows()) + ", " +
+                                std::to_string(grid_.cols()) + ")");
+        copy_codes(window, row, col);
+    }
+    // The costmap as the Planner holds it: codes 0..252 free (their cost),
+    // 254 blocked (inscribed, lethal, and unknown when the model blocks it).
+    const GridMatrix& costmap_codes() const {
+        require_costmap();
+        return costmap_->codes;
+    }
+    const CostmapModel& costmap_model() const {
+        require_costmap();
+        return costmap_->model;
     }
 
     // Points the planner at another grid (and drops any costs), keeping its
@@ -63,6 +146,7 @@ class Planner {
     void rebind_unchanged(const GridView& grid) {
         grid_ = Grid(grid);
         costs_ = {};
+        costmap_.reset();
         workspace_.prepare(grid_);
     }
 
@@ -78,7 +162,7 @@ class Planner {
     }
 
     const Grid& grid() const { return grid_; }
-    bool has_costs() const { return costs_.data != nullptr; }
+    bool has_costs() const { return costs_.any(); }
     static constexpr std::size_t state_bytes_per_cell() { return SearchState::bytes_per_cell(); }
     // Bytes of search state the Planner's own workspace holds now.
     std::size_t state_allocated_bytes() const { return workspace_.state.allocated_bytes(); }
@@ -113,6 +197,25 @@ class Planner {
     }
 
   private:
+    void require_costmap() const {
+        if (!is_costmap()) throw InvalidOption("this planner was not made from a costmap");
+    }
+    void copy_codes(const GridView& from, int row, int col) {
+        const auto& stored = costmap_->stored;
+        for (Eigen::Index r = 0; r < from.rows(); ++r) {
+            const std::uint8_t* in = from.data() + r * from.outerStride();
+            std::uint8_t* out = costmap_->codes.data() + (row + r) * costmap_->codes.cols() + col;
+            for (Eigen::Index c = 0; c < from.cols(); ++c) out[c] = stored[in[c]];
+        }
+    }
+    void bind_costmap() {
+        grid_ = Grid(GridView(costmap_->codes), costmap_blocked_from);
+        costs_ = CodeCosts{costmap_->codes.data(), static_cast<std::ptrdiff_t>(costmap_->codes.cols()),
+                           costmap_->table.data(), costmap_->diagonal.data()};
+        workspace_.prepare(grid_);
+        tables_ = std::make_unique<GridTables>();
+    }
+
     // Costs must match the grid's shape and be finite and >= 1 on free cells
     // (obstacle cells are never entered; their values are not read).
     static GridCosts checked_costs(const Grid& grid, const CostView& costs) {
@@ -155,7 +258,15 @@ class Planner {
     }
 
     Grid grid_;
-    GridCosts costs_;
+    CellCosts costs_;
+    // A costmap Planner's own codes and tables (heap-held: a moved Planner keeps its views valid).
+    struct Costmap {
+        GridMatrix codes;
+        std::array<double, 256> table{}, diagonal{};
+        std::array<std::uint8_t, 256> stored{};
+        CostmapModel model;
+    };
+    std::unique_ptr<Costmap> costmap_;
     Workspace workspace_;
     // Built at most once per grid; a new set on rebind.
     struct GridTables {

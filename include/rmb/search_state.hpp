@@ -14,6 +14,8 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
+#include <cstring>
 #include <cstdint>
 #include <limits>
 #include <memory>
@@ -182,6 +184,102 @@ class OpenList {
         std::vector<OpenEntry> take() && { return std::move(this->c); }
     };
     Queue queue_;
+};
+
+// A radix heap (Ahuja, Mehlhorn, Orlin and Tarjan, "Faster algorithms for
+// the shortest path problem", 1990) over the bits of f: for a non-negative
+// double, the order of its bit pattern as an unsigned integer is the order
+// of its value. It needs monotone keys — no entry pushed below the last one
+// popped — which holds for Dijkstra and for A* with a consistent heuristic
+// (costs >= 1 and the Euclidean or octile distance: docs/design.md §6). An
+// entry rounded an ulp below the last popped f is pushed at that f. Pop
+// takes an entry of least f; among equal f the order is not the binary
+// heap's tie rule, so paths of equal cost may differ from OpenList's.
+// Each entry moves down the 65 buckets at most 64 times, usually once or
+// twice, against log2(size) sift steps of the binary heap.
+class RadixOpenList {
+  public:
+    void clear() {
+        for (auto& b : buckets_) b.clear();
+        size_ = 0;
+        last_ = 0;
+        occupied_ = 0;
+    }
+    static OpenEntry entry(double f, double g, std::int32_t index) { return OpenList::entry(f, g, index); }
+    void push(double f, double g, std::int32_t index) { push(entry(f, g, index)); }
+    void push(OpenEntry e) {
+        std::uint64_t k = key(e.f);
+        if (k < last_) {
+            k = last_;
+            e.f = value(k);
+        }
+        const int b = bucket(k);
+        buckets_[b].push_back(e);
+        occupied_ |= std::uint64_t{1} << b;
+        ++size_;
+    }
+    bool empty() const { return size_ == 0; }
+    OpenEntry pop() {
+        if (buckets_[0].empty()) {
+            // The lowest non-empty bucket: its least key becomes the last popped,
+            // and its entries move to lower buckets (at least one to bucket 0).
+            const int b = lowest_bit64(occupied_ & ~std::uint64_t{1});
+            std::vector<OpenEntry>& from = buckets_[b];
+            std::uint64_t least = key(from[0].f);
+            for (const OpenEntry& e : from) least = std::min(least, key(e.f));
+            last_ = least;
+            occupied_ &= ~(std::uint64_t{1} << b);
+            for (const OpenEntry& e : from) {
+                const int to = bucket(key(e.f));
+                buckets_[to].push_back(e);
+                occupied_ |= std::uint64_t{1} << to;
+            }
+            from.clear();
+        }
+        OpenEntry top = buckets_[0].back();
+        buckets_[0].pop_back();
+        if (buckets_[0].empty()) occupied_ &= ~std::uint64_t{1};
+        --size_;
+        return top;
+    }
+
+  private:
+    static std::uint64_t key(double f) {
+        std::uint64_t k;
+        std::memcpy(&k, &f, sizeof k);
+        return k;
+    }
+    static double value(std::uint64_t k) {
+        double f;
+        std::memcpy(&f, &k, sizeof f);
+        return f;
+    }
+    static int lowest_bit64(std::uint64_t v) {
+#if defined(__GNUC__) || defined(__clang__)
+        return __builtin_ctzll(v);
+#else
+        int i = 0;
+        while (!(v & 1u)) v >>= 1, ++i;
+        return i;
+#endif
+    }
+    // Bucket 0 holds keys equal to the last popped; bucket i >= 1 those whose
+    // highest bit differing from it is bit i - 1. Keys of non-negative
+    // doubles are below 2^63, so 64 buckets hold them all.
+    int bucket(std::uint64_t k) const {
+        const std::uint64_t x = k ^ last_;
+#if defined(__GNUC__) || defined(__clang__)
+        return x == 0 ? 0 : 64 - __builtin_clzll(x);
+#else
+        int b = 0;
+        for (; x >> b; ++b) {}
+        return b;
+#endif
+    }
+    std::array<std::vector<OpenEntry>, 64> buckets_;
+    std::size_t size_ = 0;
+    std::uint64_t last_ = 0;
+    std::uint64_t occupied_ = 0;  // bit b: bucket b is not empty
 };
 
 }  // namespace rmb

@@ -61,6 +61,13 @@ enum class Status { found, no_path, not_found, expansion_limit, time_limit, canc
 //             doors and corridors without its global fallback.
 enum class SuccessorRule { paper, openings };
 
+// The OPEN list of astar and dijkstra (search_state.hpp):
+//  heap  — std::priority_queue with the tie rule of OpenEntryLater; what
+//          the paper's configurations run, the default;
+//  radix — beyond the paper: a radix heap over f, for astar (weight 1) and
+//          dijkstra; the same optimal costs, paths of equal cost may differ.
+enum class OpenListKind { heap, radix };
+
 // Thrown for a start or goal outside the grid.
 class OutOfGrid : public std::out_of_range {
   public:
@@ -128,6 +135,8 @@ inline constexpr NameTable<DiagonalRule, 3> diagonal_names{
     "diagonal rule"};
 inline constexpr NameTable<SuccessorRule, 2> successor_names{
     {{{SuccessorRule::paper, "paper"}, {SuccessorRule::openings, "openings"}}}, "successor rule"};
+inline constexpr NameTable<OpenListKind, 2> open_list_names{
+    {{{OpenListKind::heap, "heap"}, {OpenListKind::radix, "radix"}}}, "open list"};
 inline constexpr NameTable<Status, 6> status_names{
     {{{Status::found, "found"},
       {Status::no_path, "no_path"},
@@ -143,6 +152,7 @@ inline std::string to_string(Heuristic h) { return detail::heuristic_names.to_st
 inline std::string to_string(DiagonalRule d) { return detail::diagonal_names.to_string(d); }
 inline std::string to_string(Status s) { return detail::status_names.to_string(s); }
 inline std::string to_string(SuccessorRule s) { return detail::successor_names.to_string(s); }
+inline std::string to_string(OpenListKind k) { return detail::open_list_names.to_string(k); }
 
 template <class Enum>
 Enum from_string(std::string_view text);
@@ -161,6 +171,10 @@ inline DiagonalRule from_string<DiagonalRule>(std::string_view t) {
 template <>
 inline SuccessorRule from_string<SuccessorRule>(std::string_view t) {
     return detail::successor_names.from_string(t);
+}
+template <>
+inline OpenListKind from_string<OpenListKind>(std::string_view t) {
+    return detail::open_list_names.from_string(t);
 }
 template <>
 inline Status from_string<Status>(std::string_view t) {
@@ -203,6 +217,7 @@ struct Options {
     SuccessorRule successors = SuccessorRule::openings;  // rmb: which swept cells are successors
     double weight = 1.0;         // weighted A*: f = g + weight * h (astar, rmb); cost <= weight * optimal for astar
     bool record_expanded = false;  // fill Result::expanded_cells (for plots)
+    OpenListKind open_list = OpenListKind::heap;  // astar, dijkstra: the OPEN list (see OpenListKind)
     // Bounds on one search (limits.hpp); a search stopped by one returns no
     // path with status expansion_limit, time_limit or cancelled.
     std::int64_t max_expansions = 0;  // most nodes expanded; 0 = no bound
@@ -222,6 +237,12 @@ struct Options {
             throw InvalidOption("alpha must be a number between 0 and 1e6, got " + number_text(alpha));
         if (!(weight >= 1.0 && weight <= max_factor))
             throw InvalidOption("weight must be a number between 1 and 1e6, got " + number_text(weight));
+        if (open_list == OpenListKind::radix &&
+            !(algorithm == Algorithm::astar || algorithm == Algorithm::dijkstra))
+            throw InvalidOption("open_list 'radix' is for astar and dijkstra, not " + to_string(algorithm));
+        if (open_list == OpenListKind::radix && algorithm == Algorithm::astar && weight != 1.0)
+            throw InvalidOption("open_list 'radix' needs monotone f: astar with weight 1, got weight " +
+                                number_text(weight));
         if (max_expansions < 0)
             throw InvalidOption("max_expansions must be >= 0 (0: no bound), got " + std::to_string(max_expansions));
         if (!(time_limit_s >= 0.0))

@@ -15,6 +15,7 @@ namespace rmb {
 struct Workspace {
     SearchState state;
     OpenList open;
+    RadixOpenList radix_open;                   // for Options::open_list = radix
     std::vector<std::int32_t> expanded_nodes;  // closed list, in expansion order
     std::vector<std::int32_t> frontier;        // FIFO / LIFO for bfs, dfs and the flood fill
 

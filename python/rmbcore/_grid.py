@@ -156,3 +156,40 @@ def as_costs(costs: Any, grid: np.ndarray) -> np.ndarray | None:
     if array.dtype == np.float32 and array.strides[1] == 4 and array.strides[0] >= 4 * array.shape[1]:
         return array
     return np.ascontiguousarray(array, dtype=np.float32)
+
+
+def costmap_codes(costmap: Any, what: str = "costmap") -> np.ndarray:
+    """A costmap's codes as the core reads them: a 2-D uint8 array with unit column stride (viewed if it is one)."""
+    from .maps import Costmap  # maps builds on this module
+
+    codes = costmap.values if isinstance(costmap, Costmap) else np.asarray(costmap)
+    if codes.dtype != np.uint8:
+        if codes.dtype == object or codes.dtype == np.bool_ or not np.issubdtype(codes.dtype, np.integer):
+            raise TypeError(f"{what} codes must be uint8 (0..255), got dtype {codes.dtype}")
+        bad = (codes < 0) | (codes > 255)
+        if bad.any():
+            r, c = np.argwhere(bad)[0]
+            raise InvalidOptionError(f"{what}[{r}, {c}] is {int(codes[r, c])}, not a code 0..255")
+        codes = codes.astype(np.uint8)
+    if codes.ndim != 2 or codes.size == 0:
+        raise InvalidOptionError(f"a {what} must be a non-empty 2-D array, got shape {codes.shape}")
+    if codes.strides[1] != 1 or codes.strides[0] < codes.shape[1]:
+        codes = np.ascontiguousarray(codes)
+    return codes
+
+
+def unknown_code(unknown: Any) -> int | None:
+    """The code unknown (255) cells cost as under the policy ``unknown``; None when they are blocked.
+
+    >>> unknown_code("blocked"), unknown_code("free"), unknown_code(126)
+    (None, 0, 126)
+    """
+    if isinstance(unknown, str):
+        if unknown not in ("blocked", "free"):
+            raise InvalidOptionError(f"unknown= must be 'blocked', 'free' or a code 0..252, got {unknown!r}")
+        return None if unknown == "blocked" else 0
+    if isinstance(unknown, (bool, np.bool_)) or not isinstance(unknown, (int, np.integer)):
+        raise TypeError(f"unknown= must be 'blocked', 'free' or an integer code 0..252, got {unknown!r}")
+    if not 0 <= unknown <= 252:
+        raise InvalidOptionError(f"unknown= as a code must be in 0..252, got {unknown}")
+    return int(unknown)

@@ -33,14 +33,15 @@ import numpy as np
 
 from . import _core
 from ._grid import as_cell as _as_cell
-from ._grid import as_costs, as_grid, number_text
+from ._grid import as_costs, as_grid, costmap_codes, number_text, unknown_code
 from ._grid import check_cell as _check_cell
 from .errors import BlockedCellError, InvalidOptionError, OutOfGridError
-from .inflation import inflated_for_queries
+from .inflation import inflated_for_queries, nonnegative
 
 __all__ = [
-    "ALGORITHMS", "DIAGONAL_RULES", "HEURISTICS", "BlockedCellError", "InvalidOptionError", "OutOfGridError",
-    "PlanResult", "Planner", "as_costs", "as_grid", "make_options", "path_cost", "plan", "segment_free",
+    "ALGORITHMS", "DIAGONAL_RULES", "HEURISTICS", "OPEN_LISTS", "BlockedCellError", "InvalidOptionError",
+    "OutOfGridError", "PlanResult", "Planner", "as_costs", "as_grid", "make_options", "path_cost", "plan",
+    "segment_free",
 ]
 
 #: The planners of the registry, as the core defines it: ``name -> one-line description``.
@@ -50,6 +51,9 @@ DIAGONAL_RULES: tuple[str, ...] = tuple(_core.DIAGONAL_RULES)
 #: RMB's successor rules: ``"paper"`` (the paper's reading, docs/design.md §3) and
 #: ``"openings"`` (beyond the paper: doors and corridors without the global fallback).
 SUCCESSOR_RULES: tuple[str, ...] = tuple(_core.SUCCESSOR_RULES)
+#: The OPEN lists of astar and dijkstra: ``"heap"`` (the binary heap, default; what the paper's
+#: configurations run) and ``"radix"`` (beyond the paper: a radix heap, faster over costmaps).
+OPEN_LISTS: tuple[str, ...] = tuple(_core.OPEN_LISTS)
 
 # Validated options by their exact arguments (values and types): the same
 # options, planned with again and again, are validated once. Bounded, so odd
@@ -71,6 +75,7 @@ def make_options(
     successors: str = "openings",
     max_expansions: int | None = None,
     time_limit: float | None = None,
+    open_list: str = "heap",
 ) -> _core.Options:
     """Validate planner options; errors name the value and the allowed ones.
 
@@ -80,7 +85,7 @@ def make_options(
     1000
     """
     values = (algorithm, n, alpha, heuristic, diagonal, complete, weight, record_expanded, successors,
-              max_expansions, time_limit)
+              max_expansions, time_limit, open_list)
     key = values + tuple(map(type, values))
     try:
         return _OPTIONS_CACHE[key]
@@ -105,6 +110,7 @@ MAX_EXPANSIONS = 2**63 - 1
 def _validated_options(
     algorithm: Any, n: Any, alpha: Any, heuristic: Any, diagonal: Any, complete: Any, weight: Any,
     record_expanded: Any, successors: Any, max_expansions: Any = None, time_limit: Any = None,
+    open_list: Any = "heap",
 ) -> _core.Options:
     # The defaults live in make_options alone; this checks the values it was given. One rule for
     # every option: a value of the wrong type is a TypeError (bool is not an integer, "no" is not
@@ -125,6 +131,10 @@ def _validated_options(
         raise InvalidOptionError(
             f"unknown successor rule {successors!r}; expected one of: {', '.join(SUCCESSOR_RULES)}"
         )
+    if not isinstance(open_list, str) or open_list not in OPEN_LISTS:
+        raise InvalidOptionError(f"unknown open list {open_list!r}; expected one of: {', '.join(OPEN_LISTS)}")
+    if open_list == "radix" and algorithm not in ("astar", "dijkstra"):
+        raise InvalidOptionError(f"open_list='radix' is for astar and dijkstra, not {algorithm!r}")
     if isinstance(n, (bool, np.bool_)) or not isinstance(n, (int, np.integer)):
         raise TypeError(f"n (motion block size) must be an integer >= 1, got {number_text(n)}")
     if n < 1 or n > 1_000_000:
@@ -170,7 +180,7 @@ def _validated_options(
             )
     return _core.Options(
         algorithm, int(n), float(alpha), heuristic, diagonal, bool(complete), float(weight), bool(record_expanded),
-        successors, expansions, seconds,
+        successors, expansions, seconds, open_list,
     )
 
 
@@ -280,6 +290,7 @@ def _options_values(options: _core.Options) -> dict[str, Any]:
         "successors": options.successors,
         "max_expansions": options.max_expansions or None,
         "time_limit": options.time_limit_s or None,
+        "open_list": options.open_list,
     }
 
 
@@ -301,6 +312,7 @@ def plan(
     costs: Any = None,
     max_expansions: int | None = None,
     time_limit: float | None = None,
+    open_list: str = "heap",
 ) -> PlanResult:
     """Plan a path on an occupancy grid, optionally over per-cell traversal costs.
 
@@ -370,6 +382,12 @@ def plan(
         expansions, so the search overruns the limit by at most that many.
         The time is the search's own (a ``jps_plus`` table this call builds
         first is not counted). ``None`` (default): no bound.
+    open_list : {"heap", "radix"}
+        The OPEN list of astar and dijkstra. ``"heap"`` (default) is the
+        binary heap (``std::priority_queue``) the paper's configurations
+        run; ``"radix"`` (beyond the paper) a radix heap over f: the same
+        optimal costs, paths of equal cost may differ, and over costmaps it
+        is faster (bench/README.md). Needs ``weight=1`` for astar.
 
     Returns
     -------
@@ -402,7 +420,7 @@ def plan(
     options = make_options(
         algorithm=algorithm, n=n, alpha=alpha, heuristic=heuristic, diagonal=diagonal,
         complete=complete, weight=weight, record_expanded=record_expanded, successors=successors,
-        max_expansions=max_expansions, time_limit=time_limit,
+        max_expansions=max_expansions, time_limit=time_limit, open_list=open_list,
     )
     s, g = _as_cell(start, "start"), _as_cell(goal, "goal")
     _check_cell(array, s, "start")
@@ -420,9 +438,16 @@ class Planner:
     cells a search touches (16 bytes each), not with the map. The per-grid
     tables of ``jps`` (the bit-packed grid) and ``jps_plus`` (the jump table)
     are built on the first query that needs them and kept. The grid is
-    viewed, not copied, when it is bool/uint8/int8 and row-major, and so are
-    ``costs`` when they are row-major float32 (validated once, here, as
-    :func:`plan` does); do not modify either while planning.
+    viewed, not copied, when it is bool/uint8/int8 and row-major; do not
+    modify it while planning. ``costs`` are validated once, here, as
+    :func:`plan` does, and the Planner plans on its own copy of them: an
+    array changed in place afterwards has no effect on its plans (so never
+    a negative or wrong cost); :meth:`update_costs` hands it new costs.
+
+    Over a nav2 costmap, make it with :meth:`from_costmap`: it takes the
+    uint8 codes as nav2 hands them (one byte per cell, copied), and a
+    changed costmap or a changed window of it goes in with
+    :meth:`update_costmap`, without rebuilding anything.
 
     One Planner may be shared by several threads: the search runs with the GIL
     released and each concurrent call gets search buffers of its own, so calls
@@ -437,19 +462,111 @@ class Planner:
     def __init__(self, grid: Any, costs: Any = None) -> None:
         self.grid = as_grid(grid)
         self.costs = as_costs(costs, self.grid)
-        self._native = _core.Planner(self.grid, self.costs)
+        self._weighted = self.costs is not None
+        self._costmap_model: tuple[float, Any] | None = None
+        # The planner's own copy of the costs: what it was validated on is what it plans on.
+        self._native = _core.Planner(self.grid, None if self.costs is None else self.costs.copy())
+
+    @classmethod
+    def from_costmap(
+        cls, costmap: Any, *, cost_travel_multiplier: float = 2.0, unknown: Any = "blocked"
+    ) -> Planner:
+        """A Planner over nav2 costmap codes, as a ROS costmap (``nav2_costmap_2d``) hands them.
+
+        Parameters
+        ----------
+        costmap : Costmap or 2-D array-like of uint8 codes
+            0 free, 1..252 inflated, 253 inscribed, 254 lethal, 255 unknown
+            (:func:`rmbcore.costmap` makes them; so does nav2). Copied, one
+            byte per cell: the caller's array may change afterwards.
+        cost_travel_multiplier, unknown
+            As :func:`rmbcore.traversal_costs`: a free or inflated cell with
+            code ``c`` costs ``1 + cost_travel_multiplier * c / 252``;
+            inscribed and lethal cells are blocked; unknown cells are
+            ``"blocked"``, ``"free"`` or cost as the code given.
+
+        The plans are exactly those over ``traversal_costs(costmap, ...)``
+        (same path, cost and counters). Start and goal must be free cells;
+        astar and dijkstra take ``open_list="radix"`` (faster over costmaps).
+
+        >>> import numpy as np
+        >>> codes = np.zeros((5, 9), np.uint8); codes[0:4, 4] = 254     # a wall, open at the bottom
+        >>> p = Planner.from_costmap(codes, cost_travel_multiplier=2.0)
+        >>> round(p.plan((2, 0), (2, 8), algorithm="astar").weighted_cost, 3)
+        9.657
+        >>> codes[4, 4] = 252                          # the caller's array: no effect ...
+        >>> round(p.plan((2, 0), (2, 8), algorithm="astar").weighted_cost, 3)
+        9.657
+        >>> p.update_costmap(codes[4:, 4:5], origin=(4, 4))   # ... until the window is handed over
+        >>> round(p.plan((2, 0), (2, 8), algorithm="astar").weighted_cost, 3)
+        11.657
+        """
+        codes = costmap_codes(costmap)
+        multiplier, code = _costmap_model(cost_travel_multiplier, unknown)
+        planner = cls.__new__(cls)
+        planner.grid = None
+        planner.costs = None
+        planner._weighted = True
+        planner._costmap_model = (multiplier, unknown)
+        planner._native = _core.Planner(codes, multiplier, code)
+        return planner
+
+    def update_costmap(self, costmap: Any, origin: Sequence[int] | None = None) -> None:
+        """Hand a :meth:`from_costmap` Planner a changed costmap, or a changed window of it.
+
+        ``costmap`` is the whole costmap (the planner's shape; ``origin``
+        None) or a window of it whose first cell is at ``origin`` =
+        ``(row, col)`` (what nav2's ``costmap_updates`` carries). The codes
+        are copied and mapped in one pass; the next plans are exactly those of
+        a fresh :meth:`from_costmap` Planner over the updated costmap.
+        Searches running in other threads finish first.
+        """
+        if self._costmap_model is None:
+            raise InvalidOptionError("update_costmap needs a Planner made with Planner.from_costmap")
+        codes = costmap_codes(costmap, "costmap window" if origin is not None else "costmap")
+        if origin is None:
+            self._native.update_costmap(codes, 0, 0, False)
+        else:
+            row, col = _as_cell(origin, "origin")
+            self._native.update_costmap(codes, row, col, True)
+
+    def update_costs(self, costs: Any) -> None:
+        """New cell costs for this Planner's grid, validated and copied as in the constructor."""
+        if self._costmap_model is not None:
+            raise InvalidOptionError("a costmap Planner takes update_costmap(codes), not update_costs")
+        checked = as_costs(costs, self.grid)
+        if checked is None:
+            raise InvalidOptionError("update_costs needs a cost array; make a new Planner to drop the costs")
+        self._native = _core.Planner(self.grid, checked.copy())
+        self.costs = checked
+        self._weighted = True
+
+    def costmap_codes(self) -> np.ndarray:
+        """A copy of a costmap Planner's codes as it holds them (0..252 free, 254 blocked)."""
+        if self._costmap_model is None:
+            raise InvalidOptionError("costmap_codes needs a Planner made with Planner.from_costmap")
+        return self._native.costmap_codes()
 
     @property
     def shape(self) -> tuple[int, int]:
-        return tuple(self.grid.shape)  # type: ignore[return-value]
+        return tuple(self._native.shape)  # type: ignore[return-value]
 
     def plan(self, start: Sequence[int], goal: Sequence[int], **options: Any) -> PlanResult:
         """Same as :func:`plan` on this planner's grid."""
         opts = make_options(**options)
         s, g = _as_cell(start, "start"), _as_cell(goal, "goal")
-        _check_cell(self.grid, s, "start")
-        _check_cell(self.grid, g, "goal")
-        return PlanResult._from_raw(self._native.plan(s, g, opts), opts, self.costs is not None)
+        if self.grid is not None:  # a costmap planner's own check names the cell in the core
+            _check_cell(self.grid, s, "start")
+            _check_cell(self.grid, g, "goal")
+        return PlanResult._from_raw(self._native.plan(s, g, opts), opts, self._weighted)
+
+
+def _costmap_model(multiplier: Any, unknown: Any) -> tuple[float, int]:
+    m = nonnegative(multiplier, "cost_travel_multiplier")
+    if 1.0 + m > float(np.finfo(np.float32).max):
+        raise InvalidOptionError(f"cost_travel_multiplier {multiplier!r} overflows float32 costs")
+    code = unknown_code(unknown)
+    return m, -1 if code is None else code
 
 
 def segment_free(grid: Any, a: Sequence[int], b: Sequence[int], diagonal: str = "no_corner_cut") -> bool:

@@ -53,7 +53,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from ._grid import as_cell, as_grid
+from ._grid import as_cell, as_grid, costmap_codes, unknown_code
 from .errors import BlockedCellError, InvalidOptionError, OutOfGridError
 from .inflation import nonnegative, squared_distance_transform
 from .maps import (
@@ -209,35 +209,16 @@ def traversal_costs(
     >>> grid.astype(int).tolist(), costs.tolist()
     ([[0, 0, 0, 1, 1, 0]], [[1.0, 2.0, 3.0, 3.0, 3.0, 2.0]])
     """
-    codes = costmap.values if isinstance(costmap, Costmap) else np.asarray(costmap)
-    if codes.dtype != np.uint8:
-        if codes.dtype == object or codes.dtype == np.bool_ or not np.issubdtype(codes.dtype, np.integer):
-            raise TypeError(f"costmap codes must be uint8 (0..255), got dtype {codes.dtype}")
-        bad = (codes < 0) | (codes > 255)
-        if bad.any():
-            r, c = np.argwhere(bad)[0]
-            raise InvalidOptionError(f"costmap[{r}, {c}] is {int(codes[r, c])}, not a code 0..255")
-        codes = codes.astype(np.uint8)
-    if codes.ndim != 2 or codes.size == 0:
-        raise InvalidOptionError(f"a costmap must be a non-empty 2-D array, got shape {codes.shape}")
+    codes = costmap_codes(costmap)
     multiplier = nonnegative(cost_travel_multiplier, "cost_travel_multiplier")
-    if isinstance(unknown, str):
-        if unknown not in UNKNOWN_COST_POLICIES:
-            raise InvalidOptionError(f"unknown= must be 'blocked', 'free' or a code 0..252, got {unknown!r}")
-        unknown_code = None if unknown == "blocked" else 0
-    elif isinstance(unknown, (bool, np.bool_)) or not isinstance(unknown, (int, np.integer)):
-        raise TypeError(f"unknown= must be 'blocked', 'free' or an integer code 0..252, got {unknown!r}")
-    elif not 0 <= unknown <= MAX_NON_OBSTACLE:
-        raise InvalidOptionError(f"unknown= as a code must be in 0..252, got {unknown}")
-    else:
-        unknown_code = int(unknown)
+    unknown_code_ = unknown_code(unknown)
     is_unknown = codes == NO_INFORMATION
     grid = (codes == INSCRIBED_INFLATED_OBSTACLE) | (codes == LETHAL_OBSTACLE)
     effective = np.minimum(codes, MAX_NON_OBSTACLE).astype(np.float32)
-    if unknown_code is None:
+    if unknown_code_ is None:
         grid |= is_unknown
     else:
-        effective[is_unknown] = unknown_code
+        effective[is_unknown] = unknown_code_
     if 1.0 + multiplier > float(np.finfo(np.float32).max):
         raise InvalidOptionError(f"cost_travel_multiplier {cost_travel_multiplier!r} overflows float32 costs")
     costs = (1.0 + (multiplier / MAX_NON_OBSTACLE) * effective.astype(np.float64)).astype(np.float32)
