@@ -19,7 +19,9 @@ SPEC query plus seeded random queries between free cells of the largest
 cost_scaling_factor=0.7)`` (cells); NavFn reads the codes as nav2 hands them
 (its own cost 50 + 0.8 c), rmbcore plans over ``traversal_costs(codes,
 cost_travel_multiplier=4.032)``, a cell cost 1 + 0.016 c: NavFn's costs scaled
-by 1/50.
+by 1/50: a ``Planner.from_costmap(codes, cost_travel_multiplier=4.032)`` (astar
+and dijkstra with ``open_list="radix"``), and for reference astar over the
+float costs of ``traversal_costs`` with the binary heap.
 
 Timing: one process, the planners alternating per query (the order rotating
 from query to query), each run ``--repeat`` times, the fastest counting;
@@ -28,8 +30,8 @@ pin it to one core (``taskset -c 1``). rmbcore's time is the wall time of
 queries; NavFn's is its whole request measured in C++ (steady_clock). Ratios
 rmbcore / NavFn of the per-map median times, their geometric mean over maps.
 Preparing a changed costmap: ``traversal_costs`` + ``Planner(grid, costs)``
-(the costmap API when the Planner has one, see the report) against NavFn's
-setNavArr + setCostmap, fastest of ``--repeat`` alternating runs per map.
+and ``Planner.update_costmap(codes)`` against NavFn's setNavArr +
+setCostmap, fastest of at least 5 alternating runs per map.
 
 Per path, for every planner: length (cells), clearance (distance from the
 path's cells to the nearest lethal cell; NavFn's sub-cell points rounded to
@@ -234,18 +236,22 @@ def polyline_length(points: np.ndarray) -> float:
     return float(np.hypot(*np.diff(points, axis=0).T).sum()) if len(points) > 1 else 0.0
 
 
-RMBCORE = {"astar": {"algorithm": "astar"}, "dijkstra": {"algorithm": "dijkstra"},
-           "rmb n=3": {"algorithm": "rmb", "n": 3}}
+#: rmbcore's planners: (options, over float costs instead of the costmap Planner).
+RMBCORE = {"astar": ({"algorithm": "astar", "open_list": "radix"}, False),
+           "dijkstra": ({"algorithm": "dijkstra", "open_list": "radix"}, False),
+           "rmb n=3": ({"algorithm": "rmb", "n": 3}, False),
+           "astar (float costs, heap)": ({"algorithm": "astar"}, True)}
 
 
 def run_map(lib, m: BenchMap, repeat: int, rmb_options: dict) -> tuple[dict, dict]:
     codes = rmbcore.costmap(m.occupancy, **INFLATION).values
     blocked, costs = rmbcore.traversal_costs(codes, cost_travel_multiplier=MULTIPLIER)
     clearance = distance_transform(codes == 254)
-    planner = rmbcore.Planner(blocked, costs)
+    float_planner = rmbcore.Planner(blocked, costs)
+    planner = rmbcore.Planner.from_costmap(codes, cost_travel_multiplier=MULTIPLIER)
     navfns = {"NavFn dijkstra": NavFn(lib, codes, False), "NavFn astar": NavFn(lib, codes, True)}
     options = dict(RMBCORE)
-    options.update(rmb_options)
+    options.update({k: (v, False) for k, v in rmb_options.items()})
     names = list(navfns) + [f"rmbcore {k}" for k in options]
     out: dict[str, list[Outcome]] = {name: [] for name in names}
     queries = [(s, g) for s, g in m.queries if not blocked[s] and not blocked[g]]
@@ -259,7 +265,8 @@ def run_map(lib, m: BenchMap, repeat: int, rmb_options: dict) -> tuple[dict, dic
                     result = (points, status)
                 else:
                     t0 = time.perf_counter()
-                    r = planner.plan(start, goal, **options[name.removeprefix("rmbcore ")])
+                    opts, floats = options[name.removeprefix("rmbcore ")]
+                    r = (float_planner if floats else planner).plan(start, goal, **opts)
                     seconds = time.perf_counter() - t0
                     result = r
                 if name not in best or seconds < best[name][0]:
@@ -299,7 +306,7 @@ def run_map(lib, m: BenchMap, repeat: int, rmb_options: dict) -> tuple[dict, dic
     updatable = hasattr(rmbcore.Planner, "update_costmap")
     if updatable:
         prep["rmbcore Planner.update_costmap"] = math.inf
-        live = rmbcore.Planner.from_costmap(codes, cost_travel_multiplier=MULTIPLIER)
+        live = planner
     for _ in range(max(5, repeat)):
         prep["NavFn setNavArr + setCostmap"] = min(prep["NavFn setNavArr + setCostmap"],
                                                    nav.set_costmap_seconds(nav.codes))

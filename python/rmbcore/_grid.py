@@ -158,11 +158,13 @@ def as_costs(costs: Any, grid: np.ndarray) -> np.ndarray | None:
     return np.ascontiguousarray(array, dtype=np.float32)
 
 
-def costmap_codes(costmap: Any, what: str = "costmap") -> np.ndarray:
-    """A costmap's codes as the core reads them: a 2-D uint8 array with unit column stride (viewed if it is one)."""
-    from .maps import Costmap  # maps builds on this module
+def costmap_codes(codes: Any, what: str = "costmap") -> np.ndarray:
+    """An array of nav2 costmap codes as the core reads them: 2-D uint8 with unit column stride (viewed if it is).
 
-    codes = costmap.values if isinstance(costmap, Costmap) else np.asarray(costmap)
+    Integers outside 0..255 and non-integer dtypes are refused, naming the cell or the dtype.
+    """
+    costmap = codes
+    codes = np.asarray(costmap)
     if codes.dtype != np.uint8:
         if codes.dtype == object or codes.dtype == np.bool_ or not np.issubdtype(codes.dtype, np.integer):
             raise TypeError(f"{what} codes must be uint8 (0..255), got dtype {codes.dtype}")

@@ -37,6 +37,7 @@ from ._grid import as_costs, as_grid, costmap_codes, number_text, unknown_code
 from ._grid import check_cell as _check_cell
 from .errors import BlockedCellError, InvalidOptionError, OutOfGridError
 from .inflation import inflated_for_queries, nonnegative
+from .maps import Costmap
 
 __all__ = [
     "ALGORITHMS", "DIAGONAL_RULES", "HEURISTICS", "OPEN_LISTS", "BlockedCellError", "InvalidOptionError",
@@ -501,7 +502,7 @@ class Planner:
         >>> round(p.plan((2, 0), (2, 8), algorithm="astar").weighted_cost, 3)
         11.657
         """
-        codes = costmap_codes(costmap)
+        codes = costmap_codes(costmap.values if isinstance(costmap, Costmap) else costmap)
         multiplier, code = _costmap_model(cost_travel_multiplier, unknown)
         planner = cls.__new__(cls)
         planner.grid = None
@@ -523,7 +524,8 @@ class Planner:
         """
         if self._costmap_model is None:
             raise InvalidOptionError("update_costmap needs a Planner made with Planner.from_costmap")
-        codes = costmap_codes(costmap, "costmap window" if origin is not None else "costmap")
+        codes = costmap_codes(costmap.values if isinstance(costmap, Costmap) else costmap,
+                              "costmap window" if origin is not None else "costmap")
         if origin is None:
             self._native.update_costmap(codes, 0, 0, False)
         else:

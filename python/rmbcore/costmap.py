@@ -209,7 +209,7 @@ def traversal_costs(
     >>> grid.astype(int).tolist(), costs.tolist()
     ([[0, 0, 0, 1, 1, 0]], [[1.0, 2.0, 3.0, 3.0, 3.0, 2.0]])
     """
-    codes = costmap_codes(costmap)
+    codes = costmap_codes(costmap.values if isinstance(costmap, Costmap) else costmap)
     multiplier = nonnegative(cost_travel_multiplier, "cost_travel_multiplier")
     unknown_code_ = unknown_code(unknown)
     is_unknown = codes == NO_INFORMATION
