@@ -37,7 +37,7 @@ from ._grid import as_costs, as_grid, costmap_codes, number_text, unknown_code
 from ._grid import check_cell as _check_cell
 from .errors import BlockedCellError, InvalidOptionError, OutOfGridError
 from .inflation import inflated_for_queries, nonnegative
-from .maps import Costmap
+from .maps import GridMap
 
 __all__ = [
     "ALGORITHMS", "DIAGONAL_RULES", "HEURISTICS", "OPEN_LISTS", "BlockedCellError", "InvalidOptionError",
@@ -509,7 +509,7 @@ class Planner:
         >>> round(p.plan((2, 0), (2, 8), algorithm="astar").weighted_cost, 3)
         11.657
         """
-        codes = costmap_codes(costmap.values if isinstance(costmap, Costmap) else costmap)
+        codes = costmap_codes(_codes_of(costmap))
         multiplier, code = _costmap_model(cost_travel_multiplier, unknown)
         planner = cls.__new__(cls)
         planner.grid = None
@@ -531,8 +531,7 @@ class Planner:
         """
         if self._costmap_model is None:
             raise InvalidOptionError("update_costmap needs a Planner made with Planner.from_costmap")
-        codes = costmap_codes(costmap.values if isinstance(costmap, Costmap) else costmap,
-                              "costmap window" if origin is not None else "costmap")
+        codes = costmap_codes(_codes_of(costmap), "costmap window" if origin is not None else "costmap")
         if origin is None:
             self._native.update_costmap(codes, 0, 0, False)
         else:
@@ -568,6 +567,15 @@ class Planner:
             _check_cell(self.grid, s, "start")
             _check_cell(self.grid, g, "goal")
         return PlanResult._from_raw(self._native.plan(s, g, opts), opts, self._weighted)
+
+
+def _codes_of(costmap: Any) -> Any:
+    """The codes of a :class:`rmbcore.Costmap` (a GridMap with ``values``), or ``costmap`` itself."""
+    if isinstance(costmap, GridMap):
+        if not hasattr(costmap, "values"):
+            raise TypeError("a GridMap is an occupancy map; make its costmap with rmbcore.costmap(gridmap, ...)")
+        return costmap.values
+    return costmap
 
 
 def _costmap_model(multiplier: Any, unknown: Any) -> tuple[float, int]:
