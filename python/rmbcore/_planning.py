@@ -445,12 +445,19 @@ class Planner:
     touches only a generation counter, and the search state grows with the
     cells a search touches (16 bytes each), not with the map. The per-grid
     tables of ``jps`` (the bit-packed grid) and ``jps_plus`` (the jump table)
-    are built on the first query that needs them and kept. The grid is
-    viewed, not copied, when it is bool/uint8/int8 and row-major; do not
-    modify it while planning. ``costs`` are validated once, here, as
-    :func:`plan` does, and the Planner plans on its own copy of them: an
+    are built on the first query that needs them and kept until :meth:`update`.
+
+    The Planner plans on its own copy of the grid, taken here (one byte per
+    cell; :attr:`grid`, read-only): changing the array it was made from
+    afterwards changes nothing for it, for every algorithm alike, until
+    :meth:`update` takes a new copy (and drops the tables, rebuilt on the
+    next query that needs them). So a wall built in place is never crossed
+    by a planner that was told of it, and never half-seen (by astar but not
+    by the jump tables of jps). ``costs`` are validated here, as
+    :func:`plan` does, and the Planner plans on its own copy of them too: an
     array changed in place afterwards has no effect on its plans (so never
-    a negative or wrong cost); :meth:`update_costs` hands it new costs.
+    a negative or wrong cost) until :meth:`update` (the same array, validated
+    again) or :meth:`update_costs` (new costs) hands them over.
 
     Over a nav2 costmap, make it with :meth:`from_costmap`: it takes the
     uint8 codes as nav2 hands them (one byte per cell, copied), and a
@@ -459,16 +466,25 @@ class Planner:
 
     One Planner may be shared by several threads: the search runs with the GIL
     released and each concurrent call gets search buffers of its own, so calls
-    proceed in parallel and never see each other's state.
+    proceed in parallel and never see each other's state; :meth:`update`
+    waits for the searches in progress.
 
     >>> import numpy as np
-    >>> p = Planner(np.zeros((4, 4)))
+    >>> grid = np.zeros((4, 4), bool)
+    >>> p = Planner(grid)
     >>> [round(p.plan((0, 0), (3, c), algorithm="astar").cost, 6) for c in (0, 3)]
     [3.0, 4.242641]
+    >>> grid[:, 1] = True                        # a wall, built in place
+    >>> p.plan((0, 0), (0, 3), algorithm="jps").status  # the Planner's copy has no wall
+    'found'
+    >>> p.update()                               # take the grid as it is now
+    >>> p.plan((0, 0), (0, 3), algorithm="jps").status, p.plan((0, 0), (0, 3), algorithm="astar").status
+    ('no_path', 'no_path')
     """
 
     def __init__(self, grid: Any, costs: Any = None) -> None:
-        self.grid = as_grid(grid)
+        self._source = grid
+        self.grid = _owned_copy(as_grid(grid))
         self.costs = as_costs(costs, self.grid)
         self._weighted = self.costs is not None
         self._costmap_model: tuple[float, Any] | None = None
@@ -512,6 +528,7 @@ class Planner:
         codes = costmap_codes(_codes_of(costmap))
         multiplier, code = _costmap_model(cost_travel_multiplier, unknown)
         planner = cls.__new__(cls)
+        planner._source = None
         planner.grid = None
         planner.costs = None
         planner._weighted = True
@@ -545,7 +562,7 @@ class Planner:
         checked = as_costs(costs, self.grid)
         if checked is None:
             raise InvalidOptionError("update_costs needs a cost array; make a new Planner to drop the costs")
-        self._native = _core.Planner(self.grid, checked.copy())
+        self._native.rebind(self.grid, checked.copy())
         self.costs = checked
         self._weighted = True
 
@@ -558,6 +575,21 @@ class Planner:
     @property
     def shape(self) -> tuple[int, int]:
         return tuple(self._native.shape)  # type: ignore[return-value]
+
+    def update(self, grid: Any = None) -> None:
+        """Plan from now on on a new copy of ``grid``, or of the array the Planner was made from.
+
+        The jps / jps_plus tables are dropped (rebuilt on the next query that
+        needs them); the search buffers are kept. The costs, if any, stay and
+        are validated again against the new grid (its shape must match them).
+        """
+        if self._costmap_model is not None:
+            raise InvalidOptionError("a costmap Planner takes update_costmap(codes), not update(grid)")
+        source = self._source if grid is None else grid
+        array = _owned_copy(as_grid(source))
+        costs = None if self.costs is None else as_costs(self.costs, array)
+        self._native.rebind(array, None if costs is None else costs.copy())
+        self._source, self.grid, self.costs = source, array, costs
 
     def plan(self, start: Sequence[int], goal: Sequence[int], **options: Any) -> PlanResult:
         """Same as :func:`plan` on this planner's grid."""
@@ -584,6 +616,13 @@ def _costmap_model(multiplier: Any, unknown: Any) -> tuple[float, int]:
         raise InvalidOptionError(f"cost_travel_multiplier {multiplier!r} overflows float32 costs")
     code = unknown_code(unknown)
     return m, -1 if code is None else code
+
+
+def _owned_copy(array: np.ndarray) -> np.ndarray:
+    """A read-only C-contiguous copy of a one-byte grid, owned by the caller alone."""
+    copy = np.array(array, order="C", copy=True)
+    copy.flags.writeable = False
+    return copy
 
 
 def segment_free(grid: Any, a: Sequence[int], b: Sequence[int], diagonal: str = "no_corner_cut") -> bool:
