@@ -9,12 +9,10 @@ selected n, and writes CSV/JSON with ``--out``.
 from __future__ import annotations
 
 import argparse
-import sys
 from typing import Any
 
-from . import DIAGONAL_RULES, HEURISTICS
 from .cli_experiment import _names, _positive
-from .experiment import ExperimentError
+from .registry import OPTIONS
 from .selection import DEFAULT_MAX_N, DEFAULT_SCENARIOS, PARAMETERS, select_n
 
 
@@ -45,16 +43,12 @@ def _run(args: argparse.Namespace) -> int:
     for key in ("algorithm", "n", "alpha", "diagonal", "heuristic", "complete"):
         if key in extra:
             raise ValueError(f"--option {key}=...: {key} has its own flag (or is fixed: algorithm rmb, n 1..N)")
-    try:
-        table = select_n(
-            args.maps, max_n=args.max_n, queries=args.queries, scenarios=args.scenarios, seed=args.seed,
-            alpha=args.alpha, diagonal=args.diagonal, heuristic=args.heuristic, complete=args.complete,
-            parameters=args.parameters, group=args.group, workers=args.workers, scheduler=args.scheduler,
-            **extra,
-        )
-    except ExperimentError as exc:
-        print(f"rmbcore: error: {exc}", file=sys.stderr)
-        return 1
+    table = select_n(  # a run that stops (ExperimentError) is exit status 1, as cli.main classifies it
+        args.maps, max_n=args.max_n, queries=args.queries, scenarios=args.scenarios, seed=args.seed,
+        alpha=args.alpha, diagonal=args.diagonal, heuristic=args.heuristic, complete=args.complete,
+        parameters=args.parameters, group=args.group, workers=args.workers, scheduler=args.scheduler,
+        **extra,
+    )
     settings = table.settings
     print(f"{len(settings['maps'])} maps, {settings['queries']} queries, RMB A* n = 1..{args.max_n}; "
           + ", ".join(f"{k}={v}" for k, v in settings["options"].items()))
@@ -83,10 +77,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help=f"at most K scenarios per .scen, a seeded spread over its buckets (default "
                         f"{DEFAULT_SCENARIOS}; 'all' for every one)")
     p.add_argument("--seed", type=int, default=0, help="seed of the scenario spread and random queries (0)")
-    p.add_argument("--alpha", type=float, default=0.007, help="RMB adaptive-cost weight (0.007)")
-    p.add_argument("--diagonal", choices=DIAGONAL_RULES, default="no_corner_cut",
-                   help="diagonal rule (default no_corner_cut)")
-    p.add_argument("--heuristic", choices=HEURISTICS, default="euclidean", help="heuristic (default euclidean)")
+    o = OPTIONS  # defaults and choices: the registry's
+    p.add_argument("--alpha", type=float, default=o["alpha"].default,
+                   help=f"RMB adaptive-cost weight ({o['alpha'].default:g})")
+    p.add_argument("--diagonal", choices=o["diagonal"].choices, default=o["diagonal"].default,
+                   help=f"diagonal rule (default {o['diagonal'].default})")
+    p.add_argument("--heuristic", choices=o["heuristic"].choices, default=o["heuristic"].default,
+                   help=f"heuristic (default {o['heuristic'].default})")
     strict = p.add_mutually_exclusive_group()
     strict.add_argument("--complete", dest="complete", action="store_true", default=True,
                         help="fall back to short moves so a path is found whenever one exists (default)")
