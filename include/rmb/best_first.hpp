@@ -70,6 +70,7 @@ struct Expansion {
 // What a policy may do when OPEN runs dry (Successors::exhausted): read the
 // nodes expanded so far and have the engine push nodes onto OPEN. Every push
 // is counted in Result::generated.
+template <class Successors>
 class Refill {
   public:
     Refill(Workspace& ws, Result& result, const Successors& successors)
