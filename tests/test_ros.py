@@ -569,3 +569,72 @@ def test_costmap_parameters_plan_over_inflation_costs(graph_factory) -> None:
     # jps cannot plan over costs: refused with the reason, the old value kept.
     (refused,) = g.set_parameters(algorithm="jps")
     assert not refused.successful and "uniform costs" in refused.reason
+
+
+_BURST_CLIENTS = r'''
+import os, sys, threading
+import rclpy
+from nav_msgs.srv import GetPlan
+from rclpy.executors import MultiThreadedExecutor
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+clients_n, per_client, deadline = int(sys.argv[1]), int(sys.argv[2]), float(sys.argv[3])
+goals = [tuple(map(float, g.split(","))) for g in sys.argv[4:]]
+rclpy.init()
+nodes = [rclpy.create_node(f"burst_client_{i}") for i in range(clients_n)]
+# Each client holds every reply it waits for (keep-all): what is measured is the node's side.
+qos = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE)
+clients = [n.create_client(GetPlan, "make_plan", qos_profile=qos) for n in nodes]
+executor = MultiThreadedExecutor(num_threads=4)
+for n in nodes:
+    executor.add_node(n)
+threading.Thread(target=executor.spin, daemon=True).start()
+assert all(c.wait_for_service(timeout_sec=deadline) for c in clients)
+lock, done, answers = threading.Lock(), threading.Event(), []
+total = clients_n * per_client
+
+def on_answer(future, i, k):
+    with lock:
+        answers.append((i, k, len(future.result().plan.poses)))
+        if len(answers) == total:
+            done.set()
+
+futures = []
+for k in range(per_client):  # all sent before any answer is read
+    for i, client in enumerate(clients):
+        req = GetPlan.Request()
+        goal = goals[(i + k) % len(goals)]
+        for pose, (x, y) in ((req.start, (0.25, 0.25)), (req.goal, goal)):
+            pose.header.frame_id, pose.pose.position.x, pose.pose.position.y = "map", x, y
+        future = client.call_async(req)
+        future.add_done_callback(lambda f, i=i, k=k: on_answer(f, i, k))
+        futures.append(future)
+done.wait(deadline)
+with lock:
+    for i, k, poses in sorted(answers):
+        print(i, k, poses, flush=True)
+os._exit(0)
+'''
+
+
+def test_a_burst_of_100_requests_from_10_clients_is_answered_in_full(graph_factory, tmp_path: Path) -> None:
+    """Every request of a burst is answered (the service's queue keeps them all, not the last 10)."""
+    occ = np.zeros((40, 80), bool)
+    occ[5:, 40] = True
+    gridmap = rmbcore.GridMap(occ, resolution=0.25)
+    g = graph_factory(algorithm="astar")
+    g.publish_map(gridmap)
+    goals = [(19.75, 0.25), (19.75, 9.75), (10.25, 0.25), (5.0, 5.0)]
+    want = [len(rmbcore.plan(occ, rmbcore.world_to_cell(gridmap, (0.25, 0.25)), rmbcore.world_to_cell(gridmap, goal),
+                             algorithm="astar").path) for goal in goals]
+    script = tmp_path / "burst.py"
+    script.write_text(_BURST_CLIENTS)
+    env = {**os.environ, "ROS_DOMAIN_ID": str(g.domain_id)}
+    run = subprocess.run([sys.executable, str(script), "10", "10", str(TIMEOUT), *(f"{x},{y}" for x, y in goals)],
+                         env=env, capture_output=True, text=True, timeout=TIMEOUT * 3)
+    assert run.returncode == 0, run.stdout + run.stderr
+    answers = [tuple(map(int, line.split())) for line in run.stdout.split("\n") if line.strip()]
+    assert len(answers) == 100, f"{len(answers)} of 100 answered:\n{run.stderr[-2000:]}"
+    assert {(i, k) for i, k, _ in answers} == {(i, k) for i in range(10) for k in range(10)}
+    for i, k, poses in answers:  # each the answer to its own request
+        assert poses == want[(i + k) % len(goals)], (i, k, poses)

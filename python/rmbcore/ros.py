@@ -23,7 +23,10 @@ Interfaces (names are relative, so ``--ros-args -r __ns:=/robot1`` or
   one keeping the goal's orientation, stamped now in the map's frame. Any
   request that cannot be planned (no map yet, another frame, start or goal
   outside the map or blocked, no path) gets an empty path and a warning that
-  names the reason: GetPlan has no error field.
+  names the reason: GetPlan has no error field. Requests queue up (reliable,
+  keep-all, :data:`SERVICE_QOS`): a burst is answered in full, none dropped.
+  A client with many requests in flight should hold its replies too (a
+  keep-all QoS): the default keep-last 10 on its side can drop replies.
 * ``plan`` (``nav_msgs/msg/Path``): every path found, for RViz.
 
 Parameters (:data:`PARAMETERS`, declared with descriptors and ranges, changed
@@ -83,6 +86,15 @@ MAP_QOS = QoSProfile(
     depth=1,
     reliability=ReliabilityPolicy.RELIABLE,
     durability=DurabilityPolicy.TRANSIENT_LOCAL,
+)
+
+#: The planning services' QoS: reliable and keep-all, so a burst of requests queues up
+#: instead of overwriting the oldest ones (a keep-last history of the default depth 10
+#: drops every request past the tenth still waiting, unanswered and unlogged).
+SERVICE_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_ALL,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.VOLATILE,
 )
 
 PATH_POSES = ("waypoints", "cells")
@@ -369,7 +381,8 @@ class PlannerNode(Node):
         self._map_group = MutuallyExclusiveCallbackGroup()
         self._plan_group = MutuallyExclusiveCallbackGroup()
         self.create_subscription(OccupancyGrid, "map", self._on_map, MAP_QOS, callback_group=self._map_group)
-        self.create_service(GetPlan, "make_plan", self._on_make_plan, callback_group=self._plan_group)
+        self.create_service(GetPlan, "make_plan", self._on_make_plan, qos_profile=SERVICE_QOS,
+                            callback_group=self._plan_group)
         self._plan_publisher = self.create_publisher(Path, "plan", 1)
         self.get_logger().info(
             f"ready: map on {self.resolve_topic_name('map')}, service {self.resolve_service_name('make_plan')}, "
