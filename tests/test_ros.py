@@ -400,7 +400,8 @@ def test_parameters_are_declared_applied_and_checked(graph_factory) -> None:
     assert describe.wait_for_service(timeout_sec=TIMEOUT)
     req = DescribeParameters.Request(names=["n", "alpha", "robot_radius", "algorithm"])
     n_d, alpha_d, radius_d, algo_d = g.call(describe, req).descriptors
-    assert (n_d.integer_range[0].from_value, n_d.integer_range[0].to_value) == (1, 1000)
+    n_spec = rmbcore.registry.OPTIONS["n"]  # the bounds are the core registry's
+    assert (n_d.integer_range[0].from_value, n_d.integer_range[0].to_value) == (n_spec.min, n_spec.max)
     assert alpha_d.floating_point_range[0].from_value == 0.0
     assert radius_d.type == ParameterType.PARAMETER_DOUBLE and "metres" in radius_d.description
     assert "astar" in algo_d.additional_constraints

@@ -1,44 +1,91 @@
-"""A ROS 2 global planner node: ``map`` in, the ``make_plan`` service and ``plan`` out.
+"""A ROS 2 global planner node: ``map`` (or nav2's costmap) in, paths out through GetPlan and nav2's actions.
 
 ``rmbcore ros-planner [--ros-args ...]`` runs :class:`PlannerNode` (node name
 ``rmb_planner``). It needs the ROS 2 wheels (``pip install 'rmbcore[ros]'``);
 ``import rmbcore`` never imports this module or ROS.
 
-Interfaces (names are relative, so ``--ros-args -r __ns:=/robot1`` or
-``-r map:=/slam/map`` work as usual):
+Lifecycle. The node is a managed (lifecycle) node: *configure* reads the
+parameters, subscribes to the map and creates the services and action
+servers; *activate* starts serving (and publishing); *deactivate* stops
+serving — a request then gets a refusal naming the node's state; *cleanup*
+drops the subscriptions, the servers and the map. With ``autostart`` (default
+true) the node configures and activates itself at start, so it runs alone;
+``-p autostart:=false`` leaves it unconfigured for nav2's lifecycle manager
+(``lifecycle_manager`` with ``bond_timeout: 0.0``: the node has no bond, no
+bond wheel exists). Bad parameters make *configure* fail with the reason (with
+``autostart``, the constructor raises ``ValueError``).
 
-* ``map`` (``nav_msgs/msg/OccupancyGrid``) in, with map_server's QoS: reliable,
-  transient local, depth 1. The data is viewed with ``np.frombuffer`` and read
-  by :func:`rmbcore.from_occupancy_grid`, so the frame conventions of
-  :mod:`rmbcore.maps` hold: cell ``(row, col)`` has map index ``(col, height -
-  1 - row)`` and its centre is ``origin + (index + 0.5) * resolution``. A new
-  map replaces the old one at once; a plan already running finishes on the map
-  it started with.
-* ``make_plan`` (``nav_msgs/srv/GetPlan``): start and goal poses in the map's
-  frame (an empty ``frame_id`` is taken as the map's), metres. A goal on an
-  obstacle (or within ``robot_radius`` of one) moves to the nearest free cell
-  centre within ``tolerance`` metres, as NavFn does. The answer has a pose at
-  every waypoint (``path_poses:=waypoints``) or every traversed cell
-  (``cells``): cell centres in metres, each pose facing the next one, the last
-  one keeping the goal's orientation, stamped now in the map's frame. Any
-  request that cannot be planned (no map yet, another frame, start or goal
-  outside the map or blocked, no path) gets an empty path and a warning that
-  names the reason: GetPlan has no error field. Requests queue up (reliable,
-  keep-all, :data:`SERVICE_QOS`): a burst is answered in full, none dropped.
-  A client with many requests in flight should hold its replies too (a
-  keep-all QoS): the default keep-last 10 on its side can drop replies.
-* ``plan`` (``nav_msgs/msg/Path``): every path found, for RViz.
+Interfaces (relative names, so ``-r __ns:=/robot1`` or ``-r map:=/slam/map``
+work as usual; ``~/`` names are the node's own):
 
-Parameters (:data:`PARAMETERS`, declared with descriptors and ranges, changed
-at runtime through the ROS parameter services; a bad value or combination is
-refused with the reason): the planner options of :func:`rmbcore.plan`
-(``algorithm``, ``n``, ``alpha``, ``diagonal``, ``heuristic``), the robot's
-``robot_radius`` in metres (:func:`rmbcore.inflate`), ``unknown``
-(``blocked``/``free``: what ``-1`` cells are), ``smooth``
-(:func:`rmbcore.smooth`), ``path_poses``, and the costmap: ``costmap`` (plan
-over nav2-style inflation costs, :func:`rmbcore.costmap`; ``robot_radius`` is
-then its inscribed radius), ``inflation_radius`` (metres),
-``cost_scaling_factor`` (per metre) and ``cost_travel_multiplier``.
+* ``map`` (``nav_msgs/msg/OccupancyGrid``) in; ``map_qos`` says its
+  durability: ``transient_local`` (map_server's and slam_toolbox's, default:
+  the last map reaches a late joiner) or ``volatile`` (a publisher offering
+  volatile). The data is viewed with ``np.frombuffer`` and read by
+  :func:`rmbcore.from_occupancy_grid` (a value ``>= 100 * occupied_thresh`` is
+  an obstacle, ``-1`` unknown), so the frame conventions of :mod:`rmbcore.maps`
+  hold: cell ``(row, col)`` has map index ``(col, height - 1 - row)`` and its
+  centre is ``origin + (index + 0.5) * resolution``. A new map replaces the old
+  one at once; a plan already running finishes on the map it started with.
+* ``costmap_topic`` (default empty: off): the ``OccupancyGrid`` nav2's
+  costmap publishes (e.g. ``global_costmap/costmap``), in place of ``map``.
+  Its values are nav2's costs translated (0 free, 1..98 inflated, 99
+  inscribed, 100 lethal, -1 unknown); :func:`costs_from_costmap_values` turns
+  them back into cost codes, planned over with ``cost_travel_multiplier``;
+  unknown cells are passable at the highest inflated cost with
+  ``allow_unknown`` (nav2's name and default, true), blocked without.
+* ``make_plan`` and ``~/make_plan`` (``nav_msgs/srv/GetPlan``): start and goal
+  poses in the map's frame (an empty ``frame_id`` is taken as the map's),
+  metres. An answer has a pose at every waypoint (``path_poses:=waypoints``)
+  or every traversed cell (``cells``): cell centres in metres (the exact start
+  and goal poses at the ends with ``exact_ends``), each pose facing the next
+  one, the last one keeping the goal's orientation, stamped now in the map's
+  frame. A request that cannot be planned gets an empty path and a warning
+  that names the reason and nav2's error code name (GetPlan has no error
+  field). Requests queue up (reliable, keep-all, :data:`SERVICE_QOS`): a burst
+  is answered in full, none dropped. A client with many requests in flight
+  should hold its replies too (a keep-all QoS): the default keep-last 10 on
+  its side can drop replies.
+* ``compute_path_to_pose`` and ``compute_path_through_poses``
+  (``nav2_msgs/action/...``), served when ``nav2_msgs`` is importable, as
+  nav2's planner_server serves them: ``planner_id`` (empty, ``GridBased`` or
+  an :data:`rmbcore.ALGORITHMS` name, which plans with that algorithm),
+  ``use_start`` (false: the robot's pose, the last message on ``pose_topic``,
+  ``geometry_msgs/PoseWithCovarianceStamped``, default ``amcl_pose``: there is
+  no tf2 wheel), the result's ``path`` (from the exact start pose to the exact
+  goal pose), ``planning_time``, ``error_code`` and ``error_msg`` with nav2's
+  codes (:data:`ERROR_CODES`). A cancel is acted on when the search returns
+  (bound it with ``max_planning_time``); the goal then ends cancelled.
+* ``plan`` and ``~/plan`` (``nav_msgs/msg/Path``): every path found, for RViz,
+  while active. ``legacy_names:=false`` drops the relative ``make_plan`` and
+  ``plan`` (which collide with a planner_server in the same namespace) and
+  keeps the private ones.
+
+Goals and starts, as NavFn: with a tolerance (the request's, or the
+``tolerance`` parameter when the request gives none; actions use the
+parameter) a goal that is blocked or unreachable moves to the reachable free
+cell nearest to it within that many metres. With ``clear_start``, a start in
+the inflated zone (within ``robot_radius`` of an obstacle, or inscribed in a
+costmap; not on an obstacle) leaves it by the shortest way over cells that
+are not obstacles, as NavFn clears the robot's cell.
+
+Parameters (:data:`PARAMETERS`, declared with descriptors and ranges from
+:mod:`rmbcore.registry`, changed at runtime through the ROS parameter
+services; a bad value or combination is refused with the reason): the
+planner options of :func:`rmbcore.plan` (``algorithm``, ``n``, ``alpha``,
+``diagonal``, ``heuristic``), nav2's bounds ``max_iterations`` (expansions)
+and ``max_planning_time`` (seconds; both 0: no bound; a search stopped by
+either is nav2's TIMEOUT), the robot's ``robot_radius`` in metres
+(:func:`rmbcore.inflate`), ``unknown`` (``blocked``/``free``: what ``-1`` map
+cells are), ``occupied_thresh``, ``smooth`` (:func:`rmbcore.smooth`; off over
+costs, where a shortcut could cut through the inflation the costs keep the
+path out of — said in the log), ``path_poses``, ``exact_ends``, ``tolerance``,
+``clear_start``, and the costmap: ``costmap`` (plan over nav2-style inflation
+costs, :func:`rmbcore.costmap`; ``robot_radius`` is then its inscribed
+radius), ``inflation_radius`` (metres), ``cost_scaling_factor`` (per metre) and
+``cost_travel_multiplier``. The parameters of one ``set_parameters`` call that
+change the map are applied in one rebuild, after the call; a request arriving
+meanwhile waits for it.
 
 Planning runs in its own callback group with the GIL released, the map
 subscription in another, on a multi-threaded executor: a large map arriving
@@ -49,34 +96,42 @@ from __future__ import annotations
 
 import array
 import math
+import os
 import signal
 import sys
 import threading
 import time
+from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 import rclpy
-from geometry_msgs.msg import PoseStamped
+from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
 from nav_msgs.msg import OccupancyGrid, Path
 from nav_msgs.srv import GetPlan
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.exceptions import NameValidationException, ParameterException
 from rclpy.executors import MultiThreadedExecutor
-from rclpy.node import Node
+from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import Header
 
-from ._planning import ALGORITHMS, DIAGONAL_RULES, HEURISTICS, Planner, plan
+from ._planning import ALGORITHMS, Planner, plan
 from .costmap import costmap, traversal_costs
 from .errors import BlockedCellError, OutOfGridError
 from .geometry import cell_to_world, inflate, world_to_cell
 from .maps import UNKNOWN_POLICIES, GridMap, from_occupancy_grid, to_occupancy_grid
+from .registry import OPTIONS
 from .smooth import smooth as smooth_path
+
+try:  # on a robot with nav2 installed; tests generate the interface from its .action definitions
+    from nav2_msgs.action import ComputePathThroughPoses, ComputePathToPose
+except ImportError:
+    ComputePathToPose = ComputePathThroughPoses = None
 
 NODE_NAME = "rmb_planner"
 
@@ -87,6 +142,7 @@ MAP_QOS = QoSProfile(
     reliability=ReliabilityPolicy.RELIABLE,
     durability=DurabilityPolicy.TRANSIENT_LOCAL,
 )
+MAP_QOS_CHOICES = ("transient_local", "volatile")
 
 #: The planning services' QoS: reliable and keep-all, so a burst of requests queues up
 #: instead of overwriting the oldest ones (a keep-last history of the default depth 10
@@ -99,6 +155,23 @@ SERVICE_QOS = QoSProfile(
 
 PATH_POSES = ("waypoints", "cells")
 
+#: nav2's planner error codes by name (ComputePathToPose's; ComputePathThroughPoses has the
+#: same names at 300 + the same offsets, and NO_VIAPOINTS_GIVEN). GetPlan logs the name.
+ERROR_CODES = ("NONE", "UNKNOWN", "INVALID_PLANNER", "TF_ERROR", "START_OUTSIDE_MAP", "GOAL_OUTSIDE_MAP",
+               "START_OCCUPIED", "GOAL_OCCUPIED", "TIMEOUT", "NO_VALID_PATH", "NO_VIAPOINTS_GIVEN")
+#: planner_id values nav2 configurations use for the one grid planner (besides rmbcore.ALGORITHMS names).
+PLANNER_IDS = ("", "GridBased")
+
+
+def _registry_int(name: str, low: int | None = None) -> tuple[int, int]:
+    spec = OPTIONS[name]
+    return (spec.min if low is None else low), spec.max
+
+
+def _registry_float(name: str) -> tuple[float, float]:
+    spec = OPTIONS[name]
+    return float(spec.min), float(spec.max) if math.isfinite(spec.max) else 1e9
+
 
 @dataclass(frozen=True)
 class Parameter:
@@ -107,7 +180,8 @@ class Parameter:
     ``stage`` says when a change takes effect: ``"search"`` options are read
     by every request; ``"map"`` options change the grid the node plans on
     (inflation, unknown cells), which is prepared again from the last map
-    message when they change.
+    message when they change; ``"topic"`` options change the subscriptions
+    (made again); ``"startup"`` ones are read once, at start.
     """
 
     name: str
@@ -119,7 +193,7 @@ class Parameter:
     float_range: tuple[float, float] | None = None
 
     def descriptor(self) -> ParameterDescriptor:
-        d = ParameterDescriptor(name=self.name, description=self.description)
+        d = ParameterDescriptor(name=self.name, description=self.description, read_only=self.stage == "startup")
         if self.choices:
             d.additional_constraints = "one of: " + ", ".join(self.choices)
         if self.int_range:
@@ -132,18 +206,27 @@ class Parameter:
 
 
 #: The node's parameters. A new one is a row here (``stage="map"`` if it changes
-#: the prepared grid, then read in :func:`prepare_grid`).
+#: the prepared grid, then read in :func:`prepare_grid`). Planner options take their
+#: defaults, choices and bounds from :mod:`rmbcore.registry`.
 PARAMETERS: tuple[Parameter, ...] = (
-    Parameter("algorithm", "rmb", "planner (rmbcore.ALGORITHMS)", choices=tuple(ALGORITHMS)),
-    Parameter("n", 3, "motion block size of RMB A* (cells)", int_range=(1, 1000)),
-    Parameter("alpha", 0.007, "adaptive-cost weight of RMB A*", float_range=(0.0, 10.0)),
-    Parameter("diagonal", "no_corner_cut", "diagonal move rule", choices=DIAGONAL_RULES),
-    Parameter("heuristic", "euclidean", "A* heuristic", choices=HEURISTICS),
+    Parameter("algorithm", OPTIONS["algorithm"].default, "planner (rmbcore.ALGORITHMS)",
+              choices=OPTIONS["algorithm"].choices),
+    Parameter("n", OPTIONS["n"].default, "motion block size of RMB A* (cells)", int_range=_registry_int("n")),
+    Parameter("alpha", OPTIONS["alpha"].default, "adaptive-cost weight of RMB A*",
+              float_range=_registry_float("alpha")),
+    Parameter("diagonal", OPTIONS["diagonal"].default, "diagonal move rule", choices=OPTIONS["diagonal"].choices),
+    Parameter("heuristic", OPTIONS["heuristic"].default, "A* heuristic", choices=OPTIONS["heuristic"].choices),
+    Parameter("max_iterations", 0, "most expansions of one search (nav2's name; 0: no bound); reached: TIMEOUT",
+              int_range=_registry_int("max_expansions")),
+    Parameter("max_planning_time", 0.0, "most seconds of one search (nav2's name; 0: no bound); reached: TIMEOUT",
+              float_range=_registry_float("time_limit")),
     Parameter(
         "robot_radius", 0.0, "robot radius in metres: obstacles grow by it", stage="map", float_range=(0.0, 100.0)
     ),
     Parameter("unknown", "blocked", "what unknown (-1) map cells are", stage="map", choices=UNKNOWN_POLICIES),
-    Parameter("smooth", False, "shortcut the path's waypoints by line of sight (rmbcore.smooth)"),
+    Parameter("occupied_thresh", 0.65, "a map value >= 100 x this is an obstacle (map_server's name; 1.0: only "
+              "100, as nav2's static layer in trinary mode)", stage="map", float_range=(0.0, 1.0)),
+    Parameter("smooth", False, "shortcut the path's waypoints by line of sight (rmbcore.smooth; off over costs)"),
     # nav2-style costmap (rmbcore.costmap): inflation costs that keep paths off walls.
     Parameter("costmap", False, "plan over a costmap of the map: inflation costs keep paths off walls", stage="map"),
     Parameter("inflation_radius", 0.55, "costmap: cells farther than this (metres) from obstacles cost nothing extra",
@@ -153,10 +236,40 @@ PARAMETERS: tuple[Parameter, ...] = (
     Parameter("cost_travel_multiplier", 2.0, "costmap: a cell of code c costs 1 + m * c / 252 to enter",
               stage="map", float_range=(0.0, 100.0)),
     Parameter("path_poses", "waypoints", "a pose per path waypoint or per traversed cell", choices=PATH_POSES),
+    Parameter("exact_ends", False, "make_plan: the path starts and ends on the requested poses, not on their "
+              "cells' centres (the actions always do)"),
+    Parameter("tolerance", 0.0, "metres a blocked or unreachable goal may move to the nearest reachable cell "
+              "(NavFn's; make_plan uses the request's when it gives one)", float_range=(0.0, 1e6)),
+    Parameter("clear_start", False, "a start in the inflated zone (not on an obstacle) leaves it by the shortest "
+              "way, as NavFn clears the robot's cell"),
+    Parameter("costmap_topic", "", "plan on nav2's costmap OccupancyGrid from this topic instead of map "
+              "(empty: off)", stage="topic"),
+    Parameter("allow_unknown", True, "costmap_topic: unknown cells are passable at the highest inflated cost "
+              "(nav2's name and default)", stage="map"),
+    Parameter("map_qos", "transient_local", "durability of the map / costmap subscription", stage="topic",
+              choices=MAP_QOS_CHOICES),
+    Parameter("pose_topic", "amcl_pose", "actions with use_start=false: the robot's pose "
+              "(geometry_msgs/PoseWithCovarianceStamped; no tf2)", stage="topic"),
+    Parameter("legacy_names", True, "also serve make_plan and publish plan under their relative names "
+              "(false: only ~/make_plan and ~/plan)", stage="startup"),
+    Parameter("autostart", True, "configure and activate at start (false: wait for a lifecycle manager)",
+              stage="startup"),
 )
 _BY_NAME = {p.name: p for p in PARAMETERS}
 _SEARCH_OPTIONS = ("algorithm", "n", "alpha", "diagonal", "heuristic")
 _TWO_CELLS = np.zeros((1, 2), dtype=bool)
+
+
+def search_options(config: dict[str, Any], algorithm: str | None = None) -> dict[str, Any]:
+    """The :func:`rmbcore.plan` options of a parameter set (nav2's bounds mapped onto the core's)."""
+    options = {k: config[k] for k in _SEARCH_OPTIONS}
+    if algorithm:
+        options["algorithm"] = algorithm
+    if config.get("max_iterations", 0) > 0:
+        options["max_expansions"] = int(config["max_iterations"])
+    if config.get("max_planning_time", 0.0) > 0:
+        options["time_limit"] = float(config["max_planning_time"])
+    return options
 
 
 def check_config(config: dict[str, Any]) -> str | None:
@@ -179,10 +292,14 @@ def check_config(config: dict[str, Any]) -> str | None:
         if p.choices and config[p.name] not in p.choices:
             return f"{p.name} must be one of: {', '.join(p.choices)}; got {config[p.name]!r}"
     try:
-        costs = np.ones(_TWO_CELLS.shape, np.float32) if config["costmap"] else None
-        plan(_TWO_CELLS, (0, 0), (0, 1), costs=costs, **{k: config[k] for k in _SEARCH_OPTIONS})
+        weighted = config["costmap"] or bool(config.get("costmap_topic"))
+        costs = np.ones(_TWO_CELLS.shape, np.float32) if weighted else None
+        plan(_TWO_CELLS, (0, 0), (0, 1), costs=costs, **search_options(config))
     except (ValueError, TypeError) as exc:
         return str(exc)
+    for name in ("costmap_topic", "pose_topic"):
+        if config.get(name) and any(c.isspace() for c in config[name]):
+            return f"{name} must be a topic name, got {config[name]!r}"
     return None
 
 
@@ -195,6 +312,14 @@ def _yaw(q: Any) -> float:
     return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
 
 
+def _frame_of(msg: OccupancyGrid) -> tuple[float, tuple[float, float, float]]:
+    info = msg.info
+    origin = (info.origin.position.x, info.origin.position.y, _yaw(info.origin.orientation))
+    # The message's resolution is a float32 (0.05 arrives as 0.0500000007); its shortest decimal
+    # is the value the map's YAML gave, so cells here are those rmbcore.load_map gives.
+    return float(str(np.float32(info.resolution))), origin
+
+
 def gridmap_from_message(msg: OccupancyGrid, *, unknown: str = "blocked", threshold: int = 65) -> GridMap:
     """The :class:`~rmbcore.GridMap` of an ``OccupancyGrid`` message (no per-cell Python loop).
 
@@ -204,14 +329,40 @@ def gridmap_from_message(msg: OccupancyGrid, *, unknown: str = "blocked", thresh
     """
     info = msg.info
     data = np.frombuffer(msg.data, dtype=np.int8)
-    origin = (info.origin.position.x, info.origin.position.y, _yaw(info.origin.orientation))
-    # The message's resolution is a float32 (0.05 arrives as 0.0500000007); its shortest decimal
-    # is the value the map's YAML gave, so cells here are those rmbcore.load_map gives.
-    resolution = float(str(np.float32(info.resolution)))
+    resolution, origin = _frame_of(msg)
     return from_occupancy_grid(
         data, int(info.width), int(info.height), resolution=resolution, origin=origin,
         threshold=threshold, unknown=unknown, source=f"OccupancyGrid in frame {msg.header.frame_id!r}",
     )
+
+
+def _costmap_value_table() -> np.ndarray:
+    """Cost code for each OccupancyGrid value of nav2's published costmap, indexed by ``value & 0xFF``.
+
+    nav2 publishes code ``c`` in 1..252 as ``1 + 97 * (c - 1) // 251`` (1..98),
+    253 (inscribed) as 99, 254 (lethal) as 100 and 255 (unknown) as -1; each
+    value 1..98 reads back as the lowest code that publishes as it, so that
+    publishing the code read back gives the same value again.
+    """
+    table = np.full(256, 254, np.uint8)  # values nav2 never sends (101..127, -128..-2) read as lethal
+    table[0] = 0
+    for code in range(252, 0, -1):  # downwards: the lowest code of each value is written last
+        table[1 + 97 * (code - 1) // 251] = code
+    table[99], table[100], table[255] = 253, 254, 255  # 255: -1 as an unsigned byte
+    return table
+
+
+COSTMAP_VALUE_TABLE = _costmap_value_table()
+
+
+def costs_from_costmap_values(values: Any) -> np.ndarray:
+    """nav2 cost codes (uint8: 0 free .. 252 inflated, 253 inscribed, 254 lethal, 255 unknown)
+    of the ``int8`` values of a costmap ``OccupancyGrid`` (:data:`COSTMAP_VALUE_TABLE`).
+
+    >>> costs_from_costmap_values(np.array([0, 1, 50, 98, 99, 100, -1], np.int8)).tolist()
+    [0, 1, 127, 250, 253, 254, 255]
+    """
+    return COSTMAP_VALUE_TABLE[np.asarray(values, dtype=np.int8).view(np.uint8)]
 
 
 def occupancy_grid_message(gridmap: GridMap, frame_id: str = "map", stamp: Any = None) -> OccupancyGrid:
@@ -243,19 +394,39 @@ def occupancy_grid_message(gridmap: GridMap, frame_id: str = "map", stamp: Any =
 class PreparedMap:
     """One map as the node plans on it; never changed once made, replaced whole.
 
-    ``gridmap`` is the map as received (``unknown`` policy applied), ``grid``
-    the bool grid searched (``gridmap`` grown by ``robot_radius``). The
-    search buffers (16 bytes per cell) are made on the first plan, by the
-    planning callback group alone.
+    ``gridmap`` is the map as received (``unknown`` policy applied; its
+    ``occupancy`` the obstacles), ``grid`` the bool grid searched (``gridmap``
+    grown by ``robot_radius``, or the costmap's blocked cells), ``costs`` the
+    cell costs (or None). The search buffers (16 bytes per cell) are made on
+    the first plan, by the planning callback group alone. ``is_costmap`` says
+    the message was nav2's costmap (``costmap_topic``).
     """
 
-    def __init__(self, message: OccupancyGrid, config: dict[str, Any]) -> None:
+    def __init__(self, message: OccupancyGrid, config: dict[str, Any], is_costmap: bool = False) -> None:
         self.message = message
         self.frame_id = message.header.frame_id
-        self.gridmap = gridmap_from_message(message, unknown=config["unknown"])
+        self.is_costmap = is_costmap
         radius = config["robot_radius"]
         self.robot_radius = radius
         self.costs: np.ndarray | None = None
+        if is_costmap:
+            info = message.info
+            w, h = int(info.width), int(info.height)
+            data = np.frombuffer(message.data, dtype=np.int8)
+            if w < 1 or h < 1 or data.size != w * h:
+                raise ValueError(f"costmap data has {data.size} values, width x height is {w} x {h}")
+            codes = np.ascontiguousarray(costs_from_costmap_values(data).reshape(h, w)[::-1])  # row 0 at the top
+            unknown = codes == 255
+            resolution, origin = _frame_of(message)
+            self.gridmap = GridMap(codes == 254, resolution=resolution, origin=origin, unknown=unknown)
+            self.grid, self.costs = traversal_costs(
+                codes, cost_travel_multiplier=config["cost_travel_multiplier"],
+                unknown=252 if config["allow_unknown"] else "blocked")
+            if not config["allow_unknown"]:
+                self.gridmap = GridMap((codes == 254) | unknown, resolution=resolution, origin=origin, unknown=unknown)
+            return
+        threshold = int(math.ceil(100 * config["occupied_thresh"] - 1e-9))
+        self.gridmap = gridmap_from_message(message, unknown=config["unknown"], threshold=threshold)
         if config["costmap"]:
             # The robot's radius is the costmap's inscribed radius (253, blocked), as in nav2.
             codes = costmap(self.gridmap, inscribed_radius=radius,
@@ -268,29 +439,32 @@ class PreparedMap:
         self._planner: Planner | None = None
 
     def planner(self) -> Planner:
-        if self._planner is None:
+        if getattr(self, "_planner", None) is None:
             self._planner = Planner(self.grid, costs=self.costs)
         return self._planner
 
 
-def prepare_grid(message: OccupancyGrid, config: dict[str, Any]) -> PreparedMap:
+def prepare_grid(message: OccupancyGrid, config: dict[str, Any], is_costmap: bool = False) -> PreparedMap:
     """Read a map message with the ``stage="map"`` parameters of ``config``."""
-    return PreparedMap(message, config)
+    return PreparedMap(message, config, is_costmap)
 
 
 class PlanRefused(Exception):
-    """A request that gets an empty path; the message is the reason logged."""
+    """A request that gets no path; the message is the reason logged, ``code`` nav2's error code name."""
+
+    def __init__(self, reason: str, code: str = "UNKNOWN") -> None:
+        super().__init__(reason)
+        self.code = code
 
 
-def _cell_of(state: PreparedMap, pose: PoseStamped, what: str) -> tuple[tuple[float, float], tuple[int, int]]:
-    frame = pose.header.frame_id
+def _cell_of(state: PreparedMap, xy_frame: tuple[tuple[float, float], str], what: str) -> tuple[int, int]:
+    xy, frame = xy_frame
     if frame and frame != state.frame_id:
-        raise PlanRefused(f"{what} is in frame {frame!r}, the map is in {state.frame_id!r}")
-    xy = (pose.pose.position.x, pose.pose.position.y)
+        raise PlanRefused(f"{what} is in frame {frame!r}, the map is in {state.frame_id!r}", "TF_ERROR")
     try:
-        return xy, world_to_cell(state.gridmap, xy)
+        return world_to_cell(state.gridmap, xy)
     except (OutOfGridError, ValueError) as exc:
-        raise PlanRefused(f"{what}: {exc}") from None
+        raise PlanRefused(f"{what}: {exc}", f"{what.upper()}_OUTSIDE_MAP") from None
 
 
 def _blocked_reason(state: PreparedMap, cell: tuple[int, int], xy: tuple[float, float], what: str) -> str | None:
@@ -299,9 +473,25 @@ def _blocked_reason(state: PreparedMap, cell: tuple[int, int], xy: tuple[float, 
         unknown = state.gridmap.unknown is not None and state.gridmap.unknown[cell]
         return f"{where} is {'unknown (unknown:=blocked)' if unknown else 'an obstacle'}"
     if state.grid[cell]:
+        if state.is_costmap:
+            return f"{where} is inscribed in the costmap"
         return f"{where} is within robot_radius {state.robot_radius:g} m of an obstacle" + (
             " (inscribed in the costmap)" if state.costs is not None else "")
     return None
+
+
+def _cells_near(state: PreparedMap, xy: tuple[float, float], cell: tuple[int, int], tolerance: float) -> np.ndarray:
+    """The free cells whose centres are at most ``tolerance`` metres from ``xy``, nearest first."""
+    k = int(math.ceil(tolerance / state.gridmap.resolution)) + 1
+    r0, c0 = cell
+    h, w = state.grid.shape
+    top, left = max(r0 - k, 0), max(c0 - k, 0)
+    free = np.argwhere(~state.grid[top : min(r0 + k + 1, h), left : min(c0 + k + 1, w)]) + (top, left)
+    if len(free) == 0:
+        return free
+    d = np.hypot(*(cell_to_world(state.gridmap, free) - np.asarray(xy)).T)
+    order = np.argsort(d, kind="stable")  # ties: row-major order
+    return free[order][d[order] <= tolerance + 1e-9]
 
 
 def nearest_free_cell(
@@ -309,25 +499,176 @@ def nearest_free_cell(
 ) -> tuple[int, int] | None:
     """The free cell whose centre is nearest to ``xy`` and at most ``tolerance`` metres from it.
 
-    NavFn's goal tolerance: a blocked goal moves there. Ties go to the first
-    cell in row-major order; None when no free cell is that close.
+    Ties go to the first cell in row-major order; None when no free cell is that close.
     """
-    k = int(math.ceil(tolerance / state.gridmap.resolution)) + 1
-    r0, c0 = cell
+    near = _cells_near(state, xy, cell, tolerance)
+    return (int(near[0, 0]), int(near[0, 1])) if len(near) else None
+
+
+def _escape(state: PreparedMap, start: tuple[int, int], diagonal: str) -> np.ndarray | None:
+    """The cells from a start in the inflated zone to the nearest cell free for planning.
+
+    A breadth-first walk over cells that are not obstacles (for a costmap:
+    not lethal), with the planner's diagonal rule, within a window around the
+    start as wide as the inflation; None when it cannot leave.
+    """
+    res = state.gridmap.resolution
+    reach = state.robot_radius if not state.is_costmap else 0.0
+    k = max(int(math.ceil(reach / res)) + 2, 8)
     h, w = state.grid.shape
+    r0, c0 = start
     top, left = max(r0 - k, 0), max(c0 - k, 0)
-    free = np.argwhere(~state.grid[top : min(r0 + k + 1, h), left : min(c0 + k + 1, w)]) + (top, left)
-    if len(free) == 0:
+    window = (slice(top, min(r0 + k + 1, h)), slice(left, min(c0 + k + 1, w)))
+    passable = ~state.gridmap.occupancy[window]
+    goal = ~state.grid[window]
+    wh, ww = passable.shape
+    s = (r0 - top, c0 - left)
+    parent = {s: s}
+    queue = deque([s])
+    steps = [(-1, 0), (1, 0), (0, -1), (0, 1)]
+    if diagonal != "never":
+        steps += [(-1, -1), (-1, 1), (1, -1), (1, 1)]
+    while queue:
+        cur = queue.popleft()
+        if goal[cur]:
+            cells = [cur]
+            while cells[-1] != s:
+                cells.append(parent[cells[-1]])
+            return np.array(cells[::-1]) + (top, left)
+        for dr, dc in steps:
+            r, c = cur[0] + dr, cur[1] + dc
+            if not (0 <= r < wh and 0 <= c < ww) or (r, c) in parent or not passable[r, c]:
+                continue
+            if dr and dc and diagonal == "no_corner_cut" and not (passable[cur[0], c] and passable[r, cur[1]]):
+                continue
+            parent[(r, c)] = cur
+            queue.append((r, c))
+    return None
+
+
+@dataclass
+class Planned:
+    """A planned path in cells, and where it was asked to go in metres."""
+
+    cells: np.ndarray
+    start_xy: tuple[float, float]
+    goal_xy: tuple[float, float]
+    goal_moved: bool
+
+
+_LIMIT_REASONS = {"expansion_limit": "max_iterations", "time_limit": "max_planning_time"}
+
+
+def plan_between(
+    state: PreparedMap, config: dict[str, Any], start: tuple[tuple[float, float], str],
+    goal: tuple[tuple[float, float], str], tolerance: float, algorithm: str | None = None, log: Any = None,
+) -> Planned:
+    """Plan on ``state`` between two points ``((x, y), frame_id)``; :class:`PlanRefused` says why not."""
+    if not (math.isfinite(tolerance) and tolerance >= 0):
+        raise PlanRefused(f"tolerance must be a finite number >= 0 metres, got {tolerance!r}")
+    start_cell = _cell_of(state, start, "start")
+    goal_cell = _cell_of(state, goal, "goal")
+    options = search_options(config, algorithm)
+    planner = state.planner()
+    prefix = None
+    reason = _blocked_reason(state, start_cell, start[0], "start")
+    if reason:
+        on_obstacle = state.gridmap.occupancy[start_cell]
+        if on_obstacle or not config["clear_start"]:
+            raise PlanRefused(reason, "START_OCCUPIED")
+        prefix = _escape(state, start_cell, config["diagonal"])
+        if prefix is None:
+            raise PlanRefused(f"{reason}, and no way out of the inflated zone", "START_OCCUPIED")
+        if log:
+            log(f"{reason}: leaving it through {len(prefix) - 1} cells (clear_start)")
+        start_cell = (int(prefix[-1, 0]), int(prefix[-1, 1]))
+
+    def search(target: tuple[int, int]) -> Any:
+        try:
+            result = planner.plan(start_cell, target, **options)
+        except (BlockedCellError, OutOfGridError) as exc:  # checked above; kept for safety
+            raise PlanRefused(str(exc), "NO_VALID_PATH") from None
+        if result.status in _LIMIT_REASONS:
+            raise PlanRefused(f"no path from start cell {start_cell} to goal cell {target} within "
+                              f"{_LIMIT_REASONS[result.status]} ({result.status})", "TIMEOUT")
+        return result
+
+    moved = False
+    reason = _blocked_reason(state, goal_cell, goal[0], "goal")
+    result = None if reason else search(goal_cell)
+    if result is None or not result.found:
+        if tolerance <= 0:
+            if reason:
+                raise PlanRefused(f"{reason}, and no free cell is within tolerance {tolerance:g} m", "GOAL_OCCUPIED")
+            raise PlanRefused(f"no path from start cell {start_cell} to goal cell {goal_cell} ({result.status})",
+                              "NO_VALID_PATH")
+        target = _nearest_reachable(state, planner, start_cell, goal[0], goal_cell, tolerance, config, options)
+        if target is None:
+            what = reason or f"goal cell {goal_cell} is not reachable from start cell {start_cell}"
+            raise PlanRefused(f"{what}, and no free cell is within tolerance {tolerance:g} m that is reachable",
+                              "GOAL_OCCUPIED" if reason else "NO_VALID_PATH")
+        if log:
+            log(f"{reason or f'goal cell {goal_cell} is not reachable'}: planning to cell {target}, "
+                f"within tolerance {tolerance:g} m")
+        result = search(target)
+        if not result.found:
+            raise PlanRefused(f"no path from start cell {start_cell} to goal cell {target} ({result.status})",
+                              "NO_VALID_PATH")
+        moved = target != goal_cell
+    if config["smooth"] and state.costs is None:
+        result = smooth_path(result, state.grid)
+    cells = result.cells() if config["path_poses"] == "cells" else result.path
+    if prefix is not None:
+        head = prefix if config["path_poses"] == "cells" else prefix[[0, -1]] if len(prefix) > 1 else prefix
+        cells = np.concatenate([head[:-1], cells])
+    return Planned(np.asarray(cells), start[0], goal[0], moved)
+
+
+def _nearest_reachable(
+    state: PreparedMap, planner: Planner, start_cell: tuple[int, int], goal_xy: tuple[float, float],
+    goal_cell: tuple[int, int], tolerance: float, config: dict[str, Any], options: dict[str, Any],
+) -> tuple[int, int] | None:
+    """The free cell reachable from the start nearest to the goal point, within ``tolerance`` (NavFn's).
+
+    One breadth-first search from the start to the nearest candidate: if it
+    reaches it, that is the answer; if not, it has expanded every cell
+    reachable from the start, and the nearest candidate among them is.
+    """
+    near = _cells_near(state, goal_xy, goal_cell, tolerance)
+    if len(near) == 0:
         return None
-    d = np.hypot(*(cell_to_world(state.gridmap, free) - np.asarray(xy)).T)
-    best = int(np.argmin(d))
-    return (int(free[best, 0]), int(free[best, 1])) if d[best] <= tolerance + 1e-9 else None
+    first = (int(near[0, 0]), int(near[0, 1]))
+    bounds = {k: options[k] for k in ("max_expansions", "time_limit") if k in options}
+    flood = planner.plan(start_cell, first, algorithm="bfs", diagonal=config["diagonal"], record_expanded=True,
+                         **bounds)
+    if flood.found:
+        return first
+    if flood.status != "no_path":
+        raise PlanRefused(f"no reachable cell near the goal found within {_LIMIT_REASONS.get(flood.status, '')} "
+                          f"({flood.status})", "TIMEOUT")
+    reached = np.zeros(state.grid.shape, bool)
+    reached[flood.expanded_cells[:, 0], flood.expanded_cells[:, 1]] = True
+    inside = reached[near[:, 0], near[:, 1]]
+    if not inside.any():
+        return None
+    best = near[np.argmax(inside)]
+    return (int(best[0]), int(best[1]))
 
 
 def _path_message(
-    state: PreparedMap, cells: np.ndarray, goal_orientation: Any, header: Header
+    state: PreparedMap, cells: np.ndarray, goal_orientation: Any, header: Header,
+    ends: tuple[tuple[float, float], tuple[float, float] | None] | None = None,
 ) -> Path:
-    xy = cell_to_world(state.gridmap, cells)
+    """The Path of ``cells`` (cell centres); ``ends`` = (start xy, goal xy or None) puts exact points at its ends."""
+    xy = cell_to_world(state.gridmap, cells).reshape(-1, 2)
+    if ends is not None:
+        start_xy, goal_xy = ends
+        if len(xy) == 1 and goal_xy is not None:
+            xy = np.array([start_xy, goal_xy], dtype=float)
+        else:
+            xy[0] = start_xy
+            if goal_xy is not None:
+                xy[-1] = goal_xy
     step = np.diff(xy, axis=0)
     yaw = np.arctan2(step[:, 1], step[:, 0])
     qz, qw = np.sin(yaw / 2).tolist(), np.cos(yaw / 2).tolist()
@@ -348,46 +689,169 @@ def _path_message(
     return path
 
 
+def _xy_frame(pose: PoseStamped) -> tuple[tuple[float, float], str]:
+    return (pose.pose.position.x, pose.pose.position.y), pose.header.frame_id
+
+
 # --------------------------------------------------------------------------------------------
 # The node
 # --------------------------------------------------------------------------------------------
 
 
-class PlannerNode(Node):
-    """The ``rmb_planner`` node; see the module notes for its topics, service and parameters.
+class PlannerNode(LifecycleNode):
+    """The ``rmb_planner`` lifecycle node; see the module notes for its topics, services, actions and parameters.
 
     Run it on a :class:`rclpy.executors.MultiThreadedExecutor` (as
     :func:`main` does) so that maps and plans do not wait for each other.
     ``wait_for_map(count, timeout)`` blocks until ``count`` maps have been
-    taken in (for tests and tools in the same process).
+    taken in (for tests and tools in the same process); ``map_builds`` counts
+    the grids prepared (from a map message or a parameter change).
     """
 
     def __init__(self, node_name: str = NODE_NAME, **node_kwargs: Any) -> None:
         super().__init__(node_name, **node_kwargs)
         for p in PARAMETERS:
             self.declare_parameter(p.name, p.default, p.descriptor())
-        config = {p.name: self.get_parameter(p.name).value for p in PARAMETERS}
-        reason = check_config(config)
-        if reason:
-            raise ValueError(f"{node_name}: bad parameters: {reason}")
-        self._config = config  # replaced whole, never changed in place
+        self._config = {p.name: self.get_parameter(p.name).value for p in PARAMETERS}  # replaced whole
         self._state: PreparedMap | None = None
+        self._initial_map: OccupancyGrid | None = None
+        self._active = False
+        self._configured = False
         self._prepare_lock = threading.Lock()  # map and parameter updates, one at a time
         self._maps = threading.Condition()
         self.maps_received = 0
+        self.map_builds = 0
+        self._pending: set[str] = set()  # changed map/topic parameters not yet applied
+        self._robot_pose: PoseWithCovarianceStamped | None = None
+        self._entities: list[Any] = []
+        self._plan_publishers: list[Any] = []
+        self._map_subscription = None
+        self._pose_subscription = None
+        self._action_servers: list[Any] = []
         self.add_on_set_parameters_callback(self._check_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
-
         self._map_group = MutuallyExclusiveCallbackGroup()
         self._plan_group = MutuallyExclusiveCallbackGroup()
-        self.create_subscription(OccupancyGrid, "map", self._on_map, MAP_QOS, callback_group=self._map_group)
-        self.create_service(GetPlan, "make_plan", self._on_make_plan, qos_profile=SERVICE_QOS,
-                            callback_group=self._plan_group)
-        self._plan_publisher = self.create_publisher(Path, "plan", 1)
+        # Applies the map parameters of one set_parameters call after it: the parameter services
+        # run in the default (mutually exclusive) group, and so does this.
+        self._rebuild_guard = self.create_guard_condition(self._rebuild, callback_group=self.default_callback_group)
+        if self._config["autostart"]:
+            reason = check_config(self._config)
+            if reason:
+                self.destroy_node()  # not left to the garbage collector (see destroy_node)
+                raise ValueError(f"{node_name}: bad parameters: {reason}")
+            self.trigger_configure()
+            self.trigger_activate()
+
+    def destroy_node(self) -> None:
+        """Destroy the node and its lifecycle state machine at once.
+
+        rclpy leaves the state machine (which holds the node's handle) to the
+        garbage collector; collected later, it finalises the node then, and with
+        it the ``/rosout`` logger of any newer node of the same name in this process.
+        """
+        self._active = False
+        super().destroy_node()
+        machine = getattr(self, "_state_machine", None)
+        if machine is not None:
+            machine.destroy_when_not_in_use()
+
+    # ---- lifecycle ---------------------------------------------------------------------------
+
+    @property
+    def active(self) -> bool:
+        return self._active
+
+    def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
+        reason = check_config(self._config)
+        if reason:
+            self.get_logger().error(f"configure failed: bad parameters: {reason}")
+            return TransitionCallbackReturn.FAILURE
+        config = self._config
+        names = ("make_plan", "~/make_plan") if config["legacy_names"] else ("~/make_plan",)
+        for name in names:
+            self._entities.append(self.create_service(GetPlan, name, self._on_make_plan, qos_profile=SERVICE_QOS,
+                                                      callback_group=self._plan_group))
+        topics = ("plan", "~/plan") if config["legacy_names"] else ("~/plan",)
+        self._plan_publishers = [self.create_lifecycle_publisher(Path, t, 1) for t in topics]
+        self._subscribe(config)
+        if ComputePathToPose is not None:
+            from rclpy.action import ActionServer
+
+            for kind, name, execute in ((ComputePathToPose, "compute_path_to_pose", self._execute_to_pose),
+                                        (ComputePathThroughPoses, "compute_path_through_poses",
+                                         self._execute_through_poses)):
+                self._action_servers.append(ActionServer(
+                    self, kind, name, execute, goal_callback=self._on_goal, cancel_callback=self._on_cancel,
+                    callback_group=self._plan_group, goal_service_qos_profile=SERVICE_QOS,
+                    result_service_qos_profile=SERVICE_QOS, cancel_service_qos_profile=SERVICE_QOS))
+        self._configured = True
+        if self._initial_map is not None and self._state is None:
+            self._on_map(self._initial_map)
+        actions = "compute_path_to_pose, compute_path_through_poses" if self._action_servers else (
+            "no actions (nav2_msgs is not importable)")
+        source = config["costmap_topic"] or "map"
         self.get_logger().info(
-            f"ready: map on {self.resolve_topic_name('map')}, service {self.resolve_service_name('make_plan')}, "
-            f"algorithm {config['algorithm']}"
-        )
+            f"configured: map on {self.resolve_topic_name(source)}, service "
+            f"{', '.join(self.resolve_service_name(n) for n in names)}, {actions}, algorithm {config['algorithm']}"
+            + ("; smooth is off over costs" if config["smooth"] and (config["costmap"] or config["costmap_topic"])
+               else ""))
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        self._active = True
+        self.get_logger().info("active: serving")
+        return super().on_activate(state)
+
+    def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        self._active = False
+        self.get_logger().info("inactive: requests are refused until activated")
+        return super().on_deactivate(state)
+
+    def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
+        self._teardown()
+        self.get_logger().info("cleaned up: map freed, services and subscriptions gone")
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
+        self._active = False
+        self._teardown()
+        return TransitionCallbackReturn.SUCCESS
+
+    def _teardown(self) -> None:
+        for server in self._action_servers:
+            server.destroy()
+        for entity in self._entities:
+            self.destroy_service(entity)
+        for pub in self._plan_publishers:
+            self.destroy_lifecycle_publisher(pub)
+        self._action_servers, self._entities, self._plan_publishers = [], [], []
+        self._unsubscribe()
+        self._configured = False
+        self._state = None
+
+    def _subscribe(self, config: dict[str, Any]) -> None:
+        qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL if config["map_qos"] == "transient_local"
+                         else DurabilityPolicy.VOLATILE)
+        if config["costmap_topic"]:
+            self._map_subscription = self.create_subscription(
+                OccupancyGrid, config["costmap_topic"], self._on_costmap, qos, callback_group=self._map_group)
+        else:
+            self._map_subscription = self.create_subscription(
+                OccupancyGrid, "map", self._on_map, qos, callback_group=self._map_group)
+        if ComputePathToPose is not None and config["pose_topic"]:
+            self._pose_subscription = self.create_subscription(
+                PoseWithCovarianceStamped, config["pose_topic"], self._on_pose, 1, callback_group=self._map_group)
+
+    def _unsubscribe(self) -> None:
+        for sub in (self._map_subscription, self._pose_subscription):
+            if sub is not None:
+                self.destroy_subscription(sub)
+        self._map_subscription = self._pose_subscription = None
+
+    def _on_pose(self, msg: PoseWithCovarianceStamped) -> None:
+        self._robot_pose = msg
 
     # ---- parameters --------------------------------------------------------------------------
 
@@ -405,31 +869,69 @@ class PlannerNode(Node):
             config = dict(self._config)
             config.update({name: self.get_parameter(name).value for name in changed})
             self._config = config
-            if self._state is not None and any(_BY_NAME[n].stage == "map" for n in changed):
-                self._install(self._state.message, config)
+            staged = {n for n in changed if _BY_NAME[n].stage in ("map", "topic")}
+            if staged and self._configured:
+                with self._maps:
+                    self._pending |= staged
+                self._rebuild_guard.trigger()
         self.get_logger().info("parameters set: " + ", ".join(f"{n}={self._config[n]!r}" for n in changed))
+
+    def _rebuild(self) -> None:
+        """One rebuild for every map/topic parameter changed since the last one."""
+        with self._prepare_lock:
+            with self._maps:
+                pending, self._pending = self._pending, set()
+            if not pending:
+                return
+            try:
+                if any(_BY_NAME[n].stage == "topic" for n in pending) and self._configured:
+                    self._unsubscribe()
+                    self._state = None
+                    self._subscribe(self._config)
+                elif self._state is not None:
+                    self._install(self._state.message, self._config, self._state.is_costmap)
+            finally:
+                with self._maps:
+                    self._maps.notify_all()
+
+    def _wait_for_parameters(self, timeout: float = 60.0) -> None:
+        with self._maps:
+            self._maps.wait_for(lambda: not self._pending, timeout)
 
     # ---- map ---------------------------------------------------------------------------------
 
     def _on_map(self, msg: OccupancyGrid) -> None:
+        self._take_in(msg, is_costmap=False)
+
+    def _on_costmap(self, msg: OccupancyGrid) -> None:
+        self._take_in(msg, is_costmap=True)
+
+    def set_initial_map(self, msg: OccupancyGrid) -> None:
+        """Plan on ``msg`` until a map arrives (taken in now when configured, else on configure)."""
+        self._initial_map = msg
+        if self._configured:
+            self._on_map(msg)
+
+    def _take_in(self, msg: OccupancyGrid, is_costmap: bool) -> None:
         t0 = time.perf_counter()
         try:
             with self._prepare_lock:
-                self._install(msg, self._config)
+                self._install(msg, self._config, is_costmap)
         except (ValueError, TypeError) as exc:
-            self.get_logger().warning(f"map ignored, the previous one is kept: {exc}")
+            self.get_logger().warning(f"{'costmap' if is_costmap else 'map'} ignored, the previous one is kept: {exc}")
             return
         info = msg.info
         self.get_logger().info(
-            f"map {info.width} x {info.height} cells at {info.resolution:g} m in frame {msg.header.frame_id!r} "
-            f"(taken in in {(time.perf_counter() - t0) * 1e3:.1f} ms)"
+            f"{'costmap' if is_costmap else 'map'} {info.width} x {info.height} cells at {info.resolution:g} m in "
+            f"frame {msg.header.frame_id!r} (taken in in {(time.perf_counter() - t0) * 1e3:.1f} ms)"
         )
 
-    def _install(self, msg: OccupancyGrid, config: dict[str, Any]) -> None:
-        state = prepare_grid(msg, config)
+    def _install(self, msg: OccupancyGrid, config: dict[str, Any], is_costmap: bool = False) -> None:
+        state = prepare_grid(msg, config, is_costmap)
         self._state = state  # one reference swap: a plan already running keeps the map it read
         with self._maps:
             self.maps_received += 1
+            self.map_builds += 1
             self._maps.notify_all()
 
     def wait_for_map(self, count: int = 1, timeout: float = 30.0) -> bool:
@@ -439,13 +941,30 @@ class PlannerNode(Node):
 
     # ---- plans -------------------------------------------------------------------------------
 
+    def _ready(self) -> tuple[PreparedMap, dict[str, Any]]:
+        if not self._active:
+            raise PlanRefused(f"{self.get_name()} is not active (lifecycle state "
+                              f"{'inactive' if self._configured else 'unconfigured'}): request refused")
+        if self._pending:
+            self._wait_for_parameters()
+        state, config = self._state, self._config  # this request's map and options, whatever arrives meanwhile
+        if state is None:
+            source = config["costmap_topic"] or "map"
+            raise PlanRefused(f"no valid map: no {'costmap' if config['costmap_topic'] else 'map'} received yet on "
+                              f"{self.resolve_topic_name(source)}")
+        return state, config
+
+    def _publish(self, path: Path) -> None:
+        for pub in self._plan_publishers:
+            if pub.get_subscription_count():  # a Path costs ~3 µs a pose to send
+                pub.publish(path)
+
     def _on_make_plan(self, request: GetPlan.Request, response: GetPlan.Response) -> GetPlan.Response:
         try:
             response.plan = self.make_plan(request.start, request.goal, request.tolerance)
-            if self._plan_publisher.get_subscription_count():  # a Path costs ~3 µs a pose to send
-                self._plan_publisher.publish(response.plan)
+            self._publish(response.plan)
         except PlanRefused as exc:
-            self.get_logger().warning(f"make_plan: {exc}; answering an empty path")
+            self.get_logger().warning(f"make_plan: {exc} [{exc.code}]; answering an empty path")
             response.plan = self._empty_path()
         except Exception as exc:  # noqa: BLE001 - a request never takes the node down
             self.get_logger().error(f"make_plan failed: {type(exc).__name__}: {exc}; answering an empty path")
@@ -458,34 +977,105 @@ class PlannerNode(Node):
 
     def make_plan(self, start: PoseStamped, goal: PoseStamped, tolerance: float = 0.0) -> Path:
         """Plan from ``start`` to ``goal`` on the current map; :class:`PlanRefused` says why not."""
-        state, config = self._state, self._config  # this request's map and options, whatever arrives meanwhile
-        if state is None:
-            raise PlanRefused(f"no map received yet on {self.resolve_topic_name('map')}")
-        if not (math.isfinite(tolerance) and tolerance >= 0):
-            raise PlanRefused(f"tolerance must be a finite number >= 0 metres, got {tolerance!r}")
-        start_xy, start_cell = _cell_of(state, start, "start")
-        goal_xy, goal_cell = _cell_of(state, goal, "goal")
-        reason = _blocked_reason(state, start_cell, start_xy, "start")
-        if reason:
-            raise PlanRefused(reason)
-        reason = _blocked_reason(state, goal_cell, goal_xy, "goal")
-        if reason:
-            moved = nearest_free_cell(state, goal_xy, goal_cell, tolerance) if tolerance > 0 else None
-            if moved is None:
-                raise PlanRefused(f"{reason}, and no free cell is within tolerance {tolerance:g} m")
-            self.get_logger().info(f"{reason}: planning to cell {moved}, within tolerance {tolerance:g} m")
-            goal_cell = moved
-        try:
-            result = state.planner().plan(start_cell, goal_cell, **{k: config[k] for k in _SEARCH_OPTIONS})
-        except (BlockedCellError, OutOfGridError) as exc:  # checked above; kept for safety
-            raise PlanRefused(str(exc)) from None
-        if not result.found:
-            raise PlanRefused(f"no path from start cell {start_cell} to goal cell {goal_cell} ({result.status})")
-        if config["smooth"]:
-            result = smooth_path(result, state.grid)
-        cells = result.cells() if config["path_poses"] == "cells" else result.path
+        state, config = self._ready()
+        if tolerance == 0.0:
+            tolerance = config["tolerance"]
+        planned = plan_between(state, config, _xy_frame(start), _xy_frame(goal), tolerance,
+                               log=self.get_logger().info)
         header = Header(stamp=self.get_clock().now().to_msg(), frame_id=state.frame_id)
-        return _path_message(state, cells, goal.pose.orientation, header)
+        ends = (planned.start_xy, None if planned.goal_moved else planned.goal_xy) if config["exact_ends"] else None
+        return _path_message(state, planned.cells, goal.pose.orientation, header, ends)
+
+    # ---- nav2's actions ----------------------------------------------------------------------
+
+    def _on_goal(self, goal_request: Any) -> Any:
+        from rclpy.action import GoalResponse
+
+        if not self._active:
+            self.get_logger().warning(f"goal rejected: {self.get_name()} is not active")
+            return GoalResponse.REJECT
+        return GoalResponse.ACCEPT
+
+    def _on_cancel(self, goal_handle: Any) -> Any:
+        from rclpy.action import CancelResponse
+
+        return CancelResponse.ACCEPT
+
+    def _start_of(self, goal: Any) -> PoseStamped:
+        if goal.use_start:
+            return goal.start
+        pose = self._robot_pose
+        if pose is None:
+            raise PlanRefused(f"use_start is false and no robot pose has arrived on "
+                              f"{self.resolve_topic_name(self._config['pose_topic'])} (no tf2 here)", "TF_ERROR")
+        start = PoseStamped(header=pose.header)
+        start.pose = pose.pose.pose
+        return start
+
+    def _planner_of(self, planner_id: str) -> str | None:
+        if planner_id in PLANNER_IDS:
+            return None
+        if planner_id in ALGORITHMS:
+            return planner_id
+        raise PlanRefused(f"planner_id {planner_id!r} is not one of: {', '.join(repr(p) for p in PLANNER_IDS)} "
+                          f"or {', '.join(ALGORITHMS)}", "INVALID_PLANNER")
+
+    def _run_goal(self, goal_handle: Any, kind: Any, goals: Sequence[PoseStamped], through: bool) -> Any:
+        result = kind.Result()
+        t0 = time.perf_counter()
+        request = goal_handle.request
+        try:
+            if through and not goals:
+                raise PlanRefused("no goals given", "NO_VIAPOINTS_GIVEN")
+            state, config = self._ready()
+            algorithm = self._planner_of(request.planner_id)
+            start = self._start_of(request)
+            tolerance = config["tolerance"]
+            header = Header(stamp=self.get_clock().now().to_msg(), frame_id=state.frame_id)
+            from_xy, poses = _xy_frame(start), []
+            for goal in goals:
+                planned = plan_between(state, config, from_xy, _xy_frame(goal), tolerance, algorithm,
+                                       log=self.get_logger().info)
+                ends = (planned.start_xy, None if planned.goal_moved else planned.goal_xy)
+                leg = _path_message(state, planned.cells, goal.pose.orientation, header, ends).poses
+                poses.extend(leg if not poses else leg[1:])
+                from_xy = ((leg[-1].pose.position.x, leg[-1].pose.position.y), state.frame_id)
+                if goal_handle.is_cancel_requested:
+                    break
+            result.path = Path(header=header, poses=poses)
+            code = "NONE"
+        except PlanRefused as exc:
+            code = exc.code
+            result.error_msg = str(exc)
+        except Exception as exc:  # noqa: BLE001 - a goal never takes the node down
+            code, result.error_msg = "UNKNOWN", f"{type(exc).__name__}: {exc}"
+        elapsed = time.perf_counter() - t0
+        result.planning_time.sec = int(elapsed)
+        result.planning_time.nanosec = int((elapsed - int(elapsed)) * 1e9)
+        if through:
+            result.last_reached_index = kind.Result.ALL_GOALS if code == "NONE" else -1
+        if goal_handle.is_cancel_requested:
+            result.path = Path()
+            result.error_code, result.error_msg = kind.Result.UNKNOWN, "cancelled"
+            goal_handle.canceled()
+            self.get_logger().info("goal cancelled")
+            return result
+        result.error_code = getattr(kind.Result, code)
+        if code == "NONE":
+            self._publish(result.path)
+            goal_handle.succeed()
+        else:
+            self.get_logger().warning(f"{'compute_path_through_poses' if through else 'compute_path_to_pose'}: "
+                                      f"{result.error_msg} [{code}]")
+            goal_handle.abort()
+        return result
+
+    def _execute_to_pose(self, goal_handle: Any) -> Any:
+        return self._run_goal(goal_handle, ComputePathToPose, [goal_handle.request.goal], through=False)
+
+    def _execute_through_poses(self, goal_handle: Any) -> Any:
+        return self._run_goal(goal_handle, ComputePathThroughPoses, list(goal_handle.request.goals.goals),
+                              through=True)
 
 
 # --------------------------------------------------------------------------------------------
@@ -497,7 +1087,9 @@ def main(ros_args: Sequence[str] = (), threads: int = 3, map_file: str | None = 
     """Run the node until Ctrl-C or SIGTERM; ``ros_args`` are what follows ``--ros-args``.
 
     ``map_file`` (anything :func:`rmbcore.load_map` reads) is planned on until
-    a map arrives on ``map``, for machines without a map_server.
+    a map arrives on ``map``, for machines without a map_server. A signal
+    stops the node within half a second, even during a map's ingestion (the
+    process then exits without waiting for it).
     """
     initial = None
     if map_file is not None:
@@ -519,15 +1111,19 @@ def main(ros_args: Sequence[str] = (), threads: int = 3, map_file: str | None = 
             return 2
         if initial is not None:
             initial.header.stamp = node.get_clock().now().to_msg()
-            node._on_map(initial)
+            node.set_initial_map(initial)
         executor = MultiThreadedExecutor(num_threads=threads)
         executor.add_node(node)
         spinner = threading.Thread(target=executor.spin, name="rmb_planner executor", daemon=True)
         spinner.start()
-        while spinner.is_alive() and not stop.wait(0.5):
+        while spinner.is_alive() and not stop.wait(0.1):
             pass
-        executor.shutdown(timeout_sec=10)
-        spinner.join(10)
+        if not executor.shutdown(timeout_sec=0.3):
+            # A callback still runs (a large map being taken in): leave without waiting for it.
+            sys.stdout.flush()
+            sys.stderr.flush()
+            os._exit(0)
+        spinner.join(1)
         node.destroy_node()
     finally:
         for sig, handler in previous.items():
