@@ -51,17 +51,32 @@ except ImportError as exc:  # the [ros] extra is not installed (or not installab
 
 ROOT = Path(__file__).resolve().parent.parent
 TIMEOUT = 60.0  # seconds for any one wait: generous, for a loaded 2-core machine
-_DOMAINS = iter(random.Random(os.getpid()).sample(range(20, 230), 200))
+_DOMAINS = iter(random.Random(os.getpid()).sample(range(20, 230), 210))
+_HELD: list = []
 
 
 def _domain() -> int:
-    return next(_DOMAINS)
+    """A ROS_DOMAIN_ID no other test process on this machine holds (a lock file each, held until exit)."""
+    import fcntl
+    import tempfile
+
+    for domain in _DOMAINS:
+        fd = os.open(os.path.join(tempfile.gettempdir(), f"rmbcore-ros-test-domain-{domain}.lock"),
+                     os.O_CREAT | os.O_RDWR, 0o666)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            os.close(fd)
+            continue
+        _HELD.append(fd)
+        return domain
+    raise RuntimeError("every ROS_DOMAIN_ID 20..229 is held by another test process")
 
 
 class Graph:
     """One ROS 2 graph: the planner node (or none), a client node, one executor thread."""
 
-    def __init__(self, domain_id: int, planner: bool = True, **parameters) -> None:
+    def __init__(self, domain_id: int, planner: bool = True, wait: bool = True, **parameters) -> None:
         self.domain_id = domain_id
         self.context = rclpy.Context()
         rclpy.init(context=self.context, domain_id=domain_id)
@@ -84,7 +99,8 @@ class Graph:
         self.executor.add_node(self.client_node)
         self._thread = threading.Thread(target=self.executor.spin, daemon=True)
         self._thread.start()
-        assert self.client.wait_for_service(timeout_sec=TIMEOUT), "make_plan did not come up"
+        if wait:
+            assert self.client.wait_for_service(timeout_sec=TIMEOUT), "make_plan did not come up"
 
     def _on_log(self, msg: Log) -> None:
         with self._cv:
@@ -639,3 +655,269 @@ def test_a_burst_of_100_requests_from_10_clients_is_answered_in_full(graph_facto
     assert {(i, k) for i, k, _ in answers} == {(i, k) for i in range(10) for k in range(10)}
     for i, k, poses in answers:  # each the answer to its own request
         assert poses == want[(i + k) % len(goals)], (i, k, poses)
+
+
+# --------------------------------------------------------------------------------------------
+# Lifecycle, nav2's costmap, NavFn's semantics, bounds, QoS, parameter batches
+# --------------------------------------------------------------------------------------------
+
+
+def _change_state(g: Graph, transition: str, node: str = "rmb_planner") -> bool:
+    """Through the node's lifecycle services, as nav2's lifecycle manager does."""
+    from lifecycle_msgs.msg import Transition
+    from lifecycle_msgs.srv import ChangeState
+
+    client = g.client_node.create_client(ChangeState, f"/{node}/change_state")
+    assert client.wait_for_service(timeout_sec=TIMEOUT)
+    req = ChangeState.Request()
+    req.transition.id = getattr(Transition, f"TRANSITION_{transition.upper()}")
+    ok = g.call(client, req).success
+    g.client_node.destroy_client(client)
+    return ok
+
+
+def _lifecycle_state(g: Graph, node: str = "rmb_planner") -> str:
+    from lifecycle_msgs.srv import GetState
+
+    client = g.client_node.create_client(GetState, f"/{node}/get_state")
+    assert client.wait_for_service(timeout_sec=TIMEOUT)
+    label = g.call(client, GetState.Request()).current_state.label
+    g.client_node.destroy_client(client)
+    return label
+
+
+def test_lifecycle_serves_only_while_active(graph_factory) -> None:
+    occ = np.zeros((20, 40), bool)
+    gridmap = rmbcore.GridMap(occ, resolution=0.25)
+    start, goal = (0.125, 0.125), (9.875, 0.125)
+    g = graph_factory(wait=False, autostart=False, algorithm="astar")
+    assert _lifecycle_state(g) == "unconfigured"
+    assert not g.client.service_is_ready()  # no make_plan before configure
+    assert _change_state(g, "configure")
+    assert _lifecycle_state(g) == "inactive"
+    assert g.client.wait_for_service(timeout_sec=TIMEOUT)
+    g.publish_map(gridmap)  # subscribed on configure
+    assert len(g.request(start, goal).poses) == 0
+    g.wait_log(r"rmb_planner is not active \(lifecycle state inactive\): request refused", level=Log.WARN)
+    assert _change_state(g, "activate")
+    assert _lifecycle_state(g) == "active"
+    path = g.request(start, goal)
+    assert math.isclose(length_m(path) / 0.25, 39.0, rel_tol=1e-9)
+    assert g.wait_plan_topic(1).poses  # the lifecycle publisher publishes while active
+    assert _change_state(g, "deactivate")
+    assert len(g.request(start, goal).poses) == 0
+    g.wait_log(r"not active \(lifecycle state inactive\)")
+    assert _change_state(g, "cleanup")
+    assert _lifecycle_state(g) == "unconfigured"
+    assert g.planner._state is None  # the map is freed
+    assert _change_state(g, "configure") and _change_state(g, "activate")
+    assert len(g.request(start, goal).poses) == 0
+    g.wait_log(r"no valid map: no map received yet on /map")
+    g.publish_map(gridmap)
+    assert len(g.request(start, goal).poses) == 40
+
+
+def test_private_names_and_legacy_names_off(graph_factory) -> None:
+    gridmap = rmbcore.GridMap(np.zeros((10, 10), bool), resolution=1.0)
+    g = graph_factory(wait=False, legacy_names=False)
+    private = g.client_node.create_client(GetPlan, "/rmb_planner/make_plan")
+    assert private.wait_for_service(timeout_sec=TIMEOUT)
+    g.publish_map(gridmap)
+    req = GetPlan.Request()
+    req.start, req.goal = _pose((0.5, 0.5)), _pose((9.5, 0.5))
+    assert len(g.call(private, req).plan.poses) > 0
+    names = dict(g.client_node.get_service_names_and_types_by_node("rmb_planner", "/"))
+    assert "/rmb_planner/make_plan" in names and "/make_plan" not in names
+
+
+def _nav2_costmap_values(codes: np.ndarray) -> np.ndarray:
+    """nav2's Costmap2DPublisher translation, written out independently: code -> OccupancyGrid value."""
+    table = np.zeros(256, np.int16)
+    for c in range(1, 253):
+        table[c] = 1 + (97 * (c - 1)) // 251
+    table[253], table[254], table[255] = 99, 100, -1
+    return table[codes].astype(np.int8)
+
+
+def test_costmap_value_translation_round_trips() -> None:
+    values = np.arange(-1, 101).astype(np.int8)
+    codes = ros.costs_from_costmap_values(values)
+    np.testing.assert_array_equal(_nav2_costmap_values(codes), values)  # publishing them back gives the same
+    # each value reads back as the lowest code nav2 publishes as that value
+    forward = _nav2_costmap_values(np.arange(256, dtype=np.uint8))
+    for v in range(1, 99):
+        assert codes[v + 1] == np.flatnonzero(forward == v).min()
+
+
+def test_costmap_topic_plans_on_nav2s_costmap_as_rmbcore_plan(graph_factory) -> None:
+    occ = np.zeros((40, 80), bool)
+    occ[0, :] = occ[-1, :] = True
+    occ[:26, 40] = True
+    gridmap = rmbcore.GridMap(occ, resolution=0.05, origin=(-1.0, 2.0, 0.0))
+    codes = np.array(rmbcore.costmap(gridmap, inscribed_radius=0.1, inflation_radius=0.5,
+                                     cost_scaling_factor=5.0).values)
+    codes[30:33, 10:13] = 255  # an unknown patch
+    values = _nav2_costmap_values(codes)
+    msg = ros.occupancy_grid_message(gridmap)
+    import array as _array
+
+    data = _array.array("b")
+    data.frombytes(np.ascontiguousarray(values[::-1]).tobytes())  # bottom row first, as on the wire
+    msg.data = data
+    g = graph_factory(costmap_topic="global_costmap/costmap", algorithm="astar", cost_travel_multiplier=3.0)
+    pub = g.client_node.create_publisher(OccupancyGrid, "global_costmap/costmap", ros.MAP_QOS)
+    count = g.planner.maps_received
+    pub.publish(msg)
+    assert g.planner.wait_for_map(count + 1, TIMEOUT)
+    g.wait_log(r"costmap 80 x 40 cells")
+    start, goal = (-0.5, 3.0), (2.5, 3.0)
+    path = g.request(start, goal)
+    s, t = rmbcore.world_to_cell(gridmap, start), rmbcore.world_to_cell(gridmap, goal)
+    read_back = np.array([[0]], np.uint8)
+    read_back = ros.costs_from_costmap_values(values)
+    grid, costs = rmbcore.traversal_costs(read_back, cost_travel_multiplier=3.0, unknown=252)  # allow_unknown
+    want = rmbcore.plan(grid, s, t, algorithm="astar", costs=costs)
+    assert want.found
+    cells = check_path(path, gridmap, grid)
+    np.testing.assert_array_equal(cells, want.path)
+    # The same plan as over the original codes wherever they publish as their own value.
+    assert (np.abs(read_back.astype(int) - codes.astype(int)) <= 3).all()
+    # allow_unknown:=false blocks the unknown patch: a goal there is refused.
+    assert g.set_parameters(allow_unknown=False)[0].successful
+    assert len(g.request(start, tuple(rmbcore.cell_to_world(gridmap, (31, 11)))).poses) == 0
+    g.wait_log(r"goal .* is unknown")
+
+
+def test_tolerance_reaches_the_nearest_reachable_cell(graph_factory) -> None:
+    from scipy import ndimage
+
+    occ = np.zeros((40, 40), bool)
+    occ[10, 10:21] = occ[20, 10:21] = True
+    occ[10:21, 10] = occ[10:21, 20] = True  # a closed box; (15, 15) is free inside it
+    gridmap = rmbcore.GridMap(occ, resolution=0.1)
+    g = graph_factory(algorithm="astar")
+    g.publish_map(gridmap)
+    start = (0.25, 0.25)
+    goal = tuple(rmbcore.cell_to_world(gridmap, (15, 15)) + (0.02, -0.01))
+    assert len(g.request(start, goal).poses) == 0  # no tolerance: no path
+    g.wait_log(r"no path from start cell")
+    # Oracle: the free cells connected to the start (scipy's labelling), nearest to the goal point.
+    labels, _ = ndimage.label(~occ)
+    s = rmbcore.world_to_cell(gridmap, start)
+    reachable = np.argwhere(labels == labels[s])
+    d = np.hypot(*(rmbcore.cell_to_world(gridmap, reachable) - goal).T)
+    nearest = tuple(reachable[np.argmin(d)])
+    assert len(g.request(start, goal, tolerance=d.min() - 0.02).poses) == 0
+    g.wait_log(r"no free cell is within tolerance .* that is reachable")
+    path = g.request(start, goal, tolerance=d.min() + 0.02)
+    cells = check_path(path, gridmap, occ)
+    assert tuple(cells[-1]) == nearest
+    g.wait_log(r"not reachable: planning to cell")
+    # The tolerance parameter applies when the request gives none.
+    assert g.set_parameters(tolerance=float(d.min() + 0.02))[0].successful
+    assert tuple(check_path(g.request(start, goal), gridmap, occ)[-1]) == nearest
+
+
+def test_start_in_the_inflated_zone_leaves_it_with_clear_start(graph_factory) -> None:
+    occ = np.zeros((30, 60), bool)
+    occ[:, 30] = True
+    occ[6:24, 30] = False  # a door, open for the robot too
+    gridmap = rmbcore.GridMap(occ, resolution=0.1)
+    g = graph_factory(algorithm="astar", robot_radius=0.3)
+    g.publish_map(gridmap)
+    start, goal = (2.85, 0.45), (5.5, 1.5)  # 0.2 m left of the wall: inflated, not an obstacle
+    assert len(g.request(start, goal).poses) == 0
+    g.wait_log(r"start .* is within robot_radius 0.3 m of an obstacle \[START_OCCUPIED\]")
+    assert g.set_parameters(clear_start=True, path_poses="cells")[0].successful
+    path = g.request(start, goal)
+    cells = rmbcore.world_to_cell(gridmap, _xy(path))
+    inflated = rmbcore.inflate(gridmap, 0.3)
+    s = rmbcore.world_to_cell(gridmap, start)
+    assert tuple(cells[0]) == s and tuple(cells[-1]) == rmbcore.world_to_cell(gridmap, goal)
+    assert not occ[cells[:, 0], cells[:, 1]].any()  # never on an obstacle
+    free_from = int(np.argmax(~inflated[cells[:, 0], cells[:, 1]]))
+    assert free_from > 0 and not inflated[cells[free_from:, 0], cells[free_from:, 1]].any()  # out, then free
+    assert np.abs(np.diff(cells, axis=0)).max() == 1  # one move at a time
+    # The way out is a shortest one: as many moves as the nearest free cell is away (Chebyshev, 8-connected).
+    free = np.argwhere(~inflated)
+    assert free_from == np.abs(free - s).max(axis=1).min()
+    g.wait_log(r"leaving it through")
+    # On an obstacle there is no way out.
+    assert len(g.request((3.05, 2.5), goal).poses) == 0
+    g.wait_log(r"start .* is an obstacle")
+
+
+def test_search_bounds_give_timeout(graph_factory) -> None:
+    gridmap = rmbcore.GridMap(np.zeros((200, 200), bool), resolution=0.1)
+    g = graph_factory(algorithm="astar", max_iterations=50)
+    g.publish_map(gridmap)
+    start, goal = (0.05, 0.05), (19.95, 19.95)
+    assert len(g.request(start, goal).poses) == 0
+    g.wait_log(r"within max_iterations \(expansion_limit\) \[TIMEOUT\]")
+    assert g.set_parameters(max_iterations=0, max_planning_time=1e-9)[0].successful
+    assert len(g.request(start, goal).poses) == 0
+    g.wait_log(r"within max_planning_time \(time_limit\) \[TIMEOUT\]")
+    assert g.set_parameters(max_planning_time=0.0)[0].successful
+    want = rmbcore.plan(gridmap, rmbcore.world_to_cell(gridmap, start), rmbcore.world_to_cell(gridmap, goal),
+                        algorithm="astar")
+    assert len(g.request(start, goal).poses) == len(want.path)  # unbounded again
+    (bad,) = g.set_parameters(max_iterations=-1)
+    assert not bad.successful
+
+
+def test_exact_ends(graph_factory) -> None:
+    gridmap = rmbcore.GridMap(np.zeros((20, 20), bool), resolution=0.1)
+    g = graph_factory(algorithm="astar", exact_ends=True)
+    g.publish_map(gridmap)
+    start, goal = (0.03, 0.07), (1.51, 1.02)
+    xy = _xy(g.request(start, goal, goal_yaw=0.5))
+    np.testing.assert_allclose(xy[0], start)
+    np.testing.assert_allclose(xy[-1], goal)
+    # Between the ends, the cells' centres of the plan.
+    s, t = rmbcore.world_to_cell(gridmap, start), rmbcore.world_to_cell(gridmap, goal)
+    want = rmbcore.plan(gridmap, s, t, algorithm="astar").path
+    np.testing.assert_allclose(xy[1:-1], rmbcore.cell_to_world(gridmap, want[1:-1]))
+
+
+def test_volatile_map_publisher(graph_factory) -> None:
+    from rclpy.qos import DurabilityPolicy as D
+    from rclpy.qos import HistoryPolicy, QoSProfile
+
+    gridmap = rmbcore.GridMap(np.zeros((10, 10), bool), resolution=1.0)
+    g = graph_factory(map_qos="volatile")
+    volatile = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, durability=D.VOLATILE)
+    pub = g.client_node.create_publisher(OccupancyGrid, "map", volatile)
+    msg = ros.occupancy_grid_message(gridmap)
+    deadline = TIMEOUT
+    # A volatile sample reaches only subscribers already matched: publish until one is taken in.
+    import time as _time
+
+    t0 = _time.monotonic()
+    while g.planner.maps_received == 0 and _time.monotonic() - t0 < deadline:
+        pub.publish(msg)
+        g.planner.wait_for_map(1, 0.2)
+    assert g.planner.maps_received >= 1
+    assert len(g.request((0.5, 0.5), (9.5, 9.5)).poses) > 0
+
+
+def test_one_rebuild_per_parameter_batch(graph_factory) -> None:
+    occ = np.zeros((60, 60), bool)
+    occ[30, :50] = True
+    gridmap = rmbcore.GridMap(occ, resolution=0.05)
+    g = graph_factory(algorithm="astar")
+    g.publish_map(gridmap)
+    builds = g.planner.map_builds
+    results = g.set_parameters(costmap=True, robot_radius=0.1, inflation_radius=0.3)
+    assert all(r.successful for r in results)
+    start, goal = (0.3, 0.3), (0.3, 2.7)
+    path = g.request(start, goal)  # waits for the rebuild
+    assert g.planner.map_builds == builds + 1
+    codes = rmbcore.costmap(gridmap, inscribed_radius=0.1, inflation_radius=0.3, cost_scaling_factor=10.0)
+    grid, costs = rmbcore.traversal_costs(codes, cost_travel_multiplier=2.0)
+    s, t = rmbcore.world_to_cell(gridmap, start), rmbcore.world_to_cell(gridmap, goal)
+    np.testing.assert_array_equal(check_path(path, gridmap, grid), rmbcore.plan(grid, s, t, algorithm="astar",
+                                                                                 costs=costs).path)
+    # Search-only parameters rebuild nothing.
+    assert g.set_parameters(heuristic="octile", n=5)[0].successful
+    g.request(start, goal)
+    assert g.planner.map_builds == builds + 1

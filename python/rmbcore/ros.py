@@ -360,7 +360,7 @@ def costs_from_costmap_values(values: Any) -> np.ndarray:
     of the ``int8`` values of a costmap ``OccupancyGrid`` (:data:`COSTMAP_VALUE_TABLE`).
 
     >>> costs_from_costmap_values(np.array([0, 1, 50, 98, 99, 100, -1], np.int8)).tolist()
-    [0, 1, 127, 250, 253, 254, 255]
+    [0, 1, 128, 252, 253, 254, 255]
     """
     return COSTMAP_VALUE_TABLE[np.asarray(values, dtype=np.int8).view(np.uint8)]
 
@@ -722,6 +722,7 @@ class PlannerNode(LifecycleNode):
         self.maps_received = 0
         self.map_builds = 0
         self._pending: set[str] = set()  # changed map/topic parameters not yet applied
+        self._rebuilding = False
         self._robot_pose: PoseWithCovarianceStamped | None = None
         self._entities: list[Any] = []
         self._plan_publishers: list[Any] = []
@@ -881,7 +882,10 @@ class PlannerNode(LifecycleNode):
         with self._prepare_lock:
             with self._maps:
                 pending, self._pending = self._pending, set()
+                self._rebuilding = True
             if not pending:
+                with self._maps:
+                    self._rebuilding = False
                 return
             try:
                 if any(_BY_NAME[n].stage == "topic" for n in pending) and self._configured:
@@ -892,11 +896,12 @@ class PlannerNode(LifecycleNode):
                     self._install(self._state.message, self._config, self._state.is_costmap)
             finally:
                 with self._maps:
+                    self._rebuilding = False
                     self._maps.notify_all()
 
     def _wait_for_parameters(self, timeout: float = 60.0) -> None:
         with self._maps:
-            self._maps.wait_for(lambda: not self._pending, timeout)
+            self._maps.wait_for(lambda: not self._pending and not self._rebuilding, timeout)
 
     # ---- map ---------------------------------------------------------------------------------
 
@@ -945,7 +950,7 @@ class PlannerNode(LifecycleNode):
         if not self._active:
             raise PlanRefused(f"{self.get_name()} is not active (lifecycle state "
                               f"{'inactive' if self._configured else 'unconfigured'}): request refused")
-        if self._pending:
+        if self._pending or self._rebuilding:
             self._wait_for_parameters()
         state, config = self._state, self._config  # this request's map and options, whatever arrives meanwhile
         if state is None:
