@@ -17,6 +17,16 @@ the best times (the machine's load only adds time).
 
     python bench/ros_overhead.py                  # 512 and 4000, 30 round trips each
     python bench/ros_overhead.py --sizes 512 --calls 100
+    python bench/ros_overhead.py --actions --sizes 512 2000 4000   # nav2's costmap and action
+
+``--actions`` measures instead nav2's way in: a node with
+``costmap_topic:=global_costmap/costmap`` gets each map as the costmap
+nav2 publishes (``rmbcore.costmap`` codes translated to nav2's 0..100 values,
+inscribed radius 0.1 m, inflation 0.5 m, scaling 3 per metre), and this process sends
+``compute_path_to_pose`` goals (nav2_msgs from nav2 if importable, else built
+by ``tests/ros_interfaces/build.py`` into ``build/nav2_msgs``); the baseline is
+``Planner.plan`` over the same costs read back. "costmap taken in" is the
+node's log line (value table, flip, ``traversal_costs``, the swap).
 """
 
 from __future__ import annotations
@@ -107,13 +117,129 @@ class Client:
         return (elapsed, plan) if want_message else (elapsed, len(plan.poses))
 
 
+def _nav2_values(codes: np.ndarray) -> np.ndarray:
+    table = np.zeros(256, np.int16)
+    table[1:253] = 1 + (97 * (np.arange(1, 253) - 1)) // 251
+    table[253], table[254], table[255] = 99, 100, -1
+    return table[codes].astype(np.int8)
+
+
+def _actions(args, client: Client) -> None:
+    """Costmap ingestion and the compute_path_to_pose round trip against Planner.plan."""
+    import array
+    import pathlib
+
+    try:
+        from nav2_msgs.action import ComputePathToPose
+        env = dict(os.environ)
+    except ImportError:
+        import importlib.util
+
+        root = pathlib.Path(__file__).resolve().parent.parent
+        spec = importlib.util.spec_from_file_location("nav2_build", root / "tests" / "ros_interfaces" / "build.py")
+        builder = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(builder)
+        out = builder.build(root / "build" / "nav2_msgs")
+        builder.preload(out)
+        sys.path.insert(0, str(out / "python"))
+        from nav2_msgs.action import ComputePathToPose
+        env = {**os.environ, "PYTHONPATH": os.pathsep.join(filter(None, [str(out / "python"),
+                                                                        os.environ.get("PYTHONPATH")])),
+               "LD_LIBRARY_PATH": os.pathsep.join(filter(None, [str(out / "lib"),
+                                                                os.environ.get("LD_LIBRARY_PATH")]))}
+    from rclpy.action import ActionClient
+
+    topic = "global_costmap/costmap"
+    node = subprocess.Popen([sys.executable, "-m", "rmbcore", "ros-planner", "--ros-args", "-p",
+                             f"algorithm:={args.algorithm}", "-p", f"costmap_topic:={topic}"],
+                            env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        action = ActionClient(client.node, ComputePathToPose, "compute_path_to_pose")
+        if not action.wait_for_server(timeout_sec=60):
+            raise RuntimeError("compute_path_to_pose did not come up")
+        pub = client.node.create_publisher(OccupancyGrid, topic, ros.MAP_QOS)
+
+        def send(gridmap, start, goal):
+            g = ComputePathToPose.Goal()
+            g.use_start = True
+            for pose, cell in ((g.start, start), (g.goal, goal)):
+                pose.header.frame_id = "map"
+                pose.pose.position.x, pose.pose.position.y = rmbcore.cell_to_world(gridmap, cell).tolist()
+            done = threading.Event()
+            t0 = time.perf_counter()
+            fut = action.send_goal_async(g)
+            box = {}
+
+            def accepted(f):
+                box["res"] = f.result().get_result_async()
+                box["res"].add_done_callback(lambda _: done.set())
+
+            fut.add_done_callback(accepted)
+            if not done.wait(600):
+                raise RuntimeError("no result")
+            return time.perf_counter() - t0, box["res"].result().result
+
+        print(f"compute_path_to_pose on nav2's costmap, algorithm {args.algorithm}, median of {args.calls} calls "
+              f"up to 1024², {args.calls_large} above")
+        print("| map | poses | Planner.plan ms | action round trip ms | overhead ms | overhead, best ms "
+              "| node's planning_time ms | 2-pose overhead ms | costmap taken in (node) ms |")
+        print("|---|--:|--:|--:|--:|--:|--:|--:|--:|")
+        for size in sorted(args.sizes):
+            gridmap = random_map(size)
+            codes = np.asarray(rmbcore.costmap(gridmap, inscribed_radius=0.1, inflation_radius=0.5,
+                                               cost_scaling_factor=3.0).values)
+            values = _nav2_values(codes)
+            msg = ros.occupancy_grid_message(gridmap)
+            data = array.array("b")
+            data.frombytes(np.ascontiguousarray(values[::-1]).tobytes())
+            msg.data = data
+            pub.publish(msg)
+            ingest = float(client.wait_log(rf"costmap {size} x {size} cells.*taken in in ([\d.]+) ms").group(1))
+            grid, costs = rmbcore.traversal_costs(ros.costs_from_costmap_values(values), unknown=252)
+            planner = rmbcore.Planner(grid, costs)
+            start, goal = (2, 2), (size - 3, size - 3)
+            want = planner.plan(start, goal, algorithm=args.algorithm)
+            assert want.found
+            calls = args.calls if size <= 1024 else args.calls_large
+            base, trip, node_t, short = [], [], [], []
+            for _ in range(calls):
+                t = time.perf_counter()
+                planner.plan(start, goal, algorithm=args.algorithm)
+                base.append(time.perf_counter() - t)
+                dt, result = send(gridmap, start, goal)
+                if result.error_code:
+                    raise RuntimeError(f"error {result.error_code}: {result.error_msg}")
+                assert len(result.path.poses) == len(want.path)
+                trip.append(dt)
+                node_t.append(result.planning_time.sec + result.planning_time.nanosec * 1e-9)
+                t = time.perf_counter()
+                planner.plan(start, (3, 3), algorithm=args.algorithm)
+                s_plan = time.perf_counter() - t
+                short.append(send(gridmap, start, (3, 3))[0] - s_plan)
+            b, r, n, sh = (statistics.median(v) * 1e3 for v in (base, trip, node_t, short))
+            print(f"| {size}² | {len(want.path)} | {b:.2f} | {r:.2f} | {r - b:.2f} "
+                  f"| {(min(trip) - min(base)) * 1e3:.2f} | {n:.2f} | {sh:.2f} | {ingest:.1f} |", flush=True)
+            del planner, grid, costs
+    finally:
+        node.terminate()
+        node.wait(60)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--sizes", type=int, nargs="+", default=[512, 4000])
     parser.add_argument("--calls", type=int, default=30, help="round trips per map up to 1024²")
     parser.add_argument("--calls-large", type=int, default=5, help="round trips per larger map")
     parser.add_argument("--algorithm", default="rmb")
+    parser.add_argument("--actions", action="store_true", help="nav2's costmap topic and compute_path_to_pose")
     args = parser.parse_args()
+    if args.actions:
+        client = Client()
+        try:
+            _actions(args, client)
+        finally:
+            client.close()
+        return
     node = subprocess.Popen([sys.executable, "-m", "rmbcore", "ros-planner", "--ros-args",
                              "-p", f"algorithm:={args.algorithm}"],
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)

@@ -710,10 +710,9 @@ def test_lifecycle_serves_only_while_active(graph_factory) -> None:
     assert _change_state(g, "cleanup")
     assert _lifecycle_state(g) == "unconfigured"
     assert g.planner._state is None  # the map is freed
+    count = g.planner.maps_received
     assert _change_state(g, "configure") and _change_state(g, "activate")
-    assert len(g.request(start, goal).poses) == 0
-    g.wait_log(r"no valid map: no map received yet on /map")
-    g.publish_map(gridmap)
+    assert g.planner.wait_for_map(count + 1, TIMEOUT)  # subscribed again: the transient-local map comes back
     assert len(g.request(start, goal).poses) == 40
 
 
@@ -921,3 +920,293 @@ def test_one_rebuild_per_parameter_batch(graph_factory) -> None:
     assert g.set_parameters(heuristic="octile", n=5)[0].successful
     g.request(start, goal)
     assert g.planner.map_builds == builds + 1
+
+
+# --------------------------------------------------------------------------------------------
+# nav2's actions, on the interface generated from tests/ros_interfaces/nav2_msgs/action/*.action
+# --------------------------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="session")
+def nav2_actions(tmp_path_factory):
+    """nav2_msgs' ComputePathToPose and ComputePathThroughPoses: nav2's own if importable, else built once here."""
+    try:
+        from nav2_msgs.action import ComputePathThroughPoses, ComputePathToPose
+
+        return ComputePathToPose, ComputePathThroughPoses, {}
+    except ImportError:
+        pass
+    import importlib.util
+
+    build_py = ROOT / "tests" / "ros_interfaces" / "build.py"
+    spec = importlib.util.spec_from_file_location("nav2_interface_build", build_py)
+    builder = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(builder)
+    try:
+        out = builder.build(tmp_path_factory.mktemp("nav2_msgs"))
+    except builder.BuildUnavailable as exc:
+        pytest.skip(f"nav2_msgs cannot be built here: {exc}")
+    sys.path.insert(0, str(out / "python"))
+    builder.preload(out)  # the type support dispatch opens its libraries by name
+    os.environ["LD_LIBRARY_PATH"] = os.pathsep.join(filter(None, [str(out / "lib"),
+                                                                  os.environ.get("LD_LIBRARY_PATH")]))  # children
+    from nav2_msgs.action import ComputePathThroughPoses, ComputePathToPose
+
+    child_env = {"PYTHONPATH": os.pathsep.join(filter(None, [str(out / "python"), os.environ.get("PYTHONPATH")])),
+                 "LD_LIBRARY_PATH": os.environ["LD_LIBRARY_PATH"]}
+    return ComputePathToPose, ComputePathThroughPoses, child_env
+
+
+@pytest.fixture
+def action_graph(graph_factory, nav2_actions, monkeypatch):
+    to_pose, through, _ = nav2_actions
+    monkeypatch.setattr(ros, "ComputePathToPose", to_pose)
+    monkeypatch.setattr(ros, "ComputePathThroughPoses", through)
+    from rclpy.action import ActionClient
+
+    def make(**parameters):
+        g = graph_factory(**parameters)
+        g.to_pose = ActionClient(g.client_node, to_pose, "compute_path_to_pose")
+        g.through = ActionClient(g.client_node, through, "compute_path_through_poses")
+        assert g.to_pose.wait_for_server(timeout_sec=TIMEOUT) and g.through.wait_for_server(timeout_sec=TIMEOUT)
+        return g
+
+    return make
+
+
+def _wait(future):
+    done = threading.Event()
+    future.add_done_callback(lambda _: done.set())
+    assert done.wait(TIMEOUT), "no answer within the deadline"
+    return future.result()
+
+
+def _send(client, goal, on_accepted=None):
+    """(accepted, status, result) of one goal."""
+    handle = _wait(client.send_goal_async(goal))
+    if not handle.accepted:
+        return False, None, None
+    if on_accepted is not None:
+        on_accepted(handle)
+    answer = _wait(handle.get_result_async())
+    return True, answer.status, answer.result
+
+
+def _to_pose_goal(kind, start, goal, frame="map", planner_id="", use_start=True, yaw=0.0):
+    g = kind.Goal()
+    g.start, g.goal = _pose(start, frame), _pose(goal, frame, yaw)
+    g.planner_id, g.use_start = planner_id, use_start
+    return g
+
+
+def test_compute_path_to_pose_with_nav2s_error_codes(action_graph, nav2_actions) -> None:
+    from action_msgs.msg import GoalStatus
+
+    to_pose, _, _ = nav2_actions
+    R = to_pose.Result
+    occ = np.zeros((30, 30), bool)
+    occ[10, 10] = True
+    occ[20:25, 20] = occ[20:25, 24] = True
+    occ[20, 20:25] = occ[24, 20:25] = True  # a closed box around (21..23, 21..23)
+    occ[5, 0:25] = True
+    gridmap = rmbcore.GridMap(occ, resolution=0.5)
+    g = action_graph(algorithm="astar")
+    ok_start, ok_goal = (1.3, 1.2), (13.6, 13.7)
+    accepted, status, result = _send(g.to_pose, _to_pose_goal(to_pose, ok_start, ok_goal))
+    assert accepted and status == GoalStatus.STATUS_ABORTED
+    assert result.error_code == R.UNKNOWN and "no valid map" in result.error_msg
+    g.publish_map(gridmap)
+
+    accepted, status, result = _send(g.to_pose, _to_pose_goal(to_pose, ok_start, ok_goal, yaw=0.7))
+    assert status == GoalStatus.STATUS_SUCCEEDED and result.error_code == R.NONE and result.error_msg == ""
+    xy = _xy(result.path)
+    np.testing.assert_allclose(xy[0], ok_start)  # the exact poses at the ends
+    np.testing.assert_allclose(xy[-1], ok_goal)
+    assert math.isclose(_yaw(result.path.poses[-1].pose.orientation), 0.7, abs_tol=1e-9)
+    s, t = rmbcore.world_to_cell(gridmap, ok_start), rmbcore.world_to_cell(gridmap, ok_goal)
+    want = rmbcore.plan(gridmap, s, t, algorithm="astar")
+    np.testing.assert_allclose(xy[1:-1], rmbcore.cell_to_world(gridmap, want.path[1:-1]))
+    assert result.planning_time.sec > 0 or result.planning_time.nanosec > 0
+    assert result.path.header.frame_id == "map"
+
+    # planner_id: an rmbcore algorithm plans with it; anything else is INVALID_PLANNER.
+    _, _, rmb = _send(g.to_pose, _to_pose_goal(to_pose, ok_start, ok_goal, planner_id="rmb"))
+    assert rmb.error_code == R.NONE
+    want_rmb = rmbcore.plan(gridmap, s, t, algorithm="rmb")
+    np.testing.assert_allclose(_xy(rmb.path)[1:-1], rmbcore.cell_to_world(gridmap, want_rmb.path[1:-1]))
+
+    box = tuple(rmbcore.cell_to_world(gridmap, (22, 22)))
+    wall = tuple(rmbcore.cell_to_world(gridmap, (10, 10)))
+    cases = [
+        (dict(planner_id="SmacPlanner2D"), R.INVALID_PLANNER, r"planner_id 'SmacPlanner2D'"),
+        (dict(frame="odom"), R.TF_ERROR, r"frame 'odom'"),
+        (dict(start=(-0.1, 3.0)), R.START_OUTSIDE_MAP, r"outside the map"),
+        (dict(goal=(3.0, 15.5)), R.GOAL_OUTSIDE_MAP, r"outside the map"),
+        (dict(start=wall), R.START_OCCUPIED, r"is an obstacle"),
+        (dict(goal=wall), R.GOAL_OCCUPIED, r"is an obstacle"),
+        (dict(goal=box), R.NO_VALID_PATH, r"no path from start cell"),
+        (dict(use_start=False), R.TF_ERROR, r"no robot pose has arrived on /amcl_pose"),
+    ]
+    for overrides, code, reason in cases:
+        args = dict(start=ok_start, goal=ok_goal, frame="map", planner_id="", use_start=True)
+        args.update(overrides)
+        accepted, status, result = _send(g.to_pose, _to_pose_goal(to_pose, **args))
+        assert accepted and status == GoalStatus.STATUS_ABORTED, overrides
+        assert result.error_code == code and re.search(reason, result.error_msg), (overrides, result)
+        assert len(result.path.poses) == 0
+    # use_start=false: the robot's pose from amcl_pose.
+    pose_pub = g.client_node.create_publisher(ros.PoseWithCovarianceStamped, "amcl_pose", 1)
+    robot = ros.PoseWithCovarianceStamped()
+    robot.header.frame_id = "map"
+    robot.pose.pose.position.x, robot.pose.pose.position.y = ok_start
+    while g.planner._robot_pose is None:  # each publish is one more chance to be matched; no sleep
+        pose_pub.publish(robot)
+        g.planner.wait_for_map(10**9, 0.1)
+    _, status, result = _send(g.to_pose, _to_pose_goal(to_pose, (0.0, 0.0), ok_goal, use_start=False))
+    assert result.error_code == R.NONE
+    np.testing.assert_allclose(_xy(result.path)[0], ok_start)
+    # A bounded search: TIMEOUT.
+    assert g.set_parameters(max_iterations=3)[0].successful
+    _, status, result = _send(g.to_pose, _to_pose_goal(to_pose, ok_start, ok_goal))
+    assert status == GoalStatus.STATUS_ABORTED and result.error_code == R.TIMEOUT
+    assert "max_iterations" in result.error_msg
+    # Inactive: goals are rejected.
+    assert _change_state(g, "deactivate")
+    accepted, _, _ = _send(g.to_pose, _to_pose_goal(to_pose, ok_start, ok_goal))
+    assert not accepted
+    g.wait_log(r"goal rejected: rmb_planner is not active")
+
+
+def test_compute_path_through_poses(action_graph, nav2_actions) -> None:
+    from action_msgs.msg import GoalStatus
+
+    _, through, _ = nav2_actions
+    R = through.Result
+    occ = np.zeros((40, 40), bool)
+    occ[20, :30] = True
+    gridmap = rmbcore.GridMap(occ, resolution=0.25)
+    g = action_graph(algorithm="astar")
+    g.publish_map(gridmap)
+    start, via, goal = (0.4, 0.3), (9.6, 3.1), (0.6, 9.7)
+    req = through.Goal()
+    req.start, req.use_start = _pose(start), True
+    req.goals.goals = [_pose(via), _pose(goal, yaw=1.2)]
+    _, status, result = _send(g.through, req)
+    assert status == GoalStatus.STATUS_SUCCEEDED and result.error_code == R.NONE
+    xy = _xy(result.path)
+    np.testing.assert_allclose(xy[0], start)
+    np.testing.assert_allclose(xy[-1], goal)
+    k = int(np.flatnonzero(np.all(np.isclose(xy, via), axis=1))[0])  # through the via point exactly
+    cells = [rmbcore.world_to_cell(gridmap, p) for p in (start, via, goal)]
+    first = rmbcore.plan(gridmap, cells[0], cells[1], algorithm="astar").path
+    second = rmbcore.plan(gridmap, cells[1], cells[2], algorithm="astar").path
+    np.testing.assert_allclose(xy[1:k], rmbcore.cell_to_world(gridmap, first[1:-1]))
+    np.testing.assert_allclose(xy[k + 1:-1], rmbcore.cell_to_world(gridmap, second[1:-1]))
+    assert result.last_reached_index == R.ALL_GOALS
+    req.goals.goals = []
+    _, status, result = _send(g.through, req)
+    assert status == GoalStatus.STATUS_ABORTED and result.error_code == R.NO_VIAPOINTS_GIVEN
+    req.goals.goals = [_pose(via), _pose((-5.0, 1.0))]
+    _, status, result = _send(g.through, req)
+    assert result.error_code == R.GOAL_OUTSIDE_MAP
+
+
+def test_action_cancelled_while_planning(action_graph, nav2_actions, monkeypatch) -> None:
+    from action_msgs.msg import GoalStatus
+
+    to_pose, _, _ = nav2_actions
+    started, release = threading.Event(), threading.Event()
+    real_planner = ros.PreparedMap.planner
+
+    class HeldPlanner:
+        def __init__(self, planner) -> None:
+            self.planner = planner
+
+        def plan(self, *args, **kwargs):
+            started.set()
+            assert release.wait(TIMEOUT)
+            return self.planner.plan(*args, **kwargs)
+
+    monkeypatch.setattr(ros.PreparedMap, "planner", lambda self: HeldPlanner(real_planner(self)))
+    g = action_graph(algorithm="astar")
+    g.publish_map(rmbcore.GridMap(np.zeros((20, 20), bool), resolution=0.5))
+    cancel = {}
+
+    def cancel_once_planning(handle):
+        assert started.wait(TIMEOUT)
+        cancel["answer"] = _wait(handle.cancel_goal_async())
+        release.set()
+
+    accepted, status, result = _send(g.to_pose, _to_pose_goal(to_pose, (0.25, 0.25), (9.75, 9.75)),
+                                     on_accepted=cancel_once_planning)
+    assert accepted and len(cancel["answer"].goals_canceling) == 1
+    assert status == GoalStatus.STATUS_CANCELED and result.error_msg == "cancelled"
+    assert len(result.path.poses) == 0
+
+
+def test_the_params_file_example_starts_the_node_as_planner_server() -> None:
+    import yaml
+
+    path = ROOT / "docs" / "ros" / "rmb_planner.yaml"
+    params = yaml.safe_load(path.read_text())["planner_server"]["ros__parameters"]
+    assert set(params) <= {p.name for p in ros.PARAMETERS}, set(params) - {p.name for p in ros.PARAMETERS}
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=_domain(),
+               args=["rmbcore", "--ros-args", "-r", "__node:=planner_server", "--params-file", str(path)])
+    try:
+        node = ros.PlannerNode(context=context)
+        try:
+            assert node.get_name() == "planner_server"
+            for name, value in params.items():
+                assert node.get_parameter(name).value == value, name
+            assert not node.active  # autostart: false, waiting for the lifecycle manager
+            node.trigger_configure()
+            node.trigger_activate()
+            assert node.active
+            assert node.resolve_topic_name("~/plan") == "/planner_server/plan"
+        finally:
+            node.destroy_node()
+    finally:
+        context.try_shutdown()
+
+
+def test_ros_planner_command_serves_the_action_to_another_process(floor, nav2_actions, tmp_path: Path) -> None:
+    """`rmbcore ros-planner --map` as its own process, asked by compute_path_to_pose from this one."""
+    from action_msgs.msg import GoalStatus
+    from rclpy.action import ActionClient
+
+    to_pose, _, child_env = nav2_actions
+    domain = _domain()
+    env = {**os.environ, **child_env, "ROS_DOMAIN_ID": str(domain), "PYTHONUNBUFFERED": "1"}
+    yaml_path = maps.example_ros_map(tmp_path / "floor")
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "rmbcore", "ros-planner", "--map", str(yaml_path),
+         "--ros-args", "-p", "robot_radius:=0.15", "-p", "algorithm:=astar", "-p", "clear_start:=true"],
+        env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+    )
+    try:
+        client = Graph(domain, planner=False)
+        try:
+            client.wait_log(r"map 90 x 60 cells")
+            action = ActionClient(client.client_node, to_pose, "compute_path_to_pose")
+            assert action.wait_for_server(timeout_sec=TIMEOUT)
+            start, goal = (-0.6, 2.0), (3.0, 1.0)
+            accepted, status, result = _send(action, _to_pose_goal(to_pose, start, goal))
+            assert accepted and status == GoalStatus.STATUS_SUCCEEDED, result
+            xy = _xy(result.path)
+            np.testing.assert_allclose(xy[[0, -1]], [start, goal])
+            s, t = rmbcore.world_to_cell(floor, start), rmbcore.world_to_cell(floor, goal)
+            want = rmbcore.plan(floor, s, t, robot_radius=0.15, algorithm="astar")
+            np.testing.assert_allclose(xy[1:-1], rmbcore.cell_to_world(floor, want.path[1:-1]))
+            action.destroy()
+        finally:
+            client.close()
+    finally:
+        proc.terminate()
+        try:
+            out, _ = proc.communicate(timeout=TIMEOUT)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            out, _ = proc.communicate()
+            pytest.fail(f"rmbcore ros-planner did not stop on SIGTERM within {TIMEOUT} s:\n{out}")
+    assert proc.returncode == 0, out

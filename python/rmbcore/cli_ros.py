@@ -29,10 +29,15 @@ def _ros_planner(args: argparse.Namespace) -> int:
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "ros-planner",
-        help="run the ROS 2 global planner node rmb_planner (map in, make_plan service, plan out)",
-        description="Run the ROS 2 node rmb_planner: subscribes to map (nav_msgs/OccupancyGrid), serves "
-        "make_plan (nav_msgs/srv/GetPlan) and publishes plan (nav_msgs/Path). Parameters: algorithm, n, "
-        "alpha, diagonal, heuristic, robot_radius (m), unknown (blocked/free), smooth, path_poses.",
+        help="run the ROS 2 global planner node rmb_planner (map in, make_plan service and nav2's actions, plan out)",
+        description="Run the ROS 2 lifecycle node rmb_planner (configured and activated at start unless "
+        "-p autostart:=false): subscribes to map (nav_msgs/OccupancyGrid) or nav2's costmap (costmap_topic), "
+        "serves make_plan and ~/make_plan (nav_msgs/srv/GetPlan), nav2's compute_path_to_pose and "
+        "compute_path_through_poses when nav2_msgs is importable, and publishes plan and ~/plan (nav_msgs/Path). "
+        "Parameters: algorithm, n, alpha, diagonal, heuristic, max_iterations, max_planning_time, robot_radius (m), "
+        "unknown (blocked/free), occupied_thresh, smooth, path_poses, exact_ends, tolerance (m), clear_start, "
+        "costmap, inflation_radius, cost_scaling_factor, cost_travel_multiplier, costmap_topic, allow_unknown, "
+        "map_qos, pose_topic, legacy_names, autostart (see rmbcore.ros).",
     )
     p.add_argument("--map", metavar="FILE", help="plan on this map file (ROS YAML, image, MovingAI, .npy) until "
                    "one arrives on the map topic: for machines without a map_server")

@@ -736,6 +736,8 @@ class PlannerNode(LifecycleNode):
         # Applies the map parameters of one set_parameters call after it: the parameter services
         # run in the default (mutually exclusive) group, and so does this.
         self._rebuild_guard = self.create_guard_condition(self._rebuild, callback_group=self.default_callback_group)
+        # The initial map (--map) is taken in by the executor too, so a signal is never kept waiting by it.
+        self._initial_guard = self.create_guard_condition(self._take_initial, callback_group=self._map_group)
         if self._config["autostart"]:
             reason = check_config(self._config)
             if reason:
@@ -788,7 +790,7 @@ class PlannerNode(LifecycleNode):
                     result_service_qos_profile=SERVICE_QOS, cancel_service_qos_profile=SERVICE_QOS))
         self._configured = True
         if self._initial_map is not None and self._state is None:
-            self._on_map(self._initial_map)
+            self._initial_guard.trigger()
         actions = "compute_path_to_pose, compute_path_through_poses" if self._action_servers else (
             "no actions (nav2_msgs is not importable)")
         source = config["costmap_topic"] or "map"
@@ -912,10 +914,14 @@ class PlannerNode(LifecycleNode):
         self._take_in(msg, is_costmap=True)
 
     def set_initial_map(self, msg: OccupancyGrid) -> None:
-        """Plan on ``msg`` until a map arrives (taken in now when configured, else on configure)."""
+        """Plan on ``msg`` until a map arrives (taken in by the executor once configured)."""
         self._initial_map = msg
         if self._configured:
-            self._on_map(msg)
+            self._initial_guard.trigger()
+
+    def _take_initial(self) -> None:
+        if self._initial_map is not None and self._state is None and self._configured:
+            self._on_map(self._initial_map)
 
     def _take_in(self, msg: OccupancyGrid, is_costmap: bool) -> None:
         t0 = time.perf_counter()

@@ -11,8 +11,9 @@ and introspection type supports, the type support dispatch and the Python
 module, and compiles them with the system's C and C++ compilers into
 ``OUT_DIR/lib`` (the shared libraries) and ``OUT_DIR/python/nav2_msgs`` (the
 package). A process uses it with ``OUT_DIR/python`` on ``sys.path`` and
-``OUT_DIR/lib`` on ``LD_LIBRARY_PATH`` (the dispatch looks the type support
-libraries up there when a type is first used).
+``OUT_DIR/lib`` on ``LD_LIBRARY_PATH`` (the dispatch opens the type support
+libraries by name when a type is first used), or, in a process already
+running, with them loaded first (:func:`preload`).
 
 :func:`build` raises :class:`BuildUnavailable` naming what is missing (a
 compiler, a generator, a header) so that tests can skip with the reason.
@@ -122,7 +123,7 @@ def build(out: pathlib.Path | str) -> pathlib.Path:
     def shared(name: str, sources: list[pathlib.Path], libs: list[str], cxx: bool = False) -> list[str]:
         compiler = ["c++", "-std=c++17"] if cxx else ["cc", "-std=c11"]
         return [*compiler, "-shared", "-fPIC", "-O1", "-w", *includes, *map(str, sources), "-o", str(lib / name),
-                *rpath, *libs]
+                f"-Wl,-soname,{pathlib.Path(name).name}", *rpath, *libs]
 
     c_dir = gen / "c" / "action"
     py_dir = gen / "py"
@@ -159,6 +160,17 @@ def build(out: pathlib.Path | str) -> pathlib.Path:
     shutil.move(str(package / "action" / "__init__.py"), str(done.with_suffix(".tmp")))
     done.with_suffix(".tmp").rename(done)  # last: a build cut short is redone
     return out
+
+
+def preload(out: pathlib.Path | str) -> None:
+    """Load the built libraries into this process, so the dispatch's open by name finds them
+    (``LD_LIBRARY_PATH`` is read once, when a process starts)."""
+    import ctypes
+
+    lib = pathlib.Path(out) / "lib"
+    for kind in ("rosidl_generator_c", "rosidl_typesupport_c", "rosidl_typesupport_fastrtps_c",
+                 "rosidl_typesupport_introspection_c", "rosidl_generator_py"):
+        ctypes.CDLL(str(lib / f"lib{PACKAGE}__{kind}.so"), mode=ctypes.RTLD_GLOBAL)
 
 
 if __name__ == "__main__":
