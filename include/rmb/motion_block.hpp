@@ -163,7 +163,8 @@ struct NeighbourSuccessors {
         return false;
     }
 
-    bool exhausted(Workspace&, Result&) const { return false; }
+    template <class Refill>
+    bool exhausted(Refill&, Result&) const { return false; }
     void finish(std::vector<Cell>&) const {}
     Status unreached(Workspace&) const { return Status::no_path; }  // every move was tried
 };
@@ -209,14 +210,10 @@ struct MotionBlockSuccessors {
         return true;
     }
 
-    // Does a side neighbour open at (r, c), reached by the cardinal step (dr, dc)?
-    bool side_opens(int r, int c, int dr, int dc) const {
-        const int sr = dc != 0 ? 1 : 0, sc = dr != 0 ? 1 : 0;  // perpendicular unit steps
-        return (grid.free(r + sr, c + sc) && !grid.free(r - dr + sr, c - dc + sc)) ||
-               (grid.free(r - sr, c - sc) && !grid.free(r - dr - sr, c - dc - sc));
+    // The grid's cell test, for side_opens (grid.hpp).
+    auto grid_free() const {
+        return [this](int r, int c) { return grid.free(r, c); };
     }
-
-    static int sign(int v) { return (v > 0) - (v < 0); }
 
     template <class Relax>
     bool expand(const Expansion& node, Relax& relax, Result& result) {
@@ -236,7 +233,7 @@ struct MotionBlockSuccessors {
                 if (cardinal)
                     for (const int side : {+1, -1}) {
                         const int sr = side * (dc != 0), sc = side * (dr != 0);
-                        if (grid.free(x.row + sr, x.col + sc) && !grid.free(x.row - dr + sr, x.col - dc + sc))
+                        if (side_opens(grid_free(), x.row, x.col, dr, dc, sr, sc))
                             sweep(node, sr, sc, lattice, relax, result);
                     }
             } else if (cardinal) {  // stopped by a wall across the ray: follow it both ways
@@ -291,7 +288,7 @@ struct MotionBlockSuccessors {
                     relax(grid.index(r, c), Cell{r, c}, g_of(node, {r, c}, run), is_goal ? lattice : tag) && is_goal)
                     goal_elbow = SearchState::no_parent;
                 if (is_goal) return;
-            } else if (local && cardinal && side_opens(r, c, dr, dc)) {
+            } else if (local && cardinal && a_side_opens(grid_free(), r, c, dr, dc)) {
                 open_at(node, r, c, run, relax);
             } else {
                 last_taken = false;
@@ -326,7 +323,8 @@ struct MotionBlockSuccessors {
             if (relax(goal_index, goal, g_of(node, goal, run))) goal_elbow = grid.index(straight_first);
     }
 
-    bool exhausted(Workspace& ws, Result& result) {
+    template <class Refill>
+    bool exhausted(Refill& refill, Result& result) {
         if (openings && n > 1 && !openings_on && !dense) {  // n = 1 has no openings
             // Phase 2 of the openings rule: the lattice alone ran dry. The
             // sweeps of every node it expanded are walked again (in expansion
@@ -338,30 +336,24 @@ struct MotionBlockSuccessors {
             bool refilled = false;
             std::int32_t parent = SearchState::no_parent;
             const auto gather = [&](std::int32_t qi, Cell q, double g, unsigned tag = lattice) {
-                if (!ws.state.improves(qi, g)) return false;
-                ws.state.set(qi, g, parent, tag);
-                ws.open.push(g + h(q), g, qi);
-                ++result.generated;
+                if (!refill.push(qi, q, g, parent, tag)) return false;
                 refilled = true;
                 return true;
             };
-            for (const std::int32_t i : ws.expanded_nodes) {
+            for (const std::int32_t i : refill.expanded_nodes()) {
                 parent = i;
-                sweep_all(Expansion{i, grid.cell(i), ws.state.g(i), 0.0, lattice, ws.state.parent(i)}, gather, result);
+                sweep_all(Expansion{i, grid.cell(i), refill.g(i), 0.0, lattice, refill.parent(i)}, gather, result);
             }
             gathering = false;
             if (refilled) return true;
         }
         // With n = 1 every swept cell is already a successor: nothing to fall back to.
-        if (!complete || n == 1 || dense || ws.expanded_nodes.empty()) return false;
+        if (!complete || n == 1 || dense || refill.expanded_nodes().empty()) return false;
+        // The completeness fallback: every expanded node is reopened and, from
+        // now on, every swept cell is a successor.
         dense = true;
         ++result.fallbacks;
-        for (const std::int32_t i : ws.expanded_nodes) {
-            ws.state.reopen(i);
-            const double g = ws.state.g(i);
-            ws.open.push(g + h(grid.cell(i)), g, i);
-            ++result.generated;
-        }
+        for (const std::int32_t i : refill.expanded_nodes()) refill.reopen(i, grid.cell(i));
         return true;
     }
 
