@@ -441,6 +441,9 @@ def test_parameters_are_declared_applied_and_checked(graph_factory) -> None:
     for name, (value, reason) in refused.items():
         (result,) = g.set_parameters(**{name: value})
         assert not result.successful and re.search(reason, result.reason), (name, result.reason)
+    # An undeclared name is refused naming it.
+    (result,) = g.set_parameters(tolerence=0.5)
+    assert not result.successful and "tolerence" in result.reason, result.reason
     # A wrong type is refused by rclpy from the descriptor.
     (result,) = g.set_parameters(n="three")
     assert not result.successful
@@ -1210,3 +1213,25 @@ def test_ros_planner_command_serves_the_action_to_another_process(floor, nav2_ac
             out, _ = proc.communicate()
             pytest.fail(f"rmbcore ros-planner did not stop on SIGTERM within {TIMEOUT} s:\n{out}")
     assert proc.returncode == 0, out
+
+
+def test_occupied_thresh_reads_the_map_as_nav2s_static_layer(graph_factory) -> None:
+    import array as _array
+
+    gridmap = rmbcore.GridMap(np.zeros((10, 30), bool), resolution=0.5)
+    msg = ros.occupancy_grid_message(gridmap)
+    values = np.zeros((10, 30), np.int8)
+    values[:, 15] = 70  # a wall of 70s: blocked at map_server's 0.65, free where only 100 is lethal
+    data = _array.array("b")
+    data.frombytes(values.tobytes())
+    msg.data = data
+    g = graph_factory(algorithm="astar")
+    count = g.planner.maps_received
+    g.map_publisher.publish(msg)
+    assert g.planner.wait_for_map(count + 1, TIMEOUT)
+    start, goal = (0.25, 2.25), (14.75, 2.25)
+    assert len(g.request(start, goal).poses) == 0
+    g.wait_log(r"no path from start cell")
+    assert g.set_parameters(occupied_thresh=1.0)[0].successful
+    path = g.request(start, goal)
+    assert math.isclose(length_m(path) / 0.5, 29.0, rel_tol=1e-9)  # straight through

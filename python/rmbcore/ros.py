@@ -113,7 +113,7 @@ from nav_msgs.msg import OccupancyGrid, Path
 from nav_msgs.srv import GetPlan
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
-from rclpy.exceptions import NameValidationException, ParameterException
+from rclpy.exceptions import NameValidationException, ParameterException, ParameterNotDeclaredException
 from rclpy.executors import MultiThreadedExecutor
 from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -858,6 +858,13 @@ class PlannerNode(LifecycleNode):
 
     # ---- parameters --------------------------------------------------------------------------
 
+    def set_parameters_atomically(self, parameter_list: Sequence[Any]) -> SetParametersResult:
+        """rclpy's, refusing an undeclared name with the name (rclpy's own message lists none)."""
+        unknown = [p.name for p in parameter_list if not self.has_parameter(p.name)]
+        if unknown:
+            raise ParameterNotDeclaredException(unknown)
+        return super().set_parameters_atomically(parameter_list)
+
     def _check_parameters(self, params: Sequence[Any]) -> SetParametersResult:
         proposed = dict(self._config)
         proposed.update({p.name: p.value for p in params if p.name in _BY_NAME})
@@ -922,6 +929,11 @@ class PlannerNode(LifecycleNode):
     def _take_initial(self) -> None:
         if self._initial_map is not None and self._state is None and self._configured:
             self._on_map(self._initial_map)
+
+    @property
+    def busy(self) -> bool:
+        """Is a map being taken in (or the grid rebuilt) now?"""
+        return self._prepare_lock.locked()
 
     def _take_in(self, msg: OccupancyGrid, is_costmap: bool) -> None:
         t0 = time.perf_counter()
@@ -1129,8 +1141,12 @@ def main(ros_args: Sequence[str] = (), threads: int = 3, map_file: str | None = 
         spinner.start()
         while spinner.is_alive() and not stop.wait(0.1):
             pass
-        if not executor.shutdown(timeout_sec=0.3):
-            # A callback still runs (a large map being taken in): leave without waiting for it.
+        executor.shutdown(timeout_sec=0.3, wait_for_threads=False)
+        deadline = time.monotonic() + 0.3
+        while node.busy and time.monotonic() < deadline:
+            time.sleep(0.01)
+        if node.busy:
+            # A map is still being taken in (seconds on a large map): leave without waiting for it.
             sys.stdout.flush()
             sys.stderr.flush()
             os._exit(0)
