@@ -1235,3 +1235,41 @@ def test_occupied_thresh_reads_the_map_as_nav2s_static_layer(graph_factory) -> N
     assert g.set_parameters(occupied_thresh=1.0)[0].successful
     path = g.request(start, goal)
     assert math.isclose(length_m(path) / 0.5, 29.0, rel_tol=1e-9)  # straight through
+
+
+def test_smoothing_over_costs_keeps_the_planned_clearance(graph_factory) -> None:
+    from scipy import ndimage
+
+    # The corridor of the costmap test: the costmap path keeps off the wall's end; a plain
+    # line-of-sight shortcut would cut the corner back towards it.
+    occ = np.zeros((40, 80), bool)
+    occ[0, :] = occ[-1, :] = True
+    occ[:26, 40] = True
+    gridmap = rmbcore.GridMap(occ, resolution=0.05)
+    g = graph_factory(algorithm="astar", costmap=True, inflation_radius=0.6, cost_scaling_factor=3.0)
+    g.publish_map(gridmap)
+    start, goal = (0.5, 1.0), (3.5, 1.0)
+    planned = g.request(start, goal)
+    assert g.set_parameters(smooth=True)[0].successful
+    smoothed = g.request(start, goal)
+    codes = rmbcore.costmap(gridmap, inflation_radius=0.6, cost_scaling_factor=3.0)
+    grid, _ = rmbcore.traversal_costs(codes)
+    distance = ndimage.distance_transform_edt(~occ)  # the oracle: scipy's exact distance to the obstacles
+
+    def clearance(msg) -> float:
+        xy = _xy(msg)
+        dense = np.concatenate([np.linspace(a, b, 50) for a, b in zip(xy[:-1], xy[1:])])  # along each segment
+        cells = rmbcore.world_to_cell(gridmap, dense)
+        return float(distance[cells[:, 0], cells[:, 1]].min())
+
+    check_path(smoothed, gridmap, grid)
+    assert len(smoothed.poses) < len(planned.poses)
+    assert length_m(smoothed) <= length_m(planned) + 1e-9
+    assert clearance(smoothed) >= clearance(planned) - 1e-9
+    # rmbcore.smooth alone on the same path comes nearer the wall: what the node avoids.
+    cells = rmbcore.world_to_cell(gridmap, _xy(planned))
+    plain = rmbcore.smooth(cells, grid)
+    plain_xy = rmbcore.cell_to_world(gridmap, plain)
+    dense = np.concatenate([np.linspace(a, b, 50) for a, b in zip(plain_xy[:-1], plain_xy[1:])])
+    near = rmbcore.world_to_cell(gridmap, dense)
+    assert distance[near[:, 0], near[:, 1]].min() < clearance(planned)

@@ -77,9 +77,9 @@ planner options of :func:`rmbcore.plan` (``algorithm``, ``n``, ``alpha``,
 and ``max_planning_time`` (seconds; both 0: no bound; a search stopped by
 either is nav2's TIMEOUT), the robot's ``robot_radius`` in metres
 (:func:`rmbcore.inflate`), ``unknown`` (``blocked``/``free``: what ``-1`` map
-cells are), ``occupied_thresh``, ``smooth`` (:func:`rmbcore.smooth`; off over
-costs, where a shortcut could cut through the inflation the costs keep the
-path out of — said in the log), ``path_poses``, ``exact_ends``, ``tolerance``,
+cells are), ``occupied_thresh``, ``smooth`` (:func:`rmbcore.smooth`; over
+costs, :func:`smooth_keeping_clearance`: no shortcut comes nearer an obstacle
+than the planned path did), ``path_poses``, ``exact_ends``, ``tolerance``,
 ``clear_start``, and the costmap: ``costmap`` (plan over nav2-style inflation
 costs, :func:`rmbcore.costmap`; ``robot_radius`` is then its inscribed
 radius), ``inflation_radius`` (metres), ``cost_scaling_factor`` (per metre) and
@@ -95,6 +95,7 @@ does not wait for a plan, and a plan does not wait for a map.
 from __future__ import annotations
 
 import array
+import dataclasses
 import math
 import os
 import signal
@@ -226,7 +227,8 @@ PARAMETERS: tuple[Parameter, ...] = (
     Parameter("unknown", "blocked", "what unknown (-1) map cells are", stage="map", choices=UNKNOWN_POLICIES),
     Parameter("occupied_thresh", 0.65, "a map value >= 100 x this is an obstacle (map_server's name; 1.0: only "
               "100, as nav2's static layer in trinary mode)", stage="map", float_range=(0.0, 1.0)),
-    Parameter("smooth", False, "shortcut the path's waypoints by line of sight (rmbcore.smooth; off over costs)"),
+    Parameter("smooth", False, "shortcut the path's waypoints by line of sight (rmbcore.smooth; over costs, "
+              "never nearer an obstacle than the planned path)"),
     # nav2-style costmap (rmbcore.costmap): inflation costs that keep paths off walls.
     Parameter("costmap", False, "plan over a costmap of the map: inflation costs keep paths off walls", stage="map"),
     Parameter("inflation_radius", 0.55, "costmap: cells farther than this (metres) from obstacles cost nothing extra",
@@ -615,13 +617,44 @@ def plan_between(
             raise PlanRefused(f"no path from start cell {start_cell} to goal cell {target} ({result.status})",
                               "NO_VALID_PATH")
         moved = target != goal_cell
-    if config["smooth"] and state.costs is None:
-        result = smooth_path(result, state.grid)
+    if config["smooth"]:
+        result = smooth_path(result, state.grid) if state.costs is None else smooth_keeping_clearance(
+            result, state.gridmap.occupancy, state.grid, config["diagonal"])
     cells = result.cells() if config["path_poses"] == "cells" else result.path
     if prefix is not None:
         head = prefix if config["path_poses"] == "cells" else prefix[[0, -1]] if len(prefix) > 1 else prefix
         cells = np.concatenate([head[:-1], cells])
     return Planned(np.asarray(cells), start[0], goal[0], moved)
+
+
+def smooth_keeping_clearance(result: Any, obstacles: np.ndarray, grid: np.ndarray, diagonal: str,
+                             reach: int = 32) -> Any:
+    """:func:`rmbcore.smooth` that never brings the path nearer the obstacles than the planned path came.
+
+    Over costs a plain shortcut may cut into the inflation the costs kept the
+    path out of. Here a shortcut may only cross cells at least as far (centre
+    to centre) from every obstacle as the planned path's nearest cell, so the
+    smoothed path's clearance is never below the planned one's. The distances
+    are those of a window around the path (its bounding box grown by
+    ``reach`` cells): a shortcut stays inside the bounding box, and a nearer
+    threshold than ``reach`` is exact there; beyond it, ``reach`` is used.
+    """
+    if not result.found or len(result.path) < 3:
+        return result
+    from .inflation import squared_distance_transform
+
+    cells = result.cells()
+    (r0, c0), (r1, c1) = cells.min(axis=0), cells.max(axis=0)
+    h, w = grid.shape
+    top, left = max(int(r0) - reach, 0), max(int(c0) - reach, 0)
+    window = (slice(top, min(int(r1) + reach + 1, h)), slice(left, min(int(c1) + reach + 1, w)))
+    sq = squared_distance_transform(obstacles[window])
+    local = cells - (top, left)
+    threshold = min(float(sq[local[:, 0], local[:, 1]].min()), float(reach) ** 2)
+    blocked = grid[window] | (sq < threshold)
+    shorter = smooth_path(result.path - (top, left), blocked, diagonal) + (top, left)
+    length = float(np.hypot(*np.diff(shorter, axis=0).T).sum())
+    return dataclasses.replace(result, path=shorter.astype(result.path.dtype), cost=length, weighted_cost=math.nan)
 
 
 def _nearest_reachable(
@@ -797,8 +830,8 @@ class PlannerNode(LifecycleNode):
         self.get_logger().info(
             f"configured: map on {self.resolve_topic_name(source)}, service "
             f"{', '.join(self.resolve_service_name(n) for n in names)}, {actions}, algorithm {config['algorithm']}"
-            + ("; smooth is off over costs" if config["smooth"] and (config["costmap"] or config["costmap_topic"])
-               else ""))
+            + ("; smoothing over costs keeps the planned path's clearance" if config["smooth"] and (
+                config["costmap"] or config["costmap_topic"]) else ""))
         return TransitionCallbackReturn.SUCCESS
 
     def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
