@@ -29,7 +29,8 @@ enum class Algorithm { astar, dijkstra, bfs, dfs, rmb, jps, jps_plus };
 
 // The options of Options, in declaration order; a planner's row says which it reads.
 enum class Option {
-    algorithm, n, alpha, weight, heuristic, diagonal, complete, successors, record_expanded, max_expansions, time_limit
+    algorithm, n, alpha, weight, heuristic, diagonal, complete, successors, record_expanded, max_expansions, time_limit,
+    open_list
 };
 
 constexpr unsigned option_bit(Option o) { return 1u << static_cast<unsigned>(o); }
@@ -82,9 +83,9 @@ inline constexpr std::array<PlannerSpec, 7> planner_specs{{
     {Algorithm::astar, "astar",
      "conventional A*: 8-neighbour moves, Euclidean (or octile) heuristic; optimal", true,
      detail::every_diagonal_rule, CostSupport::minimised, false,
-     option_bit(Option::heuristic) | option_bit(Option::weight)},
+     option_bit(Option::heuristic) | option_bit(Option::weight) | option_bit(Option::open_list)},
     {Algorithm::dijkstra, "dijkstra", "uniform-cost search (h = 0), step costs 1 and sqrt(2); optimal", true,
-     detail::every_diagonal_rule, CostSupport::minimised, false, 0},
+     detail::every_diagonal_rule, CostSupport::minimised, false, option_bit(Option::open_list)},
     {Algorithm::bfs, "bfs", "breadth-first search, unit cost per move; fewest moves, not shortest", false,
      detail::every_diagonal_rule, CostSupport::ignored, false, 0},
     {Algorithm::dfs, "dfs", "depth-first search in motion-model order; finds a path, usually a long one", false,
@@ -164,6 +165,7 @@ struct Options {
     SuccessorRule successors = SuccessorRule::openings;  // rmb: which swept cells are successors
     double weight = 1.0;         // weighted A*: f = g + weight * h (astar, rmb); cost <= weight * optimal for astar
     bool record_expanded = false;  // fill Result::expanded_cells (for plots)
+    OpenListKind open_list = OpenListKind::heap;  // astar, dijkstra: the OPEN list (types.hpp, OpenListKind)
     // Bounds on one search (limits.hpp); a search stopped by one returns no
     // path with status expansion_limit, time_limit or cancelled.
     std::int64_t max_expansions = 0;  // most nodes expanded; 0 = no bound
@@ -186,6 +188,13 @@ struct Options {
             throw InvalidOption("max_expansions must be >= 0 (0: no bound), got " + std::to_string(max_expansions));
         if (!(time_limit_s >= 0.0))
             throw InvalidOption("time_limit_s must be a number >= 0 (0: no bound), got " + number_text(time_limit_s));
+        // The radix heap needs f monotone along the search (search_state.hpp).
+        if (open_list == OpenListKind::radix && algorithm != Algorithm::astar && algorithm != Algorithm::dijkstra)
+            throw InvalidOption("open_list 'radix' is for astar and dijkstra, not " +
+                                std::string(planner_specs[static_cast<std::size_t>(algorithm)].name));
+        if (open_list == OpenListKind::radix && algorithm == Algorithm::astar && weight != 1.0)
+            throw InvalidOption("open_list 'radix' needs monotone f: astar with weight 1, got weight " +
+                                number_text(weight));
     }
 };
 
@@ -234,7 +243,7 @@ constexpr OptionSpec choice_option(Option o, std::string_view name, std::string_
 }
 }  // namespace detail
 
-inline constexpr std::array<OptionSpec, 11> option_specs{{
+inline constexpr std::array<OptionSpec, 12> option_specs{{
     detail::choice_option(Option::algorithm, "algorithm",
                           planner_specs[static_cast<std::size_t>(detail::default_options.algorithm)].name,
                           "the planner"),
@@ -263,6 +272,10 @@ inline constexpr std::array<OptionSpec, 11> option_specs{{
                            std::numeric_limits<std::int64_t>::max(), "most nodes one search expands; 0: no bound"),
     detail::number_option(Option::time_limit, "time_limit", detail::default_options.time_limit_s, 0.0,
                           std::numeric_limits<double>::infinity(), "most seconds one search runs; 0: no bound"),
+    detail::choice_option(Option::open_list, "open_list",
+                          detail::open_list_names.name_of(detail::default_options.open_list),
+                          "astar, dijkstra: the OPEN list (heap: the binary heap the paper's configurations run; "
+                          "radix: a radix heap, faster over costmaps)"),
 }};
 
 static_assert(detail::in_enum_order(option_specs, &OptionSpec::option),
@@ -283,6 +296,7 @@ inline std::vector<std::string> choices(Option o) {
         case Option::heuristic: add(detail::heuristic_names); break;
         case Option::diagonal: add(detail::diagonal_names); break;
         case Option::successors: add(detail::successor_names); break;
+        case Option::open_list: add(detail::open_list_names); break;
         default: break;
     }
     return out;

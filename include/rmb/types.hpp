@@ -55,6 +55,13 @@ enum class Status { found, no_path, not_found, expansion_limit, time_limit, canc
 //             doors and corridors without its global fallback.
 enum class SuccessorRule { paper, openings };
 
+// The OPEN list of astar and dijkstra (search_state.hpp):
+//  heap  — std::priority_queue with the tie rule of OpenEntryLater; what
+//          the paper's configurations run, the default;
+//  radix — beyond the paper: a radix heap over f, for astar (weight 1) and
+//          dijkstra; the same optimal costs, paths of equal cost may differ.
+enum class OpenListKind { heap, radix };
+
 // Thrown for a start or goal outside the grid.
 class OutOfGrid : public std::out_of_range {
   public:
@@ -118,6 +125,8 @@ inline constexpr NameTable<DiagonalRule, 3> diagonal_names{
     "diagonal rule"};
 inline constexpr NameTable<SuccessorRule, 2> successor_names{
     {{{SuccessorRule::paper, "paper"}, {SuccessorRule::openings, "openings"}}}, "successor rule"};
+inline constexpr NameTable<OpenListKind, 2> open_list_names{
+    {{{OpenListKind::heap, "heap"}, {OpenListKind::radix, "radix"}}}, "open list"};
 inline constexpr NameTable<Status, 6> status_names{
     {{{Status::found, "found"},
       {Status::no_path, "no_path"},
@@ -132,6 +141,7 @@ inline std::string to_string(Heuristic h) { return detail::heuristic_names.to_st
 inline std::string to_string(DiagonalRule d) { return detail::diagonal_names.to_string(d); }
 inline std::string to_string(Status s) { return detail::status_names.to_string(s); }
 inline std::string to_string(SuccessorRule s) { return detail::successor_names.to_string(s); }
+inline std::string to_string(OpenListKind k) { return detail::open_list_names.to_string(k); }
 
 template <class Enum>
 Enum from_string(std::string_view text);
@@ -146,6 +156,10 @@ inline DiagonalRule from_string<DiagonalRule>(std::string_view t) {
 template <>
 inline SuccessorRule from_string<SuccessorRule>(std::string_view t) {
     return detail::successor_names.from_string(t);
+}
+template <>
+inline OpenListKind from_string<OpenListKind>(std::string_view t) {
+    return detail::open_list_names.from_string(t);
 }
 template <>
 inline Status from_string<Status>(std::string_view t) {
