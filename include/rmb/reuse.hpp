@@ -140,6 +140,7 @@ class SharedPlanner {
   public:
     explicit SharedPlanner(const GridView& grid) : planner_(grid) {}
     SharedPlanner(const GridView& grid, const CostView& costs) : planner_(grid, costs) {}
+    SharedPlanner(const GridView& codes, const CostmapModel& model) : planner_(codes, model) {}
 
     Result plan(Cell start, Cell goal, const Options& options) {
         std::shared_lock<std::shared_mutex> reading(rebinding_);
@@ -155,6 +156,22 @@ class SharedPlanner {
     void rebind(const GridView& grid, const CostView& costs) {
         std::unique_lock<std::shared_mutex> writing(rebinding_);
         planner_.rebind(grid, costs);
+    }
+
+    // A changed costmap or window, as Planner::update_costmap; waits for the
+    // searches in progress, and the next ones for it.
+    void update_costmap(const GridView& codes) {
+        std::unique_lock<std::shared_mutex> writing(rebinding_);
+        planner_.update_costmap(codes);
+    }
+    void update_costmap(const GridView& window, int row, int col) {
+        std::unique_lock<std::shared_mutex> writing(rebinding_);
+        planner_.update_costmap(window, row, col);
+    }
+    // A copy of a costmap planner's codes, as Planner::costmap_codes holds them.
+    GridMatrix costmap_codes() {
+        std::shared_lock<std::shared_mutex> reading(rebinding_);
+        return planner_.costmap_codes();
     }
 
     const Planner& planner() const { return planner_; }
