@@ -51,17 +51,32 @@ except ImportError as exc:  # the [ros] extra is not installed (or not installab
 
 ROOT = Path(__file__).resolve().parent.parent
 TIMEOUT = 60.0  # seconds for any one wait: generous, for a loaded 2-core machine
-_DOMAINS = iter(random.Random(os.getpid()).sample(range(20, 230), 200))
+_DOMAINS = iter(random.Random(os.getpid()).sample(range(20, 230), 210))
+_HELD: list = []
 
 
 def _domain() -> int:
-    return next(_DOMAINS)
+    """A ROS_DOMAIN_ID no other test process on this machine holds (a lock file each, held until exit)."""
+    import fcntl
+    import tempfile
+
+    for domain in _DOMAINS:
+        fd = os.open(os.path.join(tempfile.gettempdir(), f"rmbcore-ros-test-domain-{domain}.lock"),
+                     os.O_CREAT | os.O_RDWR, 0o666)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            os.close(fd)
+            continue
+        _HELD.append(fd)
+        return domain
+    raise RuntimeError("every ROS_DOMAIN_ID 20..229 is held by another test process")
 
 
 class Graph:
     """One ROS 2 graph: the planner node (or none), a client node, one executor thread."""
 
-    def __init__(self, domain_id: int, planner: bool = True, **parameters) -> None:
+    def __init__(self, domain_id: int, planner: bool = True, wait: bool = True, **parameters) -> None:
         self.domain_id = domain_id
         self.context = rclpy.Context()
         rclpy.init(context=self.context, domain_id=domain_id)
@@ -84,7 +99,8 @@ class Graph:
         self.executor.add_node(self.client_node)
         self._thread = threading.Thread(target=self.executor.spin, daemon=True)
         self._thread.start()
-        assert self.client.wait_for_service(timeout_sec=TIMEOUT), "make_plan did not come up"
+        if wait:
+            assert self.client.wait_for_service(timeout_sec=TIMEOUT), "make_plan did not come up"
 
     def _on_log(self, msg: Log) -> None:
         with self._cv:
@@ -400,7 +416,8 @@ def test_parameters_are_declared_applied_and_checked(graph_factory) -> None:
     assert describe.wait_for_service(timeout_sec=TIMEOUT)
     req = DescribeParameters.Request(names=["n", "alpha", "robot_radius", "algorithm"])
     n_d, alpha_d, radius_d, algo_d = g.call(describe, req).descriptors
-    assert (n_d.integer_range[0].from_value, n_d.integer_range[0].to_value) == (1, 1000)
+    n_spec = rmbcore.registry.OPTIONS["n"]  # the bounds are the core registry's
+    assert (n_d.integer_range[0].from_value, n_d.integer_range[0].to_value) == (n_spec.min, n_spec.max)
     assert alpha_d.floating_point_range[0].from_value == 0.0
     assert radius_d.type == ParameterType.PARAMETER_DOUBLE and "metres" in radius_d.description
     assert "astar" in algo_d.additional_constraints
@@ -424,6 +441,9 @@ def test_parameters_are_declared_applied_and_checked(graph_factory) -> None:
     for name, (value, reason) in refused.items():
         (result,) = g.set_parameters(**{name: value})
         assert not result.successful and re.search(reason, result.reason), (name, result.reason)
+    # An undeclared name is refused naming it.
+    (result,) = g.set_parameters(tolerence=0.5)
+    assert not result.successful and "tolerence" in result.reason, result.reason
     # A wrong type is refused by rclpy from the descriptor.
     (result,) = g.set_parameters(n="three")
     assert not result.successful
@@ -569,3 +589,687 @@ def test_costmap_parameters_plan_over_inflation_costs(graph_factory) -> None:
     # jps cannot plan over costs: refused with the reason, the old value kept.
     (refused,) = g.set_parameters(algorithm="jps")
     assert not refused.successful and "uniform costs" in refused.reason
+
+
+_BURST_CLIENTS = r'''
+import os, sys, threading
+import rclpy
+from nav_msgs.srv import GetPlan
+from rclpy.executors import MultiThreadedExecutor
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+clients_n, per_client, deadline = int(sys.argv[1]), int(sys.argv[2]), float(sys.argv[3])
+goals = [tuple(map(float, g.split(","))) for g in sys.argv[4:]]
+rclpy.init()
+nodes = [rclpy.create_node(f"burst_client_{i}") for i in range(clients_n)]
+# Each client holds every reply it waits for (keep-all): what is measured is the node's side.
+qos = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE)
+clients = [n.create_client(GetPlan, "make_plan", qos_profile=qos) for n in nodes]
+executor = MultiThreadedExecutor(num_threads=4)
+for n in nodes:
+    executor.add_node(n)
+threading.Thread(target=executor.spin, daemon=True).start()
+assert all(c.wait_for_service(timeout_sec=deadline) for c in clients)
+lock, done, answers = threading.Lock(), threading.Event(), []
+total = clients_n * per_client
+
+def on_answer(future, i, k):
+    with lock:
+        answers.append((i, k, len(future.result().plan.poses)))
+        if len(answers) == total:
+            done.set()
+
+futures = []
+for k in range(per_client):  # all sent before any answer is read
+    for i, client in enumerate(clients):
+        req = GetPlan.Request()
+        goal = goals[(i + k) % len(goals)]
+        for pose, (x, y) in ((req.start, (0.25, 0.25)), (req.goal, goal)):
+            pose.header.frame_id, pose.pose.position.x, pose.pose.position.y = "map", x, y
+        future = client.call_async(req)
+        future.add_done_callback(lambda f, i=i, k=k: on_answer(f, i, k))
+        futures.append(future)
+done.wait(deadline)
+with lock:
+    for i, k, poses in sorted(answers):
+        print(i, k, poses, flush=True)
+os._exit(0)
+'''
+
+
+def test_a_burst_of_100_requests_from_10_clients_is_answered_in_full(graph_factory, tmp_path: Path) -> None:
+    """Every request of a burst is answered (the service's queue keeps them all, not the last 10)."""
+    occ = np.zeros((40, 80), bool)
+    occ[5:, 40] = True
+    gridmap = rmbcore.GridMap(occ, resolution=0.25)
+    g = graph_factory(algorithm="astar")
+    g.publish_map(gridmap)
+    goals = [(19.75, 0.25), (19.75, 9.75), (10.25, 0.25), (5.0, 5.0)]
+    want = [len(rmbcore.plan(occ, rmbcore.world_to_cell(gridmap, (0.25, 0.25)), rmbcore.world_to_cell(gridmap, goal),
+                             algorithm="astar").path) for goal in goals]
+    script = tmp_path / "burst.py"
+    script.write_text(_BURST_CLIENTS)
+    env = {**os.environ, "ROS_DOMAIN_ID": str(g.domain_id)}
+    run = subprocess.run([sys.executable, str(script), "10", "10", str(TIMEOUT), *(f"{x},{y}" for x, y in goals)],
+                         env=env, capture_output=True, text=True, timeout=TIMEOUT * 3)
+    assert run.returncode == 0, run.stdout + run.stderr
+    answers = [tuple(map(int, line.split())) for line in run.stdout.split("\n") if line.strip()]
+    assert len(answers) == 100, f"{len(answers)} of 100 answered:\n{run.stderr[-2000:]}"
+    assert {(i, k) for i, k, _ in answers} == {(i, k) for i in range(10) for k in range(10)}
+    for i, k, poses in answers:  # each the answer to its own request
+        assert poses == want[(i + k) % len(goals)], (i, k, poses)
+
+
+# --------------------------------------------------------------------------------------------
+# Lifecycle, nav2's costmap, NavFn's semantics, bounds, QoS, parameter batches
+# --------------------------------------------------------------------------------------------
+
+
+def _change_state(g: Graph, transition: str, node: str = "rmb_planner") -> bool:
+    """Through the node's lifecycle services, as nav2's lifecycle manager does."""
+    from lifecycle_msgs.msg import Transition
+    from lifecycle_msgs.srv import ChangeState
+
+    client = g.client_node.create_client(ChangeState, f"/{node}/change_state")
+    assert client.wait_for_service(timeout_sec=TIMEOUT)
+    req = ChangeState.Request()
+    req.transition.id = getattr(Transition, f"TRANSITION_{transition.upper()}")
+    ok = g.call(client, req).success
+    g.client_node.destroy_client(client)
+    return ok
+
+
+def _lifecycle_state(g: Graph, node: str = "rmb_planner") -> str:
+    from lifecycle_msgs.srv import GetState
+
+    client = g.client_node.create_client(GetState, f"/{node}/get_state")
+    assert client.wait_for_service(timeout_sec=TIMEOUT)
+    label = g.call(client, GetState.Request()).current_state.label
+    g.client_node.destroy_client(client)
+    return label
+
+
+def test_lifecycle_serves_only_while_active(graph_factory) -> None:
+    occ = np.zeros((20, 40), bool)
+    gridmap = rmbcore.GridMap(occ, resolution=0.25)
+    start, goal = (0.125, 0.125), (9.875, 0.125)
+    g = graph_factory(wait=False, autostart=False, algorithm="astar")
+    assert _lifecycle_state(g) == "unconfigured"
+    assert not g.client.service_is_ready()  # no make_plan before configure
+    assert _change_state(g, "configure")
+    assert _lifecycle_state(g) == "inactive"
+    assert g.client.wait_for_service(timeout_sec=TIMEOUT)
+    g.publish_map(gridmap)  # subscribed on configure
+    assert len(g.request(start, goal).poses) == 0
+    g.wait_log(r"rmb_planner is not active \(lifecycle state inactive\): request refused", level=Log.WARN)
+    assert _change_state(g, "activate")
+    assert _lifecycle_state(g) == "active"
+    path = g.request(start, goal)
+    assert math.isclose(length_m(path) / 0.25, 39.0, rel_tol=1e-9)
+    assert g.wait_plan_topic(1).poses  # the lifecycle publisher publishes while active
+    assert _change_state(g, "deactivate")
+    assert len(g.request(start, goal).poses) == 0
+    g.wait_log(r"not active \(lifecycle state inactive\)")
+    assert _change_state(g, "cleanup")
+    assert _lifecycle_state(g) == "unconfigured"
+    assert g.planner._state is None  # the map is freed
+    count = g.planner.maps_received
+    assert _change_state(g, "configure") and _change_state(g, "activate")
+    assert g.planner.wait_for_map(count + 1, TIMEOUT)  # subscribed again: the transient-local map comes back
+    assert len(g.request(start, goal).poses) == 40
+
+
+def test_private_names_and_legacy_names_off(graph_factory) -> None:
+    gridmap = rmbcore.GridMap(np.zeros((10, 10), bool), resolution=1.0)
+    g = graph_factory(wait=False, legacy_names=False)
+    private = g.client_node.create_client(GetPlan, "/rmb_planner/make_plan")
+    assert private.wait_for_service(timeout_sec=TIMEOUT)
+    g.publish_map(gridmap)
+    req = GetPlan.Request()
+    req.start, req.goal = _pose((0.5, 0.5)), _pose((9.5, 0.5))
+    assert len(g.call(private, req).plan.poses) > 0
+    names = dict(g.client_node.get_service_names_and_types_by_node("rmb_planner", "/"))
+    assert "/rmb_planner/make_plan" in names and "/make_plan" not in names
+
+
+def _nav2_costmap_values(codes: np.ndarray) -> np.ndarray:
+    """nav2's Costmap2DPublisher translation, written out independently: code -> OccupancyGrid value."""
+    table = np.zeros(256, np.int16)
+    for c in range(1, 253):
+        table[c] = 1 + (97 * (c - 1)) // 251
+    table[253], table[254], table[255] = 99, 100, -1
+    return table[codes].astype(np.int8)
+
+
+def test_costmap_value_translation_round_trips() -> None:
+    values = np.arange(-1, 101).astype(np.int8)
+    codes = ros.costs_from_costmap_values(values)
+    np.testing.assert_array_equal(_nav2_costmap_values(codes), values)  # publishing them back gives the same
+    # each value reads back as the lowest code nav2 publishes as that value
+    forward = _nav2_costmap_values(np.arange(256, dtype=np.uint8))
+    for v in range(1, 99):
+        assert codes[v + 1] == np.flatnonzero(forward == v).min()
+
+
+def test_costmap_topic_plans_on_nav2s_costmap_as_rmbcore_plan(graph_factory) -> None:
+    occ = np.zeros((40, 80), bool)
+    occ[0, :] = occ[-1, :] = True
+    occ[:26, 40] = True
+    gridmap = rmbcore.GridMap(occ, resolution=0.05, origin=(-1.0, 2.0, 0.0))
+    codes = np.array(rmbcore.costmap(gridmap, inscribed_radius=0.1, inflation_radius=0.5,
+                                     cost_scaling_factor=5.0).values)
+    codes[30:33, 10:13] = 255  # an unknown patch
+    values = _nav2_costmap_values(codes)
+    msg = ros.occupancy_grid_message(gridmap)
+    import array as _array
+
+    data = _array.array("b")
+    data.frombytes(np.ascontiguousarray(values[::-1]).tobytes())  # bottom row first, as on the wire
+    msg.data = data
+    g = graph_factory(costmap_topic="global_costmap/costmap", algorithm="astar", cost_travel_multiplier=3.0)
+    pub = g.client_node.create_publisher(OccupancyGrid, "global_costmap/costmap", ros.MAP_QOS)
+    count = g.planner.maps_received
+    pub.publish(msg)
+    assert g.planner.wait_for_map(count + 1, TIMEOUT)
+    g.wait_log(r"costmap 80 x 40 cells")
+    start, goal = (-0.5, 3.0), (2.5, 3.0)
+    path = g.request(start, goal)
+    s, t = rmbcore.world_to_cell(gridmap, start), rmbcore.world_to_cell(gridmap, goal)
+    read_back = np.array([[0]], np.uint8)
+    read_back = ros.costs_from_costmap_values(values)
+    grid, costs = rmbcore.traversal_costs(read_back, cost_travel_multiplier=3.0, unknown=252)  # allow_unknown
+    want = rmbcore.plan(grid, s, t, algorithm="astar", costs=costs)
+    assert want.found
+    cells = check_path(path, gridmap, grid)
+    np.testing.assert_array_equal(cells, want.path)
+    # The same plan as over the original codes wherever they publish as their own value.
+    assert (np.abs(read_back.astype(int) - codes.astype(int)) <= 3).all()
+    # allow_unknown:=false blocks the unknown patch: a goal there is refused.
+    assert g.set_parameters(allow_unknown=False)[0].successful
+    assert len(g.request(start, tuple(rmbcore.cell_to_world(gridmap, (31, 11)))).poses) == 0
+    g.wait_log(r"goal .* is unknown")
+
+
+def test_tolerance_reaches_the_nearest_reachable_cell(graph_factory) -> None:
+    from scipy import ndimage
+
+    occ = np.zeros((40, 40), bool)
+    occ[10, 10:21] = occ[20, 10:21] = True
+    occ[10:21, 10] = occ[10:21, 20] = True  # a closed box; (15, 15) is free inside it
+    gridmap = rmbcore.GridMap(occ, resolution=0.1)
+    g = graph_factory(algorithm="astar")
+    g.publish_map(gridmap)
+    start = (0.25, 0.25)
+    goal = tuple(rmbcore.cell_to_world(gridmap, (15, 15)) + (0.02, -0.01))
+    assert len(g.request(start, goal).poses) == 0  # no tolerance: no path
+    g.wait_log(r"no path from start cell")
+    # Oracle: the free cells connected to the start (scipy's labelling), nearest to the goal point.
+    labels, _ = ndimage.label(~occ)
+    s = rmbcore.world_to_cell(gridmap, start)
+    reachable = np.argwhere(labels == labels[s])
+    d = np.hypot(*(rmbcore.cell_to_world(gridmap, reachable) - goal).T)
+    nearest = tuple(reachable[np.argmin(d)])
+    assert len(g.request(start, goal, tolerance=d.min() - 0.02).poses) == 0
+    g.wait_log(r"no free cell is within tolerance .* that is reachable")
+    path = g.request(start, goal, tolerance=d.min() + 0.02)
+    cells = check_path(path, gridmap, occ)
+    assert tuple(cells[-1]) == nearest
+    g.wait_log(r"not reachable: planning to cell")
+    # The tolerance parameter applies when the request gives none.
+    assert g.set_parameters(tolerance=float(d.min() + 0.02))[0].successful
+    assert tuple(check_path(g.request(start, goal), gridmap, occ)[-1]) == nearest
+
+
+def test_start_in_the_inflated_zone_leaves_it_with_clear_start(graph_factory) -> None:
+    occ = np.zeros((30, 60), bool)
+    occ[:, 30] = True
+    occ[6:24, 30] = False  # a door, open for the robot too
+    gridmap = rmbcore.GridMap(occ, resolution=0.1)
+    g = graph_factory(algorithm="astar", robot_radius=0.3)
+    g.publish_map(gridmap)
+    start, goal = (2.85, 0.45), (5.5, 1.5)  # 0.2 m left of the wall: inflated, not an obstacle
+    assert len(g.request(start, goal).poses) == 0
+    g.wait_log(r"start .* is within robot_radius 0.3 m of an obstacle \[START_OCCUPIED\]")
+    assert g.set_parameters(clear_start=True, path_poses="cells")[0].successful
+    path = g.request(start, goal)
+    cells = rmbcore.world_to_cell(gridmap, _xy(path))
+    inflated = rmbcore.inflate(gridmap, 0.3)
+    s = rmbcore.world_to_cell(gridmap, start)
+    assert tuple(cells[0]) == s and tuple(cells[-1]) == rmbcore.world_to_cell(gridmap, goal)
+    assert not occ[cells[:, 0], cells[:, 1]].any()  # never on an obstacle
+    free_from = int(np.argmax(~inflated[cells[:, 0], cells[:, 1]]))
+    assert free_from > 0 and not inflated[cells[free_from:, 0], cells[free_from:, 1]].any()  # out, then free
+    assert np.abs(np.diff(cells, axis=0)).max() == 1  # one move at a time
+    # The way out is a shortest one: as many moves as the nearest free cell is away (Chebyshev, 8-connected).
+    free = np.argwhere(~inflated)
+    assert free_from == np.abs(free - s).max(axis=1).min()
+    g.wait_log(r"leaving it through")
+    # On an obstacle there is no way out.
+    assert len(g.request((3.05, 2.5), goal).poses) == 0
+    g.wait_log(r"start .* is an obstacle")
+
+
+def test_search_bounds_give_timeout(graph_factory) -> None:
+    gridmap = rmbcore.GridMap(np.zeros((200, 200), bool), resolution=0.1)
+    g = graph_factory(algorithm="astar", max_iterations=50)
+    g.publish_map(gridmap)
+    start, goal = (0.05, 0.05), (19.95, 19.95)
+    assert len(g.request(start, goal).poses) == 0
+    g.wait_log(r"within max_iterations \(expansion_limit\) \[TIMEOUT\]")
+    assert g.set_parameters(max_iterations=0, max_planning_time=1e-9)[0].successful
+    assert len(g.request(start, goal).poses) == 0
+    g.wait_log(r"within max_planning_time \(time_limit\) \[TIMEOUT\]")
+    assert g.set_parameters(max_planning_time=0.0)[0].successful
+    want = rmbcore.plan(gridmap, rmbcore.world_to_cell(gridmap, start), rmbcore.world_to_cell(gridmap, goal),
+                        algorithm="astar")
+    assert len(g.request(start, goal).poses) == len(want.path)  # unbounded again
+    (bad,) = g.set_parameters(max_iterations=-1)
+    assert not bad.successful
+
+
+def test_exact_ends(graph_factory) -> None:
+    gridmap = rmbcore.GridMap(np.zeros((20, 20), bool), resolution=0.1)
+    g = graph_factory(algorithm="astar", exact_ends=True)
+    g.publish_map(gridmap)
+    start, goal = (0.03, 0.07), (1.51, 1.02)
+    xy = _xy(g.request(start, goal, goal_yaw=0.5))
+    np.testing.assert_allclose(xy[0], start)
+    np.testing.assert_allclose(xy[-1], goal)
+    # Between the ends, the cells' centres of the plan.
+    s, t = rmbcore.world_to_cell(gridmap, start), rmbcore.world_to_cell(gridmap, goal)
+    want = rmbcore.plan(gridmap, s, t, algorithm="astar").path
+    np.testing.assert_allclose(xy[1:-1], rmbcore.cell_to_world(gridmap, want[1:-1]))
+
+
+def test_volatile_map_publisher(graph_factory) -> None:
+    from rclpy.qos import DurabilityPolicy as D
+    from rclpy.qos import HistoryPolicy, QoSProfile
+
+    gridmap = rmbcore.GridMap(np.zeros((10, 10), bool), resolution=1.0)
+    g = graph_factory(map_qos="volatile")
+    volatile = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, durability=D.VOLATILE)
+    pub = g.client_node.create_publisher(OccupancyGrid, "map", volatile)
+    msg = ros.occupancy_grid_message(gridmap)
+    deadline = TIMEOUT
+    # A volatile sample reaches only subscribers already matched: publish until one is taken in.
+    import time as _time
+
+    t0 = _time.monotonic()
+    while g.planner.maps_received == 0 and _time.monotonic() - t0 < deadline:
+        pub.publish(msg)
+        g.planner.wait_for_map(1, 0.2)
+    assert g.planner.maps_received >= 1
+    assert len(g.request((0.5, 0.5), (9.5, 9.5)).poses) > 0
+
+
+def test_one_rebuild_per_parameter_batch(graph_factory) -> None:
+    occ = np.zeros((60, 60), bool)
+    occ[30, :50] = True
+    gridmap = rmbcore.GridMap(occ, resolution=0.05)
+    g = graph_factory(algorithm="astar")
+    g.publish_map(gridmap)
+    builds = g.planner.map_builds
+    results = g.set_parameters(costmap=True, robot_radius=0.1, inflation_radius=0.3)
+    assert all(r.successful for r in results)
+    start, goal = (0.3, 0.3), (0.3, 2.7)
+    path = g.request(start, goal)  # waits for the rebuild
+    assert g.planner.map_builds == builds + 1
+    codes = rmbcore.costmap(gridmap, inscribed_radius=0.1, inflation_radius=0.3, cost_scaling_factor=10.0)
+    grid, costs = rmbcore.traversal_costs(codes, cost_travel_multiplier=2.0)
+    s, t = rmbcore.world_to_cell(gridmap, start), rmbcore.world_to_cell(gridmap, goal)
+    np.testing.assert_array_equal(check_path(path, gridmap, grid), rmbcore.plan(grid, s, t, algorithm="astar",
+                                                                                 costs=costs).path)
+    # Search-only parameters rebuild nothing.
+    assert g.set_parameters(heuristic="octile", n=5)[0].successful
+    g.request(start, goal)
+    assert g.planner.map_builds == builds + 1
+
+
+# --------------------------------------------------------------------------------------------
+# nav2's actions, on the interface generated from tests/ros_interfaces/nav2_msgs/action/*.action
+# --------------------------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="session")
+def nav2_actions(tmp_path_factory):
+    """nav2_msgs' ComputePathToPose and ComputePathThroughPoses: nav2's own if importable, else built once here."""
+    try:
+        from nav2_msgs.action import ComputePathThroughPoses, ComputePathToPose
+
+        return ComputePathToPose, ComputePathThroughPoses, {}
+    except ImportError:
+        pass
+    import importlib.util
+
+    build_py = ROOT / "tests" / "ros_interfaces" / "build.py"
+    spec = importlib.util.spec_from_file_location("nav2_interface_build", build_py)
+    builder = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(builder)
+    try:
+        out = builder.build(tmp_path_factory.mktemp("nav2_msgs"))
+    except builder.BuildUnavailable as exc:
+        pytest.skip(f"nav2_msgs cannot be built here: {exc}")
+    sys.path.insert(0, str(out / "python"))
+    builder.preload(out)  # the type support dispatch opens its libraries by name
+    os.environ["LD_LIBRARY_PATH"] = os.pathsep.join(filter(None, [str(out / "lib"),
+                                                                  os.environ.get("LD_LIBRARY_PATH")]))  # children
+    from nav2_msgs.action import ComputePathThroughPoses, ComputePathToPose
+
+    child_env = {"PYTHONPATH": os.pathsep.join(filter(None, [str(out / "python"), os.environ.get("PYTHONPATH")])),
+                 "LD_LIBRARY_PATH": os.environ["LD_LIBRARY_PATH"]}
+    return ComputePathToPose, ComputePathThroughPoses, child_env
+
+
+@pytest.fixture
+def action_graph(graph_factory, nav2_actions, monkeypatch):
+    to_pose, through, _ = nav2_actions
+    monkeypatch.setattr(ros, "ComputePathToPose", to_pose)
+    monkeypatch.setattr(ros, "ComputePathThroughPoses", through)
+    from rclpy.action import ActionClient
+
+    def make(**parameters):
+        g = graph_factory(**parameters)
+        g.to_pose = ActionClient(g.client_node, to_pose, "compute_path_to_pose")
+        g.through = ActionClient(g.client_node, through, "compute_path_through_poses")
+        assert g.to_pose.wait_for_server(timeout_sec=TIMEOUT) and g.through.wait_for_server(timeout_sec=TIMEOUT)
+        return g
+
+    return make
+
+
+def _wait(future):
+    done = threading.Event()
+    future.add_done_callback(lambda _: done.set())
+    assert done.wait(TIMEOUT), "no answer within the deadline"
+    return future.result()
+
+
+def _send(client, goal, on_accepted=None):
+    """(accepted, status, result) of one goal."""
+    handle = _wait(client.send_goal_async(goal))
+    if not handle.accepted:
+        return False, None, None
+    if on_accepted is not None:
+        on_accepted(handle)
+    answer = _wait(handle.get_result_async())
+    return True, answer.status, answer.result
+
+
+def _to_pose_goal(kind, start, goal, frame="map", planner_id="", use_start=True, yaw=0.0):
+    g = kind.Goal()
+    g.start, g.goal = _pose(start, frame), _pose(goal, frame, yaw)
+    g.planner_id, g.use_start = planner_id, use_start
+    return g
+
+
+def test_compute_path_to_pose_with_nav2s_error_codes(action_graph, nav2_actions) -> None:
+    from action_msgs.msg import GoalStatus
+
+    to_pose, _, _ = nav2_actions
+    R = to_pose.Result
+    occ = np.zeros((30, 30), bool)
+    occ[10, 10] = True
+    occ[20:25, 20] = occ[20:25, 24] = True
+    occ[20, 20:25] = occ[24, 20:25] = True  # a closed box around (21..23, 21..23)
+    occ[5, 0:25] = True
+    gridmap = rmbcore.GridMap(occ, resolution=0.5)
+    g = action_graph(algorithm="astar")
+    ok_start, ok_goal = (1.3, 1.2), (13.6, 13.7)
+    accepted, status, result = _send(g.to_pose, _to_pose_goal(to_pose, ok_start, ok_goal))
+    assert accepted and status == GoalStatus.STATUS_ABORTED
+    assert result.error_code == R.UNKNOWN and "no valid map" in result.error_msg
+    g.publish_map(gridmap)
+
+    accepted, status, result = _send(g.to_pose, _to_pose_goal(to_pose, ok_start, ok_goal, yaw=0.7))
+    assert status == GoalStatus.STATUS_SUCCEEDED and result.error_code == R.NONE and result.error_msg == ""
+    xy = _xy(result.path)
+    np.testing.assert_allclose(xy[0], ok_start)  # the exact poses at the ends
+    np.testing.assert_allclose(xy[-1], ok_goal)
+    assert math.isclose(_yaw(result.path.poses[-1].pose.orientation), 0.7, abs_tol=1e-9)
+    s, t = rmbcore.world_to_cell(gridmap, ok_start), rmbcore.world_to_cell(gridmap, ok_goal)
+    want = rmbcore.plan(gridmap, s, t, algorithm="astar")
+    np.testing.assert_allclose(xy[1:-1], rmbcore.cell_to_world(gridmap, want.path[1:-1]))
+    assert result.planning_time.sec > 0 or result.planning_time.nanosec > 0
+    assert result.path.header.frame_id == "map"
+
+    # planner_id: an rmbcore algorithm plans with it; anything else is INVALID_PLANNER.
+    _, _, rmb = _send(g.to_pose, _to_pose_goal(to_pose, ok_start, ok_goal, planner_id="rmb"))
+    assert rmb.error_code == R.NONE
+    want_rmb = rmbcore.plan(gridmap, s, t, algorithm="rmb")
+    np.testing.assert_allclose(_xy(rmb.path)[1:-1], rmbcore.cell_to_world(gridmap, want_rmb.path[1:-1]))
+
+    box = tuple(rmbcore.cell_to_world(gridmap, (22, 22)))
+    wall = tuple(rmbcore.cell_to_world(gridmap, (10, 10)))
+    cases = [
+        (dict(planner_id="SmacPlanner2D"), R.INVALID_PLANNER, r"planner_id 'SmacPlanner2D'"),
+        (dict(frame="odom"), R.TF_ERROR, r"frame 'odom'"),
+        (dict(start=(-0.1, 3.0)), R.START_OUTSIDE_MAP, r"outside the map"),
+        (dict(goal=(3.0, 15.5)), R.GOAL_OUTSIDE_MAP, r"outside the map"),
+        (dict(start=wall), R.START_OCCUPIED, r"is an obstacle"),
+        (dict(goal=wall), R.GOAL_OCCUPIED, r"is an obstacle"),
+        (dict(goal=box), R.NO_VALID_PATH, r"no path from start cell"),
+        (dict(use_start=False), R.TF_ERROR, r"no robot pose has arrived on /amcl_pose"),
+    ]
+    for overrides, code, reason in cases:
+        args = dict(start=ok_start, goal=ok_goal, frame="map", planner_id="", use_start=True)
+        args.update(overrides)
+        accepted, status, result = _send(g.to_pose, _to_pose_goal(to_pose, **args))
+        assert accepted and status == GoalStatus.STATUS_ABORTED, overrides
+        assert result.error_code == code and re.search(reason, result.error_msg), (overrides, result)
+        assert len(result.path.poses) == 0
+    # use_start=false: the robot's pose from amcl_pose.
+    pose_pub = g.client_node.create_publisher(ros.PoseWithCovarianceStamped, "amcl_pose", 1)
+    robot = ros.PoseWithCovarianceStamped()
+    robot.header.frame_id = "map"
+    robot.pose.pose.position.x, robot.pose.pose.position.y = ok_start
+    while g.planner._robot_pose is None:  # each publish is one more chance to be matched; no sleep
+        pose_pub.publish(robot)
+        g.planner.wait_for_map(10**9, 0.1)
+    _, status, result = _send(g.to_pose, _to_pose_goal(to_pose, (0.0, 0.0), ok_goal, use_start=False))
+    assert result.error_code == R.NONE
+    np.testing.assert_allclose(_xy(result.path)[0], ok_start)
+    # A bounded search: TIMEOUT.
+    assert g.set_parameters(max_iterations=3)[0].successful
+    _, status, result = _send(g.to_pose, _to_pose_goal(to_pose, ok_start, ok_goal))
+    assert status == GoalStatus.STATUS_ABORTED and result.error_code == R.TIMEOUT
+    assert "max_iterations" in result.error_msg
+    # Inactive: goals are rejected.
+    assert _change_state(g, "deactivate")
+    accepted, _, _ = _send(g.to_pose, _to_pose_goal(to_pose, ok_start, ok_goal))
+    assert not accepted
+    g.wait_log(r"goal rejected: rmb_planner is not active")
+
+
+def test_compute_path_through_poses(action_graph, nav2_actions) -> None:
+    from action_msgs.msg import GoalStatus
+
+    _, through, _ = nav2_actions
+    R = through.Result
+    occ = np.zeros((40, 40), bool)
+    occ[20, :30] = True
+    gridmap = rmbcore.GridMap(occ, resolution=0.25)
+    g = action_graph(algorithm="astar")
+    g.publish_map(gridmap)
+    start, via, goal = (0.4, 0.3), (9.6, 3.1), (0.6, 9.7)
+    req = through.Goal()
+    req.start, req.use_start = _pose(start), True
+    req.goals.goals = [_pose(via), _pose(goal, yaw=1.2)]
+    _, status, result = _send(g.through, req)
+    assert status == GoalStatus.STATUS_SUCCEEDED and result.error_code == R.NONE
+    xy = _xy(result.path)
+    np.testing.assert_allclose(xy[0], start)
+    np.testing.assert_allclose(xy[-1], goal)
+    k = int(np.flatnonzero(np.all(np.isclose(xy, via), axis=1))[0])  # through the via point exactly
+    cells = [rmbcore.world_to_cell(gridmap, p) for p in (start, via, goal)]
+    first = rmbcore.plan(gridmap, cells[0], cells[1], algorithm="astar").path
+    second = rmbcore.plan(gridmap, cells[1], cells[2], algorithm="astar").path
+    np.testing.assert_allclose(xy[1:k], rmbcore.cell_to_world(gridmap, first[1:-1]))
+    np.testing.assert_allclose(xy[k + 1:-1], rmbcore.cell_to_world(gridmap, second[1:-1]))
+    assert result.last_reached_index == R.ALL_GOALS
+    req.goals.goals = []
+    _, status, result = _send(g.through, req)
+    assert status == GoalStatus.STATUS_ABORTED and result.error_code == R.NO_VIAPOINTS_GIVEN
+    req.goals.goals = [_pose(via), _pose((-5.0, 1.0))]
+    _, status, result = _send(g.through, req)
+    assert result.error_code == R.GOAL_OUTSIDE_MAP
+
+
+def test_action_cancelled_while_planning(action_graph, nav2_actions, monkeypatch) -> None:
+    from action_msgs.msg import GoalStatus
+
+    to_pose, _, _ = nav2_actions
+    started, release = threading.Event(), threading.Event()
+    real_planner = ros.PreparedMap.planner
+
+    class HeldPlanner:
+        def __init__(self, planner) -> None:
+            self.planner = planner
+
+        def plan(self, *args, **kwargs):
+            started.set()
+            assert release.wait(TIMEOUT)
+            return self.planner.plan(*args, **kwargs)
+
+    monkeypatch.setattr(ros.PreparedMap, "planner", lambda self: HeldPlanner(real_planner(self)))
+    g = action_graph(algorithm="astar")
+    g.publish_map(rmbcore.GridMap(np.zeros((20, 20), bool), resolution=0.5))
+    cancel = {}
+
+    def cancel_once_planning(handle):
+        assert started.wait(TIMEOUT)
+        cancel["answer"] = _wait(handle.cancel_goal_async())
+        release.set()
+
+    accepted, status, result = _send(g.to_pose, _to_pose_goal(to_pose, (0.25, 0.25), (9.75, 9.75)),
+                                     on_accepted=cancel_once_planning)
+    assert accepted and len(cancel["answer"].goals_canceling) == 1
+    assert status == GoalStatus.STATUS_CANCELED and result.error_msg == "cancelled"
+    assert len(result.path.poses) == 0
+
+
+def test_the_params_file_example_starts_the_node_as_planner_server() -> None:
+    import yaml
+
+    path = ROOT / "docs" / "ros" / "rmb_planner.yaml"
+    params = yaml.safe_load(path.read_text())["planner_server"]["ros__parameters"]
+    assert set(params) <= {p.name for p in ros.PARAMETERS}, set(params) - {p.name for p in ros.PARAMETERS}
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=_domain(),
+               args=["rmbcore", "--ros-args", "-r", "__node:=planner_server", "--params-file", str(path)])
+    try:
+        node = ros.PlannerNode(context=context)
+        try:
+            assert node.get_name() == "planner_server"
+            for name, value in params.items():
+                assert node.get_parameter(name).value == value, name
+            assert not node.active  # autostart: false, waiting for the lifecycle manager
+            node.trigger_configure()
+            node.trigger_activate()
+            assert node.active
+            assert node.resolve_topic_name("~/plan") == "/planner_server/plan"
+        finally:
+            node.destroy_node()
+    finally:
+        context.try_shutdown()
+
+
+def test_ros_planner_command_serves_the_action_to_another_process(floor, nav2_actions, tmp_path: Path) -> None:
+    """`rmbcore ros-planner --map` as its own process, asked by compute_path_to_pose from this one."""
+    from action_msgs.msg import GoalStatus
+    from rclpy.action import ActionClient
+
+    to_pose, _, child_env = nav2_actions
+    domain = _domain()
+    env = {**os.environ, **child_env, "ROS_DOMAIN_ID": str(domain), "PYTHONUNBUFFERED": "1"}
+    yaml_path = maps.example_ros_map(tmp_path / "floor")
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "rmbcore", "ros-planner", "--map", str(yaml_path),
+         "--ros-args", "-p", "robot_radius:=0.15", "-p", "algorithm:=astar", "-p", "clear_start:=true"],
+        env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+    )
+    try:
+        client = Graph(domain, planner=False)
+        try:
+            client.wait_log(r"map 90 x 60 cells")
+            action = ActionClient(client.client_node, to_pose, "compute_path_to_pose")
+            assert action.wait_for_server(timeout_sec=TIMEOUT)
+            start, goal = (-0.6, 2.0), (3.0, 1.0)
+            accepted, status, result = _send(action, _to_pose_goal(to_pose, start, goal))
+            assert accepted and status == GoalStatus.STATUS_SUCCEEDED, result
+            xy = _xy(result.path)
+            np.testing.assert_allclose(xy[[0, -1]], [start, goal])
+            s, t = rmbcore.world_to_cell(floor, start), rmbcore.world_to_cell(floor, goal)
+            want = rmbcore.plan(floor, s, t, robot_radius=0.15, algorithm="astar")
+            np.testing.assert_allclose(xy[1:-1], rmbcore.cell_to_world(floor, want.path[1:-1]))
+            action.destroy()
+        finally:
+            client.close()
+    finally:
+        proc.terminate()
+        try:
+            out, _ = proc.communicate(timeout=TIMEOUT)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            out, _ = proc.communicate()
+            pytest.fail(f"rmbcore ros-planner did not stop on SIGTERM within {TIMEOUT} s:\n{out}")
+    assert proc.returncode == 0, out
+
+
+def test_occupied_thresh_reads_the_map_as_nav2s_static_layer(graph_factory) -> None:
+    import array as _array
+
+    gridmap = rmbcore.GridMap(np.zeros((10, 30), bool), resolution=0.5)
+    msg = ros.occupancy_grid_message(gridmap)
+    values = np.zeros((10, 30), np.int8)
+    values[:, 15] = 70  # a wall of 70s: blocked at map_server's 0.65, free where only 100 is lethal
+    data = _array.array("b")
+    data.frombytes(values.tobytes())
+    msg.data = data
+    g = graph_factory(algorithm="astar")
+    count = g.planner.maps_received
+    g.map_publisher.publish(msg)
+    assert g.planner.wait_for_map(count + 1, TIMEOUT)
+    start, goal = (0.25, 2.25), (14.75, 2.25)
+    assert len(g.request(start, goal).poses) == 0
+    g.wait_log(r"no path from start cell")
+    assert g.set_parameters(occupied_thresh=1.0)[0].successful
+    path = g.request(start, goal)
+    assert math.isclose(length_m(path) / 0.5, 29.0, rel_tol=1e-9)  # straight through
+
+
+def test_smoothing_over_costs_keeps_the_planned_clearance(graph_factory) -> None:
+    from scipy import ndimage
+
+    # The corridor of the costmap test: the costmap path keeps off the wall's end; a plain
+    # line-of-sight shortcut would cut the corner back towards it.
+    occ = np.zeros((40, 80), bool)
+    occ[0, :] = occ[-1, :] = True
+    occ[:26, 40] = True
+    gridmap = rmbcore.GridMap(occ, resolution=0.05)
+    g = graph_factory(algorithm="astar", costmap=True, inflation_radius=0.6, cost_scaling_factor=3.0)
+    g.publish_map(gridmap)
+    start, goal = (0.5, 1.0), (3.5, 1.0)
+    planned = g.request(start, goal)
+    assert g.set_parameters(smooth=True)[0].successful
+    smoothed = g.request(start, goal)
+    codes = rmbcore.costmap(gridmap, inflation_radius=0.6, cost_scaling_factor=3.0)
+    grid, _ = rmbcore.traversal_costs(codes)
+    distance = ndimage.distance_transform_edt(~occ)  # the oracle: scipy's exact distance to the obstacles
+
+    def clearance(msg) -> float:
+        xy = _xy(msg)
+        dense = np.concatenate([np.linspace(a, b, 50) for a, b in zip(xy[:-1], xy[1:])])  # along each segment
+        cells = rmbcore.world_to_cell(gridmap, dense)
+        return float(distance[cells[:, 0], cells[:, 1]].min())
+
+    check_path(smoothed, gridmap, grid)
+    assert len(smoothed.poses) < len(planned.poses)
+    assert length_m(smoothed) <= length_m(planned) + 1e-9
+    assert clearance(smoothed) >= clearance(planned) - 1e-9
+    # rmbcore.smooth alone on the same path comes nearer the wall: what the node avoids.
+    cells = rmbcore.world_to_cell(gridmap, _xy(planned))
+    plain = rmbcore.smooth(cells, grid)
+    plain_xy = rmbcore.cell_to_world(gridmap, plain)
+    dense = np.concatenate([np.linspace(a, b, 50) for a, b in zip(plain_xy[:-1], plain_xy[1:])])
+    near = rmbcore.world_to_cell(gridmap, dense)
+    assert distance[near[:, 0], near[:, 1]].min() < clearance(planned)
