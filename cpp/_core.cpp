@@ -362,7 +362,8 @@ PYBIND11_MODULE(_core, m) {
         .def_readonly("checked", &rmb::Result::checked)
         .def_readonly("fallbacks", &rmb::Result::fallbacks)
         .def_readonly("weighted_cost", &rmb::Result::weighted_cost)
-        .def_readonly("time_s", &rmb::Result::time_s);
+        .def_readonly("time_s", &rmb::Result::time_s)
+        .def_readonly("search_time_s", &rmb::Result::search_time_s);
 
     py::class_<PyPlanner>(m, "Planner")
         .def(py::init<py::array, py::object>(), py::arg("grid"), py::arg("costs") = py::none())

@@ -40,6 +40,7 @@
 
 #include <cstdint>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "grid.hpp"
@@ -143,10 +144,11 @@ Result best_first_search(const Grid& grid, Workspace& ws, Cell start, Cell goal,
         return true;
     };
     const auto found = [&]() {
+        ws.mark_searched();
         result.status = Status::found;
         result.waypoints = reconstruct(grid, state, goal_index);
         successors.finish(result.waypoints);
-        return result;
+        return std::move(result);  // `result` is captured by reference: moved, not copied
     };
 
     state.set(current, 0.0, SearchState::no_parent);
@@ -181,6 +183,7 @@ Result best_first_search(const Grid& grid, Workspace& ws, Cell start, Cell goal,
         if (successors.expand(node, relax, result)) return found();
     }
     result.status = successors.unreached(ws);
+    ws.mark_searched();
     return result;
 }
 

@@ -184,10 +184,13 @@ class Planner {
         grid_.require_free(start, "start");
         grid_.require_free(goal, "goal");
         workspace.prepare(grid_);
+        workspace.searched = {};
         const auto t0 = std::chrono::steady_clock::now();
         Result result = dispatch(start, goal, options, workspace);
         const auto t1 = std::chrono::steady_clock::now();
         result.time_s = std::chrono::duration<double>(t1 - t0).count();
+        const auto searched = workspace.searched == decltype(t0){} ? t1 : workspace.searched;
+        result.search_time_s = std::chrono::duration<double>(searched - t0).count();
         if (result.found()) {
             result.cost = polyline_cost(result.waypoints);
             result.weighted_cost = has_costs() ? path_cost_over(result.waypoints) : result.cost;
@@ -254,6 +257,8 @@ class Planner {
             case Algorithm::rmb: return rmb_search(grid_, ws, start, goal, options, costs_);
             case Algorithm::jps: return jps_search(grid_, ws, bit_grids(), start, goal, options);
             case Algorithm::jps_plus: return jps_plus_search(grid_, ws, jump_table(), start, goal, options);
+            case Algorithm::jps2: return jps2_search(grid_, ws, bit_grids(), start, goal, options);
+            case Algorithm::jps2_plus: return jps2_plus_search(grid_, ws, jump_table(), start, goal, options);
         }
         throw InvalidOption("unknown algorithm");
     }

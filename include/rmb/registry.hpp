@@ -25,7 +25,7 @@
 namespace rmb {
 
 // The planners, in the order of `planner_specs` (checked below).
-enum class Algorithm { astar, dijkstra, bfs, dfs, rmb, jps, jps_plus };
+enum class Algorithm { astar, dijkstra, bfs, dfs, rmb, jps, jps_plus, jps2, jps2_plus };
 
 // The options of Options, in declaration order; a planner's row says which it reads.
 enum class Option {
@@ -79,7 +79,7 @@ inline constexpr unsigned rmb_options = option_bit(Option::n) | option_bit(Optio
 }  // namespace detail
 
 // The planner registry.
-inline constexpr std::array<PlannerSpec, 7> planner_specs{{
+inline constexpr std::array<PlannerSpec, 9> planner_specs{{
     {Algorithm::astar, "astar",
      "conventional A*: 8-neighbour moves, Euclidean (or octile) heuristic; optimal", true,
      detail::every_diagonal_rule, CostSupport::minimised, false,
@@ -100,6 +100,15 @@ inline constexpr std::array<PlannerSpec, 7> planner_specs{{
     {Algorithm::jps_plus, "jps_plus",
      "JPS+ (Rabin & Sturtevant): jump point search with jump distances precomputed once per grid (16 bytes per "
      "cell); optimal, diagonal='no_corner_cut' only",
+     true, diagonal_bit(DiagonalRule::no_corner_cut), CostSupport::refused, true, option_bit(Option::heuristic)},
+    {Algorithm::jps2, "jps2",
+     "jps with intermediate pruning (Harabor & Grastien 2014): diagonal jumps generate the jump points their "
+     "cardinal scans find, not the cells in between; the same costs, fewer expansions; optimal, "
+     "diagonal='no_corner_cut' only",
+     true, diagonal_bit(DiagonalRule::no_corner_cut), CostSupport::refused, true, option_bit(Option::heuristic)},
+    {Algorithm::jps2_plus, "jps2_plus",
+     "jps_plus with intermediate pruning (jps2 from the jump table, 16 bytes per cell); the same costs, fewer "
+     "expansions; optimal, diagonal='no_corner_cut' only",
      true, diagonal_bit(DiagonalRule::no_corner_cut), CostSupport::refused, true, option_bit(Option::heuristic)},
 }};
 

@@ -180,6 +180,10 @@ struct Result {
     std::int64_t checked = 0;
     std::int64_t fallbacks = 0;   // rmb: times the global completeness fallback ran (0 or 1)
     double time_s = 0.0;          // wall time of the search alone (steady_clock)
+    // The part of time_s up to the end of the search proper (the goal settled,
+    // or no path), path reconstruction and result building excluded: the
+    // span a search timer such as warthog's covers.
+    double search_time_s = 0.0;
 
     bool found() const { return status == Status::found; }
     explicit operator bool() const { return found(); }

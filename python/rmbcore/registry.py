@@ -12,7 +12,7 @@ refuses options a planner cannot plan with, with the same typed errors as
 >>> jps.optimal, jps.diagonal, jps.costs, jps.per_grid_table, jps.options
 (True, ('no_corner_cut',), 'refused', True, ('heuristic',))
 >>> [name for name, spec in rmbcore.planners().items() if spec.optimal]
-['astar', 'dijkstra', 'jps', 'jps_plus']
+['astar', 'dijkstra', 'jps', 'jps_plus', 'jps2', 'jps2_plus']
 >>> rmbcore.planners()["rmb"].uses("n"), rmbcore.planners()["astar"].uses("n")
 (True, False)
 >>> n = OPTIONS["n"]
