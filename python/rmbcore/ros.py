@@ -121,7 +121,8 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import Header
 
-from ._planning import ALGORITHMS, Planner, plan
+from . import registry
+from ._planning import ALGORITHMS, Planner
 from .costmap import costmap, traversal_costs
 from .errors import BlockedCellError, OutOfGridError
 from .geometry import cell_to_world, inflate, world_to_cell
@@ -259,7 +260,6 @@ PARAMETERS: tuple[Parameter, ...] = (
 )
 _BY_NAME = {p.name: p for p in PARAMETERS}
 _SEARCH_OPTIONS = ("algorithm", "n", "alpha", "diagonal", "heuristic")
-_TWO_CELLS = np.zeros((1, 2), dtype=bool)
 
 
 def search_options(config: dict[str, Any], algorithm: str | None = None) -> dict[str, Any]:
@@ -295,8 +295,7 @@ def check_config(config: dict[str, Any]) -> str | None:
             return f"{p.name} must be one of: {', '.join(p.choices)}; got {config[p.name]!r}"
     try:
         weighted = config["costmap"] or bool(config.get("costmap_topic"))
-        costs = np.ones(_TWO_CELLS.shape, np.float32) if weighted else None
-        plan(_TWO_CELLS, (0, 0), (0, 1), costs=costs, **search_options(config))
+        registry.check(has_costs=weighted, **search_options(config))
     except (ValueError, TypeError) as exc:
         return str(exc)
     for name in ("costmap_topic", "pose_topic"):
