@@ -13,7 +13,7 @@ setNavArr, setCostmap, start and goal swapped, ``calcNavFnDijkstra(.., true)``
 Maps: the large MovingAI maps (``--movingai``; their scenarios, spread evenly
 over the buckets), a seeded random map with 40 % of its cells blocked
 (512 x 512), and paper maps (``--per-family`` per family and size; their
-SPEC query plus seeded random queries between free cells of the largest
+experiment query (docs/design.md §7) plus seeded random queries between free cells of the largest
 4-connected component). Every map becomes the same nav2 codes
 ``rmbcore.costmap(grid, inscribed_radius=0.5, inflation_radius=6,
 cost_scaling_factor=0.7)`` (cells); NavFn reads the codes as nav2 hands them
