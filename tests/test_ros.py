@@ -12,6 +12,7 @@ plain ``rmbcore.plan`` on the same grid.
 
 from __future__ import annotations
 
+import gc
 import math
 import os
 import random
@@ -78,6 +79,10 @@ class Graph:
 
     def __init__(self, domain_id: int, planner: bool = True, wait: bool = True, **parameters) -> None:
         self.domain_id = domain_id
+        # Nodes of earlier graphs that only the garbage collector still holds are finalised now,
+        # not while this graph runs: a node finalised late takes the /rosout logger of a newer
+        # node of the same name in this process with it (see PlannerNode.destroy_node).
+        gc.collect()
         self.context = rclpy.Context()
         rclpy.init(context=self.context, domain_id=domain_id)
         overrides = [Parameter(k, value=v) for k, v in parameters.items()]
