@@ -742,8 +742,12 @@ class PlannerNode(LifecycleNode):
 
     def __init__(self, node_name: str = NODE_NAME, **node_kwargs: Any) -> None:
         super().__init__(node_name, **node_kwargs)
-        for p in PARAMETERS:
-            self.declare_parameter(p.name, p.default, p.descriptor())
+        try:
+            for p in PARAMETERS:
+                self.declare_parameter(p.name, p.default, p.descriptor())
+        except BaseException:  # a value out of its descriptor's range: not left to the garbage collector
+            self.destroy_node()
+            raise
         self._config = {p.name: self.get_parameter(p.name).value for p in PARAMETERS}  # replaced whole
         self._state: PreparedMap | None = None
         self._initial_map: OccupancyGrid | None = None
