@@ -183,6 +183,28 @@ def _pose(xy, frame_id: str = "map", yaw: float = 0.0) -> PoseStamped:
     return p
 
 
+def hold_plans(monkeypatch) -> tuple[threading.Event, threading.Event]:
+    """Hold every plan of the node inside its planner until the test lets it go.
+
+    Returns (started, release): ``started`` is set when a plan reaches the
+    planner, which then waits for ``release``. No timing is assumed.
+    """
+    started, release = threading.Event(), threading.Event()
+    real_planner = ros.PreparedMap.planner
+
+    class HeldPlanner:
+        def __init__(self, planner) -> None:
+            self.planner = planner
+
+        def plan(self, *args, **kwargs):
+            started.set()
+            assert release.wait(TIMEOUT)
+            return self.planner.plan(*args, **kwargs)
+
+    monkeypatch.setattr(ros.PreparedMap, "planner", lambda self: HeldPlanner(real_planner(self)))
+    return started, release
+
+
 @pytest.fixture
 def graph_factory() -> Iterator:
     graphs: list[Graph] = []
@@ -311,19 +333,7 @@ def test_new_map_replaces_the_old_one(graph_factory) -> None:
 
 def test_a_map_arrives_during_a_plan_which_finishes_on_its_own_map(graph_factory, monkeypatch) -> None:
     """The plan is held inside the search until the test lets it go: no timing is assumed."""
-    started, release = threading.Event(), threading.Event()
-    real_planner = ros.PreparedMap.planner
-
-    class HeldPlanner:
-        def __init__(self, planner) -> None:
-            self.planner = planner
-
-        def plan(self, *args, **kwargs):
-            started.set()
-            assert release.wait(TIMEOUT)
-            return self.planner.plan(*args, **kwargs)
-
-    monkeypatch.setattr(ros.PreparedMap, "planner", lambda self: HeldPlanner(real_planner(self)))
+    started, release = hold_plans(monkeypatch)
     open_map = rmbcore.GridMap(np.zeros((20, 40), bool), resolution=0.5)
     walled = np.zeros((20, 40), bool)
     walled[3:, 20] = True
@@ -1123,19 +1133,7 @@ def test_action_cancelled_while_planning(action_graph, nav2_actions, monkeypatch
     from action_msgs.msg import GoalStatus
 
     to_pose, _, _ = nav2_actions
-    started, release = threading.Event(), threading.Event()
-    real_planner = ros.PreparedMap.planner
-
-    class HeldPlanner:
-        def __init__(self, planner) -> None:
-            self.planner = planner
-
-        def plan(self, *args, **kwargs):
-            started.set()
-            assert release.wait(TIMEOUT)
-            return self.planner.plan(*args, **kwargs)
-
-    monkeypatch.setattr(ros.PreparedMap, "planner", lambda self: HeldPlanner(real_planner(self)))
+    started, release = hold_plans(monkeypatch)
     g = action_graph(algorithm="astar")
     g.publish_map(rmbcore.GridMap(np.zeros((20, 20), bool), resolution=0.5))
     cancel = {}
