@@ -1,65 +1,112 @@
-"""Obstacle inflation: rmbcore.inflate against the row-pass method it used alone before, and the distance transforms.
+"""Map preparation: rmbcore's C++ distance transform, inflate and costmap against the numpy code they replace.
 
-The baseline is the method of rmbcore's previous ``inflate``: one
-sliding-window pass per row of the disc, so its cost grows with the radius
-(it is kept in ``rmbcore.inflation``, now with its rows clamped to the grid;
-before, a radius wider than the grid failed with "operands could not be
-broadcast"). ``rmbcore.inflate`` uses those passes up to 48 cells and beyond
-thresholds the exact Euclidean distance transform (Felzenszwalb &
-Huttenlocher), whose cost does not grow with the radius; the transform alone
-is timed too, and scipy.ndimage.distance_transform_edt as a reference. Every
-result is checked equal to scipy's before anything is timed. Best of
-``--repeat`` runs.
+The baseline is rmbcore's previous numpy code, kept in the package as an
+independent check: ``inflation._inflate_by_runs`` (one sliding-window pass per
+row of the disc; inflate used it up to 48 cells), the strip-wise
+Felzenszwalb & Huttenlocher transform ``inflation.squared_distance_strips``
+(inflate beyond 48 cells, the transform, costmap) and the cost rule on arrays
+``costmap._strip_codes``. Every result is checked equal to the baseline's
+(and the transform to scipy.ndimage.distance_transform_edt) before anything is
+timed; old and new alternate, ``--repeat`` times each, and the ratio is new /
+old of the medians. Maps: ``side`` x ``side``, ``--density`` random obstacles
+(seed 0); costmap with inscribed radius 0.5, inflation radius 6, scaling 0.7
+(cells), as bench/navfn.py.
 
-    python bench/inflation.py                 # 1000 x 1000, 1 % obstacles, radii 2, 10, 48, 49, 100
+    taskset -c 1 python bench/inflation.py                    # 1000^2 inflate radii; costmap 512^2, 2000^2, 4000^2
+    taskset -c 1 python bench/inflation.py --sides 512 --radii 2 100
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib
+import os
+import statistics
 import time
 
 import numpy as np
 
 import rmbcore
-from rmbcore.inflation import _inflate_by_runs as previous_inflate  # the old method, rows clamped to the grid
-from rmbcore.inflation import distance_transform
+from rmbcore.inflation import _inflate_by_runs, distance_transform, squared_distance_strips, squared_distance_transform
+
+costmap_module = importlib.import_module("rmbcore.costmap")
+PARAMETERS = {"inscribed_radius": 0.5, "inflation_radius": 6.0, "cost_scaling_factor": 0.7}
 
 
-def best(fn, repeat: int) -> float:
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return min(times)
+def numpy_squared(blocked: np.ndarray) -> np.ndarray:
+    out = np.empty(blocked.shape)
+    for index, values in squared_distance_strips(blocked):
+        out[index] = values
+    return out
+
+
+def numpy_inflate(blocked: np.ndarray, radius: float) -> np.ndarray:
+    """The previous rmbcore.inflate: row runs up to 48 cells, the numpy transform beyond."""
+    if radius <= 48:
+        return _inflate_by_runs(blocked, radius)
+    return np.sqrt(numpy_squared(blocked)) <= radius + 1e-9
+
+
+def numpy_costmap(blocked: np.ndarray) -> np.ndarray:
+    """The previous rmbcore.costmap's codes of a bare grid: the numpy transform and cost rule a strip at a time."""
+    unknown = np.zeros(blocked.shape, bool)
+    codes = np.empty(blocked.shape, np.uint8)
+    for index, squared in squared_distance_strips(blocked):
+        codes[index] = costmap_module._strip_codes(
+            squared, blocked[index], unknown[index], None, 1.0, PARAMETERS["inscribed_radius"],
+            PARAMETERS["inflation_radius"], PARAMETERS["cost_scaling_factor"], False)
+    return codes
+
+
+def alternate(old, new, repeat: int) -> tuple[float, float]:
+    """Median wall times of old() and new(), run alternately."""
+    times: tuple[list[float], list[float]] = ([], [])
+    for i in range(repeat):
+        for which in ((0, 1) if i % 2 == 0 else (1, 0)):
+            t0 = time.perf_counter()
+            (old, new)[which]()
+            times[which].append(time.perf_counter() - t0)
+    return statistics.median(times[0]), statistics.median(times[1])
+
+
+def ms(seconds: float) -> str:
+    return f"{seconds * 1e3:.1f} ms" if seconds < 1 else f"{seconds:.2f} s"
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--side", type=int, default=1000)
+    parser.add_argument("--inflate-side", type=int, default=1000)
+    parser.add_argument("--radii", type=float, nargs="+", default=[2.0, 10.0, 48.0, 100.0])
+    parser.add_argument("--sides", type=int, nargs="+", default=[512, 2000, 4000])
     parser.add_argument("--density", type=float, default=0.01)
-    parser.add_argument("--radii", type=float, nargs="+", default=[2.0, 10.0, 48.0, 49.0, 100.0])
     parser.add_argument("--repeat", type=int, default=3)
     args = parser.parse_args()
     from scipy import ndimage
 
+    print(f"{args.density:.0%} obstacles, median of {args.repeat} alternating runs, load average "
+          f"{os.getloadavg()[0]:.1f}\n")
+    print("| what | map | numpy (before) | C++ (now) | now / before |")
+    print("|---|--:|--:|--:|--:|")
     rng = np.random.default_rng(0)
-    blocked = rng.random((args.side, args.side)) < args.density
-    print(f"{args.side} x {args.side}, {args.density:.0%} obstacles, best of {args.repeat}\n")
-    print("| radius (cells) | previous inflate | rmbcore.inflate | previous / new | rmbcore distance transform "
-          "| scipy EDT + threshold |")
-    print("|--:|--:|--:|--:|--:|--:|")
+    side = args.inflate_side
+    blocked = rng.random((side, side)) < args.density
     for r in args.radii:
         want = ndimage.distance_transform_edt(~blocked) <= r + 1e-9
-        assert np.array_equal(rmbcore.inflate(blocked, r), want)
-        assert np.array_equal(previous_inflate(blocked, r), want)
-        old = best(lambda r=r: previous_inflate(blocked, r), args.repeat)
-        new = best(lambda r=r: rmbcore.inflate(blocked, r), args.repeat)
-        edt = best(lambda r=r: distance_transform(blocked) <= r + 1e-9, args.repeat)
-        ref = best(lambda r=r: ndimage.distance_transform_edt(~blocked) <= r, args.repeat)
-        print(f"| {r:g} | {old * 1e3:.0f} ms | {new * 1e3:.0f} ms | {old / new:.2f} | {edt * 1e3:.0f} ms "
-              f"| {ref * 1e3:.0f} ms |")
+        assert np.array_equal(rmbcore.inflate(blocked, r), want) and np.array_equal(numpy_inflate(blocked, r), want)
+        old, new = alternate(lambda r=r: numpy_inflate(blocked, r), lambda r=r: rmbcore.inflate(blocked, r),
+                             args.repeat)
+        print(f"| inflate, radius {r:g} | {side}² | {ms(old)} | {ms(new)} | {new / old:.3f} |")
+    for side in args.sides:
+        blocked = np.random.default_rng(0).random((side, side)) < args.density
+        exact = np.rint(ndimage.distance_transform_edt(~blocked) ** 2)
+        assert np.array_equal(squared_distance_transform(blocked), exact)
+        old, new = alternate(lambda b=blocked: np.sqrt(numpy_squared(b)), lambda b=blocked: distance_transform(b),
+                             args.repeat)
+        print(f"| distance_transform | {side}² | {ms(old)} | {ms(new)} | {new / old:.3f} |")
+        assert np.array_equal(rmbcore.costmap(blocked, **PARAMETERS).values, numpy_costmap(blocked))
+        old, new = alternate(lambda b=blocked: costmap_module.Costmap(numpy_costmap(b), **PARAMETERS),
+                             lambda b=blocked: rmbcore.costmap(b, **PARAMETERS), args.repeat)
+        print(f"| costmap() | {side}² | {ms(old)} | {ms(new)} | {new / old:.3f} |")
 
 
 if __name__ == "__main__":

@@ -8,6 +8,7 @@
 #include <pybind11/stl.h>
 
 #include <rmb/astar.hpp>
+#include <rmb/distance.hpp>
 #include <rmb/reuse.hpp>
 
 #include <climits>
@@ -297,6 +298,97 @@ std::vector<rmb::Result> plan_many(const py::array& grid,
     return results;
 }
 
+// The distance transform and nav2's inflation codes (distance.hpp), GIL released.
+
+// A 2-D one-byte array with unit column stride (bool, uint8 or int8) as rows
+// of bytes; `what` names it in the error.
+rmb::ByteRows byte_rows(const py::array& array, const std::string& what) {
+    if (array.ndim() != 2)
+        throw rmb::InvalidOption("the " + what + " must be 2-D, got " + std::to_string(array.ndim()) + " dimensions");
+    if (array.itemsize() != 1 || (array.dtype().kind() != 'b' && array.dtype().kind() != 'u' &&
+                                  array.dtype().kind() != 'i'))
+        throw rmb::InvalidOption("the native " + what + " must be bool, uint8 or int8, got dtype " +
+                                 std::string(py::str(array.dtype())));
+    if (array.strides(1) != 1 || array.strides(0) < array.shape(1))
+        throw rmb::InvalidOption("the native " + what + " must be row-major with unit column stride");
+    return {static_cast<const std::uint8_t*>(array.data()), array.strides(0)};
+}
+
+// byte_rows of an optional array of the grid's shape.
+std::optional<rmb::ByteRows> optional_rows(const py::object& value, const py::array& grid, const std::string& what) {
+    if (value.is_none()) return std::nullopt;
+    const auto array = py::reinterpret_borrow<py::array>(value);
+    const rmb::ByteRows rows = byte_rows(array, what);
+    if (array.shape(0) != grid.shape(0) || array.shape(1) != grid.shape(1))
+        throw rmb::InvalidOption("the " + what + " has shape (" + std::to_string(array.shape(0)) + ", " +
+                                 std::to_string(array.shape(1)) + "), the grid (" + std::to_string(grid.shape(0)) +
+                                 ", " + std::to_string(grid.shape(1)) + ")");
+    return rows;
+}
+
+py::array_t<double> squared_distance_transform(const py::array& blocked) {
+    const rmb::ByteRows rows = byte_rows(blocked, "grid");
+    const py::ssize_t h = blocked.shape(0), w = blocked.shape(1);
+    py::array_t<double> out({h, w});
+    double* data = out.mutable_data();
+    py::gil_scoped_release release;
+    rmb::squared_distance_transform(h, w, rows, data);
+    return out;
+}
+
+py::array_t<bool> within_squared_distance(const py::array& blocked, std::int64_t max_squared) {
+    const rmb::ByteRows rows = byte_rows(blocked, "grid");
+    if (max_squared < 0) throw rmb::InvalidOption("max_squared must be >= 0, got " + std::to_string(max_squared));
+    const py::ssize_t h = blocked.shape(0), w = blocked.shape(1);
+    py::array_t<bool> out({h, w});
+    auto* data = reinterpret_cast<std::uint8_t*>(out.mutable_data());
+    py::gil_scoped_release release;
+    rmb::within_squared_distance(h, w, rows, max_squared, data);
+    return out;
+}
+
+using ByteVector = py::array_t<std::uint8_t, py::array::c_style | py::array::forcecast>;
+
+py::array_t<std::uint8_t> inflation_codes(const py::array& occupancy, const py::object& unknown,
+                                          const py::object& static_values, const py::object& static_codes,
+                                          const ByteVector& table, std::int64_t reach, double resolution,
+                                          double inscribed, double inflation, double scaling, double touch,
+                                          bool inflate_unknown) {
+    rmb::CostmapLayers layers;
+    layers.occupancy = byte_rows(occupancy, "occupancy");
+    const auto unknown_rows = optional_rows(unknown, occupancy, "unknown mask");
+    const auto static_rows = optional_rows(static_values, occupancy, "static layer");
+    std::optional<ByteVector> static_table;
+    if (static_rows) {
+        static_table = static_codes.cast<ByteVector>();
+        if (static_table->ndim() != 1 || static_table->size() != 256)
+            throw rmb::InvalidOption("the static layer's codes must be 256 values, got " +
+                                     std::to_string(static_table->size()));
+        layers.static_values = &*static_rows;
+        layers.static_codes = static_table->data();
+    }
+    if (unknown_rows) layers.unknown = &*unknown_rows;
+    layers.inflate_unknown = inflate_unknown;
+    if (table.ndim() != 1 || table.size() < 1)
+        throw rmb::InvalidOption("the inflation code table must be 1-D and non-empty");
+    if (reach < 0) throw rmb::InvalidOption("reach must be >= 0, got " + std::to_string(reach));
+    rmb::InflationRule rule;
+    rule.table = table.data();
+    rule.table_size = table.size();
+    rule.reach = reach;
+    rule.resolution = resolution;
+    rule.inscribed = inscribed;
+    rule.inflation = inflation;
+    rule.scaling = scaling;
+    rule.touch = touch;
+    const py::ssize_t h = occupancy.shape(0), w = occupancy.shape(1);
+    py::array_t<std::uint8_t> out({h, w});
+    std::uint8_t* data = out.mutable_data();
+    py::gil_scoped_release release;
+    rmb::inflation_codes(h, w, layers, rule, data);
+    return out;
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_core, m) {
@@ -409,4 +501,13 @@ PYBIND11_MODULE(_core, m) {
         },
         py::arg("grid"), py::arg("a"), py::arg("b"), py::arg("diagonal") = "no_corner_cut",
         "Is the straight segment between two cell centres collision-free under the diagonal rule?");
+    m.def("squared_distance_transform", &squared_distance_transform, py::arg("blocked"),
+          "Exact squared Euclidean distance (cells) from every cell to the nearest non-zero one, float64; "
+          "inf everywhere when none is (distance.hpp).");
+    m.def("within_squared_distance", &within_squared_distance, py::arg("blocked"), py::arg("max_squared"),
+          "bool grid: is the squared distance to the nearest non-zero cell at most max_squared?");
+    m.def("inflation_codes", &inflation_codes, py::arg("occupancy"), py::arg("unknown"), py::arg("static_values"),
+          py::arg("static_codes"), py::arg("table"), py::arg("reach"), py::arg("resolution"), py::arg("inscribed"),
+          py::arg("inflation"), py::arg("scaling"), py::arg("touch"), py::arg("inflate_unknown"),
+          "nav2's static and inflation layers as uint8 codes (rmbcore.costmap; distance.hpp).");
 }

@@ -54,10 +54,10 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from . import _checks
+from . import _checks, _core
 from ._grid import as_cell, as_grid, costmap_codes, unknown_code
 from .errors import BlockedCellError, InvalidOptionError, OutOfGridError
-from .inflation import nonnegative, squared_distance_strips
+from .inflation import nonnegative
 from .maps import GridMap
 
 __all__ = ["INSCRIBED_INFLATED_OBSTACLE", "LETHAL_OBSTACLE", "MAX_NON_OBSTACLE", "NO_INFORMATION", "Costmap",
@@ -227,35 +227,71 @@ def costmap(
     if isinstance(gridmap_or_grid, GridMap):
         m = gridmap_or_grid
         resolution, origin, source = m.resolution, m.origin, m.source
-        blocked = m.occupancy
-        unknown = m.unknown if m.unknown is not None else np.zeros(m.shape, bool)
-        static = m.occupancy_values
+        occupancy, unknown, static = as_grid(m.occupancy), m.unknown, m.occupancy_values
+        if unknown is not None:
+            unknown = as_grid(unknown)
     else:
-        blocked = as_grid(gridmap_or_grid) != 0
+        occupancy = as_grid(gridmap_or_grid)  # one byte a cell, non-zero = blocked (viewed, not copied)
         resolution, origin, source = 1.0, (0.0, 0.0, 0.0), None
-        unknown = np.zeros(blocked.shape, bool)
-        static = None
+        unknown = static = None
     if isinstance(gridmap_or_grid, Costmap):
         raise InvalidOptionError("costmap() takes an occupancy map; this is already a Costmap")
-    lethal = blocked & ~unknown
-    codes = np.empty(lethal.shape, np.uint8)
-    # A strip at a time (docs/design.md §6): the distance transform's and the cost rule's
-    # temporaries are those of one strip, so the peak is a few bytes a cell beyond input and output.
-    for index, squared in squared_distance_strips(lethal):
-        codes[index] = _strip_codes(squared, lethal[index], unknown[index], None if static is None else static[index],
-                                    resolution, inscribed, inflation, scaling, inflate_unknown)
-        del squared
+    # One pass of the C++ core over the map (docs/design.md §6): the distance transform with the
+    # codes of each squared distance from a table of this module's rule, and the layers combined
+    # as _strip_codes does; beyond the output it holds one byte a cell (its own memory) and a row.
+    h, w = occupancy.shape
+    reach = _reach_cells(h, w, resolution, inscribed, inflation, scaling) ** 2
+    table = _code_table(min(reach + 1, (h - 1) ** 2 + (w - 1) ** 2 + 1, _TABLE_SIZE),
+                        resolution, inscribed, inflation, scaling)
+    codes = _core.inflation_codes(
+        occupancy, unknown, static, None if static is None else _static_codes(), table, reach,
+        resolution, inscribed, inflation, scaling, _TOUCH, inflate_unknown,
+    )
     return Costmap(
         codes, resolution, origin, source,
         inscribed_radius=inscribed, inflation_radius=inflation, cost_scaling_factor=scaling,
     )
 
 
+#: Squared distances (cells) whose codes :func:`costmap` tabulates at most (the C++ core
+#: evaluates the same rule beyond: cells over 1,024 cells from an obstacle, with a cost there).
+_TABLE_SIZE = 1 << 20
+
+
+def _reach_cells(h: int, w: int, resolution: float, inscribed: float, inflation: float, scaling: float) -> int:
+    """Cells farther than this (in cells) from every lethal cell get code 0: past the inflation
+    radius, or where ``252 * exp(-k (d - inscribed))`` is below 1 (a cell's margin beyond either)."""
+    cut = inflation + _TOUCH
+    if scaling > 0:
+        cut = min(cut, inscribed + max(_TOUCH, math.log(MAX_NON_OBSTACLE) / scaling) * (1 + 1e-6))
+    cells = cut / resolution
+    return h + w if not cells < h + w else math.ceil(cells) + 1  # no distance on the map reaches h + w
+
+
+def _code_table(size: int, resolution: float, inscribed: float, inflation: float, scaling: float) -> np.ndarray:
+    """The inflation code of every squared distance 0 .. size - 1 (cells): what _strip_codes computes for it."""
+    d = np.sqrt(np.arange(size, dtype=np.float64)) * resolution
+    codes = inflation_cost(d, inscribed, scaling)
+    codes[d > inflation + _TOUCH] = 0
+    return codes
+
+
+def _static_codes() -> np.ndarray:
+    """The static layer's code of each int8 map value, indexed by the value's byte (as _strip_codes scales it)."""
+    values = np.arange(256, dtype=np.uint8).view(np.int8)
+    scaled = np.floor(np.clip(values, 0, 100).astype(np.float64) * LETHAL_OBSTACLE / 100).astype(np.uint8)
+    return np.minimum(scaled, MAX_NON_OBSTACLE)  # the map's threshold, not 100, decides lethal
+
+
 def _strip_codes(
     squared: np.ndarray, lethal: np.ndarray, unknown: np.ndarray, static: np.ndarray | None, resolution: float,
     inscribed: float, inflation: float, scaling: float, inflate_unknown: bool,
 ) -> np.ndarray:
-    """The codes of one strip of :func:`costmap` from its squared distances (cells) to the nearest lethal cell."""
+    """The codes of a strip of a map from its squared distances (cells) to the nearest lethal cell.
+
+    The cost rule on numpy arrays: :func:`costmap` takes its codes of each distance from here
+    (:func:`_code_table`) and combines the layers in the C++ core the same way, cell by cell.
+    """
     d = np.sqrt(squared) * resolution  # metres (cells for a bare grid)
     codes = inflation_cost(d, inscribed, scaling)
     codes[d > inflation + _TOUCH] = 0

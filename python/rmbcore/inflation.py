@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from . import _checks
+from . import _checks, _core
 from ._grid import as_cell, as_grid, check_cell
 from .errors import BlockedCellError, InvalidOptionError
 from .maps import GridMap
@@ -108,30 +108,16 @@ def squared_distance_transform(blocked: Any) -> np.ndarray:
     """Squared Euclidean distance (cells, centre to centre) from every cell to the nearest blocked cell.
 
     Exact (integers, as float64); 0 on blocked cells; ``inf`` everywhere when
-    nothing is blocked. Linear in the number of cells.
+    nothing is blocked. Linear in the number of cells: the C++ core's two 1-D
+    passes (docs/design.md §6), holding one 2- or 4-byte value a cell beyond
+    the result, with the GIL released.
 
     >>> import numpy as np
     >>> g = np.zeros((3, 4), bool); g[0, 0] = True
     >>> squared_distance_transform(g).astype(int).tolist()
     [[0, 1, 4, 9], [1, 2, 5, 10], [4, 5, 8, 13]]
     """
-    b = as_grid(blocked) != 0
-    h, w = b.shape
-    if not b.any():
-        return np.full((h, w), np.inf)
-    if w > h:  # the envelope loops over columns: run it along the shorter side
-        return squared_distance_transform(b.T).T.copy()
-    # Pass 1, down each column: distance to the nearest blocked cell above or below.
-    index = np.arange(h)[:, None]
-    far = 2 * (h + w) + 2
-    above = np.maximum.accumulate(np.where(b, index, -far), axis=0)
-    below = np.minimum.accumulate(np.where(b, index, far)[::-1], axis=0)[::-1]
-    dy = np.minimum(index - above, below - index).astype(np.float64)
-    # A column without obstacles gets a value larger than any real squared
-    # distance, so its parabolas never win but the arithmetic stays finite.
-    f = np.where(dy >= far - h, float(far) ** 2, dy * dy)
-    # Pass 2, along each row: the lower envelope of parabolas.
-    return _lower_envelope(f)
+    return _core.squared_distance_transform(as_grid(blocked))
 
 
 #: Cells of one block of rows of the column pass of :func:`squared_distance_strips`.
@@ -143,14 +129,14 @@ _STRIPS = 8
 
 
 def squared_distance_strips(blocked: np.ndarray) -> Iterator[tuple[Any, np.ndarray]]:
-    """:func:`squared_distance_transform` of a 2-D bool array, a strip at a time: ``(index, values)`` pairs.
+    """:func:`squared_distance_transform` of a 2-D bool array in numpy, a strip at a time: ``(index, values)`` pairs.
 
     ``blocked[index]`` is the strip and ``values`` its squared distances
     (float64, the same numbers as the whole transform gives). The strips cover
     the grid. What is held at once is the column pass (2 or 4 bytes a cell)
     and one strip's envelope (about 40 bytes per cell of the strip, a strip
-    being 1/8 of a map of over 2^20 cells), not the 66 bytes a cell of the whole
-    transform: :func:`rmbcore.costmap` peaks at a few bytes a cell this way.
+    being 1/8 of a map of over 2^20 cells). The same algorithm as the C++
+    core's, in numpy (about 50 times slower): an independent check of it.
     """
     h, w = blocked.shape
     if w > h:  # the envelope loops over columns: run it along the shorter side
@@ -202,7 +188,8 @@ def distance_transform(blocked: Any) -> np.ndarray:
     >>> distance_transform(g).round(3).tolist()
     [[1.414, 1.0, 1.414], [1.0, 0.0, 1.0], [1.414, 1.0, 1.414]]
     """
-    return np.sqrt(squared_distance_transform(blocked))
+    distances = squared_distance_transform(blocked)
+    return np.sqrt(distances, out=distances)
 
 
 def _radius_in_cells(grid: Any, radius: Any, resolution: Any, what: str) -> tuple[float, float]:
@@ -227,10 +214,11 @@ def inflate(grid: Any, radius_m: float, resolution: float = 1.0) -> np.ndarray:
     A cell is blocked in the result when its centre is within that Euclidean
     distance of a blocked cell's centre (distance <= radius: touching counts).
     The grid's edge is not an obstacle. Any radius is allowed: one wider than
-    the grid blocks every cell when the grid has an obstacle. Small radii
-    (up to 48 cells) are swept as rows of the disc, larger ones threshold
-    :func:`distance_transform`, so the cost stays linear in the grid's size
-    whatever the radius; both are exact.
+    the grid blocks every cell when the grid has an obstacle. It thresholds
+    the exact squared distance transform in the C++ core (docs/design.md §6),
+    so the cost stays linear in the grid's size whatever the radius, and what
+    it holds beyond the result is at most one value a cell (none below 254
+    cells: the result's own memory).
 
     Parameters
     ----------
@@ -263,18 +251,31 @@ def inflate(grid: Any, radius_m: float, resolution: float = 1.0) -> np.ndarray:
     blocked = as_grid(grid) != 0
     if radius_cells < 1 - 1e-9 or not blocked.any():
         return blocked.copy()
-    if radius_cells <= _RUNS_UP_TO:
-        return _inflate_by_runs(blocked, radius_cells)
-    return distance_transform(blocked) <= radius_cells + 1e-9
+    return _core.within_squared_distance(blocked, _max_squared(radius_cells + 1e-9, blocked.shape))
 
 
-# Up to this radius (cells) a disc is cheaper as 2k + 1 row runs than a full distance
-# transform (bench/inflation.py: at 1000 x 1000 a run costs 3-5 ms, a transform 170-340 ms).
-_RUNS_UP_TO = 48
+def _max_squared(limit: float, shape: tuple[int, int]) -> int:
+    """The largest integer ``s`` (a squared distance on a grid of ``shape``) with ``sqrt(s) <= limit``.
+
+    ``sqrt`` is float64's, correctly rounded, as in ``distance_transform(g) <= limit``.
+    """
+    top = (shape[0] - 1) ** 2 + (shape[1] - 1) ** 2  # no squared distance on the grid is larger
+    if math.sqrt(top) <= limit:
+        return top
+    s = min(int(limit * limit), top)
+    while s < top and math.sqrt(s + 1) <= limit:
+        s += 1
+    while s > 0 and math.sqrt(s) > limit:
+        s -= 1
+    return s
 
 
 def _inflate_by_runs(blocked: np.ndarray, radius_cells: float) -> np.ndarray:
-    """The disc as a stack of horizontal runs: row offset dr covers the columns within half_width(dr)."""
+    """The disc as a stack of horizontal runs: row offset dr covers the columns within half_width(dr).
+
+    rmbcore's earlier inflation in numpy, exact, its cost growing with the radius; an
+    independent check of :func:`inflate` (and bench/inflation.py's baseline).
+    """
     h, w = blocked.shape
     k = min(int(math.floor(radius_cells + 1e-9)), h - 1)  # rows farther than the grid reach nothing
     # Each run is a sliding-window "any" done with a cumulative sum: O((2k + 1) * H * W).
