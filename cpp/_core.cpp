@@ -10,6 +10,7 @@
 #include <rmb/astar.hpp>
 #include <rmb/reuse.hpp>
 
+#include <atomic>
 #include <climits>
 #include <memory>
 #include <cstring>
@@ -72,6 +73,19 @@ std::optional<CostMap> cost_view(const py::object& costs) {
         throw rmb::InvalidOption("the native costs must be row-major with unit column stride");
     return CostMap(static_cast<const float*>(array.data()), array.shape(0), array.shape(1),
                    Eigen::OuterStride<>(array.strides(0) / static_cast<py::ssize_t>(sizeof(float))));
+}
+
+// A cancellation flag Python holds and sets from any thread (rmbcore.CancelToken):
+// a search given it reads it at the checkpoints of limits.hpp (docs/design.md §3, "Status").
+struct CancelToken {
+    std::atomic<bool> flag{false};
+};
+
+// `options` with the token's flag as its cancellation flag (none: `options` as they are).
+rmb::Options with_cancel(const rmb::Options& options, const CancelToken* token) {
+    rmb::Options copy = options;
+    if (token != nullptr) copy.cancel = &token->flag;
+    return copy;
 }
 
 rmb::Options make_options(const std::string& algorithm, int n, double alpha, const std::string& heuristic,
@@ -220,9 +234,10 @@ class PyPlanner {
     }
 
     rmb::Result plan(std::pair<long long, long long> start, std::pair<long long, long long> goal,
-                     const rmb::Options& options) {
+                     const rmb::Options& options, const CancelToken* cancel) {
+        const rmb::Options bounded = with_cancel(options, cancel);
         py::gil_scoped_release release;
-        return planner_->plan(to_cell(start), to_cell(goal), options);
+        return planner_->plan(to_cell(start), to_cell(goal), bounded);
     }
     void rebind(py::array grid, py::object costs) {
         const GridMap view = grid_view(grid);
@@ -248,13 +263,15 @@ class PyPlanner {
 
 // plan() without a Planner object: this thread's rmb::PlannerPool.
 rmb::Result plan_pooled(const py::array& grid, std::pair<long long, long long> start,
-                        std::pair<long long, long long> goal, const rmb::Options& options, const py::object& costs) {
+                        std::pair<long long, long long> goal, const rmb::Options& options, const py::object& costs,
+                        const CancelToken* cancel) {
     const GridMap view = grid_view(grid);
     const std::optional<CostMap> cost = cost_view(costs);
+    const rmb::Options bounded = with_cancel(options, cancel);
     py::gil_scoped_release release;
-    if (cost) return rmb::PlannerPool::plan(view, *cost, to_cell(start), to_cell(goal), options);
+    if (cost) return rmb::PlannerPool::plan(view, *cost, to_cell(start), to_cell(goal), bounded);
     thread_local rmb::PlannerPool pool;
-    return pool.plan(view, to_cell(start), to_cell(goal), options);
+    return pool.plan(view, to_cell(start), to_cell(goal), bounded);
 }
 
 std::vector<rmb::Cell> cells_of(const py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>& a,
@@ -271,11 +288,13 @@ std::vector<rmb::Cell> cells_of(const py::array_t<std::int64_t, py::array::c_sty
 // Many queries on one grid: rmb::plan_batch with the GIL released. The
 // calling thread checks for signals every 20 ms; a KeyboardInterrupt (or
 // any exception a signal handler raises) cancels the batch, which joins its
-// threads, and is then raised.
+// threads, and is then raised. A set `cancel` token cancels the batch too
+// (rmb::plan_batch's Options::cancel), without an exception.
 std::vector<rmb::Result> plan_many(const py::array& grid,
                                    const py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>& starts,
                                    const py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>& goals,
-                                   const rmb::Options& options, long long threads, const py::object& costs) {
+                                   const rmb::Options& options, long long threads, const py::object& costs,
+                                   const CancelToken* cancel) {
     const GridMap view = grid_view(grid);
     const std::vector<rmb::Cell> from = cells_of(starts, "starts"), to = cells_of(goals, "goals");
     if (threads < 0 || threads > 4096)
@@ -286,7 +305,7 @@ std::vector<rmb::Result> plan_many(const py::array& grid,
     std::vector<rmb::Result> results;
     {
         py::gil_scoped_release release;
-        results = rmb::plan_batch(planner, from, to, options, static_cast<std::size_t>(threads), [&] {
+        results = rmb::plan_batch(planner, from, to, with_cancel(options, cancel), static_cast<std::size_t>(threads), [&] {
             if (interrupted) return false;  // the error stays set until raised below
             py::gil_scoped_acquire acquire;
             interrupted = PyErr_CheckSignals() != 0;
@@ -351,6 +370,12 @@ PYBIND11_MODULE(_core, m) {
         .def_readonly("time_limit_s", &rmb::Options::time_limit_s)
         .def_property_readonly("open_list", [](const rmb::Options& o) { return rmb::to_string(o.open_list); });
 
+    py::class_<CancelToken>(m, "CancelToken", "A thread-safe cancellation flag; see rmbcore.CancelToken.")
+        .def(py::init<>())
+        .def("cancel", [](CancelToken& t) { t.flag.store(true); }, "Stop the searches given this token.")
+        .def("reset", [](CancelToken& t) { t.flag.store(false); }, "Clear the flag, for the next searches.")
+        .def_property_readonly("cancelled", [](const CancelToken& t) { return t.flag.load(); });
+
     py::class_<rmb::Result>(m, "RawResult")
         .def_property_readonly("status", [](const rmb::Result& r) { return rmb::to_string(r.status); })
         .def_property_readonly("waypoints", [](const rmb::Result& r) { return cells_to_array(r.waypoints); })
@@ -369,7 +394,8 @@ PYBIND11_MODULE(_core, m) {
         .def(py::init<py::array, py::object>(), py::arg("grid"), py::arg("costs") = py::none())
         .def(py::init<const py::array&, double, int>(), py::arg("codes"), py::arg("cost_travel_multiplier"),
              py::arg("unknown"))
-        .def("plan", &PyPlanner::plan, py::arg("start"), py::arg("goal"), py::arg("options"))
+        .def("plan", &PyPlanner::plan, py::arg("start"), py::arg("goal"), py::arg("options"),
+             py::arg("cancel") = nullptr)
         .def("update_costmap", &PyPlanner::update_costmap, py::arg("codes"), py::arg("row"), py::arg("col"),
              py::arg("window"))
         .def_property_readonly("is_costmap", &PyPlanner::is_costmap)
@@ -386,10 +412,10 @@ PYBIND11_MODULE(_core, m) {
         "Raise InvalidOptionError when the options' planner cannot plan with them (registry.hpp).");
 
     m.def("plan", &plan_pooled, py::arg("grid"), py::arg("start"), py::arg("goal"), py::arg("options"),
-          py::arg("costs") = py::none(),
+          py::arg("costs") = py::none(), py::arg("cancel") = nullptr,
           "One query with this thread's pooled search buffers for the grid's size.");
     m.def("plan_many", &plan_many, py::arg("grid"), py::arg("starts"), py::arg("goals"), py::arg("options"),
-          py::arg("threads") = 0, py::arg("costs") = py::none(), "Many queries on one grid across threads (0 = all cores), GIL released.");
+          py::arg("threads") = 0, py::arg("costs") = py::none(), py::arg("cancel") = nullptr, "Many queries on one grid across threads (0 = all cores), GIL released.");
 
     m.def(
         "densify",

@@ -183,11 +183,12 @@ def _pose(xy, frame_id: str = "map", yaw: float = 0.0) -> PoseStamped:
     return p
 
 
-def hold_plans(monkeypatch) -> tuple[threading.Event, threading.Event]:
+def hold_plans(monkeypatch, results: list | None = None) -> tuple[threading.Event, threading.Event]:
     """Hold every plan of the node inside its planner until the test lets it go.
 
     Returns (started, release): ``started`` is set when a plan reaches the
-    planner, which then waits for ``release``. No timing is assumed.
+    planner, which then waits for ``release``. No timing is assumed. The
+    results the planner returns are appended to ``results`` when given.
     """
     started, release = threading.Event(), threading.Event()
     real_planner = ros.PreparedMap.planner
@@ -199,7 +200,10 @@ def hold_plans(monkeypatch) -> tuple[threading.Event, threading.Event]:
         def plan(self, *args, **kwargs):
             started.set()
             assert release.wait(TIMEOUT)
-            return self.planner.plan(*args, **kwargs)
+            result = self.planner.plan(*args, **kwargs)
+            if results is not None:
+                results.append(result)
+            return result
 
     monkeypatch.setattr(ros.PreparedMap, "planner", lambda self: HeldPlanner(real_planner(self)))
     return started, release
@@ -1148,6 +1152,52 @@ def test_action_cancelled_while_planning(action_graph, nav2_actions, monkeypatch
     assert accepted and len(cancel["answer"].goals_canceling) == 1
     assert status == GoalStatus.STATUS_CANCELED and result.error_msg == "cancelled"
     assert len(result.path.poses) == 0
+
+
+def test_a_cancel_reaches_the_search_in_progress(action_graph, nav2_actions, monkeypatch) -> None:
+    """The goal's cancel sets the token of its search: the search itself returns cancelled."""
+    from action_msgs.msg import GoalStatus
+
+    to_pose, _, _ = nav2_actions
+    searches: list = []
+    started, release = hold_plans(monkeypatch, searches)
+    g = action_graph(algorithm="dijkstra")
+    occ = np.zeros((1000, 1000), bool)
+    occ[-3, -3:] = occ[-3:, -3] = True  # the goal's corner walled off: a full flood without the cancel
+    gridmap = rmbcore.GridMap(occ, resolution=0.05)
+    g.publish_map(gridmap)
+    goal_xy = tuple(rmbcore.cell_to_world(gridmap, (999, 999)))
+
+    def cancel_once_planning(handle):
+        assert started.wait(TIMEOUT)
+        assert len(_wait(handle.cancel_goal_async()).goals_canceling) == 1
+        release.set()
+
+    accepted, status, result = _send(g.to_pose, _to_pose_goal(to_pose, (0.025, 49.975), goal_xy),
+                                     on_accepted=cancel_once_planning)
+    assert accepted and status == GoalStatus.STATUS_CANCELED and result.error_msg == "cancelled"
+    assert [r.status for r in searches] == ["cancelled"]
+    assert searches[0].expanded < occ.size - 9
+
+
+def test_cancel_searches_stops_a_make_plan_in_progress(graph_factory, monkeypatch) -> None:
+    """What a signal does to the node (main() calls cancel_searches): the plan in progress is cancelled."""
+    searches: list = []
+    started, release = hold_plans(monkeypatch, searches)
+    g = graph_factory(algorithm="astar")
+    g.publish_map(rmbcore.GridMap(np.zeros((400, 400), bool), resolution=0.05))
+    req = GetPlan.Request()
+    req.start, req.goal = _pose((0.025, 0.025)), _pose((19.975, 19.975))
+    done = threading.Event()
+    future = g.client.call_async(req)
+    future.add_done_callback(lambda _: done.set())
+    assert started.wait(TIMEOUT)
+    assert g.planner.cancel_searches() == 1
+    release.set()
+    assert done.wait(TIMEOUT)
+    assert len(future.result().plan.poses) == 0
+    g.wait_log(r"make_plan: search cancelled \[UNKNOWN\]")
+    assert [r.status for r in searches] == ["cancelled"]
 
 
 def test_the_params_file_example_starts_the_node_as_planner_server() -> None:

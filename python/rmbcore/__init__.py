@@ -27,6 +27,7 @@ from ._planning import (
     segment_free,
 )
 from .batch import plan_many
+from .cancel import CancelToken
 from .costmap import Costmap, TraversalCosts, costmap, traversal_costs
 from .generators import generate
 from .geometry import cell_to_world, inflate, plan_world, world_to_cell
@@ -51,6 +52,7 @@ __all__ = [
     "HEURISTICS",
     "OPEN_LISTS",
     "BlockedCellError",
+    "CancelToken",
     "Costmap",
     "GridMap",
     "TraversalCosts",

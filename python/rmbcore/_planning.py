@@ -35,6 +35,7 @@ from . import _core
 from ._grid import as_cell as _as_cell
 from ._grid import as_costs, as_grid, costmap_codes, number_text, unknown_code
 from ._grid import check_cell as _check_cell
+from .cancel import cancel_arg
 from .errors import BlockedCellError, InvalidOptionError, OutOfGridError
 from .inflation import inflated_for_queries, nonnegative
 from .maps import GridMap
@@ -321,6 +322,7 @@ def plan(
     max_expansions: int | None = None,
     time_limit: float | None = None,
     open_list: str = _D["open_list"],
+    cancel: Any = None,
 ) -> PlanResult:
     """Plan a path on an occupancy grid, optionally over per-cell traversal costs.
 
@@ -398,6 +400,10 @@ def plan(
         run; ``"radix"`` (beyond the paper) a radix heap over f: the same
         optimal costs, paths of equal cost may differ, and over costmaps it
         is faster (bench/README.md). Needs ``weight=1`` for astar.
+    cancel : rmbcore.CancelToken, optional
+        Stop the search when the token is cancelled (from another thread):
+        it then returns within 1024 expansions with status ``"cancelled"``
+        and no path. Not a CancelToken: ``TypeError``.
 
     Returns
     -------
@@ -435,9 +441,10 @@ def plan(
     s, g = _as_cell(start, "start"), _as_cell(goal, "goal")
     _check_cell(array, s, "start")
     _check_cell(array, g, "goal")
+    token = cancel_arg(cancel)
     # The native plan() reuses this thread's search buffers for the grid's size.
     weights = as_costs(costs, array)
-    return PlanResult._from_raw(_core.plan(array, s, g, options, weights), options, weights is not None)
+    return PlanResult._from_raw(_core.plan(array, s, g, options, weights, token), options, weights is not None)
 
 
 class Planner:
@@ -593,14 +600,15 @@ class Planner:
         self._native.rebind(array, None if costs is None else costs.copy())
         self._source, self.grid, self.costs = source, array, costs
 
-    def plan(self, start: Sequence[int], goal: Sequence[int], **options: Any) -> PlanResult:
-        """Same as :func:`plan` on this planner's grid."""
+    def plan(self, start: Sequence[int], goal: Sequence[int], *, cancel: Any = None, **options: Any) -> PlanResult:
+        """Same as :func:`plan` on this planner's grid; ``cancel`` (a :class:`rmbcore.CancelToken`) stops it."""
         opts = make_options(**options)
+        token = cancel_arg(cancel)
         s, g = _as_cell(start, "start"), _as_cell(goal, "goal")
         if self.grid is not None:  # a costmap planner's own check names the cell in the core
             _check_cell(self.grid, s, "start")
             _check_cell(self.grid, g, "goal")
-        return PlanResult._from_raw(self._native.plan(s, g, opts), opts, self._weighted)
+        return PlanResult._from_raw(self._native.plan(s, g, opts, token), opts, self._weighted)
 
 
 def _codes_of(costmap: Any) -> Any:

@@ -22,6 +22,7 @@ import numpy as np
 from . import _core
 from ._grid import as_costs, as_grid
 from ._planning import PlanResult, make_options, number_text
+from .cancel import cancel_arg
 from .errors import BlockedCellError, InvalidOptionError, OutOfGridError
 from .inflation import inflated_for_queries
 
@@ -100,7 +101,7 @@ def _check_queries(grid: np.ndarray, cells: np.ndarray, what: str, original: np.
 
 def plan_many(
     grid: Any, starts: Any, goals: Any, *, threads: int = 0, robot_radius: float = 0.0, costs: Any = None,
-    **options: Any,
+    cancel: Any = None, **options: Any,
 ) -> list[PlanResult]:
     """Plan many queries on one grid across threads.
 
@@ -126,6 +127,11 @@ def plan_many(
         ``alpha``, ``heuristic``, ``diagonal``, ``complete``, ``weight``,
         ``record_expanded``, ``successors``, and the bounds ``max_expansions``
         and ``time_limit``, which apply to each query); the same for every query.
+    cancel : rmbcore.CancelToken, optional
+        Cancelling it (from another thread) stops the batch: the searches in
+        progress return ``"cancelled"`` within 1024 expansions, the queries
+        not yet started are ``"cancelled"`` too, and the list comes back
+        (no exception; Ctrl-C raises ``KeyboardInterrupt`` instead).
 
     Returns
     -------
@@ -159,6 +165,7 @@ def plan_many(
     if not 0 <= threads <= MAX_THREADS:
         raise InvalidOptionError(f"threads must be in 0..{MAX_THREADS} (0 = all cores), got {number_text(threads)}")
     opts = make_options(**options)
+    token = cancel_arg(cancel)
     s, s_given = _as_cells(starts, "starts")
     g, g_given = _as_cells(goals, "goals")
     if len(s) != len(g):
@@ -173,5 +180,5 @@ def plan_many(
     _check_queries(array, s, "start", s_given)
     _check_queries(array, g, "goal", g_given)
     weights = as_costs(costs, array)
-    raws = _core.plan_many(array, s, g, opts, int(threads), weights)
+    raws = _core.plan_many(array, s, g, opts, int(threads), weights, token)
     return [PlanResult._from_raw(raw, opts, weights is not None) for raw in raws]

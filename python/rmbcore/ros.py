@@ -54,8 +54,10 @@ work as usual; ``~/`` names are the node's own):
   ``geometry_msgs/PoseWithCovarianceStamped``, default ``amcl_pose``: there is
   no tf2 wheel), the result's ``path`` (from the exact start pose to the exact
   goal pose), ``planning_time``, ``error_code`` and ``error_msg`` with nav2's
-  codes (:data:`ERROR_CODES`). A cancel is acted on when the search returns
-  (bound it with ``max_planning_time``); the goal then ends cancelled.
+  codes (:data:`ERROR_CODES`). A cancel stops the search in progress within
+  1024 expansions (a :class:`rmbcore.CancelToken` per goal); the goal then
+  ends cancelled. Shutting the node down (a signal, the lifecycle's shutdown
+  or cleanup) cancels every search in progress the same way.
 * ``plan`` and ``~/plan`` (``nav_msgs/msg/Path``): every path found, for RViz,
   while active. ``legacy_names:=false`` drops the relative ``make_plan`` and
   ``plan`` (which collide with a planner_server in the same namespace) and
@@ -123,6 +125,7 @@ from std_msgs.msg import Header
 
 from . import registry
 from ._planning import ALGORITHMS, Planner
+from .cancel import CancelToken
 from .costmap import costmap, traversal_costs
 from .errors import BlockedCellError, OutOfGridError
 from .geometry import cell_to_world, inflate, world_to_cell
@@ -557,14 +560,21 @@ class Planned:
     goal_moved: bool
 
 
+#: The reason of a request whose search was cancelled (a goal's cancel, or the node shutting down).
+CANCELLED = "search cancelled"
+
 _LIMIT_REASONS = {"expansion_limit": "max_iterations", "time_limit": "max_planning_time"}
 
 
 def plan_between(
     state: PreparedMap, config: dict[str, Any], start: tuple[tuple[float, float], str],
     goal: tuple[tuple[float, float], str], tolerance: float, algorithm: str | None = None, log: Any = None,
+    cancel: CancelToken | None = None,
 ) -> Planned:
-    """Plan on ``state`` between two points ``((x, y), frame_id)``; :class:`PlanRefused` says why not."""
+    """Plan on ``state`` between two points ``((x, y), frame_id)``; :class:`PlanRefused` says why not.
+
+    ``cancel`` stops the searches (a cancelled one is refused with ``"search cancelled"``).
+    """
     if not (math.isfinite(tolerance) and tolerance >= 0):
         raise PlanRefused(f"tolerance must be a finite number >= 0 metres, got {tolerance!r}")
     start_cell = _cell_of(state, start, "start")
@@ -586,9 +596,11 @@ def plan_between(
 
     def search(target: tuple[int, int]) -> Any:
         try:
-            result = planner.plan(start_cell, target, **options)
+            result = planner.plan(start_cell, target, cancel=cancel, **options)
         except (BlockedCellError, OutOfGridError) as exc:  # checked above; kept for safety
             raise PlanRefused(str(exc), "NO_VALID_PATH") from None
+        if result.status == "cancelled":
+            raise PlanRefused(CANCELLED, "UNKNOWN")
         if result.status in _LIMIT_REASONS:
             raise PlanRefused(f"no path from start cell {start_cell} to goal cell {target} within "
                               f"{_LIMIT_REASONS[result.status]} ({result.status})", "TIMEOUT")
@@ -603,7 +615,8 @@ def plan_between(
                 raise PlanRefused(f"{reason}, and no free cell is within tolerance {tolerance:g} m", "GOAL_OCCUPIED")
             raise PlanRefused(f"no path from start cell {start_cell} to goal cell {goal_cell} ({result.status})",
                               "NO_VALID_PATH")
-        target = _nearest_reachable(state, planner, start_cell, goal[0], goal_cell, tolerance, config, options)
+        target = _nearest_reachable(state, planner, start_cell, goal[0], goal_cell, tolerance, config, options,
+                                    cancel)
         if target is None:
             what = reason or f"goal cell {goal_cell} is not reachable from start cell {start_cell}"
             raise PlanRefused(f"{what}, and no free cell is within tolerance {tolerance:g} m that is reachable",
@@ -659,6 +672,7 @@ def smooth_keeping_clearance(result: Any, obstacles: np.ndarray, grid: np.ndarra
 def _nearest_reachable(
     state: PreparedMap, planner: Planner, start_cell: tuple[int, int], goal_xy: tuple[float, float],
     goal_cell: tuple[int, int], tolerance: float, config: dict[str, Any], options: dict[str, Any],
+    cancel: CancelToken | None = None,
 ) -> tuple[int, int] | None:
     """The free cell reachable from the start nearest to the goal point, within ``tolerance`` (NavFn's).
 
@@ -672,9 +686,11 @@ def _nearest_reachable(
     first = (int(near[0, 0]), int(near[0, 1]))
     bounds = {k: options[k] for k in ("max_expansions", "time_limit") if k in options}
     flood = planner.plan(start_cell, first, algorithm="bfs", diagonal=config["diagonal"], record_expanded=True,
-                         **bounds)
+                         cancel=cancel, **bounds)
     if flood.found:
         return first
+    if flood.status == "cancelled":
+        raise PlanRefused(CANCELLED, "UNKNOWN")
     if flood.status != "no_path":
         raise PlanRefused(f"no reachable cell near the goal found within {_LIMIT_REASONS.get(flood.status, '')} "
                           f"({flood.status})", "TIMEOUT")
@@ -765,6 +781,10 @@ class PlannerNode(LifecycleNode):
         self._map_subscription = None
         self._pose_subscription = None
         self._action_servers: list[Any] = []
+        # The searches in progress, each with its token: a goal's cancel sets its own, shutdown all.
+        self._searches_lock = threading.Lock()
+        self._searches: dict[Any, CancelToken] = {}
+        self._stopping = False
         self.add_on_set_parameters_callback(self._check_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
         self._map_group = MutuallyExclusiveCallbackGroup()
@@ -790,6 +810,7 @@ class PlannerNode(LifecycleNode):
         it the ``/rosout`` logger of any newer node of the same name in this process.
         """
         self._active = False
+        self.cancel_searches()
         super().destroy_node()
         machine = getattr(self, "_state_machine", None)
         if machine is not None:
@@ -848,12 +869,14 @@ class PlannerNode(LifecycleNode):
         return super().on_deactivate(state)
 
     def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
+        self.cancel_searches(stop=False)
         self._teardown()
         self.get_logger().info("cleaned up: map freed, services and subscriptions gone")
         return TransitionCallbackReturn.SUCCESS
 
     def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
         self._active = False
+        self.cancel_searches()
         self._teardown()
         return TransitionCallbackReturn.SUCCESS
 
@@ -1000,6 +1023,30 @@ class PlannerNode(LifecycleNode):
 
     # ---- plans -------------------------------------------------------------------------------
 
+    def cancel_searches(self, stop: bool = True) -> int:
+        """Cancel every search in progress (each returns within 1024 expansions); how many were running.
+
+        With ``stop`` (shutdown), searches that start afterwards are cancelled at once too.
+        """
+        with self._searches_lock:
+            self._stopping = self._stopping or stop
+            tokens = list(self._searches.values())
+        for token in tokens:
+            token.cancel()
+        return len(tokens)
+
+    def _search_token(self, key: Any) -> CancelToken:
+        token = CancelToken()
+        with self._searches_lock:
+            if self._stopping:
+                token.cancel()
+            self._searches[key] = token
+        return token
+
+    def _search_done(self, key: Any) -> None:
+        with self._searches_lock:
+            self._searches.pop(key, None)
+
     def _ready(self) -> tuple[PreparedMap, dict[str, Any]]:
         if not self._active:
             raise PlanRefused(f"{self.get_name()} is not active (lifecycle state "
@@ -1039,8 +1086,13 @@ class PlannerNode(LifecycleNode):
         state, config = self._ready()
         if tolerance == 0.0:
             tolerance = config["tolerance"]
-        planned = plan_between(state, config, _xy_frame(start), _xy_frame(goal), tolerance,
-                               log=self.get_logger().info)
+        key = object()
+        token = self._search_token(key)
+        try:
+            planned = plan_between(state, config, _xy_frame(start), _xy_frame(goal), tolerance,
+                                   log=self.get_logger().info, cancel=token)
+        finally:
+            self._search_done(key)
         header = Header(stamp=self.get_clock().now().to_msg(), frame_id=state.frame_id)
         ends = (planned.start_xy, None if planned.goal_moved else planned.goal_xy) if config["exact_ends"] else None
         return _path_message(state, planned.cells, goal.pose.orientation, header, ends)
@@ -1058,6 +1110,10 @@ class PlannerNode(LifecycleNode):
     def _on_cancel(self, goal_handle: Any) -> Any:
         from rclpy.action import CancelResponse
 
+        with self._searches_lock:
+            token = self._searches.get(_goal_key(goal_handle))
+        if token is not None:
+            token.cancel()  # the search in progress stops at its next checkpoint
         return CancelResponse.ACCEPT
 
     def _start_of(self, goal: Any) -> PoseStamped:
@@ -1083,6 +1139,10 @@ class PlannerNode(LifecycleNode):
         result = kind.Result()
         t0 = time.perf_counter()
         request = goal_handle.request
+        key = _goal_key(goal_handle)
+        token = self._search_token(key)
+        if goal_handle.is_cancel_requested:
+            token.cancel()  # cancelled between acceptance and now
         try:
             if through and not goals:
                 raise PlanRefused("no goals given", "NO_VIAPOINTS_GIVEN")
@@ -1094,7 +1154,7 @@ class PlannerNode(LifecycleNode):
             from_xy, poses = _xy_frame(start), []
             for goal in goals:
                 planned = plan_between(state, config, from_xy, _xy_frame(goal), tolerance, algorithm,
-                                       log=self.get_logger().info)
+                                       log=self.get_logger().info, cancel=token)
                 ends = (planned.start_xy, None if planned.goal_moved else planned.goal_xy)
                 leg = _path_message(state, planned.cells, goal.pose.orientation, header, ends).poses
                 poses.extend(leg if not poses else leg[1:])
@@ -1108,6 +1168,8 @@ class PlannerNode(LifecycleNode):
             result.error_msg = str(exc)
         except Exception as exc:  # noqa: BLE001 - a goal never takes the node down
             code, result.error_msg = "UNKNOWN", f"{type(exc).__name__}: {exc}"
+        finally:
+            self._search_done(key)
         elapsed = time.perf_counter() - t0
         result.planning_time.sec = int(elapsed)
         result.planning_time.nanosec = int((elapsed - int(elapsed)) * 1e9)
@@ -1135,6 +1197,10 @@ class PlannerNode(LifecycleNode):
     def _execute_through_poses(self, goal_handle: Any) -> Any:
         return self._run_goal(goal_handle, ComputePathThroughPoses, list(goal_handle.request.goals.goals),
                               through=True)
+
+
+def _goal_key(goal_handle: Any) -> bytes:
+    return bytes(goal_handle.goal_id.uuid)
 
 
 # --------------------------------------------------------------------------------------------
@@ -1177,6 +1243,7 @@ def main(ros_args: Sequence[str] = (), threads: int = 3, map_file: str | None = 
         spinner.start()
         while spinner.is_alive() and not stop.wait(0.1):
             pass
+        node.cancel_searches()  # a plan in progress returns within 1024 expansions
         executor.shutdown(timeout_sec=0.3, wait_for_threads=False)
         deadline = time.monotonic() + 0.3
         while node.busy and time.monotonic() < deadline:
