@@ -35,7 +35,6 @@ from . import _core
 from ._grid import as_cell as _as_cell
 from ._grid import as_costs, as_grid, costmap_codes, number_text, unknown_code
 from ._grid import check_cell as _check_cell
-from .cancel import cancel_arg
 from .errors import BlockedCellError, InvalidOptionError, OutOfGridError
 from .inflation import inflated_for_queries, nonnegative
 from .maps import GridMap
@@ -626,6 +625,13 @@ def _costmap_model(multiplier: Any, unknown: Any) -> tuple[float, int]:
         raise InvalidOptionError(f"cost_travel_multiplier {multiplier!r} overflows float32 costs")
     code = unknown_code(unknown)
     return m, -1 if code is None else code
+
+
+def cancel_arg(cancel: Any) -> Any:
+    """``cancel`` checked: None or a :class:`rmbcore.CancelToken`; anything else is a TypeError naming it."""
+    if cancel is None or isinstance(cancel, _core.CancelToken):
+        return cancel
+    raise TypeError(f"cancel must be a rmbcore.CancelToken or None, got {type(cancel).__name__} {cancel!r:.60}")
 
 
 def _owned_copy(array: np.ndarray) -> np.ndarray:

@@ -21,8 +21,7 @@ import numpy as np
 
 from . import _core
 from ._grid import as_costs, as_grid
-from ._planning import PlanResult, make_options, number_text
-from .cancel import cancel_arg
+from ._planning import PlanResult, cancel_arg, make_options, number_text
 from .errors import BlockedCellError, InvalidOptionError, OutOfGridError
 from .inflation import inflated_for_queries
 

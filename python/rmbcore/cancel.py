@@ -12,11 +12,9 @@ that cancels is never kept waiting by it.
 
 from __future__ import annotations
 
-from typing import Any
-
 from . import _core
 
-__all__ = ["CancelToken", "cancel_arg"]
+__all__ = ["CancelToken"]
 
 
 class CancelToken(_core.CancelToken):
@@ -36,10 +34,3 @@ class CancelToken(_core.CancelToken):
 
     def __repr__(self) -> str:
         return f"CancelToken(cancelled={self.cancelled})"
-
-
-def cancel_arg(cancel: Any) -> CancelToken | None:
-    """``cancel`` checked: None or a :class:`CancelToken`; anything else is a TypeError naming it."""
-    if cancel is None or isinstance(cancel, _core.CancelToken):
-        return cancel
-    raise TypeError(f"cancel must be a rmbcore.CancelToken or None, got {type(cancel).__name__} {cancel!r:.60}")
