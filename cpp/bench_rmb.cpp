@@ -62,13 +62,14 @@ struct Config {
 const char* usage =
     "usage: bench_rmb --maps DIR [--algorithms LIST] [--n SIZES] [--alpha A]\n"
     "                 [--diagonal no_corner_cut|allow|never] [--heuristic euclidean|octile]\n"
-    "                 [--successors paper|openings] [--limit K] [--check] [--timer plan|search]\n"
+    "                 [--successors paper|openings] [--open-list L] [--limit K] [--check] [--timer plan|search]\n"
     "                 [--out FILE.csv]\n"
     "  --maps DIR        directory of MovingAI *.map files with their *.map.scen\n"
     "  --algorithms LIST comma-separated (default: all)\n"
     "  --n SIZES         motion block sizes for rmb: 3, 1,3,5 or 1..6 (default 1..6)\n"
     "  --alpha A         adaptive-cost weight for rmb (default 0.007)\n"
     "  --successors R    rmb successor rule: paper (the paper's reading) or openings (default)\n"
+    "  --open-list L     astar and dijkstra's OPEN list: heap (default), radix or indexed\n"
     "  --limit K         first K scenarios of each map, spread evenly over the file (default: all)\n"
     "  --check           exit 1 if an optimal planner differs from the optimal length\n"
     "  --timer T         the span time_ns covers: plan (default) = the planner's search call,\n"
@@ -179,6 +180,8 @@ Config parse_args(int argc, char** argv) {
             config.base.diagonal = rmb::from_string<rmb::DiagonalRule>(value());
         } else if (flag == "--heuristic") {
             config.base.heuristic = rmb::from_string<rmb::Heuristic>(value());
+        } else if (flag == "--open-list") {
+            config.base.open_list = rmb::from_string<rmb::OpenListKind>(value());
         } else if (flag == "--limit") {
             config.limit = parse_int_arg("--limit", value());
             if (config.limit < 1) throw UsageError("--limit must be >= 1");
@@ -208,7 +211,11 @@ Config parse_args(int argc, char** argv) {
         a.erase(std::remove(a.begin(), a.end(), spec.algorithm), a.end());
     }
     if (a.empty()) throw UsageError("--algorithms needs at least one name");
-    config.base.validate();
+    {  // the base options as astar reads them (--open-list is for astar and dijkstra only)
+        rmb::Options astar = config.base;
+        astar.algorithm = rmb::Algorithm::astar;
+        astar.validate();
+    }
     return config;
 }
 
@@ -291,6 +298,9 @@ int run(const Config& config) {
                     rmb::Options options = config.base;
                     options.algorithm = algorithm;
                     options.motion_block_size = n;
+                    // --open-list is for the planners that read it (astar, dijkstra).
+                    if (!rmb::planner_spec(algorithm).uses(rmb::Option::open_list))
+                        options.open_list = rmb::OpenListKind::heap;
                     rmb::Result r;
                     try {
                         r = planner.plan(q.start, q.goal, options);

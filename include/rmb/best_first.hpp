@@ -187,6 +187,88 @@ Result best_first_search(const Grid& grid, Workspace& ws, Cell start, Cell goal,
     return result;
 }
 
+// The same search with OPEN as IndexedOpenList (Options::open_list =
+// indexed; astar and dijkstra): a cell reached again with a smaller g moves
+// up in OPEN instead of being pushed again, so no stale entry is ever popped.
+// For policies that never refill OPEN (the neighbour policy); the nodes
+// come out in the order of best_first_search, so results are the same.
+// Result::generated counts the relaxations that improved a cell's g (pushes
+// and decreases), the number best_first_search counts as pushes.
+template <class Successors>
+Result indexed_best_first_search(const Grid& grid, Workspace& ws, Cell start, Cell goal, const Options& options,
+                                 Successors& successors) {
+    static_assert(!Successors::keeps_closed_list, "the indexed OPEN list is for policies that never refill OPEN");
+    Result result;
+    SearchLimits limits(options);
+    auto& state = ws.state;
+    IndexedOpenList& open = ws.indexed_open;
+    state.begin();
+    open.clear();
+
+    const std::int32_t goal_index = grid.index(goal);
+    std::int32_t current = grid.index(start);
+    // As in best_first_search, the best successor no later than the node
+    // being expanded waits beside OPEN; it is taken next unless a cell
+    // decreased in OPEN since came before it.
+    const OpenEntryLater later;
+    OpenEntry expanding{}, next{};
+    bool has_next = false;
+    const auto relax = [&](std::int32_t qi, Cell q, double g, unsigned tag = 0) {
+        if (!state.improves(qi, g)) return false;
+        const bool queued = state.seen(qi);  // seen and not closed: in OPEN
+        state.set(qi, g, current, tag);
+        const OpenEntry e = IndexedOpenList::entry(g + successors.h(q), g, qi);
+        ++result.generated;
+        if (queued) {
+            open.decrease(e);
+        } else if (has_next ? later(next, e) : !later(e, expanding)) {
+            if (has_next) open.push(next);
+            next = e;
+            has_next = true;
+        } else {
+            open.push(e);
+        }
+        return true;
+    };
+    const auto found = [&]() {
+        ws.mark_searched();
+        result.status = Status::found;
+        result.waypoints = reconstruct(grid, state, goal_index);
+        successors.finish(result.waypoints);
+        return std::move(result);
+    };
+
+    state.set(current, 0.0, SearchState::no_parent);
+    open.push(IndexedOpenList::entry(successors.h(start), 0.0, current));
+    ++result.generated;
+
+    for (;;) {
+        if (has_next && (open.empty() || !later(next, open.top()))) {
+            expanding = next;
+            has_next = false;
+        } else {
+            if (has_next) {
+                open.push(next);
+                has_next = false;
+            }
+            if (open.empty()) break;
+            expanding = open.pop();
+        }
+        if (expanding.index == goal_index) return found();
+        if (limits.reached(result.expanded, result.status)) return result;
+        current = expanding.index;
+        const double g = state.g(current);
+        state.close(current);
+        ++result.expanded;
+        Expansion node{current, grid.cell(current), g, expanding.f, state.tag(current), state.parent(current)};
+        if (options.record_expanded) result.expanded_cells.push_back(node.cell);
+        if (successors.expand(node, relax, result)) return found();
+    }
+    result.status = successors.unreached(ws);
+    ws.mark_searched();
+    return result;
+}
+
 // Heuristic terms f - g, each scaled by the weight of weighted A*.
 struct ZeroHeuristic {
     double operator()(Cell) const { return 0.0; }

@@ -174,7 +174,9 @@ struct Options {
     SuccessorRule successors = SuccessorRule::openings;  // rmb: which swept cells are successors
     double weight = 1.0;         // weighted A*: f = g + weight * h (astar, rmb); cost <= weight * optimal for astar
     bool record_expanded = false;  // fill Result::expanded_cells (for plots)
-    OpenListKind open_list = OpenListKind::heap;  // astar, dijkstra: the OPEN list (types.hpp, OpenListKind)
+    // astar, dijkstra: the OPEN list (types.hpp, OpenListKind); indexed pops in
+    // the heap's order (the same results), `rmbcore reproduce` pins heap.
+    OpenListKind open_list = OpenListKind::indexed;
     // Bounds on one search (limits.hpp); a search stopped by one returns no
     // path with status expansion_limit, time_limit or cancelled.
     std::int64_t max_expansions = 0;  // most nodes expanded; 0 = no bound
@@ -198,6 +200,7 @@ struct Options {
         if (!(time_limit_s >= 0.0))
             throw InvalidOption("time_limit_s must be a number >= 0 (0: no bound), got " + number_text(time_limit_s));
         // The radix heap needs f monotone along the search (search_state.hpp).
+        // (indexed pops in the heap's order: the planners that do not read open_list ignore it.)
         if (open_list == OpenListKind::radix && algorithm != Algorithm::astar && algorithm != Algorithm::dijkstra)
             throw InvalidOption("open_list 'radix' is for astar and dijkstra, not " +
                                 std::string(planner_specs[static_cast<std::size_t>(algorithm)].name));
@@ -284,7 +287,8 @@ inline constexpr std::array<OptionSpec, 12> option_specs{{
     detail::choice_option(Option::open_list, "open_list",
                           detail::open_list_names.name_of(detail::default_options.open_list),
                           "astar, dijkstra: the OPEN list (heap: the binary heap the paper's configurations run; "
-                          "radix: a radix heap, faster over costmaps)"),
+                          "radix: a radix heap, faster over costmaps; indexed: a binary heap with decrease-key, the heap's "
+                          "order without stale entries)"),
 }};
 
 static_assert(detail::in_enum_order(option_specs, &OptionSpec::option),

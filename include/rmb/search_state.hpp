@@ -186,6 +186,91 @@ class OpenList {
     Queue queue_;
 };
 
+// A binary heap with decrease-key (Options::open_list = indexed): every cell
+// is in it at most once, with its current key, and a cell reached again with
+// a smaller g moves up in place instead of being pushed again (no stale
+// entries: one pop per expansion, a heap no larger than the frontier). The
+// order is OpenEntryLater's, a total order, so the nodes come out in the
+// binary heap's order exactly: the same expansions and paths as OpenList.
+// Each cell's position in the heap is kept in tiles of 1,024 cells (4 bytes
+// a cell) allocated when a cell of the tile is first pushed; a position is
+// read only for a cell in the heap (seen and not closed in the search state).
+class IndexedOpenList {
+  public:
+    static constexpr int tile_shift = SearchState::tile_shift;
+    static constexpr std::size_t tile_cells = SearchState::tile_cells;
+
+    // Sizes the position tiles for a grid of `cells` cells (kept when the
+    // tile count does not change).
+    void resize(std::size_t cells) {
+        const std::size_t tiles = (cells + tile_cells - 1) / tile_cells;
+        if (tiles == tiles_.size()) return;
+        tiles_.clear();
+        tiles_.resize(tiles);
+        heap_.clear();
+    }
+    void clear() { heap_.clear(); }
+    static OpenEntry entry(double f, double g, std::int32_t index) { return OpenList::entry(f, g, index); }
+    bool empty() const { return heap_.empty(); }
+    const OpenEntry& top() const { return heap_.front(); }
+    // A cell not in the heap.
+    void push(const OpenEntry& e) {
+        std::unique_ptr<std::int32_t[]>& tile = tiles_[static_cast<std::uint32_t>(e.index) >> tile_shift];
+        if (!tile) tile = std::make_unique<std::int32_t[]>(tile_cells);
+        heap_.push_back(e);
+        sift_up(heap_.size() - 1, e);
+    }
+    // A cell in the heap, with a key no later than its present one.
+    void decrease(const OpenEntry& e) { sift_up(static_cast<std::size_t>(position(e.index)), e); }
+    OpenEntry pop() {
+        const OpenEntry top = heap_.front();
+        const OpenEntry last = heap_.back();
+        heap_.pop_back();
+        const std::size_t n = heap_.size();
+        if (n == 0) return top;
+        // The hole at the root moves down along the earlier children to a
+        // leaf, then the last entry moves up from there (Floyd's pop: one
+        // comparison per level on the way down).
+        std::size_t hole = 0;
+        const OpenEntryLater later;
+        for (std::size_t child = 1; child < n; child = 2 * hole + 1) {
+            child += (child + 1 < n) & later(heap_[child], heap_[child + 1]);
+            place(hole, heap_[child]);
+            hole = child;
+        }
+        sift_up(hole, last);
+        return top;
+    }
+    std::size_t allocated_bytes() const {
+        std::size_t tiles = 0;
+        for (const auto& t : tiles_) tiles += t != nullptr;
+        return tiles * tile_cells * sizeof(std::int32_t) + tiles_.size() * sizeof(tiles_[0]) +
+               heap_.capacity() * sizeof(OpenEntry);
+    }
+
+  private:
+    std::int32_t& position(std::int32_t i) {
+        return tiles_[static_cast<std::uint32_t>(i) >> tile_shift][static_cast<std::uint32_t>(i) & (tile_cells - 1)];
+    }
+    void place(std::size_t k, const OpenEntry& e) {
+        heap_[k] = e;
+        position(e.index) = static_cast<std::int32_t>(k);
+    }
+    void sift_up(std::size_t k, const OpenEntry& e) {
+        const OpenEntryLater later;
+        while (k > 0) {
+            const std::size_t parent = (k - 1) / 2;
+            if (!later(heap_[parent], e)) break;
+            place(k, heap_[parent]);
+            k = parent;
+        }
+        place(k, e);
+    }
+
+    std::vector<OpenEntry> heap_;
+    std::vector<std::unique_ptr<std::int32_t[]>> tiles_;
+};
+
 // A radix heap (Ahuja, Mehlhorn, Orlin and Tarjan, "Faster algorithms for
 // the shortest path problem", 1990) over the bits of f: for a non-negative
 // double, the order of its bit pattern as an unsigned integer is the order

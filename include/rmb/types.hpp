@@ -57,10 +57,13 @@ enum class SuccessorRule { paper, openings };
 
 // The OPEN list of astar and dijkstra (search_state.hpp):
 //  heap  — std::priority_queue with the tie rule of OpenEntryLater; what
-//          the paper's configurations run, the default;
+//          the paper's configurations run (`rmbcore reproduce` pins it);
 //  radix — beyond the paper: a radix heap over f, for astar (weight 1) and
-//          dijkstra; the same optimal costs, paths of equal cost may differ.
-enum class OpenListKind { heap, radix };
+//          dijkstra; the same optimal costs, paths of equal cost may differ;
+//  indexed — beyond the paper: a binary heap with decrease-key, the
+//          default; the heap's order exactly (the same expansions and
+//          paths), without its stale entries (docs/design.md §6).
+enum class OpenListKind { heap, radix, indexed };
 
 // Thrown for a start or goal outside the grid.
 class OutOfGrid : public std::out_of_range {
@@ -125,8 +128,9 @@ inline constexpr NameTable<DiagonalRule, 3> diagonal_names{
     "diagonal rule"};
 inline constexpr NameTable<SuccessorRule, 2> successor_names{
     {{{SuccessorRule::paper, "paper"}, {SuccessorRule::openings, "openings"}}}, "successor rule"};
-inline constexpr NameTable<OpenListKind, 2> open_list_names{
-    {{{OpenListKind::heap, "heap"}, {OpenListKind::radix, "radix"}}}, "open list"};
+inline constexpr NameTable<OpenListKind, 3> open_list_names{
+    {{{OpenListKind::heap, "heap"}, {OpenListKind::radix, "radix"}, {OpenListKind::indexed, "indexed"}}},
+    "open list"};
 inline constexpr NameTable<Status, 6> status_names{
     {{{Status::found, "found"},
       {Status::no_path, "no_path"},

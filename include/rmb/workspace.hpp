@@ -17,6 +17,7 @@ struct Workspace {
     SearchState state;
     OpenList open;
     RadixOpenList radix_open;                   // for Options::open_list = radix
+    IndexedOpenList indexed_open;               // for Options::open_list = indexed
     std::vector<std::int32_t> expanded_nodes;  // closed list, in expansion order
     std::vector<std::int32_t> frontier;        // FIFO / LIFO for bfs, dfs and the flood fill
     // When the last search itself ended (the goal settled or the frontier
@@ -25,7 +26,10 @@ struct Workspace {
 
     void mark_searched() { searched = std::chrono::steady_clock::now(); }
 
-    void prepare(const Grid& grid) { state.resize(grid.size()); }
+    void prepare(const Grid& grid) {
+        state.resize(grid.size());
+        indexed_open.resize(grid.size());
+    }
 };
 
 // Waypoints from start to `goal_index` through the parent links of the

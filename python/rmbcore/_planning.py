@@ -57,8 +57,10 @@ DIAGONAL_RULES: tuple[str, ...] = _OPTIONS["diagonal"]["choices"]
 #: RMB's successor rules: ``"paper"`` (the paper's reading, docs/design.md §3) and
 #: ``"openings"`` (beyond the paper: doors and corridors without the global fallback).
 SUCCESSOR_RULES: tuple[str, ...] = _OPTIONS["successors"]["choices"]
-#: The OPEN lists of astar and dijkstra: ``"heap"`` (the binary heap, default; what the paper's
-#: configurations run) and ``"radix"`` (beyond the paper: a radix heap, faster over costmaps).
+#: The OPEN lists of astar and dijkstra: ``"heap"`` (the binary heap the paper's configurations
+#: run), ``"radix"`` (beyond the paper: a radix heap, faster over costmaps) and ``"indexed"``
+#: (beyond the paper, the default: a binary heap with decrease-key, the heap's results).
+
 OPEN_LISTS: tuple[str, ...] = _OPTIONS["open_list"]["choices"]
 
 # Validated options by their exact arguments (values and types): the same
@@ -392,12 +394,16 @@ def plan(
         expansions, so the search overruns the limit by at most that many.
         The time is the search's own (a ``jps_plus`` table this call builds
         first is not counted). ``None`` (default): no bound.
-    open_list : {"heap", "radix"}
-        The OPEN list of astar and dijkstra. ``"heap"`` (default) is the
-        binary heap (``std::priority_queue``) the paper's configurations
-        run; ``"radix"`` (beyond the paper) a radix heap over f: the same
-        optimal costs, paths of equal cost may differ, and over costmaps it
-        is faster (bench/README.md). Needs ``weight=1`` for astar.
+    open_list : {"indexed", "heap", "radix"}
+        The OPEN list of astar and dijkstra. ``"heap"`` is the binary heap
+        (``std::priority_queue``, lazy deletion) the paper's configurations
+        run; ``"indexed"`` (default, beyond the paper) a binary heap with
+        decrease-key that takes the nodes in the heap's order (the same
+        paths and counters) without its stale entries; ``"radix"`` (beyond
+        the paper) a radix heap over f: the same optimal costs, paths of
+        equal cost may differ, and over costmaps it is faster
+        (bench/README.md). Needs ``weight=1`` for astar. Planners other
+        than astar and dijkstra ignore ``"heap"`` and ``"indexed"``.
 
     Returns
     -------

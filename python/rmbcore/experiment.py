@@ -114,8 +114,9 @@ class Config:
 
     def options(self, diagonal: str) -> dict[str, Any]:
         # The paper's reading of RMB (docs/design.md §3), whatever plan()'s default rule is.
+        # The paper's OPEN list, std::priority_queue, whatever plan()'s default OPEN list is.
         return {"algorithm": self.algorithm, "n": self.n, "alpha": self.alpha, "diagonal": diagonal,
-                "successors": "paper"}
+                "successors": "paper", "open_list": "heap"}
 
 
 
@@ -346,7 +347,7 @@ def run_experiment(
         "dataset": dataset_label, "split": split, "families": families, "sizes": sizes,
         "maps_per_family": "all" if maps_per_family is None else int(maps_per_family),
         "configs": [asdict(c) for c in configs], "diagonal": diagonal, "queries_per_map": 1,
-        "heuristic": "euclidean", "complete": True, "successors": "paper",
+        "heuristic": "euclidean", "complete": True, "successors": "paper", "open_list": "heap",
         # Searches count a diagonal step as sqrt 2 rounded to float (exact ties);
         # results of searches with full-precision sqrt 2 are not mixed in.
         "diagonal_step": "float32-sqrt2",

@@ -104,6 +104,10 @@ def set_meta(con: sqlite3.Connection, items: dict[str, str]) -> None:
     con.executemany("INSERT OR REPLACE INTO meta (key, value) VALUES (?, ?)", items.items())
 
 
+#: Protocol keys recorded since, with the value every run recorded before them had.
+_LATER_PROTOCOL_KEYS: dict[str, Any] = {"open_list": "heap"}
+
+
 def check_protocol(con: sqlite3.Connection, protocol: dict[str, Any], db_path: object) -> None:
     """Record ``protocol``, or refuse if the database was written with other settings.
 
@@ -122,6 +126,9 @@ def check_protocol(con: sqlite3.Connection, protocol: dict[str, Any], db_path: o
     if stored is None:
         return
     previous = json.loads(stored)
+    for key, value in _LATER_PROTOCOL_KEYS.items():
+        if key in protocol:
+            previous.setdefault(key, value)
     for key in sorted(set(previous) | set(protocol)):
         if previous.get(key) != protocol.get(key):
             raise ProtocolMismatchError(
