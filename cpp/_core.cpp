@@ -77,7 +77,7 @@ std::optional<CostMap> cost_view(const py::object& costs) {
 rmb::Options make_options(const std::string& algorithm, int n, double alpha, const std::string& heuristic,
                           const std::string& diagonal, bool complete, double weight, bool record_expanded,
                           const std::string& successors, long long max_expansions, double time_limit_s,
-                          const std::string& open_list) {
+                          const std::string& open_list, int corridor) {
     rmb::Options options;
     options.algorithm = rmb::from_string<rmb::Algorithm>(algorithm);
     options.motion_block_size = n;
@@ -91,6 +91,7 @@ rmb::Options make_options(const std::string& algorithm, int n, double alpha, con
     options.max_expansions = max_expansions;
     options.time_limit_s = time_limit_s;
     options.open_list = rmb::from_string<rmb::OpenListKind>(open_list);
+    options.corridor = corridor;
     options.validate();
     return options;
 }
@@ -337,7 +338,7 @@ PYBIND11_MODULE(_core, m) {
              py::arg("weight") = defaults.weight, py::arg("record_expanded") = defaults.record_expanded,
              py::arg("successors") = rmb::to_string(defaults.successors),
              py::arg("max_expansions") = defaults.max_expansions, py::arg("time_limit_s") = defaults.time_limit_s,
-             py::arg("open_list") = rmb::to_string(defaults.open_list))
+             py::arg("open_list") = rmb::to_string(defaults.open_list), py::arg("corridor") = defaults.corridor)
         .def_property_readonly("algorithm", [](const rmb::Options& o) { return rmb::to_string(o.algorithm); })
         .def_readonly("n", &rmb::Options::motion_block_size)
         .def_readonly("alpha", &rmb::Options::alpha)
@@ -349,7 +350,8 @@ PYBIND11_MODULE(_core, m) {
         .def_property_readonly("successors", [](const rmb::Options& o) { return rmb::to_string(o.successors); })
         .def_readonly("max_expansions", &rmb::Options::max_expansions)
         .def_readonly("time_limit_s", &rmb::Options::time_limit_s)
-        .def_property_readonly("open_list", [](const rmb::Options& o) { return rmb::to_string(o.open_list); });
+        .def_property_readonly("open_list", [](const rmb::Options& o) { return rmb::to_string(o.open_list); })
+        .def_readonly("corridor", &rmb::Options::corridor);
 
     py::class_<rmb::Result>(m, "RawResult")
         .def_property_readonly("status", [](const rmb::Result& r) { return rmb::to_string(r.status); })

@@ -17,6 +17,7 @@
 #include "best_first.hpp"
 #include "bitgrid.hpp"
 #include "bits.hpp"
+#include "corridor.hpp"
 #include "grid.hpp"
 #include "jps.hpp"
 #include "jps_plus.hpp"

@@ -31,6 +31,7 @@
 #include <mutex>
 
 #include "best_first.hpp"
+#include "corridor.hpp"
 #include "grid.hpp"
 #include "jps.hpp"
 #include "jps_plus.hpp"
@@ -254,7 +255,7 @@ class Planner {
             case Algorithm::dijkstra: return dijkstra_search(grid_, ws, start, goal, options, costs_);
             case Algorithm::bfs: return bfs_search(grid_, ws, start, goal, options);
             case Algorithm::dfs: return dfs_search(grid_, ws, start, goal, options);
-            case Algorithm::rmb: return rmb_search(grid_, ws, start, goal, options, costs_);
+            case Algorithm::rmb: return rmb_corridor_search(grid_, ws, start, goal, options, costs_);
             case Algorithm::jps: return jps_search(grid_, ws, bit_grids(), start, goal, options);
             case Algorithm::jps_plus: return jps_plus_search(grid_, ws, jump_table(), start, goal, options);
             case Algorithm::jps2: return jps2_search(grid_, ws, bit_grids(), start, goal, options);

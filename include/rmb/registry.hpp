@@ -30,7 +30,7 @@ enum class Algorithm { astar, dijkstra, bfs, dfs, rmb, jps, jps_plus, jps2, jps2
 // The options of Options, in declaration order; a planner's row says which it reads.
 enum class Option {
     algorithm, n, alpha, weight, heuristic, diagonal, complete, successors, record_expanded, max_expansions, time_limit,
-    open_list
+    open_list, corridor
 };
 
 constexpr unsigned option_bit(Option o) { return 1u << static_cast<unsigned>(o); }
@@ -75,7 +75,8 @@ inline constexpr unsigned every_diagonal_rule = diagonal_bit(DiagonalRule::no_co
                                                 diagonal_bit(DiagonalRule::allow) | diagonal_bit(DiagonalRule::never);
 inline constexpr unsigned rmb_options = option_bit(Option::n) | option_bit(Option::alpha) |
                                         option_bit(Option::weight) | option_bit(Option::heuristic) |
-                                        option_bit(Option::complete) | option_bit(Option::successors);
+                                        option_bit(Option::complete) | option_bit(Option::successors) |
+                                        option_bit(Option::corridor);
 }  // namespace detail
 
 // The planner registry.
@@ -164,6 +165,7 @@ struct Options {
     // The largest alpha and weight: beyond it g and f overflow to infinity on
     // large maps and every relaxation would compare equal.
     static constexpr double max_factor = 1e6;
+    static constexpr int max_corridor = 1000000;
 
     Algorithm algorithm = Algorithm::rmb;
     int motion_block_size = 3;   // n of Eq. 1; used by rmb only
@@ -175,6 +177,9 @@ struct Options {
     double weight = 1.0;         // weighted A*: f = g + weight * h (astar, rmb); cost <= weight * optimal for astar
     bool record_expanded = false;  // fill Result::expanded_cells (for plots)
     OpenListKind open_list = OpenListKind::heap;  // astar, dijkstra: the OPEN list (types.hpp, OpenListKind)
+    // rmb (corridor.hpp): r >= 1 follows RMB's search with an optimal one over
+    // the cells within r of its path; 0 = RMB alone (the paper's search).
+    int corridor = 0;
     // Bounds on one search (limits.hpp); a search stopped by one returns no
     // path with status expansion_limit, time_limit or cancelled.
     std::int64_t max_expansions = 0;  // most nodes expanded; 0 = no bound
@@ -193,6 +198,9 @@ struct Options {
             throw InvalidOption("alpha must be a number between 0 and 1e6, got " + number_text(alpha));
         if (!(weight >= min_weight && weight <= max_factor))
             throw InvalidOption("weight must be a number between 1 and 1e6, got " + number_text(weight));
+        if (corridor < 0 || corridor > max_corridor)
+            throw InvalidOption("corridor must be between 0 (off) and " + std::to_string(max_corridor) + ", got " +
+                                std::to_string(corridor));
         if (max_expansions < 0)
             throw InvalidOption("max_expansions must be >= 0 (0: no bound), got " + std::to_string(max_expansions));
         if (!(time_limit_s >= 0.0))
@@ -252,7 +260,7 @@ constexpr OptionSpec choice_option(Option o, std::string_view name, std::string_
 }
 }  // namespace detail
 
-inline constexpr std::array<OptionSpec, 12> option_specs{{
+inline constexpr std::array<OptionSpec, 13> option_specs{{
     detail::choice_option(Option::algorithm, "algorithm",
                           planner_specs[static_cast<std::size_t>(detail::default_options.algorithm)].name,
                           "the planner"),
@@ -285,6 +293,9 @@ inline constexpr std::array<OptionSpec, 12> option_specs{{
                           detail::open_list_names.name_of(detail::default_options.open_list),
                           "astar, dijkstra: the OPEN list (heap: the binary heap the paper's configurations run; "
                           "radix: a radix heap, faster over costmaps)"),
+    detail::integer_option(Option::corridor, "corridor", detail::default_options.corridor, 0, Options::max_corridor,
+                           "RMB A*: then an optimal search over the cells within this many of RMB's path (never "
+                           "worse than RMB's path); 0: RMB alone"),
 }};
 
 static_assert(detail::in_enum_order(option_specs, &OptionSpec::option),

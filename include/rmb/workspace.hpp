@@ -19,6 +19,11 @@ struct Workspace {
     RadixOpenList radix_open;                   // for Options::open_list = radix
     std::vector<std::int32_t> expanded_nodes;  // closed list, in expansion order
     std::vector<std::int32_t> frontier;        // FIFO / LIFO for bfs, dfs and the flood fill
+    // RMB's corridor search (corridor.hpp): a byte grid of the planner's shape,
+    // corridor_outside everywhere but the current corridor's cells, and those cells.
+    static constexpr std::uint8_t corridor_outside = 255;
+    std::vector<std::uint8_t> corridor;
+    std::vector<std::int32_t> corridor_cells;
     // When the last search itself ended (the goal settled or the frontier
     // dry), before its path was reconstructed: the end of Result::search_time_s.
     std::chrono::steady_clock::time_point searched{};

@@ -82,6 +82,7 @@ def make_options(
     max_expansions: int | None = None,
     time_limit: float | None = None,
     open_list: str = _D["open_list"],
+    corridor: int = _D["corridor"],
 ) -> _core.Options:
     """Validate planner options; errors name the value and the allowed ones.
 
@@ -91,7 +92,7 @@ def make_options(
     1000
     """
     values = (algorithm, n, alpha, heuristic, diagonal, complete, weight, record_expanded, successors,
-              max_expansions, time_limit, open_list)
+              max_expansions, time_limit, open_list, corridor)
     key = values + tuple(map(type, values))
     try:
         return _OPTIONS_CACHE[key]
@@ -116,7 +117,7 @@ MAX_EXPANSIONS: int = _OPTIONS["max_expansions"]["max"]
 def _validated_options(
     algorithm: Any, n: Any, alpha: Any, heuristic: Any, diagonal: Any, complete: Any, weight: Any,
     record_expanded: Any, successors: Any, max_expansions: Any = None, time_limit: Any = None,
-    open_list: Any = _D["open_list"],
+    open_list: Any = _D["open_list"], corridor: Any = _D["corridor"],
 ) -> _core.Options:
     # The defaults and bounds are the registry's; this checks the values it was given. One rule for
     # every option: a value of the wrong type is a TypeError (bool is not an integer, "no" is not
@@ -141,6 +142,11 @@ def _validated_options(
         raise InvalidOptionError(f"unknown open list {open_list!r}; expected one of: {', '.join(OPEN_LISTS)}")
     if open_list == "radix" and algorithm not in ("astar", "dijkstra"):
         raise InvalidOptionError(f"open_list='radix' is for astar and dijkstra, not {algorithm!r}")
+    if isinstance(corridor, (bool, np.bool_)) or not isinstance(corridor, (int, np.integer)):
+        raise TypeError(f"corridor must be an integer >= 0 (0: off), got {number_text(corridor)}")
+    c_low, c_high = _OPTIONS["corridor"]["min"], _OPTIONS["corridor"]["max"]
+    if corridor < c_low or corridor > c_high:
+        raise InvalidOptionError(f"corridor must be between {c_low} (off) and {c_high}, got {number_text(corridor)}")
     if isinstance(n, (bool, np.bool_)) or not isinstance(n, (int, np.integer)):
         raise TypeError(f"n (motion block size) must be an integer >= 1, got {number_text(n)}")
     n_low, n_high = _OPTIONS["n"]["min"], _OPTIONS["n"]["max"]
@@ -188,7 +194,7 @@ def _validated_options(
             )
     return _core.Options(
         algorithm, int(n), float(alpha), heuristic, diagonal, bool(complete), float(weight), bool(record_expanded),
-        successors, expansions, seconds, open_list,
+        successors, expansions, seconds, open_list, int(corridor),
     )
 
 
@@ -299,6 +305,7 @@ def _options_values(options: _core.Options) -> dict[str, Any]:
         "max_expansions": options.max_expansions or None,
         "time_limit": options.time_limit_s or None,
         "open_list": options.open_list,
+        "corridor": options.corridor,
     }
 
 
@@ -321,6 +328,7 @@ def plan(
     max_expansions: int | None = None,
     time_limit: float | None = None,
     open_list: str = _D["open_list"],
+    corridor: int = _D["corridor"],
 ) -> PlanResult:
     """Plan a path on an occupancy grid, optionally over per-cell traversal costs.
 
@@ -398,6 +406,13 @@ def plan(
         run; ``"radix"`` (beyond the paper) a radix heap over f: the same
         optimal costs, paths of equal cost may differ, and over costmaps it
         is faster (bench/README.md). Needs ``weight=1`` for astar.
+    corridor : int
+        RMB only (beyond the paper; docs/design.md §4): ``r >= 1`` follows
+        RMB's search with an optimal search over the cells within ``r``
+        (Chebyshev distance) of RMB's path, and returns that corridor's
+        optimum, never worse than RMB's path and never below the optimum.
+        ``0`` (default): RMB alone. Over costmaps it brings RMB close to the
+        optimum for little time (bench/README.md).
 
     Returns
     -------
@@ -430,7 +445,7 @@ def plan(
     options = make_options(
         algorithm=algorithm, n=n, alpha=alpha, heuristic=heuristic, diagonal=diagonal,
         complete=complete, weight=weight, record_expanded=record_expanded, successors=successors,
-        max_expansions=max_expansions, time_limit=time_limit, open_list=open_list,
+        max_expansions=max_expansions, time_limit=time_limit, open_list=open_list, corridor=corridor,
     )
     s, g = _as_cell(start, "start"), _as_cell(goal, "goal")
     _check_cell(array, s, "start")
