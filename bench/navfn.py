@@ -21,7 +21,9 @@ cost_scaling_factor=0.7)`` (cells); NavFn reads the codes as nav2 hands them
 cost_travel_multiplier=4.032)``, a cell cost 1 + 0.016 c: NavFn's costs scaled
 by 1/50: a ``Planner.from_costmap(codes, cost_travel_multiplier=4.032)`` (astar
 and dijkstra with ``open_list="radix"``), and for reference astar over the
-float costs of ``traversal_costs`` with the binary heap.
+float costs of ``traversal_costs`` with the binary heap. RMB n = 3 runs as it
+is, with its corridor search (``corridor=2``, docs/design.md §4) and with
+that and weight 1.5; a table gives RMB's time over rmbcore astar's per kind of map.
 
 Timing: one process, the planners alternating per query (the order rotating
 from query to query), each run ``--repeat`` times, the fastest counting;
@@ -240,6 +242,8 @@ def polyline_length(points: np.ndarray) -> float:
 RMBCORE = {"astar": ({"algorithm": "astar", "open_list": "radix"}, False),
            "dijkstra": ({"algorithm": "dijkstra", "open_list": "radix"}, False),
            "rmb n=3": ({"algorithm": "rmb", "n": 3}, False),
+           "rmb n=3 corridor=2": ({"algorithm": "rmb", "n": 3, "corridor": 2}, False),
+           "rmb n=3 weight=1.5 corridor=2": ({"algorithm": "rmb", "n": 3, "weight": 1.5, "corridor": 2}, False),
            "astar (float costs, heap)": ({"algorithm": "astar"}, True)}
 
 
@@ -417,6 +421,22 @@ def main(argv=None) -> int:
             worst = max(names, key=lambda n: ratio_cols[p][n])
             cells.append(f"{geomean([ratio_cols[p][n] for n in names]):.2f} ({ratio_cols[p][worst]:.2f} {worst})")
         lines.append(f"| {label} | " + " | ".join(cells) + " |")
+    lines.append("")
+    # RMB against the optimal planner it must beat: time / rmbcore astar's, per kind of map.
+    kinds_order = list(dict.fromkeys(m.kind for m in maps))
+    rmbs = [p for p in ours if p.startswith("rmbcore rmb")]
+    lines += ["RMB's time over rmbcore astar's (per-map medians), geometric mean per kind of map (worst map in "
+              "brackets):", "", "| rmbcore / rmbcore astar | " + " | ".join(kinds_order) + " |",
+              "|---|" + "--:|" * len(kinds_order)]
+    for p in rmbs:
+        cells = []
+        for kind in kinds_order:
+            names = [m.name for m in maps if m.kind == kind]
+            ratios = {n: median_s(results[n][p]) / median_s(results[n]["rmbcore astar"]) for n in names}
+            worst = max(ratios, key=ratios.get)
+            spread = f" ({ratios[worst]:.2f})" if len(names) > 1 else ""
+            cells.append(f"{geomean(list(ratios.values())):.2f}{spread}")
+        lines.append(f"| {p.removeprefix('rmbcore ')} | " + " | ".join(cells) + " |")
     lines.append("")
     lines += ["Paths, over every query (length and clearance in cells; clearance: to the nearest lethal cell, "
               "min over the path, then the mean over queries; weighted: rmbcore's weighted cost / astar's):", "",

@@ -65,7 +65,7 @@ def test_a_corridor_covering_the_grid_gives_the_optimum(diagonal: str) -> None:
     checked = 0
     for uniform in (False, True):
         seed = 80 + DIAGONALS.index(diagonal) + 10 * uniform
-        for trial, grid, costs, planner, start, goal, best in _queries(seed, 80, diagonal, uniform):
+        for trial, grid, _, planner, start, goal, best in _queries(seed, 80, diagonal, uniform):
             r = planner.plan(start, goal, algorithm="rmb", diagonal=diagonal, corridor=max(grid.shape))
             where = (trial, grid.shape, start, goal, uniform)
             if math.isinf(best):

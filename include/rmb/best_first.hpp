@@ -70,8 +70,9 @@ struct Expansion {
 
 // What a policy may do when OPEN runs dry (Successors::exhausted): read the
 // nodes expanded so far and have the engine push nodes onto OPEN. Every push
-// is counted in Result::generated.
-template <class Successors>
+// is counted in Result::generated. OPEN is empty when a policy refills it,
+// so a radix heap starts afresh there (its keys need not exceed the last popped).
+template <class Successors, class Open = OpenList>
 class Refill {
   public:
     Refill(Workspace& ws, Result& result, const Successors& successors)
@@ -87,7 +88,7 @@ class Refill {
     bool push(std::int32_t qi, Cell q, double g, std::int32_t parent, unsigned tag) {
         if (!ws_.state.improves(qi, g)) return false;
         ws_.state.set(qi, g, parent, tag);
-        ws_.open.push(g + successors_.h(q), g, qi);
+        open().push(g + successors_.h(q), g, qi);
         ++result_.generated;
         return true;
     }
@@ -95,19 +96,24 @@ class Refill {
     void reopen(std::int32_t i, Cell cell) {
         ws_.state.reopen(i);
         const double g = ws_.state.g(i);
-        ws_.open.push(g + successors_.h(cell), g, i);
+        open().push(g + successors_.h(cell), g, i);
         ++result_.generated;
     }
 
   private:
+    Open& open() {
+        Open& o = open_list_of<Open>(ws_);
+        if (o.empty()) o.clear();
+        return o;
+    }
     Workspace& ws_;
     Result& result_;
     const Successors& successors_;
 };
 
 // OPEN is `Open`: OpenList (the binary heap, every planner's default) or
-// RadixOpenList (Options::open_list = radix; astar and dijkstra only, whose
-// f is monotone). A policy that refills OPEN itself (RMB) uses OpenList.
+// RadixOpenList (Options::open_list = radix for astar and dijkstra, whose f
+// is monotone; RMB's first search with a corridor, corridor.hpp).
 template <class Successors, class Open = OpenList>
 Result best_first_search(const Grid& grid, Workspace& ws, Cell start, Cell goal, const Options& options,
                          Successors& successors) {
@@ -161,7 +167,7 @@ Result best_first_search(const Grid& grid, Workspace& ws, Cell start, Cell goal,
             has_next = false;
         } else {
             if (open.empty()) {
-                Refill<Successors> refill(ws, result, successors);
+                Refill<Successors, Open> refill(ws, result, successors);
                 if (successors.exhausted(refill, result)) continue;
                 break;
             }

@@ -103,7 +103,9 @@ struct CorridorReset {
 inline Result rmb_corridor_search(const Grid& grid, Workspace& ws, Cell start, Cell goal, const Options& options,
                                   const CellCosts& cell_costs = {}) {
     const auto t0 = std::chrono::steady_clock::now();
-    Result result = rmb_search(grid, ws, start, goal, options, cell_costs);
+    // RMB's own search with the radix heap where f is monotone (weight 1): the
+    // corridor search settles the order among equal f anyway.
+    Result result = rmb_search(grid, ws, start, goal, options, cell_costs, options.corridor > 0 && options.weight == 1.0);
     if (options.corridor <= 0 || !result.found() || result.waypoints.size() < 2) return result;
 
     if (ws.corridor.size() != static_cast<std::size_t>(grid.size()))

@@ -427,22 +427,33 @@ inline Result dijkstra_search(const Grid& grid, Workspace& ws, Cell start, Cell 
     });
 }
 
+// `radix`: OPEN is the radix heap instead of the binary heap (f is monotone
+// with weight 1: every run costs at least its length and alpha adds a
+// non-negative term; the order among equal f differs). The paper's search,
+// what `reproduce` runs, uses the binary heap; RMB's first search with a
+// corridor (corridor.hpp) the radix heap.
 inline Result rmb_search(const Grid& grid, Workspace& ws, Cell start, Cell goal, const Options& options,
-                         const CellCosts& cell_costs = {}) {
+                         const CellCosts& cell_costs = {}, bool radix = false) {
     return with_heuristic(options, goal, options.weight, [&](auto heuristic) {
         return with_costs(cell_costs, [&](auto costs) {
+            const auto run = [&](auto& successors) {
+                if (radix)
+                    return best_first_search<std::decay_t<decltype(successors)>, RadixOpenList>(grid, ws, start, goal,
+                                                                                              options, successors);
+                return best_first_search(grid, ws, start, goal, options, successors);
+            };
             if (options.motion_block_size == 1) {
                 // n = 1 sweeps one cell per direction: the neighbour policy, with
                 // the same successors, order and counters, and no sweep machinery.
                 NeighbourSuccessors<decltype(heuristic), decltype(costs)> neighbours{
                     grid, options.diagonal, heuristic, costs, goal, options.alpha};
-                return best_first_search(grid, ws, start, goal, options, neighbours);
+                return run(neighbours);
             }
             MotionBlockSuccessors<decltype(heuristic), decltype(costs)> successors{
                 grid,  options.diagonal,          heuristic,        costs,
                 start, goal,                      options.motion_block_size,
                 options.alpha, options.complete, options.successors == SuccessorRule::openings};
-            return best_first_search(grid, ws, start, goal, options, successors);
+            return run(successors);
         });
     });
 }
