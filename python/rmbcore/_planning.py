@@ -57,8 +57,10 @@ DIAGONAL_RULES: tuple[str, ...] = _OPTIONS["diagonal"]["choices"]
 #: RMB's successor rules: ``"paper"`` (the paper's reading, docs/design.md §3) and
 #: ``"openings"`` (beyond the paper: doors and corridors without the global fallback).
 SUCCESSOR_RULES: tuple[str, ...] = _OPTIONS["successors"]["choices"]
-#: The OPEN lists of astar and dijkstra: ``"heap"`` (the binary heap, default; what the paper's
-#: configurations run) and ``"radix"`` (beyond the paper: a radix heap, faster over costmaps).
+#: The OPEN lists of astar and dijkstra: ``"heap"`` (the binary heap the paper's configurations
+#: run), ``"radix"`` (beyond the paper: a radix heap, faster over costmaps) and ``"indexed"``
+#: (beyond the paper, the default: a binary heap with decrease-key, the heap's results).
+
 OPEN_LISTS: tuple[str, ...] = _OPTIONS["open_list"]["choices"]
 
 # Validated options by their exact arguments (values and types): the same
@@ -328,6 +330,7 @@ def plan(
     max_expansions: int | None = None,
     time_limit: float | None = None,
     open_list: str = _D["open_list"],
+    cancel: Any = None,
     corridor: int = _D["corridor"],
 ) -> PlanResult:
     """Plan a path on an occupancy grid, optionally over per-cell traversal costs.
@@ -400,12 +403,20 @@ def plan(
         expansions, so the search overruns the limit by at most that many.
         The time is the search's own (a ``jps_plus`` table this call builds
         first is not counted). ``None`` (default): no bound.
-    open_list : {"heap", "radix"}
-        The OPEN list of astar and dijkstra. ``"heap"`` (default) is the
-        binary heap (``std::priority_queue``) the paper's configurations
-        run; ``"radix"`` (beyond the paper) a radix heap over f: the same
-        optimal costs, paths of equal cost may differ, and over costmaps it
-        is faster (bench/README.md). Needs ``weight=1`` for astar.
+    open_list : {"indexed", "heap", "radix"}
+        The OPEN list of astar and dijkstra. ``"heap"`` is the binary heap
+        (``std::priority_queue``, lazy deletion) the paper's configurations
+        run; ``"indexed"`` (default, beyond the paper) a binary heap with
+        decrease-key that takes the nodes in the heap's order (the same
+        paths and counters) without its stale entries; ``"radix"`` (beyond
+        the paper) a radix heap over f: the same optimal costs, paths of
+        equal cost may differ, and over costmaps it is faster
+        (bench/README.md). Needs ``weight=1`` for astar. Planners other
+        than astar and dijkstra ignore ``"heap"`` and ``"indexed"``.
+    cancel : rmbcore.CancelToken, optional
+        Stop the search when the token is cancelled (from another thread):
+        it then returns within 1024 expansions with status ``"cancelled"``
+        and no path. Not a CancelToken: ``TypeError``.
     corridor : int
         RMB only (beyond the paper; docs/design.md §4): ``r >= 1`` follows
         RMB's search with an optimal search over the cells within ``r``
@@ -450,9 +461,10 @@ def plan(
     s, g = _as_cell(start, "start"), _as_cell(goal, "goal")
     _check_cell(array, s, "start")
     _check_cell(array, g, "goal")
+    token = cancel_arg(cancel)
     # The native plan() reuses this thread's search buffers for the grid's size.
     weights = as_costs(costs, array)
-    return PlanResult._from_raw(_core.plan(array, s, g, options, weights), options, weights is not None)
+    return PlanResult._from_raw(_core.plan(array, s, g, options, weights, token), options, weights is not None)
 
 
 class Planner:
@@ -608,14 +620,15 @@ class Planner:
         self._native.rebind(array, None if costs is None else costs.copy())
         self._source, self.grid, self.costs = source, array, costs
 
-    def plan(self, start: Sequence[int], goal: Sequence[int], **options: Any) -> PlanResult:
-        """Same as :func:`plan` on this planner's grid."""
+    def plan(self, start: Sequence[int], goal: Sequence[int], *, cancel: Any = None, **options: Any) -> PlanResult:
+        """Same as :func:`plan` on this planner's grid; ``cancel`` (a :class:`rmbcore.CancelToken`) stops it."""
         opts = make_options(**options)
+        token = cancel_arg(cancel)
         s, g = _as_cell(start, "start"), _as_cell(goal, "goal")
         if self.grid is not None:  # a costmap planner's own check names the cell in the core
             _check_cell(self.grid, s, "start")
             _check_cell(self.grid, g, "goal")
-        return PlanResult._from_raw(self._native.plan(s, g, opts), opts, self._weighted)
+        return PlanResult._from_raw(self._native.plan(s, g, opts, token), opts, self._weighted)
 
 
 def _codes_of(costmap: Any) -> Any:
@@ -633,6 +646,13 @@ def _costmap_model(multiplier: Any, unknown: Any) -> tuple[float, int]:
         raise InvalidOptionError(f"cost_travel_multiplier {multiplier!r} overflows float32 costs")
     code = unknown_code(unknown)
     return m, -1 if code is None else code
+
+
+def cancel_arg(cancel: Any) -> Any:
+    """``cancel`` checked: None or a :class:`rmbcore.CancelToken`; anything else is a TypeError naming it."""
+    if cancel is None or isinstance(cancel, _core.CancelToken):
+        return cancel
+    raise TypeError(f"cancel must be a rmbcore.CancelToken or None, got {type(cancel).__name__} {cancel!r:.60}")
 
 
 def _owned_copy(array: np.ndarray) -> np.ndarray:
