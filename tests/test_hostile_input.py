@@ -166,6 +166,71 @@ def test_the_same_output_folder_twice_in_one_process_is_refused(tmp_path):
 
 
 @pytest.mark.skipif(not HAVE_FCNTL, reason="output locks need POSIX fcntl")
+def test_a_refused_run_leaves_the_holders_note_for_the_next_one(tmp_path):
+    out = tmp_path / "run"
+    out.mkdir()
+    holder = subprocess.Popen([sys.executable, "-c", _HOLDER, str(out)], stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout.readline().strip() == "locked"
+        for _ in range(2):
+            refused = subprocess.run(_reproduce(out, "astar"), env=_env(), capture_output=True, text=True,
+                                     timeout=120)
+            assert refused.returncode == 2, refused.stderr
+            assert f"in use by another reproduce run (pid {holder.pid}," in refused.stderr
+            assert "with other settings (" in refused.stderr
+    finally:
+        holder.kill()
+        holder.wait()
+
+
+# A run between taking the folder's lock (byte 0 of the lock file) and writing its note, which it
+# does holding byte 1: it writes the note when told to (a line on stdin).
+_SLOW_NOTE = """
+import fcntl, json, os, sys
+fd = os.open(sys.argv[1], os.O_RDWR | os.O_CREAT, 0o644)
+fcntl.lockf(fd, fcntl.LOCK_EX, 1, 1)
+fcntl.lockf(fd, fcntl.LOCK_EX | fcntl.LOCK_NB, 1, 0)
+print("locked", flush=True)
+sys.stdin.readline()
+note = {"pid": os.getpid(), "command": "slow", "started_at": "now", "run": "reproduce",
+        "protocol": {"configs": "slow"}}
+os.pwrite(fd, json.dumps(note).encode(), 0)
+fcntl.lockf(fd, fcntl.LOCK_UN, 1, 1)
+print("noted", flush=True)
+sys.stdin.readline()
+"""
+
+
+def _waits_for_a_lock(pid: int) -> bool:
+    """Is process ``pid`` blocked on a POSIX lock (a ``->`` line of /proc/locks)?"""
+    return any("->" in line and f" {pid} " in line for line in Path("/proc/locks").read_text().splitlines())
+
+
+@pytest.mark.skipif(not HAVE_FCNTL or not Path("/proc/locks").exists(), reason="needs POSIX locks and /proc/locks")
+def test_a_run_refused_before_the_holder_wrote_its_note_waits_for_the_note(tmp_path):
+    out = tmp_path / "run"
+    out.mkdir()
+    holder = subprocess.Popen([sys.executable, "-c", _SLOW_NOTE, str(out / experiment.LOCK_NAME)],
+                              stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout.readline().strip() == "locked"
+        run = subprocess.Popen(_reproduce(out, "astar"), env=_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                               text=True)
+        while run.poll() is None and not _waits_for_a_lock(run.pid):  # until it waits for the note (or ends)
+            time.sleep(0.01)
+        holder.stdin.write("\n")
+        holder.stdin.flush()
+        assert holder.stdout.readline().strip() == "noted"
+        _, err = run.communicate(timeout=120)
+        assert run.returncode == 2, err
+        assert f"in use by another reproduce run (pid {holder.pid}," in err  # the note, whole
+        assert "with other settings (" in err
+    finally:
+        holder.kill()
+        holder.wait()
+
+
+@pytest.mark.skipif(not HAVE_FCNTL, reason="output locks need POSIX fcntl")
 def test_two_runs_with_different_settings_started_together_never_mix_rows(tmp_path):
     out = tmp_path / "run"
     runs = {configs: subprocess.Popen(_reproduce(out, configs), env=_env(), stdout=subprocess.PIPE,

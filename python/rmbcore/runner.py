@@ -111,6 +111,13 @@ def output_lock(out_dir: str | os.PathLike[str], what: str, protocol: dict[str, 
     processes forked by the run do not inherit it. The file holds the holder's
     pid, command line and settings, for the message of a run that is refused.
     A second run in the same process is refused too.
+
+    The run's lock is the file's byte 0; byte 1 guards that note. A run takes
+    byte 1 (waiting for it) around trying byte 0 and writing or reading the
+    note, and the holder again around erasing it at the end, so a refused run
+    always reads a whole note of the run that holds the folder, never one not
+    yet written or being erased. Byte 1 is held for a few system calls, never
+    while a run runs.
     """
     path = Path(out_dir) / LOCK_NAME
     key = str(path.resolve())
@@ -119,25 +126,31 @@ def output_lock(out_dir: str | os.PathLike[str], what: str, protocol: dict[str, 
             raise OutputInUseError(f"{out_dir} is in use by another {what} run in this process")
         _LOCKS_HELD.add(key)
     fd = -1
+    holding = False
     try:
         if fcntl is not None:
             fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+            fcntl.lockf(fd, fcntl.LOCK_EX, 1, 1)  # the note's lock
             try:
-                fcntl.lockf(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                fcntl.lockf(fd, fcntl.LOCK_EX | fcntl.LOCK_NB, 1, 0)  # the run's lock
             except OSError as exc:
                 if exc.errno not in (errno.EACCES, errno.EAGAIN):
                     raise
                 raise OutputInUseError(_in_use_message(out_dir, fd, protocol)) from None
+            holding = True
             holder = {"pid": os.getpid(), "command": " ".join(sys.argv), "started_at": now(), "run": what,
                       "protocol": protocol}
             os.ftruncate(fd, 0)
             os.pwrite(fd, json.dumps(holder, sort_keys=True).encode(), 0)
+            fcntl.lockf(fd, fcntl.LOCK_UN, 1, 1)
         yield
     finally:
         if fd >= 0:
-            with contextlib.suppress(OSError):
-                os.ftruncate(fd, 0)
-            os.close(fd)  # releases the lock
+            if holding:  # erase the note (only the holder's own), then release both locks at once
+                with contextlib.suppress(OSError):
+                    fcntl.lockf(fd, fcntl.LOCK_EX, 1, 1)
+                    os.ftruncate(fd, 0)
+            os.close(fd)  # releases the locks
         with _LOCKS_GUARD:
             _LOCKS_HELD.discard(key)
 
