@@ -79,6 +79,11 @@ def test_bad_cells(start, goal, kind, needle) -> None:
         ({"algorithm": 3}, TypeError, ["3"]),
         ({"heuristic": "manhattan"}, ValueError, ["'manhattan'", "euclidean", "octile"]),
         ({"diagonal": "sometimes"}, ValueError, ["'sometimes'", "no_corner_cut", "allow", "never"]),
+        ({"successors": 3}, TypeError, ["successors", "3", "openings"]),
+        ({"successors": "both"}, ValueError, ["'both'", "paper", "openings"]),
+        ({"open_list": None}, TypeError, ["open_list", "None", "heap"]),
+        ({"open_list": b"heap"}, TypeError, ["open_list", "b'heap'"]),
+        ({"open_list": "fibonacci"}, ValueError, ["'fibonacci'", "heap", "radix"]),
     ],
 )
 def test_bad_options(options, kind, needles) -> None:

@@ -181,6 +181,9 @@ def test_the_native_functions_refuse_bad_arrays_with_typed_errors() -> None:
         _core.within_squared_distance(grid[:, ::2], 1)
     with pytest.raises(InvalidOptionError, match="max_squared must be >= 0, got -1"):
         _core.within_squared_distance(grid, -1)
+    # The largest bounds return (every cell within reach), not overflow the integer square root.
+    for bound in (2**62, 2**63 - 1):
+        assert _core.within_squared_distance(np.eye(5, dtype=np.uint8), bound).all()
     table = np.array([254, 253], np.uint8)
     with pytest.raises(InvalidOptionError, match=r"unknown mask has shape \(4, 4\)"):
         _core.inflation_codes(grid, np.zeros((4, 4), bool), None, None, table, 1, 1.0, 1.0, 1.0, 1.0, 1e-9, False)

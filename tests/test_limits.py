@@ -122,3 +122,19 @@ def test_no_bound_in_python_is_no_bound_in_the_core():
     assert options.max_expansions == 0 and options.time_limit_s == math.inf
     r = rmbcore.plan(np.zeros((50, 50)), (0, 0), (49, 49), algorithm="dijkstra", time_limit=math.inf)
     assert r.found and r.expanded > 0
+
+
+@pytest.mark.parametrize("algorithm", list(rmbcore.ALGORITHMS))
+def test_a_token_cancelled_before_the_call_runs_no_search(algorithm):
+    # Nothing is built or searched, not even for a start that is the goal.
+    token = rmbcore.CancelToken()
+    token.cancel()
+    planner = rmbcore.Planner(np.zeros((300, 300), bool))
+    for start, goal in (((0, 0), (299, 299)), ((5, 5), (5, 5))):
+        r = planner.plan(start, goal, algorithm=algorithm, cancel=token)
+        assert (r.status, r.found, r.expanded, r.generated) == ("cancelled", False, 0, 0)
+    [r] = rmbcore.plan_many(np.zeros((50, 50), bool), [(0, 0)], [(0, 0)], algorithm=algorithm, cancel=token)
+    assert r.status == "cancelled"
+    # The bad-input contract comes first: a blocked start is still an error.
+    with pytest.raises(rmbcore.BlockedCellError):
+        rmbcore.plan(np.ones((3, 3), bool), (0, 0), (2, 2), algorithm=algorithm, cancel=token)

@@ -174,11 +174,13 @@ void squared_distances(std::ptrdiff_t h, std::ptrdiff_t w, const BlockedCells& c
     }
 }
 
-// The largest r with r^2 <= n (n >= 0).
+// The largest r with r^2 <= n (n >= 0), for every n up to INT64_MAX: the
+// squares are compared as r <= n / r, which cannot overflow.
 inline std::int64_t isqrt(std::int64_t n) {
+    if (n <= 0) return 0;
     auto root = static_cast<std::int64_t>(std::sqrt(static_cast<double>(n)));
-    while (root > 0 && root * root > n) --root;
-    while ((root + 1) * (root + 1) <= n) ++root;
+    while (root > 0 && root > n / root) --root;
+    while (root + 1 <= n / (root + 1)) ++root;
     return root;
 }
 

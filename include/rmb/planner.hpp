@@ -184,6 +184,13 @@ class Planner {
         check(options, has_costs());
         grid_.require_free(start, "start");
         grid_.require_free(goal, "goal");
+        if (options.cancel != nullptr && options.cancel->load(std::memory_order_relaxed)) {
+            // Cancelled before it began: no per-grid table built, no search run (limits.hpp).
+            Result cancelled;
+            cancelled.status = Status::cancelled;
+            cancelled.cost = cancelled.weighted_cost = std::numeric_limits<double>::infinity();
+            return cancelled;
+        }
         workspace.prepare(grid_);
         workspace.searched = {};
         const auto t0 = std::chrono::steady_clock::now();

@@ -136,11 +136,14 @@ def _validated_options(
         raise InvalidOptionError(
             f"unknown diagonal rule {diagonal!r}; expected one of: {', '.join(DIAGONAL_RULES)}"
         )
-    if not isinstance(successors, str) or successors not in SUCCESSOR_RULES:
+    for name, value, allowed in (("successors", successors, SUCCESSOR_RULES), ("open_list", open_list, OPEN_LISTS)):
+        if not isinstance(value, str):
+            raise TypeError(f"{name} must be a string, one of: {', '.join(allowed)}; got {number_text(value)}")
+    if successors not in SUCCESSOR_RULES:
         raise InvalidOptionError(
             f"unknown successor rule {successors!r}; expected one of: {', '.join(SUCCESSOR_RULES)}"
         )
-    if not isinstance(open_list, str) or open_list not in OPEN_LISTS:
+    if open_list not in OPEN_LISTS:
         raise InvalidOptionError(f"unknown open list {open_list!r}; expected one of: {', '.join(OPEN_LISTS)}")
     if open_list == "radix" and algorithm not in ("astar", "dijkstra"):
         raise InvalidOptionError(f"open_list='radix' is for astar and dijkstra, not {algorithm!r}")
