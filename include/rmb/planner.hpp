@@ -24,13 +24,16 @@
 // they were. reuse.hpp pools Planners for one-off queries and checks.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <chrono>
+#include <cstring>
 #include <limits>
 #include <memory>
 #include <mutex>
 
 #include "best_first.hpp"
+#include "cost_search.hpp"
 #include "grid.hpp"
 #include "jps.hpp"
 #include "jps_plus.hpp"
@@ -73,7 +76,7 @@ class Planner {
     static constexpr std::uint8_t costmap_blocked_from = 253;
     explicit Planner(const GridView& grid) : grid_(grid) { workspace_.prepare(grid_); }
     Planner(const GridView& grid, const CostView& costs) : grid_(grid) {
-        costs_ = checked_costs(grid_, costs);
+        costs_ = checked_costs(grid_, costs, max_cost_);
         workspace_.prepare(grid_);
     }
 
@@ -95,6 +98,10 @@ class Planner {
         }
         costmap_->model = model;
         costmap_->codes.resize(codes.rows(), codes.cols());
+        for (int c = 0; c <= 252; ++c) max_cost_ = std::max(max_cost_, costmap_->table[c]);
+        if (static_cast<std::size_t>(codes.rows() + 2) * static_cast<std::size_t>(codes.cols() + 2) <=
+            cost_search_flat_max_cells)
+            costmap_->padded.build(static_cast<int>(codes.rows()), static_cast<int>(codes.cols()));
         copy_codes(codes, 0, 0);
         bind_costmap();
     }
@@ -138,11 +145,14 @@ class Planner {
     void rebind(const GridView& grid) {
         rebind_unchanged(grid);
         tables_ = std::make_unique<GridTables>();
+        max_cost_ = 0.0;
     }
     void rebind(const GridView& grid, const CostView& costs) {
-        const GridCosts checked = checked_costs(Grid(grid), costs);  // throws before anything changes
+        double max_cost = 0.0;
+        const GridCosts checked = checked_costs(Grid(grid), costs, max_cost);  // throws before anything changes
         rebind(grid);
         costs_ = checked;
+        max_cost_ = max_cost;
     }
 
     // Points the planner at a grid whose cells equal those of the current one
@@ -169,9 +179,14 @@ class Planner {
     bool has_costs() const { return costs_.any(); }
     static constexpr std::size_t state_bytes_per_cell() { return SearchState::bytes_per_cell(); }
     // Bytes of search state the Planner's own workspace holds now.
-    std::size_t state_allocated_bytes() const { return workspace_.state.allocated_bytes(); }
+    std::size_t state_allocated_bytes() const {
+        return workspace_.state.allocated_bytes() + workspace_.cost.allocated_bytes();
+    }
     // Frees the search state the Planner's own workspace allocated so far.
-    void release_buffers() { workspace_.state.release(); }
+    void release_buffers() {
+        workspace_.state.release();
+        workspace_.cost.release();
+    }
 
     // Throws OutOfGrid, BlockedCell or InvalidOption for bad input; "no path"
     // is a result, not an exception.
@@ -210,6 +225,9 @@ class Planner {
             const std::uint8_t* in = from.data() + r * from.outerStride();
             std::uint8_t* out = costmap_->codes.data() + (row + r) * costmap_->codes.cols() + col;
             for (Eigen::Index c = 0; c < from.cols(); ++c) out[c] = stored[in[c]];
+            if (!costmap_->padded.empty())
+                std::memcpy(costmap_->padded.row(static_cast<int>(row + r)) + col, out,
+                            static_cast<std::size_t>(from.cols()));
         }
     }
     void bind_costmap() {
@@ -222,7 +240,8 @@ class Planner {
 
     // Costs must match the grid's shape and be finite and >= 1 on free cells
     // (obstacle cells are never entered; their values are not read).
-    static GridCosts checked_costs(const Grid& grid, const CostView& costs) {
+    static GridCosts checked_costs(const Grid& grid, const CostView& costs, double& max_cost) {
+        max_cost = 0.0;
         if (costs.rows() != grid.rows() || costs.cols() != grid.cols())
             throw InvalidOption("the costs have shape (" + std::to_string(costs.rows()) + ", " +
                                 std::to_string(costs.cols()) + "), the grid (" + std::to_string(grid.rows()) +
@@ -233,6 +252,7 @@ class Planner {
                 if (!grid.blocked(r, c) && !(v >= 1.0f && v <= std::numeric_limits<float>::max()))
                     throw InvalidOption("cost " + number_text(v) + " at " + cell_text({r, c}) +
                                         " is not a finite number >= 1");
+                if (!grid.blocked(r, c) && v > max_cost) max_cost = v;
             }
         return GridCosts{costs.data(), static_cast<std::ptrdiff_t>(costs.outerStride())};
     }
@@ -250,8 +270,16 @@ class Planner {
 
     Result dispatch(Cell start, Cell goal, const Options& options, Workspace& ws) const {
         switch (options.algorithm) {
-            case Algorithm::astar: return astar_search(grid_, ws, start, goal, options, costs_);
-            case Algorithm::dijkstra: return dijkstra_search(grid_, ws, start, goal, options, costs_);
+            case Algorithm::astar:
+                if (cost_search_applies(options))
+                    return with_heuristic(options, goal, 1.0, [&](auto heuristic) {
+                        return run_cost_search<true>(ws, start, goal, options, heuristic);
+                    });
+                return astar_search(grid_, ws, start, goal, options, costs_);
+            case Algorithm::dijkstra:
+                if (cost_search_applies(options))
+                    return run_cost_search<false>(ws, start, goal, options, ZeroHeuristic{});
+                return dijkstra_search(grid_, ws, start, goal, options, costs_);
             case Algorithm::bfs: return bfs_search(grid_, ws, start, goal, options);
             case Algorithm::dfs: return dfs_search(grid_, ws, start, goal, options);
             case Algorithm::rmb: return rmb_search(grid_, ws, start, goal, options, costs_);
@@ -263,14 +291,38 @@ class Planner {
         throw InvalidOption("unknown algorithm");
     }
 
+    // astar and dijkstra over costs with the radix OPEN list run the cost
+    // search (cost_search.hpp) on maps of up to cost_search_flat_max_cells.
+    bool cost_search_applies(const Options& options) const {
+        if (options.open_list != OpenListKind::radix || !has_costs()) return false;
+        const std::size_t cells = costmap_ != nullptr ? static_cast<std::size_t>(grid_.rows() + 2) *
+                                                            static_cast<std::size_t>(grid_.cols() + 2)
+                                                      : grid_.size();
+        if (cells > cost_search_flat_max_cells) return false;
+        if (costmap_ != nullptr && costmap_->padded.empty()) return false;
+        return cost_search_keys_fit(cells, grid_.rows(), grid_.cols(), max_cost_);
+    }
+    template <bool Informed, class H>
+    Result run_cost_search(Workspace& ws, Cell start, Cell goal, const Options& options, const H& h) const {
+        if (costmap_ != nullptr) {
+            const CodedCells cells{costmap_->padded.data(), costmap_->padded.stride(), grid_.rows(), grid_.cols(),
+                                   costmap_->table.data(), costmap_->diagonal.data()};
+            return cost_search<Informed>(cells, search_sqrt2 * max_cost_, ws.cost, start, goal, options, h, ws.searched);
+        }
+        const FloatCells cells{&grid_, costs_.floats};
+        return cost_search<Informed>(cells, search_sqrt2 * max_cost_, ws.cost, start, goal, options, h, ws.searched);
+    }
+
     Grid grid_;
     CellCosts costs_;
+    double max_cost_ = 0.0;  // the largest cost of a free cell (for cost_search_keys_fit)
     // A costmap Planner's own codes and tables (heap-held: a moved Planner keeps its views valid).
     struct Costmap {
         GridMatrix codes;
         std::array<double, 256> table{}, diagonal{};
         std::array<std::uint8_t, 256> stored{};
         CostmapModel model;
+        PaddedCodes padded;  // the codes with an outside border, for the cost search (small maps)
     };
     std::unique_ptr<Costmap> costmap_;
     Workspace workspace_;

@@ -284,7 +284,7 @@ inline constexpr std::array<OptionSpec, 12> option_specs{{
     detail::choice_option(Option::open_list, "open_list",
                           detail::open_list_names.name_of(detail::default_options.open_list),
                           "astar, dijkstra: the OPEN list (heap: the binary heap the paper's configurations run; "
-                          "radix: a radix heap, faster over costmaps)"),
+                          "radix: a radix heap; over costs an exact bucket queue, much faster; paths of equal cost may differ)"),
 }};
 
 static_assert(detail::in_enum_order(option_specs, &OptionSpec::option),

@@ -60,6 +60,7 @@ enum class SuccessorRule { paper, openings };
 //          the paper's configurations run, the default;
 //  radix — beyond the paper: a radix heap over f, for astar (weight 1) and
 //          dijkstra; the same optimal costs, paths of equal cost may differ.
+//          Over costs, the cost search of cost_search.hpp (docs/design.md §6).
 enum class OpenListKind { heap, radix };
 
 // Thrown for a start or goal outside the grid.

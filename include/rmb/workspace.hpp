@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "cost_search.hpp"
 #include "grid.hpp"
 #include "search_state.hpp"
 #include "types.hpp"
@@ -17,6 +18,7 @@ struct Workspace {
     SearchState state;
     OpenList open;
     RadixOpenList radix_open;                   // for Options::open_list = radix
+    CostSearchBuffers cost;                     // astar / dijkstra over costs, radix (cost_search.hpp)
     std::vector<std::int32_t> expanded_nodes;  // closed list, in expansion order
     std::vector<std::int32_t> frontier;        // FIFO / LIFO for bfs, dfs and the flood fill
     // When the last search itself ended (the goal settled or the frontier

@@ -396,8 +396,10 @@ def plan(
         The OPEN list of astar and dijkstra. ``"heap"`` (default) is the
         binary heap (``std::priority_queue``) the paper's configurations
         run; ``"radix"`` (beyond the paper) a radix heap over f: the same
-        optimal costs, paths of equal cost may differ, and over costmaps it
-        is faster (bench/README.md). Needs ``weight=1`` for astar.
+        optimal costs, paths of equal cost may differ, and over costs (a
+        costmap Planner, or float costs) it runs the cost search of
+        docs/design.md §6, an exact bucket queue over a flat search state,
+        much faster (bench/README.md). Needs ``weight=1`` for astar.
 
     Returns
     -------

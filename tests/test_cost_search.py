@@ -1,0 +1,117 @@
+"""The cost search (docs/design.md §6): astar and dijkstra over costs with ``open_list="radix"``.
+
+Checked against the weighted scipy.sparse.csgraph oracle (tests/oracle.py) on seeded maps larger than
+test_costmap_planner.py's, both heuristics, the three diagonal rules and multipliers whose keys fit the
+bucket queue or do not (the radix heap then plans); codes and the equivalent float costs give the same
+results, counters included; bounds stop it as they stop the other searches.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import rmbcore
+from oracle import assert_legal_path, optimal_costs, random_free_cell, weighted_path_cost
+from test_costmap_planner import DIAGONALS, REL, random_codes
+
+pytest.importorskip("scipy.sparse.csgraph")
+
+
+@pytest.mark.parametrize("diagonal", DIAGONALS)
+def test_cost_search_is_optimal_and_codes_equal_floats(diagonal: str) -> None:
+    rng = np.random.default_rng(1700 + DIAGONALS.index(diagonal))
+    checked = 0
+    for trial in range(40):
+        shape = tuple(int(v) for v in rng.integers(30, 90, size=2))
+        codes = random_codes(rng, shape)
+        # 1e4 and 1e6: more buckets than the queue takes, the radix heap plans instead.
+        multiplier = float(rng.choice([0.0, 1.0, 4.032, 50.0, 1e4, 1e6]))
+        blocked, costs = rmbcore.traversal_costs(codes, cost_travel_multiplier=multiplier)
+        if blocked.all():
+            continue
+        start = random_free_cell(rng, blocked)
+        oracle = optimal_costs(blocked, start, diagonal, costs)
+        coded = rmbcore.Planner.from_costmap(codes, cost_travel_multiplier=multiplier)
+        floats = rmbcore.Planner(blocked, costs)
+        for _ in range(3):
+            goal = random_free_cell(rng, blocked)
+            best = float(oracle[goal])
+            for algorithm, heuristic in (("astar", "euclidean"), ("astar", "octile"), ("dijkstra", "euclidean")):
+                options = {"algorithm": algorithm, "heuristic": heuristic, "diagonal": diagonal, "open_list": "radix"}
+                a = coded.plan(start, goal, **options)
+                b = floats.plan(start, goal, **options)
+                where = (trial, multiplier, algorithm, heuristic, start, goal)
+                assert a.status == b.status, where
+                assert np.array_equal(a.path, b.path), where
+                assert (a.expanded, a.generated, a.checked) == (b.expanded, b.generated, b.checked), where
+                if math.isinf(best):
+                    assert a.status == "no_path", where
+                    continue
+                assert a.found and a.weighted_cost == pytest.approx(best, rel=REL), where
+                cells = a.cells()
+                assert_legal_path(blocked, cells, start, goal, diagonal)
+                assert weighted_path_cost(cells, costs) == pytest.approx(best, rel=REL), where
+                checked += 1
+    assert checked > 150
+
+
+def test_cost_search_bounds_and_recorded_cells() -> None:
+    rng = np.random.default_rng(1710)
+    codes = random_codes(rng, (60, 70))
+    planner = rmbcore.Planner.from_costmap(codes, cost_travel_multiplier=4.032)
+    blocked = planner.costmap_codes() >= 253
+    pairs = ((random_free_cell(rng, blocked), random_free_cell(rng, blocked)) for _ in range(100))
+    start, goal = next(p for p in pairs if (r := planner.plan(*p, algorithm="dijkstra", open_list="radix")).found
+                       and r.expanded > 200)
+    for algorithm in ("astar", "dijkstra"):
+        full = planner.plan(start, goal, algorithm=algorithm, open_list="radix", record_expanded=True)
+        assert full.found and full.expanded >= 10
+        assert len(full.expanded_cells) == full.expanded
+        assert not blocked[tuple(np.asarray(full.expanded_cells).T)].any()
+        bounded = planner.plan(start, goal, algorithm=algorithm, open_list="radix", max_expansions=full.expanded // 2)
+        assert bounded.status == "expansion_limit" and not bounded.found
+        assert bounded.expanded == full.expanded // 2
+        again = planner.plan(start, goal, algorithm=algorithm, open_list="radix")
+        assert np.array_equal(again.path, full.path) and again.expanded == full.expanded
+
+
+def test_a_costmap_over_the_flat_limit_plans_with_the_radix_heap() -> None:
+    # One row of 2^22 cells: more than the flat state takes; the same query on a short row, the cost search.
+    costs = np.array([0, 100, 200, 0, 50, 252, 7, 0], np.uint8)
+    long_row = np.zeros((1, 1 << 22), np.uint8)
+    long_row[0, :costs.size] = costs
+    big = rmbcore.Planner.from_costmap(long_row, cost_travel_multiplier=4.032)
+    small = rmbcore.Planner.from_costmap(costs[None, :].copy(), cost_travel_multiplier=4.032)
+    for algorithm in ("astar", "dijkstra"):
+        a = big.plan((0, 0), (0, 7), algorithm=algorithm, open_list="radix")
+        b = small.plan((0, 0), (0, 7), algorithm=algorithm, open_list="radix")
+        assert a.found and b.found and a.weighted_cost == b.weighted_cost
+        expected = sum(float(np.float32(1 + 4.032 * c / 252)) for c in costs[1:])
+        assert b.weighted_cost == pytest.approx(expected, rel=1e-12)
+
+
+def test_an_updated_window_gives_the_cost_search_of_a_fresh_planner() -> None:
+    rng = np.random.default_rng(1720)
+    shape = (40, 50)
+    codes = random_codes(rng, shape)
+    planner = rmbcore.Planner.from_costmap(codes, cost_travel_multiplier=4.032)
+    for step in range(6):
+        r0, c0 = int(rng.integers(0, shape[0])), int(rng.integers(0, shape[1]))
+        window = random_codes(rng, (int(rng.integers(1, shape[0] - r0 + 1)), int(rng.integers(1, shape[1] - c0 + 1))))
+        codes = codes.copy()
+        codes[r0:r0 + window.shape[0], c0:c0 + window.shape[1]] = window
+        planner.update_costmap(window, origin=(r0, c0))
+        fresh = rmbcore.Planner.from_costmap(codes, cost_travel_multiplier=4.032)
+        blocked = codes >= 253
+        if blocked.all():
+            continue
+        for _ in range(3):
+            start, goal = random_free_cell(rng, blocked), random_free_cell(rng, blocked)
+            for algorithm in ("astar", "dijkstra"):
+                a = planner.plan(start, goal, algorithm=algorithm, open_list="radix")
+                b = fresh.plan(start, goal, algorithm=algorithm, open_list="radix")
+                assert a.status == b.status and np.array_equal(a.path, b.path), (step, algorithm)
+                assert a.expanded == b.expanded and (a.weighted_cost == b.weighted_cost or not a.found)
