@@ -321,6 +321,7 @@ def plan(
     max_expansions: int | None = None,
     time_limit: float | None = None,
     open_list: str = _D["open_list"],
+    cancel: Any = None,
 ) -> PlanResult:
     """Plan a path on an occupancy grid, optionally over per-cell traversal costs.
 
@@ -400,6 +401,10 @@ def plan(
         costmap Planner, or float costs) it runs the cost search of
         docs/design.md §6, an exact bucket queue over a flat search state,
         much faster (bench/README.md). Needs ``weight=1`` for astar.
+    cancel : rmbcore.CancelToken, optional
+        Stop the search when the token is cancelled (from another thread):
+        it then returns within 1024 expansions with status ``"cancelled"``
+        and no path. Not a CancelToken: ``TypeError``.
 
     Returns
     -------
@@ -437,9 +442,10 @@ def plan(
     s, g = _as_cell(start, "start"), _as_cell(goal, "goal")
     _check_cell(array, s, "start")
     _check_cell(array, g, "goal")
+    token = cancel_arg(cancel)
     # The native plan() reuses this thread's search buffers for the grid's size.
     weights = as_costs(costs, array)
-    return PlanResult._from_raw(_core.plan(array, s, g, options, weights), options, weights is not None)
+    return PlanResult._from_raw(_core.plan(array, s, g, options, weights, token), options, weights is not None)
 
 
 class Planner:
@@ -595,14 +601,15 @@ class Planner:
         self._native.rebind(array, None if costs is None else costs.copy())
         self._source, self.grid, self.costs = source, array, costs
 
-    def plan(self, start: Sequence[int], goal: Sequence[int], **options: Any) -> PlanResult:
-        """Same as :func:`plan` on this planner's grid."""
+    def plan(self, start: Sequence[int], goal: Sequence[int], *, cancel: Any = None, **options: Any) -> PlanResult:
+        """Same as :func:`plan` on this planner's grid; ``cancel`` (a :class:`rmbcore.CancelToken`) stops it."""
         opts = make_options(**options)
+        token = cancel_arg(cancel)
         s, g = _as_cell(start, "start"), _as_cell(goal, "goal")
         if self.grid is not None:  # a costmap planner's own check names the cell in the core
             _check_cell(self.grid, s, "start")
             _check_cell(self.grid, g, "goal")
-        return PlanResult._from_raw(self._native.plan(s, g, opts), opts, self._weighted)
+        return PlanResult._from_raw(self._native.plan(s, g, opts, token), opts, self._weighted)
 
 
 def _codes_of(costmap: Any) -> Any:
@@ -620,6 +627,13 @@ def _costmap_model(multiplier: Any, unknown: Any) -> tuple[float, int]:
         raise InvalidOptionError(f"cost_travel_multiplier {multiplier!r} overflows float32 costs")
     code = unknown_code(unknown)
     return m, -1 if code is None else code
+
+
+def cancel_arg(cancel: Any) -> Any:
+    """``cancel`` checked: None or a :class:`rmbcore.CancelToken`; anything else is a TypeError naming it."""
+    if cancel is None or isinstance(cancel, _core.CancelToken):
+        return cancel
+    raise TypeError(f"cancel must be a rmbcore.CancelToken or None, got {type(cancel).__name__} {cancel!r:.60}")
 
 
 def _owned_copy(array: np.ndarray) -> np.ndarray:
