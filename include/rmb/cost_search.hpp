@@ -69,7 +69,8 @@ class PaddedCodes {
         rows_ = rows;
         cols_ = cols;
         stride_ = cols + 2;
-        data_.assign(static_cast<std::size_t>(rows + 2) * static_cast<std::size_t>(stride_), outside);
+        // 4 spare bytes: the cost search reads a row's three codes as one 32-bit word.
+        data_.assign(static_cast<std::size_t>(rows + 2) * static_cast<std::size_t>(stride_) + 4, outside);
     }
     bool empty() const { return data_.empty(); }
     void clear() {
@@ -95,22 +96,25 @@ class CostSearchBuffers {
         constexpr double unseen = std::numeric_limits<double>::infinity();
         if (g_.size() != cells) {
             g_.assign(cells, unseen);
-        } else if (touched_.size() > cells / 8) {
+            touched_.assign(cells, 0);  // each cell is listed at most once a search
+        } else if (touched_count_ > cells / 8) {
             std::fill(g_.begin(), g_.end(), unseen);
         } else {
-            for (const std::int32_t i : touched_) g_[static_cast<std::size_t>(i)] = unseen;
+            for (std::size_t k = 0; k < touched_count_; ++k) g_[static_cast<std::size_t>(touched_[k])] = unseen;
         }
-        touched_.clear();
+        touched_count_ = 0;
     }
     double* g() { return g_.data(); }
     const double* g() const { return g_.data(); }
-    void touch(std::int32_t i) { touched_.push_back(i); }
+    // Lists a cell the search saw for the first time.
+    void touch(std::int32_t i) { touched_[touched_count_++] = i; }
     std::size_t allocated_bytes() const {
         return g_.capacity() * sizeof(double) + touched_.capacity() * sizeof(std::int32_t);
     }
     void release() {
         g_ = {};
         touched_ = {};
+        touched_count_ = 0;
         buckets_ = {};
         bits_ = {};
     }
@@ -121,6 +125,7 @@ class CostSearchBuffers {
   private:
     std::vector<double> g_;
     std::vector<std::int32_t> touched_;
+    std::size_t touched_count_ = 0;
 };
 
 // Dial's circular buckets over monotone integer keys spanning less than the
@@ -222,27 +227,38 @@ struct CodedCells {
     int rows, cols;
     const double* table;     // 256 entries: the cost of entering a cell of that code
     const double* diagonal;  // search_sqrt2 times it
+    double inverse_stride;   // 1.0 / stride
 
     std::size_t size() const { return static_cast<std::size_t>(rows + 2) * static_cast<std::size_t>(stride); }
     std::int32_t index(Cell c) const { return (c.row + 1) * stride + c.col + 1; }
-    Cell cell(std::int32_t i) const { return {i / stride - 1, i % stride - 1}; }
-    std::int32_t offset(int dr, int dc) const { return dr * stride + dc; }
-    // The 3 x 3 masks of free and in-grid cells around i.
-    void around(std::int32_t i, Cell, unsigned& free, unsigned& inside) const {
-        const std::uint8_t* p = data + i;
-        free = 0;
-        inside = 0;
-        int bit = 0;
-        for (int dr = -1; dr <= 1; ++dr) {
-            const std::uint8_t* row = p + dr * stride;
-            for (int dc = -1; dc <= 1; ++dc, ++bit) {
-                const std::uint8_t v = row[dc];
-                free |= static_cast<unsigned>(v < blocked_from) << bit;
-                inside |= static_cast<unsigned>(v != PaddedCodes::outside) << bit;
-            }
-        }
+    // i / stride by a multiply: (i + 0.5) / stride lies at least 0.5 / stride
+    // from an integer, far beyond the rounding of a double at these sizes.
+    Cell cell(std::int32_t i) const {
+        const int r = static_cast<int>((static_cast<double>(i) + 0.5) * inverse_stride);
+        return {r - 1, i - r * stride - 1};
     }
-    double step(std::int32_t qi, int d) const { return d < 4 ? table[data[qi]] : diagonal[data[qi]]; }
+    std::int32_t offset(int dr, int dc) const { return dr * stride + dc; }
+    // The 3 x 3 masks of free and in-grid cells around i: each row of three
+    // codes read as one 32-bit word (the padding has 4 spare bytes at its
+    // end), its bytes >= 253 (blocked) and == 255 (outside) found bytewise.
+    void around(std::int32_t i, Cell, unsigned& free, unsigned& inside) const {
+        static_assert(blocked_from == 253 && PaddedCodes::outside == 255, "the bytewise tests below");
+        const std::uint8_t* p = data + i - 1;
+        unsigned blocked = 0, outside = 0;
+        for (int k = 0; k < 3; ++k) {
+            std::uint32_t w;
+            std::memcpy(&w, p + (k - 1) * stride, sizeof w);
+            const std::uint32_t low = w & 0x7F7F7F7Fu;
+            // High bit of a byte x: x >= 0xFD (x >= 0x80 and its low 7 bits + 3 carry), x == 0xFF.
+            blocked |= gather3(((low + 0x03030303u) & w & 0x80808080u) >> 7) << (3 * k);
+            outside |= gather3(((low + 0x01010101u) & w & 0x80808080u) >> 7) << (3 * k);
+        }
+        free = ~blocked & 0x1FFu;
+        inside = ~outside & 0x1FFu;
+    }
+    // Bits 0, 8 and 16 of v as bits 0, 1, 2.
+    static unsigned gather3(std::uint32_t v) { return ((v * ((1u << 14) | (1u << 7) | 1u)) >> 14) & 7u; }
+    double step(std::int32_t qi, int d) const { return (d < 4 ? table : diagonal)[data[qi]]; }
 };
 
 // Cells of a Planner over a float cost array (or of any Grid with GridCosts).

@@ -306,7 +306,8 @@ class Planner {
     Result run_cost_search(Workspace& ws, Cell start, Cell goal, const Options& options, const H& h) const {
         if (costmap_ != nullptr) {
             const CodedCells cells{costmap_->padded.data(), costmap_->padded.stride(), grid_.rows(), grid_.cols(),
-                                   costmap_->table.data(), costmap_->diagonal.data()};
+                                   costmap_->table.data(), costmap_->diagonal.data(),
+                                   1.0 / static_cast<double>(costmap_->padded.stride())};
             return cost_search<Informed>(cells, search_sqrt2 * max_cost_, ws.cost, start, goal, options, h, ws.searched);
         }
         const FloatCells cells{&grid_, costs_.floats};
