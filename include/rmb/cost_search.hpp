@@ -12,18 +12,15 @@
 //    the exact g field (a neighbour p with g(p) + step(p, q) == g(q), bit for
 //    bit, is a predecessor on an optimal path), as NavFn descends its
 //    potential. Cells written by a search are listed and reset by the next.
-//  * OPEN: a radix heap (Ahuja, Mehlhorn, Orlin and Tarjan 1990) over the
-//    integer keys floor(f / w), w = 1 / key_scale <= 1, which is exact:
-//      dijkstra — two cells whose g fall in one key cannot improve each
-//      other (every step costs >= 1 >= w), so the cells of the least key may
-//      be expanded in any order (Dial's buckets of the least edge cost);
-//      astar — the cells of the least key are taken by least g (a binary heap
-//      within bucket 0): a cell x on an optimal path to u that is still open
-//      has f(x) <= f*(u) (a consistent heuristic), hence the same key as u,
-//      and a g at least 1 below u's, so it is taken first.
-//    Keys span a few units (the largest step and heuristic change), so an
-//    entry moves through two or three buckets, not through the 50 low bits
-//    of a double. Entries are 8 bytes (dijkstra) or 16 (astar).
+//  * OPEN: Dial's circular buckets over integer keys, exact (docs/design.md §6):
+//      dijkstra keys a cell by floor(g): two cells whose g share a key
+//      cannot improve each other (every step costs >= 1), so a key's cells
+//      may be expanded in any order;
+//      astar keys a cell by floor(16 (g + (15/16) h)): the scaled heuristic
+//      stays consistent and every move raises f by >= 1/16, one key, so
+//      again no cell improves another of its key.
+//    Keys span a few units (the largest step and heuristic change): the
+//    entries (4 bytes, the cell) are pushed and taken once, never moved.
 //  * cells: over a costmap Planner's codes, a copy padded with a border of
 //    code 255 (outside, blocked), so the 3 x 3 neighbourhood is read without
 //    bounds tests; the blocked bit and the cost are the same byte and a
@@ -32,9 +29,10 @@
 //    the cost array with bounds tests (same costs, same order, same results).
 //
 // Equal-cost paths may differ from the binary heap's (the tie order is
-// another); costs equal the optimum. The flat state is 8 bytes a cell of the
-// map, allocated on the first such query: Planners over more than
-// flat_max_cells cells plan with the tiled engine instead (bench/costmap_memory.py).
+// another); costs equal the optimum. The flat state is 12 bytes a cell of the
+// map (g, and the list of cells written), allocated on the first such query:
+// Planners over more than cost_search_flat_max_cells cells plan with the
+// tiled engine and the radix heap instead (bench/costmap_memory.py).
 #pragma once
 
 #include <algorithm>
