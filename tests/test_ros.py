@@ -1200,6 +1200,80 @@ def test_cancel_searches_stops_a_make_plan_in_progress(graph_factory, monkeypatc
     assert [r.status for r in searches] == ["cancelled"]
 
 
+def _costmap_message(gridmap: rmbcore.GridMap, codes: np.ndarray):
+    """The OccupancyGrid nav2 would publish for ``codes`` (its value translation, bottom row first)."""
+    import array as _array
+
+    msg = ros.occupancy_grid_message(gridmap)
+    data = _array.array("b")
+    data.frombytes(np.ascontiguousarray(_nav2_costmap_values(codes)[::-1]).tobytes())
+    msg.data = data
+    return msg
+
+
+@pytest.mark.parametrize(("algorithm", "open_list"), [("astar", "radix"), ("dijkstra", "heap")])
+def test_costmap_updates_keep_the_planner_and_plan_as_rmbcore_plan(action_graph, nav2_actions, algorithm,
+                                                                   open_list) -> None:
+    """A costmap of an unchanged shape goes into the same Planner; GetPlan and the action plan as rmbcore.plan."""
+    from action_msgs.msg import GoalStatus
+
+    to_pose, _, _ = nav2_actions
+    occ = np.zeros((60, 90), bool)
+    occ[0, :] = occ[-1, :] = True
+    occ[:40, 45] = True
+    gridmap = rmbcore.GridMap(occ, resolution=0.05, origin=(-1.0, 2.0, 0.0))
+    codes = np.array(rmbcore.costmap(gridmap, inscribed_radius=0.1, inflation_radius=0.5,
+                                     cost_scaling_factor=5.0).values)
+    g = action_graph(costmap_topic="global_costmap/costmap", algorithm=algorithm, open_list=open_list,
+                     cost_travel_multiplier=3.0)
+    pub = g.client_node.create_publisher(OccupancyGrid, "global_costmap/costmap", ros.MAP_QOS)
+    start, goal = (-0.5, 2.5), (2.8, 2.5)
+    s, t = rmbcore.world_to_cell(gridmap, start), rmbcore.world_to_cell(gridmap, goal)
+
+    def publish(values_of):
+        count = g.planner.maps_received
+        pub.publish(_costmap_message(gridmap, values_of))
+        assert g.planner.wait_for_map(count + 1, TIMEOUT)
+
+    def expected(codes_sent):
+        read_back = ros.costs_from_costmap_values(_nav2_costmap_values(codes_sent))
+        grid, costs = rmbcore.traversal_costs(read_back, cost_travel_multiplier=3.0, unknown=252)
+        want = rmbcore.plan(grid, s, t, algorithm=algorithm, costs=costs, open_list=open_list)
+        assert want.found
+        return grid, want
+
+    def check_both(codes_sent):
+        grid, want = expected(codes_sent)
+        np.testing.assert_array_equal(check_path(g.request(start, goal), gridmap, grid), want.path)
+        accepted, status, result = _send(g.to_pose, _to_pose_goal(to_pose, start, goal))
+        assert accepted and status == GoalStatus.STATUS_SUCCEEDED, result.error_msg
+        xy = _xy(result.path)
+        np.testing.assert_allclose(xy[[0, -1]], [start, goal])  # the exact poses at the ends
+        np.testing.assert_allclose(xy[1:-1], rmbcore.cell_to_world(gridmap, want.path[1:-1]))
+        return want
+
+    publish(codes)
+    first = check_both(codes)
+    builds = g.planner.planner_builds
+    assert builds == 1
+    # The wall's gap closes below and opens above: the same shape, so the same Planner takes it.
+    occ2 = occ.copy()
+    occ2[:40, 45] = False
+    occ2[20:, 45] = True
+    changed = np.array(rmbcore.costmap(rmbcore.GridMap(occ2, resolution=0.05), inscribed_radius=0.1,
+                                       inflation_radius=0.5, cost_scaling_factor=5.0).values)
+    publish(changed)
+    second = check_both(changed)
+    assert second.path.tolist() != first.path.tolist()  # the new codes were planned on
+    assert g.planner.planner_builds == builds
+    # A costmap of another shape gets a Planner of its own.
+    bigger = rmbcore.GridMap(np.zeros((70, 90), bool), resolution=0.05, origin=(-1.0, 2.0, 0.0))
+    count = g.planner.maps_received
+    pub.publish(_costmap_message(bigger, np.zeros((70, 90), np.uint8)))
+    assert g.planner.wait_for_map(count + 1, TIMEOUT)
+    assert g.planner.planner_builds == builds + 1
+
+
 def test_the_params_file_example_starts_the_node_as_planner_server() -> None:
     import yaml
 

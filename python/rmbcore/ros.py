@@ -31,8 +31,10 @@ work as usual; ``~/`` names are the node's own):
   costmap publishes (e.g. ``global_costmap/costmap``), in place of ``map``.
   Its values are nav2's costs translated (0 free, 1..98 inflated, 99
   inscribed, 100 lethal, -1 unknown); :func:`costs_from_costmap_values` turns
-  them back into cost codes, planned over with ``cost_travel_multiplier``;
-  unknown cells are passable at the highest inflated cost with
+  them back into cost codes, planned over with ``cost_travel_multiplier``
+  by a :meth:`rmbcore.Planner.from_costmap` Planner (one byte per cell; a
+  costmap of an unchanged shape and frame updates it in place, nothing is
+  rebuilt); unknown cells are passable at the highest inflated cost with
   ``allow_unknown`` (nav2's name and default, true), blocked without.
 * ``make_plan`` and ``~/make_plan`` (``nav_msgs/srv/GetPlan``): start and goal
   poses in the map's frame (an empty ``frame_id`` is taken as the map's),
@@ -75,7 +77,7 @@ Parameters (:data:`PARAMETERS`, declared with descriptors and ranges from
 :mod:`rmbcore.registry`, changed at runtime through the ROS parameter
 services; a bad value or combination is refused with the reason): the
 planner options of :func:`rmbcore.plan` (``algorithm``, ``n``, ``alpha``,
-``diagonal``, ``heuristic``), nav2's bounds ``max_iterations`` (expansions)
+``diagonal``, ``heuristic``, ``open_list``), nav2's bounds ``max_iterations`` (expansions)
 and ``max_planning_time`` (seconds; both 0: no bound; a search stopped by
 either is nav2's TIMEOUT), the robot's ``robot_radius`` in metres
 (:func:`rmbcore.inflate`), ``unknown`` (``blocked``/``free``: what ``-1`` map
@@ -126,7 +128,7 @@ from std_msgs.msg import Header
 from . import registry
 from ._planning import ALGORITHMS, Planner
 from .cancel import CancelToken
-from .costmap import costmap, traversal_costs
+from .costmap import costmap
 from .errors import BlockedCellError, OutOfGridError
 from .geometry import cell_to_world, inflate, world_to_cell
 from .maps import UNKNOWN_POLICIES, GridMap, from_occupancy_grid, to_occupancy_grid
@@ -221,6 +223,8 @@ PARAMETERS: tuple[Parameter, ...] = (
               float_range=_registry_float("alpha")),
     Parameter("diagonal", OPTIONS["diagonal"].default, "diagonal move rule", choices=OPTIONS["diagonal"].choices),
     Parameter("heuristic", OPTIONS["heuristic"].default, "A* heuristic", choices=OPTIONS["heuristic"].choices),
+    Parameter("open_list", OPTIONS["open_list"].default, "astar, dijkstra: the OPEN list (radix: faster over "
+              "costmaps, equal costs; other planners ignore it)", choices=OPTIONS["open_list"].choices),
     Parameter("max_iterations", 0, "most expansions of one search (nav2's name; 0: no bound); reached: TIMEOUT",
               int_range=_registry_int("max_expansions")),
     Parameter("max_planning_time", 0.0, "most seconds of one search (nav2's name; 0: no bound); reached: TIMEOUT",
@@ -262,7 +266,8 @@ PARAMETERS: tuple[Parameter, ...] = (
               stage="startup"),
 )
 _BY_NAME = {p.name: p for p in PARAMETERS}
-_SEARCH_OPTIONS = ("algorithm", "n", "alpha", "diagonal", "heuristic")
+_SEARCH_OPTIONS = ("algorithm", "n", "alpha", "diagonal", "heuristic", "open_list")
+_RADIX_PLANNERS = ("astar", "dijkstra")
 
 
 def search_options(config: dict[str, Any], algorithm: str | None = None) -> dict[str, Any]:
@@ -270,6 +275,8 @@ def search_options(config: dict[str, Any], algorithm: str | None = None) -> dict
     options = {k: config[k] for k in _SEARCH_OPTIONS}
     if algorithm:
         options["algorithm"] = algorithm
+    if options["algorithm"] not in _RADIX_PLANNERS:
+        options.pop("open_list")  # the other planners have one OPEN list each
     if config.get("max_iterations", 0) > 0:
         options["max_expansions"] = int(config["max_iterations"])
     if config.get("max_planning_time", 0.0) > 0:
@@ -396,23 +403,33 @@ def occupancy_grid_message(gridmap: GridMap, frame_id: str = "map", stamp: Any =
 
 
 class PreparedMap:
-    """One map as the node plans on it; never changed once made, replaced whole.
+    """One map as the node plans on it; replaced whole when a map arrives.
 
     ``gridmap`` is the map as received (``unknown`` policy applied; its
     ``occupancy`` the obstacles), ``grid`` the bool grid searched (``gridmap``
-    grown by ``robot_radius``, or the costmap's blocked cells), ``costs`` the
-    cell costs (or None). The search buffers (16 bytes per cell) are made on
-    the first plan, by the planning callback group alone. ``is_costmap`` says
-    the message was nav2's costmap (``costmap_topic``).
+    grown by ``robot_radius``, or the costmap's blocked cells: inscribed,
+    lethal, and unknown unless passable), ``codes`` the nav2 cost codes planned
+    over (None for plain occupancy), ``weighted`` whether they are. A map
+    with codes is planned by a :meth:`rmbcore.Planner.from_costmap` Planner,
+    made at once; over ``costmap_topic`` a costmap of the previous one's
+    shape, frame and cost model goes into the previous Planner with
+    :meth:`~rmbcore.Planner.update_costmap` (no Planner rebuilt; a search
+    already running finishes first, on the codes it started with). An
+    occupancy map's Planner (its search buffers, 16 bytes per cell) is made
+    on the first plan, by the planning callback group alone. ``is_costmap``
+    says the message was nav2's costmap (``costmap_topic``).
     """
 
-    def __init__(self, message: OccupancyGrid, config: dict[str, Any], is_costmap: bool = False) -> None:
+    def __init__(self, message: OccupancyGrid, config: dict[str, Any], is_costmap: bool = False,
+                 previous: PreparedMap | None = None) -> None:
         self.message = message
         self.frame_id = message.header.frame_id
         self.is_costmap = is_costmap
         radius = config["robot_radius"]
         self.robot_radius = radius
-        self.costs: np.ndarray | None = None
+        self.codes: np.ndarray | None = None
+        self._planner: Planner | None = None
+        self._model: tuple[Any, ...] | None = None
         if is_costmap:
             info = message.info
             w, h = int(info.width), int(info.height)
@@ -422,12 +439,11 @@ class PreparedMap:
             codes = np.ascontiguousarray(costs_from_costmap_values(data).reshape(h, w)[::-1])  # row 0 at the top
             unknown = codes == 255
             resolution, origin = _frame_of(message)
-            self.gridmap = GridMap(codes == 254, resolution=resolution, origin=origin, unknown=unknown)
-            self.grid, self.costs = traversal_costs(
-                codes, cost_travel_multiplier=config["cost_travel_multiplier"],
-                unknown=252 if config["allow_unknown"] else "blocked")
+            obstacles = codes == 254
             if not config["allow_unknown"]:
-                self.gridmap = GridMap((codes == 254) | unknown, resolution=resolution, origin=origin, unknown=unknown)
+                obstacles |= unknown
+            self.gridmap = GridMap(obstacles, resolution=resolution, origin=origin, unknown=unknown)
+            self._over_codes(codes, config, 252 if config["allow_unknown"] else "blocked", previous)
             return
         threshold = int(math.ceil(100 * config["occupied_thresh"] - 1e-9))
         self.gridmap = gridmap_from_message(message, unknown=config["unknown"], threshold=threshold)
@@ -436,21 +452,44 @@ class PreparedMap:
             codes = costmap(self.gridmap, inscribed_radius=radius,
                             inflation_radius=max(config["inflation_radius"], radius),
                             cost_scaling_factor=config["cost_scaling_factor"])
-            self.grid, self.costs = traversal_costs(
-                codes, cost_travel_multiplier=config["cost_travel_multiplier"], unknown=config["unknown"])
+            self._over_codes(np.asarray(codes.values), config, config["unknown"], None)
         else:
             self.grid = inflate(self.gridmap, radius) if radius > 0 else self.gridmap.occupancy
-        self._planner: Planner | None = None
+
+    def _over_codes(self, codes: np.ndarray, config: dict[str, Any], unknown: Any,
+                    previous: PreparedMap | None) -> None:
+        """Plan over nav2 cost codes: the blocked grid as traversal_costs makes it, a from_costmap Planner."""
+        self.codes = codes
+        blocked = codes >= 253  # inscribed, lethal, unknown
+        if unknown != "blocked":
+            blocked &= codes != 255
+        self.grid = blocked
+        multiplier = config["cost_travel_multiplier"]
+        self._model = (codes.shape, self.frame_id, self.gridmap.resolution, self.gridmap.origin, multiplier, unknown)
+        if previous is not None and previous._model == self._model and previous._planner is not None:
+            self._planner = previous._planner
+            self._planner.update_costmap(codes)  # the same Planner, the new codes
+        else:
+            self._planner = Planner.from_costmap(codes, cost_travel_multiplier=multiplier, unknown=unknown)
+
+    @property
+    def weighted(self) -> bool:
+        return self.codes is not None
 
     def planner(self) -> Planner:
-        if getattr(self, "_planner", None) is None:
-            self._planner = Planner(self.grid, costs=self.costs)
+        if self._planner is None:
+            self._planner = Planner(self.grid)
         return self._planner
 
 
-def prepare_grid(message: OccupancyGrid, config: dict[str, Any], is_costmap: bool = False) -> PreparedMap:
-    """Read a map message with the ``stage="map"`` parameters of ``config``."""
-    return PreparedMap(message, config, is_costmap)
+def prepare_grid(message: OccupancyGrid, config: dict[str, Any], is_costmap: bool = False,
+                 previous: PreparedMap | None = None) -> PreparedMap:
+    """Read a map message with the ``stage="map"`` parameters of ``config``.
+
+    ``previous``, the map planned on until now, lends its costmap Planner to
+    a costmap of the same shape, frame and cost model (see :class:`PreparedMap`).
+    """
+    return PreparedMap(message, config, is_costmap, previous)
 
 
 class PlanRefused(Exception):
@@ -480,7 +519,7 @@ def _blocked_reason(state: PreparedMap, cell: tuple[int, int], xy: tuple[float, 
         if state.is_costmap:
             return f"{where} is inscribed in the costmap"
         return f"{where} is within robot_radius {state.robot_radius:g} m of an obstacle" + (
-            " (inscribed in the costmap)" if state.costs is not None else "")
+            " (inscribed in the costmap)" if state.weighted else "")
     return None
 
 
@@ -630,7 +669,7 @@ def plan_between(
                               "NO_VALID_PATH")
         moved = target != goal_cell
     if config["smooth"]:
-        result = smooth_path(result, state.grid) if state.costs is None else smooth_keeping_clearance(
+        result = smooth_path(result, state.grid) if not state.weighted else smooth_keeping_clearance(
             result, state.gridmap.occupancy, state.grid, config["diagonal"])
     cells = result.cells() if config["path_poses"] == "cells" else result.path
     if prefix is not None:
@@ -773,6 +812,7 @@ class PlannerNode(LifecycleNode):
         self._maps = threading.Condition()
         self.maps_received = 0
         self.map_builds = 0
+        self.planner_builds = 0  # costmap Planners made (a costmap of an unchanged shape updates the last one)
         self._pending: set[str] = set()  # changed map/topic parameters not yet applied
         self._rebuilding = False
         self._robot_pose: PoseWithCovarianceStamped | None = None
@@ -1009,11 +1049,14 @@ class PlannerNode(LifecycleNode):
         )
 
     def _install(self, msg: OccupancyGrid, config: dict[str, Any], is_costmap: bool = False) -> None:
-        state = prepare_grid(msg, config, is_costmap)
+        previous = self._state if is_costmap else None  # its costmap Planner takes a costmap of its shape
+        state = prepare_grid(msg, config, is_costmap, previous)
         self._state = state  # one reference swap: a plan already running keeps the map it read
         with self._maps:
             self.maps_received += 1
             self.map_builds += 1
+            if state.weighted and (previous is None or state._planner is not previous._planner):
+                self.planner_builds += 1
             self._maps.notify_all()
 
     def wait_for_map(self, count: int = 1, timeout: float = 30.0) -> bool:
