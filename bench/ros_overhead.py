@@ -24,9 +24,19 @@ the best times (the machine's load only adds time).
 nav2 publishes (``rmbcore.costmap`` codes translated to nav2's 0..100 values,
 inscribed radius 0.1 m, inflation 0.5 m, scaling 3 per metre), and this process sends
 ``compute_path_to_pose`` goals (nav2_msgs from nav2 if importable, else built
-by ``tests/ros_interfaces/build.py`` into ``build/nav2_msgs``); the baseline is
-``Planner.plan`` over the same costs read back. "costmap taken in" is the
-node's log line (value table, flip, ``traversal_costs``, the swap).
+by ``tests/ros_interfaces/build.py`` into ``build/nav2_msgs``); the baselines
+are ``Planner.plan`` over the same costs read back, as float costs and as
+``Planner.from_costmap`` (what the node plans with). "costmap taken in" is the
+node's log line (value table, flip, blocked cells, the Planner made or
+updated, the swap): first a costmap of a new shape (a new Planner), then the
+same shape again (``update_costmap``), idle and while ``--pollers`` client
+processes ask ``make_plan`` for a short plan as fast as they are answered.
+
+``--sigint`` measures Ctrl-C during ingestion: a node is sent SIGINT at
+increasing delays after a costmap (or, with ``--sigint-map``, a map it
+inflates itself, ``costmap:=true``) is published, and the time from the
+signal to the process's exit is reported, with whether ingestion had
+finished by then (the node's log line).
 """
 
 from __future__ import annotations
@@ -124,9 +134,61 @@ def _nav2_values(codes: np.ndarray) -> np.ndarray:
     return table[codes].astype(np.int8)
 
 
+POLLER = """
+import os, sys, threading, time
+import rclpy
+from nav_msgs.srv import GetPlan
+rclpy.init()
+node = rclpy.create_node("ros_overhead_poller")
+client = node.create_client(GetPlan, "make_plan")
+client.wait_for_service(timeout_sec=60)
+req = GetPlan.Request()
+for pose, xy in ((req.start, (0.31, 0.31)), (req.goal, (0.44, 0.31))):
+    pose.header.frame_id = "map"
+    pose.pose.position.x, pose.pose.position.y = xy
+stop = threading.Event()
+threading.Thread(target=lambda: (sys.stdin.read(), stop.set()), daemon=True).start()
+answered = 0
+print("polling", flush=True)
+while not stop.is_set():
+    future = client.call_async(req)
+    rclpy.spin_until_future_complete(node, future, timeout_sec=30)
+    answered += future.done()
+print(answered, flush=True)
+node.destroy_node()
+rclpy.try_shutdown()
+"""
+
+
+def _costmap_message(gridmap: rmbcore.GridMap, values: np.ndarray) -> OccupancyGrid:
+    import array
+
+    msg = ros.occupancy_grid_message(gridmap)
+    data = array.array("b")
+    data.frombytes(np.ascontiguousarray(values[::-1]).tobytes())
+    msg.data = data
+    return msg
+
+
+def _pollers(count: int, env: dict) -> list:
+    procs = [subprocess.Popen([sys.executable, "-c", POLLER], env=env, stdin=subprocess.PIPE,
+                              stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True) for _ in range(count)]
+    for proc in procs:
+        if proc.stdout.readline().strip() != "polling":
+            raise RuntimeError("a poller did not start")
+    return procs
+
+
+def _stop_pollers(procs: list) -> int:
+    answered = 0
+    for proc in procs:
+        out, _ = proc.communicate("", timeout=120)
+        answered += int(out.split()[-1])
+    return answered
+
+
 def _actions(args, client: Client) -> None:
     """Costmap ingestion and the compute_path_to_pose round trip against Planner.plan."""
-    import array
     import pathlib
 
     try:
@@ -151,7 +213,8 @@ def _actions(args, client: Client) -> None:
 
     topic = "global_costmap/costmap"
     node = subprocess.Popen([sys.executable, "-m", "rmbcore", "ros-planner", "--ros-args", "-p",
-                             f"algorithm:={args.algorithm}", "-p", f"costmap_topic:={topic}"],
+                             f"algorithm:={args.algorithm}", "-p", f"open_list:={args.open_list}",
+                             "-p", f"costmap_topic:={topic}"],
                             env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
         action = ActionClient(client.node, ComputePathToPose, "compute_path_to_pose")
@@ -179,32 +242,47 @@ def _actions(args, client: Client) -> None:
                 raise RuntimeError("no result")
             return time.perf_counter() - t0, box["res"].result().result
 
-        print(f"compute_path_to_pose on nav2's costmap, algorithm {args.algorithm}, median of {args.calls} calls "
-              f"up to 1024², {args.calls_large} above")
-        print("| map | poses | Planner.plan ms | action round trip ms | overhead ms | overhead, best ms "
-              "| node's planning_time ms | 2-pose overhead ms | costmap taken in (node) ms |")
-        print("|---|--:|--:|--:|--:|--:|--:|--:|--:|")
+        options = {"algorithm": args.algorithm}
+        if args.algorithm in ("astar", "dijkstra"):
+            options["open_list"] = args.open_list
+        print(f"compute_path_to_pose on nav2's costmap, {options}, median of {args.calls} calls "
+              f"up to 1024², {args.calls_large} above; {args.pollers} pollers")
+        print("| map | poses | Planner.plan (float costs) ms | Planner.from_costmap plan ms | action round trip ms "
+              "| overhead ms | overhead, best ms | node's planning_time ms | 2-pose overhead ms "
+              "| costmap taken in: new ms | same shape ms | same shape, polled ms | polls answered meanwhile |")
+        print("|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|")
+        taken_in = r"costmap {size} x {size} cells.*taken in in ([\d.]+) ms"
         for size in sorted(args.sizes):
             gridmap = random_map(size)
             codes = np.asarray(rmbcore.costmap(gridmap, inscribed_radius=0.1, inflation_radius=0.5,
                                                cost_scaling_factor=3.0).values)
             values = _nav2_values(codes)
-            msg = ros.occupancy_grid_message(gridmap)
-            data = array.array("b")
-            data.frombytes(np.ascontiguousarray(values[::-1]).tobytes())
-            msg.data = data
+            msg = _costmap_message(gridmap, values)
             pub.publish(msg)
-            ingest = float(client.wait_log(rf"costmap {size} x {size} cells.*taken in in ([\d.]+) ms").group(1))
-            grid, costs = rmbcore.traversal_costs(ros.costs_from_costmap_values(values), unknown=252)
+            ingest = float(client.wait_log(taken_in.format(size=size)).group(1))
+            pub.publish(msg)  # the same shape again: the node's Planner takes the codes in place
+            again = float(client.wait_log(taken_in.format(size=size)).group(1))
+            pollers = _pollers(args.pollers, env)
+            try:
+                pub.publish(_costmap_message(gridmap, values))
+                polled = float(client.wait_log(taken_in.format(size=size)).group(1))
+            finally:
+                answered = _stop_pollers(pollers)
+            read_back = ros.costs_from_costmap_values(values)
+            grid, costs = rmbcore.traversal_costs(read_back, unknown=252)
             planner = rmbcore.Planner(grid, costs)
+            coded = rmbcore.Planner.from_costmap(read_back, unknown=252)
             start, goal = (2, 2), (size - 3, size - 3)
-            want = planner.plan(start, goal, algorithm=args.algorithm)
+            want = coded.plan(start, goal, **options)
             assert want.found
             calls = args.calls if size <= 1024 else args.calls_large
-            base, trip, node_t, short = [], [], [], []
+            base, float_t, trip, node_t, short = [], [], [], [], []
             for _ in range(calls):
                 t = time.perf_counter()
-                planner.plan(start, goal, algorithm=args.algorithm)
+                planner.plan(start, goal, **options)
+                float_t.append(time.perf_counter() - t)
+                t = time.perf_counter()
+                coded.plan(start, goal, **options)
                 base.append(time.perf_counter() - t)
                 dt, result = send(gridmap, start, goal)
                 if result.error_code:
@@ -213,16 +291,52 @@ def _actions(args, client: Client) -> None:
                 trip.append(dt)
                 node_t.append(result.planning_time.sec + result.planning_time.nanosec * 1e-9)
                 t = time.perf_counter()
-                planner.plan(start, (3, 3), algorithm=args.algorithm)
+                coded.plan(start, (3, 3), **options)
                 s_plan = time.perf_counter() - t
                 short.append(send(gridmap, start, (3, 3))[0] - s_plan)
-            b, r, n, sh = (statistics.median(v) * 1e3 for v in (base, trip, node_t, short))
-            print(f"| {size}² | {len(want.path)} | {b:.2f} | {r:.2f} | {r - b:.2f} "
-                  f"| {(min(trip) - min(base)) * 1e3:.2f} | {n:.2f} | {sh:.2f} | {ingest:.1f} |", flush=True)
-            del planner, grid, costs
+            f, b, r, n, sh = (statistics.median(v) * 1e3 for v in (float_t, base, trip, node_t, short))
+            print(f"| {size}² | {len(want.path)} | {f:.2f} | {b:.2f} | {r:.2f} | {r - b:.2f} "
+                  f"| {(min(trip) - min(base)) * 1e3:.2f} | {n:.2f} | {sh:.2f} | {ingest:.1f} | {again:.1f} "
+                  f"| {polled:.1f} | {answered} |", flush=True)
+            del planner, coded, grid, costs
     finally:
         node.terminate()
         node.wait(60)
+
+
+def _sigint(args, client: Client) -> None:
+    """Time from SIGINT to exit while a large costmap (or map) is taken in."""
+    size = max(args.sizes)
+    gridmap = random_map(size)
+    if args.sigint_map:
+        params, topic = ["-p", "costmap:=true", "-p", "robot_radius:=0.1", "-p", "inflation_radius:=0.5"], "map"
+        msg = ros.occupancy_grid_message(gridmap)
+    else:
+        params, topic = ["-p", "costmap_topic:=global_costmap/costmap"], "global_costmap/costmap"
+        codes = np.asarray(rmbcore.costmap(gridmap, inscribed_radius=0.1, inflation_radius=0.5,
+                                           cost_scaling_factor=3.0).values)
+        msg = _costmap_message(gridmap, _nav2_values(codes))
+    pub = client.node.create_publisher(OccupancyGrid, topic, ros.MAP_QOS)
+    print(f"SIGINT during ingestion of a {size}² {'map (costmap:=true)' if args.sigint_map else 'costmap'}")
+    print("| SIGINT after publish ms | exit after SIGINT ms | taken in before exit |")
+    print("|--:|--:|---|")
+    for delay in args.sigint_delays:
+        node = subprocess.Popen([sys.executable, "-m", "rmbcore", "ros-planner", "--ros-args", *params],
+                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        try:
+            client.wait_log(r"active: serving")
+            while pub.get_subscription_count() < 1:
+                time.sleep(0.01)
+            pub.publish(msg)
+            time.sleep(delay / 1e3)
+            t0 = time.perf_counter()
+            node.send_signal(2)
+            out, _ = node.communicate(timeout=120)
+            exit_ms = (time.perf_counter() - t0) * 1e3
+        finally:
+            if node.poll() is None:
+                node.kill()
+        print(f"| {delay:.0f} | {exit_ms:.0f} | {'yes' if 'taken in in' in out else 'no'} |", flush=True)
 
 
 def main() -> None:
@@ -231,8 +345,21 @@ def main() -> None:
     parser.add_argument("--calls", type=int, default=30, help="round trips per map up to 1024²")
     parser.add_argument("--calls-large", type=int, default=5, help="round trips per larger map")
     parser.add_argument("--algorithm", default="rmb")
+    parser.add_argument("--open-list", default="radix", help="astar/dijkstra's OPEN list (--actions)")
     parser.add_argument("--actions", action="store_true", help="nav2's costmap topic and compute_path_to_pose")
+    parser.add_argument("--pollers", type=int, default=2, help="--actions: client processes polling make_plan")
+    parser.add_argument("--sigint", action="store_true", help="SIGINT during a costmap's ingestion")
+    parser.add_argument("--sigint-map", action="store_true", help="--sigint: a map inflated by the node instead")
+    parser.add_argument("--sigint-delays", type=float, nargs="+", default=[100, 200, 300, 500, 800],
+                        help="--sigint: ms from publishing to the signal")
     args = parser.parse_args()
+    if args.sigint:
+        client = Client()
+        try:
+            _sigint(args, client)
+        finally:
+            client.close()
+        return
     if args.actions:
         client = Client()
         try:

@@ -1364,6 +1364,58 @@ def test_occupied_thresh_reads_the_map_as_nav2s_static_layer(graph_factory) -> N
     assert math.isclose(length_m(path) / 0.5, 29.0, rel_tol=1e-9)  # straight through
 
 
+def _nav2_static_layer(value: int, lethal: int = 100, track_unknown: bool = True) -> int:
+    """nav2's StaticLayer::interpretValue (trinary_costmap false), one unsigned byte, written out independently."""
+    if value == 255:
+        return 255 if track_unknown else 0
+    if value == 99:
+        return 253
+    if value >= lethal:
+        return 254
+    return int(value / lethal * 254)  # a double converted to unsigned char: truncated
+
+
+@pytest.mark.parametrize("lethal", [100, 65, 1])
+def test_static_layer_codes_are_nav2s_interpretation(lethal) -> None:
+    values = np.arange(256, dtype=np.uint8).view(np.int8)
+    for track in (True, False):
+        want = [_nav2_static_layer(v, lethal, track) for v in range(256)]
+        assert ros.static_layer_codes(values, lethal, track).tolist() == want
+
+
+def test_trinary_costmap_false_plans_over_the_map_values_as_costs(graph_factory) -> None:
+    import array as _array
+
+    values = np.zeros((30, 60), np.int8)
+    values[3:27, 25:35] = 60  # a costly band: free in trinary mode (below 65), cost 1 + m * 152 / 252 otherwise
+    values[3:27, 24] = 99     # inscribed in nav2's reading: blocked when not trinary
+    values[10, 40] = -1
+    gridmap = rmbcore.GridMap(np.zeros((30, 60), bool), resolution=0.5)
+    msg = ros.occupancy_grid_message(gridmap)
+    data = _array.array("b")
+    data.frombytes(np.ascontiguousarray(values[::-1]).tobytes())  # bottom row first
+    msg.data = data
+    g = graph_factory(algorithm="astar", occupied_thresh=1.0, cost_travel_multiplier=10.0)
+    count = g.planner.maps_received
+    g.map_publisher.publish(msg)
+    assert g.planner.wait_for_map(count + 1, TIMEOUT)
+    start, goal = (0.25, 7.25), (29.75, 7.25)
+    s, t = rmbcore.world_to_cell(gridmap, start), rmbcore.world_to_cell(gridmap, goal)
+    straight = g.request(start, goal)  # trinary: 60 and 99 are free (below 100), the straight row
+    assert math.isclose(length_m(straight) / 0.5, 59.0, rel_tol=1e-9)
+    assert g.set_parameters(trinary_costmap=False)[0].successful
+    path = g.request(start, goal)
+    codes = np.array([[_nav2_static_layer(int(v)) for v in row] for row in values.view(np.uint8)], np.uint8)
+    grid, costs = rmbcore.traversal_costs(codes, cost_travel_multiplier=10.0)  # unknown:=blocked
+    want = rmbcore.plan(grid, s, t, algorithm="astar", costs=costs)
+    assert want.found
+    np.testing.assert_array_equal(check_path(path, gridmap, grid), want.path)
+    assert length_m(path) > length_m(straight)  # round the band, not through it
+    # A goal on the unknown cell is blocked (unknown:=blocked, nav2's track_unknown_space).
+    assert len(g.request(start, tuple(rmbcore.cell_to_world(gridmap, (10, 40)))).poses) == 0
+    g.wait_log(r"goal .* is unknown")
+
+
 def test_smoothing_over_costs_keeps_the_planned_clearance(graph_factory) -> None:
     from scipy import ndimage
 

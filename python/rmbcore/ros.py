@@ -81,7 +81,9 @@ planner options of :func:`rmbcore.plan` (``algorithm``, ``n``, ``alpha``,
 and ``max_planning_time`` (seconds; both 0: no bound; a search stopped by
 either is nav2's TIMEOUT), the robot's ``robot_radius`` in metres
 (:func:`rmbcore.inflate`), ``unknown`` (``blocked``/``free``: what ``-1`` map
-cells are), ``occupied_thresh``, ``smooth`` (:func:`rmbcore.smooth`; over
+cells are), ``occupied_thresh``, ``trinary_costmap`` and
+``lethal_cost_threshold`` (nav2's static layer: false scales map values below
+the threshold into costs, :func:`static_layer_codes`), ``smooth`` (:func:`rmbcore.smooth`; over
 costs, :func:`smooth_keeping_clearance`: no shortcut comes nearer an obstacle
 than the planned path did), ``path_poses``, ``exact_ends``, ``tolerance``,
 ``clear_start``, and the costmap: ``costmap`` (plan over nav2-style inflation
@@ -235,6 +237,10 @@ PARAMETERS: tuple[Parameter, ...] = (
     Parameter("unknown", "blocked", "what unknown (-1) map cells are", stage="map", choices=UNKNOWN_POLICIES),
     Parameter("occupied_thresh", 0.65, "a map value >= 100 x this is an obstacle (map_server's name; 1.0: only "
               "100, as nav2's static layer in trinary mode)", stage="map", float_range=(0.0, 1.0)),
+    Parameter("trinary_costmap", True, "map: free, obstacle or unknown by occupied_thresh (nav2's name and default; "
+              "false: values below lethal_cost_threshold scaled into costs, as nav2's static layer)", stage="map"),
+    Parameter("lethal_cost_threshold", 100, "trinary_costmap false: a map value >= this is lethal (nav2's name and "
+              "default)", stage="map", int_range=(0, 100)),
     Parameter("smooth", False, "shortcut the path's waypoints by line of sight (rmbcore.smooth; over costs, "
               "never nearer an obstacle than the planned path)"),
     # nav2-style costmap (rmbcore.costmap): inflation costs that keep paths off walls.
@@ -304,7 +310,7 @@ def check_config(config: dict[str, Any]) -> str | None:
         if p.choices and config[p.name] not in p.choices:
             return f"{p.name} must be one of: {', '.join(p.choices)}; got {config[p.name]!r}"
     try:
-        weighted = config["costmap"] or bool(config.get("costmap_topic"))
+        weighted = config["costmap"] or bool(config.get("costmap_topic")) or not config.get("trinary_costmap", True)
         registry.check(has_costs=weighted, **search_options(config))
     except (ValueError, TypeError) as exc:
         return str(exc)
@@ -445,14 +451,25 @@ class PreparedMap:
             self.gridmap = GridMap(obstacles, resolution=resolution, origin=origin, unknown=unknown)
             self._over_codes(codes, config, 252 if config["allow_unknown"] else "blocked", previous)
             return
-        threshold = int(math.ceil(100 * config["occupied_thresh"] - 1e-9))
+        trinary = config["trinary_costmap"]
+        threshold = (int(math.ceil(100 * config["occupied_thresh"] - 1e-9)) if trinary
+                     else int(config["lethal_cost_threshold"]))
         self.gridmap = gridmap_from_message(message, unknown=config["unknown"], threshold=threshold)
+        static = None if trinary else static_layer_codes(
+            np.frombuffer(message.data, dtype=np.int8).reshape(self.gridmap.shape[0], -1)[::-1], threshold,
+            track_unknown=config["unknown"] == "blocked")
         if config["costmap"]:
             # The robot's radius is the costmap's inscribed radius (253, blocked), as in nav2.
-            codes = costmap(self.gridmap, inscribed_radius=radius,
-                            inflation_radius=max(config["inflation_radius"], radius),
-                            cost_scaling_factor=config["cost_scaling_factor"])
-            self._over_codes(np.asarray(codes.values), config, config["unknown"], None)
+            codes = np.asarray(costmap(self.gridmap, inscribed_radius=radius,
+                                       inflation_radius=max(config["inflation_radius"], radius),
+                                       cost_scaling_factor=config["cost_scaling_factor"]).values)
+            if static is not None:  # nav2's layers combine by the maximum (unknown stays unknown)
+                codes = np.where(static == 255, 255, np.maximum(codes, static)).astype(np.uint8)
+            self._over_codes(codes, config, config["unknown"], None)
+        elif static is not None:
+            if radius > 0:  # within the robot's radius of an obstacle: inscribed
+                static = np.where(inflate(self.gridmap, radius) & (static < 253), np.uint8(253), static)
+            self._over_codes(np.ascontiguousarray(static), config, config["unknown"], None)
         else:
             self.grid = inflate(self.gridmap, radius) if radius > 0 else self.gridmap.occupancy
 
@@ -480,6 +497,28 @@ class PreparedMap:
         if self._planner is None:
             self._planner = Planner(self.grid)
         return self._planner
+
+
+def static_layer_codes(values: Any, lethal_cost_threshold: int = 100, track_unknown: bool = True) -> np.ndarray:
+    """The cost codes nav2's static layer makes of ``OccupancyGrid`` values with ``trinary_costmap`` false.
+
+    Read as unsigned bytes (``-1`` is 255): 255 is unknown (255 with
+    ``track_unknown``, else free, 0), 99 inscribed (253), a value at or above
+    ``lethal_cost_threshold`` lethal (254), and a value ``v`` below it costs
+    ``v / lethal_cost_threshold * 254``, truncated.
+
+    >>> static_layer_codes(np.array([0, 1, 50, 98, 99, 100, -1], np.int8)).tolist()
+    [0, 2, 127, 248, 253, 254, 255]
+    """
+    v = np.asarray(values, dtype=np.int8).view(np.uint8)
+    table = np.zeros(256, np.uint8)
+    below = np.arange(max(lethal_cost_threshold, 0))
+    if lethal_cost_threshold > 0:
+        table[below] = (below.astype(np.float64) / lethal_cost_threshold * 254.0).astype(np.uint8)
+    table[lethal_cost_threshold:] = 254
+    table[99] = 253
+    table[255] = 255 if track_unknown else 0
+    return table[v]
 
 
 def prepare_grid(message: OccupancyGrid, config: dict[str, Any], is_costmap: bool = False,
