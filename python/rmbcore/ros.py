@@ -379,7 +379,8 @@ def costs_from_costmap_values(values: Any) -> np.ndarray:
     >>> costs_from_costmap_values(np.array([0, 1, 50, 98, 99, 100, -1], np.int8)).tolist()
     [0, 1, 128, 252, 253, 254, 255]
     """
-    return COSTMAP_VALUE_TABLE[np.asarray(values, dtype=np.int8).view(np.uint8)]
+    # np.take: one pass (and a C-contiguous result) even over a flipped view, the GIL released.
+    return np.take(COSTMAP_VALUE_TABLE, np.asarray(values, dtype=np.int8).view(np.uint8))
 
 
 def occupancy_grid_message(gridmap: GridMap, frame_id: str = "map", stamp: Any = None) -> OccupancyGrid:
@@ -442,7 +443,7 @@ class PreparedMap:
             data = np.frombuffer(message.data, dtype=np.int8)
             if w < 1 or h < 1 or data.size != w * h:
                 raise ValueError(f"costmap data has {data.size} values, width x height is {w} x {h}")
-            codes = np.ascontiguousarray(costs_from_costmap_values(data).reshape(h, w)[::-1])  # row 0 at the top
+            codes = costs_from_costmap_values(data.reshape(h, w)[::-1])  # row 0 at the top, C-contiguous
             unknown = codes == 255
             resolution, origin = _frame_of(message)
             obstacles = codes == 254
