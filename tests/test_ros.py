@@ -1274,6 +1274,35 @@ def test_costmap_updates_keep_the_planner_and_plan_as_rmbcore_plan(action_graph,
     assert g.planner.planner_builds == builds + 1
 
 
+def test_a_costmap_arriving_during_a_plan_gets_a_new_planner_instead_of_waiting(graph_factory, monkeypatch) -> None:
+    searches: list = []
+    started, release = hold_plans(monkeypatch, searches)
+    g = graph_factory(costmap_topic="global_costmap/costmap", algorithm="astar")
+    pub = g.client_node.create_publisher(OccupancyGrid, "global_costmap/costmap", ros.MAP_QOS)
+    gridmap = rmbcore.GridMap(np.zeros((40, 40), bool), resolution=0.05)
+    codes = np.zeros((40, 40), np.uint8)
+
+    def publish():
+        count = g.planner.maps_received
+        pub.publish(_costmap_message(gridmap, codes))
+        assert g.planner.wait_for_map(count + 1, TIMEOUT)
+
+    publish()
+    assert g.planner.planner_builds == 1
+    req = GetPlan.Request()
+    req.start, req.goal = _pose((0.025, 0.025)), _pose((1.975, 1.975))
+    done = threading.Event()
+    future = g.client.call_async(req)
+    future.add_done_callback(lambda _: done.set())
+    assert started.wait(TIMEOUT)
+    publish()  # taken in while the plan is held: the Planner in use is left alone
+    assert g.planner.planner_builds == 2
+    release.set()
+    assert done.wait(TIMEOUT) and len(future.result().plan.poses) > 0
+    publish()  # nothing running now: the same shape goes into the Planner in place
+    assert g.planner.planner_builds == 2
+
+
 def test_the_params_file_example_starts_the_node_as_planner_server() -> None:
     import yaml
 

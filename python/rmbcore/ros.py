@@ -420,15 +420,17 @@ class PreparedMap:
     with codes is planned by a :meth:`rmbcore.Planner.from_costmap` Planner,
     made at once; over ``costmap_topic`` a costmap of the previous one's
     shape, frame and cost model goes into the previous Planner with
-    :meth:`~rmbcore.Planner.update_costmap` (no Planner rebuilt; a search
-    already running finishes first, on the codes it started with). An
+    :meth:`~rmbcore.Planner.update_costmap` (no Planner rebuilt) when no
+    search is running on it; while one runs, the costmap gets a new Planner,
+    so taking it in never waits for a search. An
     occupancy map's Planner (its search buffers, 16 bytes per cell) is made
     on the first plan, by the planning callback group alone. ``is_costmap``
     says the message was nav2's costmap (``costmap_topic``).
     """
 
     def __init__(self, message: OccupancyGrid, config: dict[str, Any], is_costmap: bool = False,
-                 previous: PreparedMap | None = None) -> None:
+                 previous: PreparedMap | None = None, attach: bool = True) -> None:
+        self._attach = attach
         self.message = message
         self.frame_id = message.header.frame_id
         self.is_costmap = is_costmap
@@ -484,11 +486,21 @@ class PreparedMap:
         self.grid = blocked
         multiplier = config["cost_travel_multiplier"]
         self._model = (codes.shape, self.frame_id, self.gridmap.resolution, self.gridmap.origin, multiplier, unknown)
+        if self._attach:
+            self.attach_planner(previous)
+
+    def attach_planner(self, previous: PreparedMap | None = None) -> None:
+        """Give a map with codes its Planner: ``previous``'s, updated in place, if it fits, else a new one.
+
+        Updating waits for the searches running on that Planner; the node
+        passes ``previous`` only when none runs (see ``PlannerNode._install``).
+        """
         if previous is not None and previous._model == self._model and previous._planner is not None:
             self._planner = previous._planner
-            self._planner.update_costmap(codes)  # the same Planner, the new codes
+            self._planner.update_costmap(self.codes)  # the same Planner, the new codes
         else:
-            self._planner = Planner.from_costmap(codes, cost_travel_multiplier=multiplier, unknown=unknown)
+            multiplier, unknown = self._model[4], self._model[5]
+            self._planner = Planner.from_costmap(self.codes, cost_travel_multiplier=multiplier, unknown=unknown)
 
     @property
     def weighted(self) -> bool:
@@ -1089,8 +1101,11 @@ class PlannerNode(LifecycleNode):
         )
 
     def _install(self, msg: OccupancyGrid, config: dict[str, Any], is_costmap: bool = False) -> None:
-        previous = self._state if is_costmap else None  # its costmap Planner takes a costmap of its shape
-        state = prepare_grid(msg, config, is_costmap, previous)
+        state = PreparedMap(msg, config, is_costmap, attach=False)
+        previous = self._state if is_costmap else None  # its costmap Planner takes a costmap of its shape ...
+        if state.weighted:
+            with self._searches_lock:  # ... unless a search runs on it: a new one then, never waiting for it
+                state.attach_planner(previous if not self._searches else None)
         self._state = state  # one reference swap: a plan already running keeps the map it read
         with self._maps:
             self.maps_received += 1
