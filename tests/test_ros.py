@@ -1200,6 +1200,109 @@ def test_cancel_searches_stops_a_make_plan_in_progress(graph_factory, monkeypatc
     assert [r.status for r in searches] == ["cancelled"]
 
 
+def _costmap_message(gridmap: rmbcore.GridMap, codes: np.ndarray):
+    """The OccupancyGrid nav2 would publish for ``codes`` (its value translation, bottom row first)."""
+    import array as _array
+
+    msg = ros.occupancy_grid_message(gridmap)
+    data = _array.array("b")
+    data.frombytes(np.ascontiguousarray(_nav2_costmap_values(codes)[::-1]).tobytes())
+    msg.data = data
+    return msg
+
+
+@pytest.mark.parametrize(("algorithm", "open_list"), [("astar", "radix"), ("dijkstra", "heap")])
+def test_costmap_updates_keep_the_planner_and_plan_as_rmbcore_plan(action_graph, nav2_actions, algorithm,
+                                                                   open_list) -> None:
+    """A costmap of an unchanged shape goes into the same Planner; GetPlan and the action plan as rmbcore.plan."""
+    from action_msgs.msg import GoalStatus
+
+    to_pose, _, _ = nav2_actions
+    occ = np.zeros((60, 90), bool)
+    occ[0, :] = occ[-1, :] = True
+    occ[:40, 45] = True
+    gridmap = rmbcore.GridMap(occ, resolution=0.05, origin=(-1.0, 2.0, 0.0))
+    codes = np.array(rmbcore.costmap(gridmap, inscribed_radius=0.1, inflation_radius=0.5,
+                                     cost_scaling_factor=5.0).values)
+    g = action_graph(costmap_topic="global_costmap/costmap", algorithm=algorithm, open_list=open_list,
+                     cost_travel_multiplier=3.0)
+    pub = g.client_node.create_publisher(OccupancyGrid, "global_costmap/costmap", ros.MAP_QOS)
+    start, goal = (-0.5, 2.5), (2.8, 2.5)
+    s, t = rmbcore.world_to_cell(gridmap, start), rmbcore.world_to_cell(gridmap, goal)
+
+    def publish(values_of):
+        count = g.planner.maps_received
+        pub.publish(_costmap_message(gridmap, values_of))
+        assert g.planner.wait_for_map(count + 1, TIMEOUT)
+
+    def expected(codes_sent):
+        read_back = ros.costs_from_costmap_values(_nav2_costmap_values(codes_sent))
+        grid, costs = rmbcore.traversal_costs(read_back, cost_travel_multiplier=3.0, unknown=252)
+        want = rmbcore.plan(grid, s, t, algorithm=algorithm, costs=costs, open_list=open_list)
+        assert want.found
+        return grid, want
+
+    def check_both(codes_sent):
+        grid, want = expected(codes_sent)
+        np.testing.assert_array_equal(check_path(g.request(start, goal), gridmap, grid), want.path)
+        accepted, status, result = _send(g.to_pose, _to_pose_goal(to_pose, start, goal))
+        assert accepted and status == GoalStatus.STATUS_SUCCEEDED, result.error_msg
+        xy = _xy(result.path)
+        np.testing.assert_allclose(xy[[0, -1]], [start, goal])  # the exact poses at the ends
+        np.testing.assert_allclose(xy[1:-1], rmbcore.cell_to_world(gridmap, want.path[1:-1]))
+        return want
+
+    publish(codes)
+    first = check_both(codes)
+    builds = g.planner.planner_builds
+    assert builds == 1
+    # The wall's gap closes below and opens above: the same shape, so the same Planner takes it.
+    occ2 = occ.copy()
+    occ2[:40, 45] = False
+    occ2[20:, 45] = True
+    changed = np.array(rmbcore.costmap(rmbcore.GridMap(occ2, resolution=0.05), inscribed_radius=0.1,
+                                       inflation_radius=0.5, cost_scaling_factor=5.0).values)
+    publish(changed)
+    second = check_both(changed)
+    assert second.path.tolist() != first.path.tolist()  # the new codes were planned on
+    assert g.planner.planner_builds == builds
+    # A costmap of another shape gets a Planner of its own.
+    bigger = rmbcore.GridMap(np.zeros((70, 90), bool), resolution=0.05, origin=(-1.0, 2.0, 0.0))
+    count = g.planner.maps_received
+    pub.publish(_costmap_message(bigger, np.zeros((70, 90), np.uint8)))
+    assert g.planner.wait_for_map(count + 1, TIMEOUT)
+    assert g.planner.planner_builds == builds + 1
+
+
+def test_a_costmap_arriving_during_a_plan_gets_a_new_planner_instead_of_waiting(graph_factory, monkeypatch) -> None:
+    searches: list = []
+    started, release = hold_plans(monkeypatch, searches)
+    g = graph_factory(costmap_topic="global_costmap/costmap", algorithm="astar")
+    pub = g.client_node.create_publisher(OccupancyGrid, "global_costmap/costmap", ros.MAP_QOS)
+    gridmap = rmbcore.GridMap(np.zeros((40, 40), bool), resolution=0.05)
+    codes = np.zeros((40, 40), np.uint8)
+
+    def publish():
+        count = g.planner.maps_received
+        pub.publish(_costmap_message(gridmap, codes))
+        assert g.planner.wait_for_map(count + 1, TIMEOUT)
+
+    publish()
+    assert g.planner.planner_builds == 1
+    req = GetPlan.Request()
+    req.start, req.goal = _pose((0.025, 0.025)), _pose((1.975, 1.975))
+    done = threading.Event()
+    future = g.client.call_async(req)
+    future.add_done_callback(lambda _: done.set())
+    assert started.wait(TIMEOUT)
+    publish()  # taken in while the plan is held: the Planner in use is left alone
+    assert g.planner.planner_builds == 2
+    release.set()
+    assert done.wait(TIMEOUT) and len(future.result().plan.poses) > 0
+    publish()  # nothing running now: the same shape goes into the Planner in place
+    assert g.planner.planner_builds == 2
+
+
 def test_the_params_file_example_starts_the_node_as_planner_server() -> None:
     import yaml
 
@@ -1288,6 +1391,58 @@ def test_occupied_thresh_reads_the_map_as_nav2s_static_layer(graph_factory) -> N
     assert g.set_parameters(occupied_thresh=1.0)[0].successful
     path = g.request(start, goal)
     assert math.isclose(length_m(path) / 0.5, 29.0, rel_tol=1e-9)  # straight through
+
+
+def _nav2_static_layer(value: int, lethal: int = 100, track_unknown: bool = True) -> int:
+    """nav2's StaticLayer::interpretValue (trinary_costmap false), one unsigned byte, written out independently."""
+    if value == 255:
+        return 255 if track_unknown else 0
+    if value == 99:
+        return 253
+    if value >= lethal:
+        return 254
+    return int(value / lethal * 254)  # a double converted to unsigned char: truncated
+
+
+@pytest.mark.parametrize("lethal", [100, 65, 1])
+def test_static_layer_codes_are_nav2s_interpretation(lethal) -> None:
+    values = np.arange(256, dtype=np.uint8).view(np.int8)
+    for track in (True, False):
+        want = [_nav2_static_layer(v, lethal, track) for v in range(256)]
+        assert ros.static_layer_codes(values, lethal, track).tolist() == want
+
+
+def test_trinary_costmap_false_plans_over_the_map_values_as_costs(graph_factory) -> None:
+    import array as _array
+
+    values = np.zeros((30, 60), np.int8)
+    values[3:27, 25:35] = 60  # a costly band: free in trinary mode (below 65), cost 1 + m * 152 / 252 otherwise
+    values[3:27, 24] = 99     # inscribed in nav2's reading: blocked when not trinary
+    values[10, 40] = -1
+    gridmap = rmbcore.GridMap(np.zeros((30, 60), bool), resolution=0.5)
+    msg = ros.occupancy_grid_message(gridmap)
+    data = _array.array("b")
+    data.frombytes(np.ascontiguousarray(values[::-1]).tobytes())  # bottom row first
+    msg.data = data
+    g = graph_factory(algorithm="astar", occupied_thresh=1.0, cost_travel_multiplier=10.0)
+    count = g.planner.maps_received
+    g.map_publisher.publish(msg)
+    assert g.planner.wait_for_map(count + 1, TIMEOUT)
+    start, goal = (0.25, 7.25), (29.75, 7.25)
+    s, t = rmbcore.world_to_cell(gridmap, start), rmbcore.world_to_cell(gridmap, goal)
+    straight = g.request(start, goal)  # trinary: 60 and 99 are free (below 100), the straight row
+    assert math.isclose(length_m(straight) / 0.5, 59.0, rel_tol=1e-9)
+    assert g.set_parameters(trinary_costmap=False)[0].successful
+    path = g.request(start, goal)
+    codes = np.array([[_nav2_static_layer(int(v)) for v in row] for row in values.view(np.uint8)], np.uint8)
+    grid, costs = rmbcore.traversal_costs(codes, cost_travel_multiplier=10.0)  # unknown:=blocked
+    want = rmbcore.plan(grid, s, t, algorithm="astar", costs=costs)
+    assert want.found
+    np.testing.assert_array_equal(check_path(path, gridmap, grid), want.path)
+    assert length_m(path) > length_m(straight)  # round the band, not through it
+    # A goal on the unknown cell is blocked (unknown:=blocked, nav2's track_unknown_space).
+    assert len(g.request(start, tuple(rmbcore.cell_to_world(gridmap, (10, 40)))).poses) == 0
+    g.wait_log(r"goal .* is unknown")
 
 
 def test_smoothing_over_costs_keeps_the_planned_clearance(graph_factory) -> None:
