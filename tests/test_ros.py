@@ -1180,6 +1180,74 @@ def test_a_cancel_reaches_the_search_in_progress(action_graph, nav2_actions, mon
     assert searches[0].expanded < occ.size - 9
 
 
+class _GoalHandle:
+    """A goal handle as rclpy's execute callback gets it, its cancel not yet recorded on it."""
+
+    def __init__(self, request, uuid: int) -> None:
+        from unique_identifier_msgs.msg import UUID
+
+        self.request = request
+        self.goal_id = UUID(uuid=[uuid] * 16)
+        self.is_cancel_requested = False
+        self.ended = None
+
+    def succeed(self):
+        self.ended = "succeeded"
+
+    def abort(self):
+        self.ended = "aborted"
+
+    def canceled(self):
+        self.ended = "canceled"
+
+
+def test_a_cancel_before_the_goal_runs_still_cancels_its_search(action_graph, nav2_actions, monkeypatch) -> None:
+    """The race: the cancel is answered before the goal's execution registered its token, and the
+    handle does not say so yet when the execution reads it. The search still ends cancelled."""
+    to_pose, _, _ = nav2_actions
+    searches: list = []
+    _, release = hold_plans(monkeypatch, searches)
+    release.set()
+    g = action_graph(algorithm="astar")
+    g.publish_map(rmbcore.GridMap(np.zeros((40, 40), bool), resolution=0.5))
+    node = g.planner
+    request = _to_pose_goal(to_pose, (0.25, 0.25), (19.75, 19.75))
+    plain = _GoalHandle(request, 1)  # no cancel: the same goal plans to its end
+    result = node._run_goal(plain, to_pose, [request.goal], through=False)
+    assert plain.ended == "succeeded" and result.error_code == to_pose.Result.NONE and len(result.path.poses) > 1
+    early = _GoalHandle(request, 2)
+    node._on_cancel(early)
+    result = node._run_goal(early, to_pose, [request.goal], through=False)
+    assert [r.status for r in searches] == ["found", "cancelled"]
+    assert early.ended == "aborted" and result.error_msg == ros.CANCELLED and len(result.path.poses) == 0
+    assert not node._cancelled_early and not node._searches  # nothing kept once the goal has ended
+    result = node._run_goal(_GoalHandle(request, 3), to_pose, [request.goal], through=False)
+    assert [r.status for r in searches][-1] == "found"  # the early cancel was that goal's only
+
+
+def test_deactivate_cancels_the_make_plan_in_progress(graph_factory, monkeypatch) -> None:
+    """Deactivating ends the search in progress cancelled; activated again, the node plans."""
+    searches: list = []
+    started, release = hold_plans(monkeypatch, searches)
+    g = graph_factory(algorithm="astar")
+    g.publish_map(rmbcore.GridMap(np.zeros((400, 400), bool), resolution=0.05))
+    req = GetPlan.Request()
+    req.start, req.goal = _pose((0.025, 0.025)), _pose((19.975, 19.975))
+    done = threading.Event()
+    future = g.client.call_async(req)
+    future.add_done_callback(lambda _: done.set())
+    assert started.wait(TIMEOUT)
+    assert _change_state(g, "deactivate")
+    release.set()
+    assert done.wait(TIMEOUT)
+    assert len(future.result().plan.poses) == 0
+    g.wait_log(r"make_plan: search cancelled \[UNKNOWN\]")
+    assert [r.status for r in searches] == ["cancelled"]
+    assert _change_state(g, "activate")
+    assert len(g.request((0.025, 0.025), (19.975, 19.975)).poses) > 1
+    assert [r.status for r in searches] == ["cancelled", "found"]
+
+
 def test_cancel_searches_stops_a_make_plan_in_progress(graph_factory, monkeypatch) -> None:
     """What a signal does to the node (main() calls cancel_searches): the plan in progress is cancelled."""
     searches: list = []

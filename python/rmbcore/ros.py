@@ -57,9 +57,10 @@ work as usual; ``~/`` names are the node's own):
   no tf2 wheel), the result's ``path`` (from the exact start pose to the exact
   goal pose), ``planning_time``, ``error_code`` and ``error_msg`` with nav2's
   codes (:data:`ERROR_CODES`). A cancel stops the search in progress within
-  1024 expansions (a :class:`rmbcore.CancelToken` per goal); the goal then
-  ends cancelled. Shutting the node down (a signal, the lifecycle's shutdown
-  or cleanup) cancels every search in progress the same way.
+  1024 expansions (a :class:`rmbcore.CancelToken` per goal), also when it
+  arrives before the goal's search has started; the goal then ends cancelled.
+  Shutting the node down (a signal, the lifecycle's shutdown or cleanup) and
+  deactivating it cancel every search in progress the same way.
 * ``plan`` and ``~/plan`` (``nav_msgs/msg/Path``): every path found, for RViz,
   while active. ``legacy_names:=false`` drops the relative ``make_plan`` and
   ``plan`` (which collide with a planner_server in the same namespace) and
@@ -876,6 +877,8 @@ class PlannerNode(LifecycleNode):
         # The searches in progress, each with its token: a goal's cancel sets its own, shutdown all.
         self._searches_lock = threading.Lock()
         self._searches: dict[Any, CancelToken] = {}
+        # Goals whose cancel came before their search registered its token (see _on_cancel).
+        self._cancelled_early: dict[Any, None] = {}  # insertion-ordered: the oldest go first
         self._stopping = False
         self.add_on_set_parameters_callback(self._check_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
@@ -957,6 +960,7 @@ class PlannerNode(LifecycleNode):
 
     def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
         self._active = False
+        self.cancel_searches(stop=False)  # the searches in progress end cancelled; activate serves again
         self.get_logger().info("inactive: requests are refused until activated")
         return super().on_deactivate(state)
 
@@ -1136,7 +1140,7 @@ class PlannerNode(LifecycleNode):
     def _search_token(self, key: Any) -> CancelToken:
         token = CancelToken()
         with self._searches_lock:
-            if self._stopping:
+            if self._stopping or key in self._cancelled_early:
                 token.cancel()
             self._searches[key] = token
         return token
@@ -1144,6 +1148,7 @@ class PlannerNode(LifecycleNode):
     def _search_done(self, key: Any) -> None:
         with self._searches_lock:
             self._searches.pop(key, None)
+            self._cancelled_early.pop(key, None)
 
     def _ready(self) -> tuple[PreparedMap, dict[str, Any]]:
         if not self._active:
@@ -1208,8 +1213,16 @@ class PlannerNode(LifecycleNode):
     def _on_cancel(self, goal_handle: Any) -> Any:
         from rclpy.action import CancelResponse
 
+        key = _goal_key(goal_handle)
         with self._searches_lock:
-            token = self._searches.get(_goal_key(goal_handle))
+            token = self._searches.get(key)
+            if token is None:
+                # The goal's execution has not registered its token yet (and may read
+                # is_cancel_requested before this cancel is recorded on the handle):
+                # _search_token cancels the token it makes for this goal.
+                self._cancelled_early[key] = None
+                while len(self._cancelled_early) > 1024:  # cancels of goals that had already ended
+                    del self._cancelled_early[next(iter(self._cancelled_early))]
         if token is not None:
             token.cancel()  # the search in progress stops at its next checkpoint
         return CancelResponse.ACCEPT
