@@ -11,10 +11,12 @@ import numpy as np
 import pytest
 
 import rmbcore
+from oracle import optimal_costs
 from rmbcore import maps
 from rmbcore.cli import main
 from rmbcore.cli_plan import parse_cell, parse_point
 from rmbcore.errors import InvalidOptionError
+from rmbcore.registry import OPTIONS
 
 
 @pytest.fixture()
@@ -111,6 +113,12 @@ def test_strict_rmb_may_give_up(capsys, tmp_path: Path) -> None:
         (["--start-world", "1,nan", "--goal", "29,80"], "--start-world: expected X,Y"),
         (["--start", "9,8", "--goal", "29,80", "--negate"], "--negate: for image maps only"),
         (["--start", "9,8", "--goal", "29,80", "--threshold", "50.5"], "whole percent"),
+        (["--start", "9,8", "--goal", "29,80", "--corridor", "-1"],
+         "corridor must be between 0 (off) and 1000000, got -1"),
+        (["--start", "9,8", "--goal", "29,80", "--corridor", "1000001"], "got 1000001"),
+        (["--start", "9,8", "--goal", "29,80", "--open-list", "fifo"], "unknown open list 'fifo'"),
+        (["--start", "9,8", "--goal", "29,80", "--open-list", "radix"],
+         "open_list='radix' is for astar and dijkstra, not 'rmb'"),
     ],
 )
 def test_bad_input_exits_two_with_one_line(capsys, ros_map: Path, args: list[str], message: str) -> None:
@@ -118,6 +126,27 @@ def test_bad_input_exits_two_with_one_line(capsys, ros_map: Path, args: list[str
     assert code == 2 and out == ""
     assert err.startswith("rmbcore: error: ") and err.count("\n") == 1, err
     assert message in err, err
+
+
+def test_corridor_and_open_list_reach_the_planner(capsys, ros_map: Path) -> None:
+    """--corridor and --open-list plan as rmbcore.plan with them; the corridor's path is never
+    longer than RMB's, and no shorter than the optimum (an independent oracle: scipy's Dijkstra)."""
+    m = rmbcore.load_map(ros_map)
+    ends = ["--start", "9,8", "--goal", "29,80", "--json"]
+    code, out, _ = run(capsys, "plan", ros_map, *ends, "--corridor", "3")
+    doc = json.loads(out)
+    alone = rmbcore.plan(m, (9, 8), (29, 80))
+    expected = rmbcore.plan(m, (9, 8), (29, 80), corridor=3)
+    assert code == 0 and doc["status"] == "found" and doc["options"]["corridor"] == 3
+    assert doc["path"] == expected.path.tolist() and doc["cost"] == pytest.approx(expected.cost)
+    assert doc["cost"] <= alone.cost + 1e-9
+    optimum = optimal_costs(m.occupancy, (9, 8), OPTIONS["diagonal"].default)[29, 80]
+    assert doc["cost"] >= optimum - 1e-9
+    for open_list in OPTIONS["open_list"].choices:
+        code, out, _ = run(capsys, "plan", ros_map, *ends, "--algorithm", "dijkstra", "--open-list", open_list)
+        doc = json.loads(out)
+        assert code == 0 and doc["options"]["open_list"] == open_list
+        assert doc["cost"] == pytest.approx(optimum)
 
 
 def test_bad_map_files_exit_two(capsys, tmp_path: Path) -> None:

@@ -490,6 +490,38 @@ def test_parameters_are_declared_applied_and_checked(graph_factory) -> None:
     check_path(g.request(start, in_unknown), gridmap, occ)
 
 
+def test_corridor_parameter_reaches_rmb_and_is_bounded_by_the_registry(graph_factory) -> None:
+    occ = np.zeros((30, 60), bool)
+    occ[:20, 30] = occ[10:, 15] = occ[8:22, 45] = True
+    gridmap = rmbcore.GridMap(occ, resolution=0.1)
+    g = graph_factory()
+    g.publish_map(gridmap)
+    start, goal = (0.25, 2.55), (5.55, 2.55)
+    s, t = rmbcore.world_to_cell(gridmap, start), rmbcore.world_to_cell(gridmap, goal)
+    spec = rmbcore.registry.OPTIONS["corridor"]
+    describe = g.client_node.create_client(DescribeParameters, "/rmb_planner/describe_parameters")
+    assert describe.wait_for_service(timeout_sec=TIMEOUT)
+    (d,) = g.call(describe, DescribeParameters.Request(names=["corridor"])).descriptors
+    assert (d.integer_range[0].from_value, d.integer_range[0].to_value) == (spec.min, spec.max)
+    assert g.planner.get_parameter("corridor").value == spec.default == 0
+
+    assert g.set_parameters(corridor=3)[0].successful
+    path = g.request(start, goal)
+    want = rmbcore.plan(gridmap, s, t, corridor=3)
+    optimal = rmbcore.plan(gridmap, s, t, algorithm="dijkstra").cost  # another planner as the oracle
+    assert math.isclose(length_m(path) / gridmap.resolution, want.cost, rel_tol=1e-9)
+    assert optimal - 1e-9 <= want.cost <= rmbcore.plan(gridmap, s, t).cost + 1e-9
+    assert ros.search_options(g.planner._config)["corridor"] == 3
+    assert "corridor" not in ros.search_options(g.planner._config, "astar")  # RMB's option only
+
+    for value in (-1, spec.max + 1):
+        (result,) = g.set_parameters(corridor=value)
+        assert not result.successful and "corridor" in result.reason, (value, result.reason)
+    assert g.planner.get_parameter("corridor").value == 3  # the old value kept
+    config = {p.name: p.default for p in ros.PARAMETERS}
+    assert "got -1" in ros.check_config({**config, "corridor": -1})
+
+
 def test_message_conversion_keeps_the_map(floor) -> None:
     msg = deserialize_message(serialize_message(ros.occupancy_grid_message(floor)), OccupancyGrid)  # the wire
     assert msg.info.resolution != 0.05  # a float32 there

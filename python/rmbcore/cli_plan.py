@@ -34,6 +34,7 @@ import math
 import re
 from typing import Any
 
+from . import registry
 from .errors import InvalidOptionError
 from .registry import OPTIONS
 
@@ -110,6 +111,12 @@ def register(subparsers: Any) -> None:
     planner.add_argument("--successors", default=o["successors"].default, choices=o["successors"].choices,
                          help=f"RMB successor rule: {o['successors'].default} (default) or paper "
                               "(the paper's reading)")
+    planner.add_argument("--corridor", type=int, default=o["corridor"].default, metavar="R",
+                         help="RMB: then an optimal search over the cells within R of RMB's path "
+                              f"(0 to {o['corridor'].max}; default {o['corridor'].default}: RMB alone)")
+    planner.add_argument("--open-list", default=o["open_list"].default,
+                         help="astar, dijkstra: the OPEN list, " + ", ".join(o["open_list"].choices)
+                              + f" (default {o['open_list'].default})")
     planner.add_argument("--strict", action="store_true",
                          help="RMB: the paper's strict search, which may give up (status not_found)")
     robot = p.add_argument_group("robot and map")
@@ -229,8 +236,10 @@ def run(args: argparse.Namespace) -> int:
     options = dict(
         algorithm=args.algorithm, n=args.n, alpha=args.alpha, heuristic=args.heuristic,
         diagonal=args.diagonal, complete=not args.strict, successors=args.successors,
+        corridor=args.corridor, open_list=args.open_list,
     )
     cm = _costmap_for(args, gridmap)
+    registry.check(has_costs=cm is not None, **options)  # a bad value or combination: a typed error naming it
     args.costmap = cm is not None  # a costmap file is planned over too
     occupancy_result = None
     if cm is None:

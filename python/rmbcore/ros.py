@@ -78,7 +78,7 @@ Parameters (:data:`PARAMETERS`, declared with descriptors and ranges from
 :mod:`rmbcore.registry`, changed at runtime through the ROS parameter
 services; a bad value or combination is refused with the reason): the
 planner options of :func:`rmbcore.plan` (``algorithm``, ``n``, ``alpha``,
-``diagonal``, ``heuristic``, ``open_list``), nav2's bounds ``max_iterations`` (expansions)
+``diagonal``, ``heuristic``, ``open_list``, ``corridor``), nav2's bounds ``max_iterations`` (expansions)
 and ``max_planning_time`` (seconds; both 0: no bound; a search stopped by
 either is nav2's TIMEOUT), the robot's ``robot_radius`` in metres
 (:func:`rmbcore.inflate`), ``unknown`` (``blocked``/``free``: what ``-1`` map
@@ -228,6 +228,9 @@ PARAMETERS: tuple[Parameter, ...] = (
     Parameter("heuristic", OPTIONS["heuristic"].default, "A* heuristic", choices=OPTIONS["heuristic"].choices),
     Parameter("open_list", OPTIONS["open_list"].default, "astar, dijkstra: the OPEN list (radix: faster over "
               "costmaps, equal costs; other planners ignore it)", choices=OPTIONS["open_list"].choices),
+    Parameter("corridor", OPTIONS["corridor"].default, "rmb: then an optimal search over the cells within this "
+              "many of RMB's path (never worse than RMB's path; 0: RMB alone; other planners ignore it)",
+              int_range=_registry_int("corridor")),
     Parameter("max_iterations", 0, "most expansions of one search (nav2's name; 0: no bound); reached: TIMEOUT",
               int_range=_registry_int("max_expansions")),
     Parameter("max_planning_time", 0.0, "most seconds of one search (nav2's name; 0: no bound); reached: TIMEOUT",
@@ -273,7 +276,7 @@ PARAMETERS: tuple[Parameter, ...] = (
               stage="startup"),
 )
 _BY_NAME = {p.name: p for p in PARAMETERS}
-_SEARCH_OPTIONS = ("algorithm", "n", "alpha", "diagonal", "heuristic", "open_list")
+_SEARCH_OPTIONS = ("algorithm", "n", "alpha", "diagonal", "heuristic", "open_list", "corridor")
 _RADIX_PLANNERS = ("astar", "dijkstra")
 
 
@@ -284,6 +287,8 @@ def search_options(config: dict[str, Any], algorithm: str | None = None) -> dict
         options["algorithm"] = algorithm
     if options["algorithm"] not in _RADIX_PLANNERS:
         options.pop("open_list")  # the other planners have one OPEN list each
+    if options["algorithm"] != "rmb":
+        options.pop("corridor")  # RMB's path is what the corridor follows
     if config.get("max_iterations", 0) > 0:
         options["max_expansions"] = int(config["max_iterations"])
     if config.get("max_planning_time", 0.0) > 0:
