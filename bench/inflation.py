@@ -10,7 +10,8 @@ Felzenszwalb & Huttenlocher transform ``inflation.squared_distance_strips``
 timed; old and new alternate, ``--repeat`` times each, and the ratio is new /
 old of the medians. Maps: ``side`` x ``side``, ``--density`` random obstacles
 (seed 0); costmap with inscribed radius 0.5, inflation radius 6, scaling 0.7
-(cells), as bench/navfn.py.
+(cells), as bench/navfn.py; traversal_costs (multiplier 2) of those codes
+against the rule on whole arrays it replaced (median of 5 x --repeat).
 
     taskset -c 1 python bench/inflation.py                    # 1000^2 inflate radii; costmap 512^2, 2000^2, 4000^2
     taskset -c 1 python bench/inflation.py --sides 512 --radii 2 100
@@ -56,6 +57,13 @@ def numpy_costmap(blocked: np.ndarray) -> np.ndarray:
             squared, blocked[index], unknown[index], None, 1.0, PARAMETERS["inscribed_radius"],
             PARAMETERS["inflation_radius"], PARAMETERS["cost_scaling_factor"], False)
     return codes
+
+
+def numpy_traversal_costs(codes: np.ndarray, multiplier: float = 2.0) -> tuple[np.ndarray, np.ndarray]:
+    """The previous rmbcore.traversal_costs (unknown blocked): the rule on whole arrays."""
+    grid = (codes == 253) | (codes == 254) | (codes == 255)
+    effective = np.minimum(codes, 252).astype(np.float32)
+    return grid, (1.0 + (multiplier / 252) * effective.astype(np.float64)).astype(np.float32)
 
 
 def alternate(old, new, repeat: int) -> tuple[float, float]:
@@ -107,6 +115,12 @@ def main() -> None:
         old, new = alternate(lambda b=blocked: costmap_module.Costmap(numpy_costmap(b), **PARAMETERS),
                              lambda b=blocked: rmbcore.costmap(b, **PARAMETERS), args.repeat)
         print(f"| costmap() | {side}² | {ms(old)} | {ms(new)} | {new / old:.3f} |")
+        codes = rmbcore.costmap(blocked, **PARAMETERS).values
+        got, want = rmbcore.traversal_costs(codes), numpy_traversal_costs(codes)
+        assert np.array_equal(got.grid, want[0]) and np.array_equal(got.costs, want[1])
+        old, new = alternate(lambda c=codes: numpy_traversal_costs(c), lambda c=codes: rmbcore.traversal_costs(c),
+                             args.repeat * 5)
+        print(f"| traversal_costs | {side}² | {ms(old)} | {ms(new)} | {new / old:.3f} |")
 
 
 if __name__ == "__main__":

@@ -409,6 +409,23 @@ py::array_t<std::uint8_t> inflation_codes(const py::array& occupancy, const py::
     return out;
 }
 
+py::tuple traversal_from_codes(const py::array& codes, const ByteVector& blocked_of,
+                               const py::array_t<float, py::array::c_style | py::array::forcecast>& cost_of) {
+    const rmb::ByteRows rows = byte_rows(codes, "costmap codes");
+    if (blocked_of.ndim() != 1 || blocked_of.size() != 256 || cost_of.ndim() != 1 || cost_of.size() != 256)
+        throw rmb::InvalidOption("the code tables must have 256 entries each");
+    const py::ssize_t h = codes.shape(0), w = codes.shape(1);
+    py::array_t<bool> grid({h, w});
+    py::array_t<float> costs({h, w});
+    auto* grid_data = reinterpret_cast<std::uint8_t*>(grid.mutable_data());
+    float* cost_data = costs.mutable_data();
+    {
+        py::gil_scoped_release release;
+        rmb::traversal_from_codes(h, w, rows, blocked_of.data(), cost_of.data(), grid_data, cost_data);
+    }
+    return py::make_tuple(grid, costs);
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_core, m) {
@@ -538,4 +555,6 @@ PYBIND11_MODULE(_core, m) {
           py::arg("static_codes"), py::arg("table"), py::arg("reach"), py::arg("resolution"), py::arg("inscribed"),
           py::arg("inflation"), py::arg("scaling"), py::arg("touch"), py::arg("inflate_unknown"),
           "nav2's static and inflation layers as uint8 codes (rmbcore.costmap; distance.hpp).");
+    m.def("traversal_from_codes", &traversal_from_codes, py::arg("codes"), py::arg("blocked_of"), py::arg("cost_of"),
+          "(bool grid, float32 costs) of a costmap's codes from tables of the 256 codes (rmbcore.traversal_costs).");
 }

@@ -200,3 +200,28 @@ def test_the_largest_squared_distance_within_a_radius() -> None:
         s = inflation._max_squared(limit, (10**7, 10**7))
         assert math.sqrt(s) <= limit < math.sqrt(s + 1)
     assert inflation._max_squared(1e300, (3, 4)) == 2**2 + 3**2
+
+
+def whole_array_traversal_costs(codes: np.ndarray, multiplier: float, unknown) -> tuple[np.ndarray, np.ndarray]:
+    """traversal_costs' rule on whole arrays, written out (docs/design.md §6)."""
+    is_unknown = codes == 255
+    grid = (codes == 253) | (codes == 254)
+    effective = np.minimum(codes, 252).astype(np.float32)
+    if unknown == "blocked":
+        grid |= is_unknown
+    else:
+        effective[is_unknown] = 0 if unknown == "free" else unknown
+    return grid, (1.0 + (multiplier / 252) * effective.astype(np.float64)).astype(np.float32)
+
+
+def test_traversal_costs_are_the_rule_on_whole_arrays() -> None:
+    rng = np.random.default_rng(21)
+    for shape in [(1, 1), (1, 300), (300, 1), (37, 53), (256, 256)]:
+        codes = rng.integers(0, 256, shape).astype(np.uint8)
+        for multiplier in (0.0, 2.0, 4.032, 1e30):
+            for unknown in ("blocked", "free", 0, 126, 252):
+                got = rmbcore.traversal_costs(codes, cost_travel_multiplier=multiplier, unknown=unknown)
+                grid, costs = whole_array_traversal_costs(codes, multiplier, unknown)
+                assert got.grid.dtype == np.bool_ and got.costs.dtype == np.float32
+                assert got.grid.flags.c_contiguous and got.costs.flags.c_contiguous
+                assert np.array_equal(got.grid, grid) and np.array_equal(got.costs, costs), (shape, multiplier)

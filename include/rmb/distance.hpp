@@ -345,4 +345,19 @@ inline void inflation_codes(std::ptrdiff_t h, std::ptrdiff_t w, const CostmapLay
     });
 }
 
+// Each cell's blocked bit and cost to enter from its code, by two tables of
+// the 256 codes (rmbcore.traversal_costs; docs/design.md §6): one pass.
+inline void traversal_from_codes(std::ptrdiff_t h, std::ptrdiff_t w, ByteRows codes, const std::uint8_t* blocked_of,
+                                 const float* cost_of, std::uint8_t* blocked, float* costs) {
+    for (std::ptrdiff_t r = 0; r < h; ++r) {
+        const std::uint8_t* row = codes.row(r);
+        std::uint8_t* blocked_row = blocked + r * w;
+        float* cost_row = costs + r * w;
+        for (std::ptrdiff_t q = 0; q < w; ++q) {
+            blocked_row[q] = blocked_of[row[q]];
+            cost_row[q] = cost_of[row[q]];
+        }
+    }
+}
+
 }  // namespace rmb

@@ -348,17 +348,20 @@ def traversal_costs(
     codes = costmap_codes(costmap.values if isinstance(costmap, Costmap) else costmap)
     multiplier = nonnegative(cost_travel_multiplier, "cost_travel_multiplier")
     unknown_code_ = unknown_code(unknown)
-    is_unknown = codes == NO_INFORMATION
-    grid = (codes == INSCRIBED_INFLATED_OBSTACLE) | (codes == LETHAL_OBSTACLE)
-    effective = np.minimum(codes, MAX_NON_OBSTACLE).astype(np.float32)
+    # The rule on each of the 256 codes, then one pass of the C++ core over the map (GIL released):
+    # the same values as the rule on whole arrays.
+    every = np.arange(256, dtype=np.uint8)
+    blocked = (every == INSCRIBED_INFLATED_OBSTACLE) | (every == LETHAL_OBSTACLE)
+    effective = np.minimum(every, MAX_NON_OBSTACLE).astype(np.float32)
     if unknown_code_ is None:
-        grid |= is_unknown
+        blocked[NO_INFORMATION] = True
     else:
-        effective[is_unknown] = unknown_code_
+        effective[NO_INFORMATION] = unknown_code_
     if 1.0 + multiplier > float(np.finfo(np.float32).max):
         raise InvalidOptionError(f"cost_travel_multiplier {cost_travel_multiplier!r} overflows float32 costs")
-    costs = (1.0 + (multiplier / MAX_NON_OBSTACLE) * effective.astype(np.float64)).astype(np.float32)
-    return TraversalCosts(np.ascontiguousarray(grid), costs)
+    cost_of = (1.0 + (multiplier / MAX_NON_OBSTACLE) * effective.astype(np.float64)).astype(np.float32)
+    grid, costs = _core.traversal_from_codes(codes, blocked.view(np.uint8), cost_of)
+    return TraversalCosts(grid, costs)
 
 
 _CODE_NAMES = {
