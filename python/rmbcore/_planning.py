@@ -410,8 +410,10 @@ def plan(
         decrease-key that takes the nodes in the heap's order (the same
         paths and counters) without its stale entries; ``"radix"`` (beyond
         the paper) a radix heap over f: the same optimal costs, paths of
-        equal cost may differ, and over costmaps it is faster
-        (bench/README.md). Needs ``weight=1`` for astar. Planners other
+        equal cost may differ, and over costs (a costmap Planner, or float
+        costs) it runs the cost search of docs/design.md §6, an exact bucket
+        queue over a flat search state, much faster (bench/README.md).
+        Needs ``weight=1`` for astar. Planners other
         than astar and dijkstra ignore ``"heap"`` and ``"indexed"``.
     cancel : rmbcore.CancelToken, optional
         Stop the search when the token is cancelled (from another thread):
