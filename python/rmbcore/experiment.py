@@ -206,7 +206,8 @@ def run_case(case: Case) -> CaseResult:
     results = {c.name: planner.plan(prepared.start, prepared.goal, **c.options(case.diagonal)) for c in case.configs}
     reference = results.get("astar")
     if reference is None:
-        reference = planner.plan(prepared.start, prepared.goal, algorithm="astar", diagonal=case.diagonal, open_list="heap")
+        reference = planner.plan(prepared.start, prepared.goal, algorithm="astar", diagonal=case.diagonal,
+                                 open_list="heap")
     optimal = float(reference.cost) if reference.found else None
     rows = []
     for config in case.configs:
