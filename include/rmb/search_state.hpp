@@ -135,25 +135,47 @@ class SearchState {
     std::uint32_t generation_ = 0;
 };
 
-// One OPEN entry (16 bytes): f, g rounded to float (a tie-break rank only;
-// the exact g stays in the search state) and the cell. Ties on f go to the
+// One OPEN entry (16 bytes): f, the cell and g rounded to float (a tie-break
+// rank only; the exact g stays in the search state). Ties on f go to the
 // larger g (the deeper node), then to the smaller cell index, so the order is
 // fully deterministic. With the search's step lengths (search_sqrt2) and the
 // octile heuristic, equal-length paths have bit-equal f, so the tie rule
 // decides, not rounding.
+//
+// The order is that of one unsigned 128-bit key: the bits of f (for f >= 0
+// the order of the bit patterns is that of the values), then the complement
+// of the bits of float(g) (g >= 0: a larger g gives a smaller complement),
+// then the index. `depth` holds that complement.
 struct OpenEntry {
     double f;
-    float g;
     std::int32_t index;
+    std::uint32_t depth;  // ~bits(float(g))
+
+    static std::uint32_t depth_of(double g) {
+        const float rounded = static_cast<float>(g);
+        std::uint32_t bits;
+        std::memcpy(&bits, &rounded, sizeof bits);
+        return ~bits;
+    }
 };
 static_assert(sizeof(OpenEntry) == 16, "OPEN entry: 16 bytes");
 
-// Written without branches (bitwise on the comparisons): which child of a
-// heap node is larger is close to a coin toss, and a mispredicted branch per
-// comparison costs more than evaluating all three keys.
+// Compares the two 64-bit halves of the key without branches (which child of
+// a heap node is larger is close to a coin toss, and a mispredicted branch
+// per comparison costs more than evaluating the whole key).
 struct OpenEntryLater {
     bool operator()(const OpenEntry& a, const OpenEntry& b) const {
-        return (a.f > b.f) | ((a.f == b.f) & ((a.g < b.g) | ((a.g == b.g) & (a.index > b.index))));
+        std::uint64_t fa, fb;
+        std::memcpy(&fa, &a.f, sizeof fa);
+        std::memcpy(&fb, &b.f, sizeof fb);
+        const std::uint64_t ta = std::uint64_t{a.depth} << 32 | static_cast<std::uint32_t>(a.index);
+        const std::uint64_t tb = std::uint64_t{b.depth} << 32 | static_cast<std::uint32_t>(b.index);
+#if defined(__SIZEOF_INT128__)
+        __extension__ typedef unsigned __int128 Key;  // one compare and subtract-with-borrow on x86-64
+        return ((static_cast<Key>(fa) << 64) | ta) > ((static_cast<Key>(fb) << 64) | tb);
+#else
+        return (fa > fb) | ((fa == fb) & (ta > tb));
+#endif
     }
 };
 
@@ -166,7 +188,7 @@ class OpenList {
         container.clear();
         queue_ = Queue(OpenEntryLater{}, std::move(container));
     }
-    static OpenEntry entry(double f, double g, std::int32_t index) { return {f, static_cast<float>(g), index}; }
+    static OpenEntry entry(double f, double g, std::int32_t index) { return {f, index, OpenEntry::depth_of(g)}; }
     void push(double f, double g, std::int32_t index) { queue_.push(entry(f, g, index)); }
     void push(const OpenEntry& e) { queue_.push(e); }
     bool empty() const { return queue_.empty(); }
