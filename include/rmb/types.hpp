@@ -60,6 +60,7 @@ enum class SuccessorRule { paper, openings };
 //          the paper's configurations run (`rmbcore reproduce` pins it);
 //  radix — beyond the paper: a radix heap over f, for astar (weight 1) and
 //          dijkstra; the same optimal costs, paths of equal cost may differ;
+//          over costs, the cost search of cost_search.hpp (docs/design.md §6);
 //  indexed — beyond the paper: a binary heap with decrease-key, the
 //          default; the heap's order exactly (the same expansions and
 //          paths), without its stale entries (docs/design.md §6).
