@@ -244,3 +244,20 @@ def test_one_off_jump_point_plans_see_a_grid_changed_in_place(algorithm: str) ->
     assert changed.cost == pytest.approx(want, rel=1e-9) and changed.cost > 39.0
     cells = changed.cells()
     assert not grid[cells[:, 0], cells[:, 1]].any()
+
+
+def test_the_buffers_a_planner_accounts_for_include_open_list_positions_and_the_corridor() -> None:
+    # What the per-thread pool weighs against its 64 MiB release rule: every buffer that grows with
+    # the searches, not only the 16-byte search state.
+    grid = np.zeros((600, 600), bool)
+    indexed, heap = rmbcore.Planner(grid), rmbcore.Planner(grid)
+    assert indexed.plan((0, 0), (599, 599), algorithm="dijkstra", open_list="indexed").found
+    assert heap.plan((0, 0), (599, 599), algorithm="dijkstra", open_list="heap").found
+    # The indexed OPEN list keeps a 4-byte heap position for every cell it pushed.
+    assert indexed._native.state_allocated_bytes >= heap._native.state_allocated_bytes + 3.5 * grid.size
+    big = np.zeros((2000, 2000), bool)
+    plain, corridor = rmbcore.Planner(big), rmbcore.Planner(big)
+    assert plain.plan((5, 5), (5, 40), algorithm="rmb").found
+    assert corridor.plan((5, 5), (5, 40), algorithm="rmb", corridor=1).found
+    # The corridor search's byte grid has the map's shape.
+    assert corridor._native.state_allocated_bytes >= plain._native.state_allocated_bytes + big.size

@@ -179,15 +179,10 @@ class Planner {
     const Grid& grid() const { return grid_; }
     bool has_costs() const { return costs_.any(); }
     static constexpr std::size_t state_bytes_per_cell() { return SearchState::bytes_per_cell(); }
-    // Bytes of search state the Planner's own workspace holds now.
-    std::size_t state_allocated_bytes() const {
-        return workspace_.state.allocated_bytes() + workspace_.cost.allocated_bytes();
-    }
-    // Frees the search state the Planner's own workspace allocated so far.
-    void release_buffers() {
-        workspace_.state.release();
-        workspace_.cost.release();
-    }
+    // Bytes the Planner's own workspace holds now (Workspace::allocated_bytes).
+    std::size_t state_allocated_bytes() const { return workspace_.allocated_bytes(); }
+    // Frees what the Planner's own workspace allocated so far.
+    void release_buffers() { workspace_.release(); }
 
     // Throws OutOfGrid, BlockedCell or InvalidOption for bad input; "no path"
     // is a result, not an exception.

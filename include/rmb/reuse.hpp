@@ -175,11 +175,11 @@ class SharedPlanner {
     }
 
     const Planner& planner() const { return planner_; }
-    // Bytes of search state the idle workspaces hold.
+    // Bytes the idle workspaces hold (Workspace::allocated_bytes).
     std::size_t state_allocated_bytes() {
         std::lock_guard<std::mutex> lock(mutex_);
         std::size_t total = 0;
-        for (const auto& w : idle_) total += w->state.allocated_bytes();
+        for (const auto& w : idle_) total += w->allocated_bytes();
         return total;
     }
 

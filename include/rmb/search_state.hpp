@@ -263,6 +263,11 @@ class IndexedOpenList {
         sift_up(hole, last);
         return top;
     }
+    // Frees the heap's storage and the position tiles (between searches).
+    void release() {
+        heap_ = {};
+        for (auto& t : tiles_) t.reset();
+    }
     std::size_t allocated_bytes() const {
         std::size_t tiles = 0;
         for (const auto& t : tiles_) tiles += t != nullptr;

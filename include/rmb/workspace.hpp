@@ -33,6 +33,23 @@ struct Workspace {
 
     void mark_searched() { searched = std::chrono::steady_clock::now(); }
 
+    // Bytes held now by the buffers that grow with the searches: the search
+    // state, the cost search's g field, the indexed OPEN list's positions and
+    // heap, the corridor grid.
+    std::size_t allocated_bytes() const {
+        return state.allocated_bytes() + cost.allocated_bytes() + indexed_open.allocated_bytes() +
+               corridor.capacity() + corridor_cells.capacity() * sizeof(std::int32_t);
+    }
+    // Frees them (a Planner can shed the memory of a long query); the next
+    // search allocates what it touches again.
+    void release() {
+        state.release();
+        cost.release();
+        indexed_open.release();
+        corridor = {};
+        corridor_cells = {};
+    }
+
     void prepare(const Grid& grid) {
         state.resize(grid.size());
         indexed_open.resize(grid.size());
