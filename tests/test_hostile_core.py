@@ -261,3 +261,16 @@ def test_the_buffers_a_planner_accounts_for_include_open_list_positions_and_the_
     assert corridor.plan((5, 5), (5, 40), algorithm="rmb", corridor=1).found
     # The corridor search's byte grid has the map's shape.
     assert corridor._native.state_allocated_bytes >= plain._native.state_allocated_bytes + big.size
+
+
+def test_past_2_19_cells_the_indexed_open_list_runs_the_heap_with_the_same_results() -> None:
+    grid = np.random.default_rng(3).random((800, 800)) < 0.2  # 640,000 cells
+    grid[0, 0] = grid[-1, -1] = False
+    results, planners = {}, {}
+    for open_list in ("indexed", "heap"):
+        planners[open_list] = rmbcore.Planner(grid)
+        results[open_list] = planners[open_list].plan((0, 0), (799, 799), algorithm="dijkstra", open_list=open_list)
+    a, b = results["indexed"], results["heap"]
+    assert a.found and (a.path == b.path).all() and (a.expanded, a.generated) == (b.expanded, b.generated)
+    # No heap positions were kept: the heap ran.
+    assert planners["indexed"]._native.state_allocated_bytes == planners["heap"]._native.state_allocated_bytes

@@ -63,8 +63,14 @@ enum class SuccessorRule { paper, openings };
 //          over costs, the cost search of cost_search.hpp (docs/design.md §6);
 //  indexed — beyond the paper: a binary heap with decrease-key, the
 //          default; the heap's order exactly (the same expansions and
-//          paths), without its stale entries (docs/design.md §6).
+//          paths), without its stale entries (docs/design.md §6). On grids
+//          of more than indexed_open_list_max_cells cells the search runs
+//          the heap instead (the same order, so the same results): there
+//          the position look-ups, a cache miss at each sift step, cost more
+//          than the stale entries they save (bench/README.md, "The OPEN list
+//          on large maps").
 enum class OpenListKind { heap, radix, indexed };
+inline constexpr std::size_t indexed_open_list_max_cells = std::size_t{1} << 19;
 
 // Thrown for a start or goal outside the grid.
 class OutOfGrid : public std::out_of_range {
