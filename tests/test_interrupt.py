@@ -23,8 +23,12 @@ import time
 import pytest
 
 CHILD = textwrap.dedent("""
-    import os, sys, time
+    import os, signal, sys, time
     import numpy as np, rmbcore
+
+    # Ctrl-C raises KeyboardInterrupt even when this test runs as a background job of a shell
+    # without job control, whose children start with SIGINT ignored (Python then installs no handler).
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
     def threads():
         # Threads not exiting. pthread_join returns once a thread has let go of its memory, a moment
