@@ -323,11 +323,12 @@ def test_doors_and_corridors_of_movingai_maps(movingai_dir, name: str) -> None:
     """Where the paper's lattice cannot pass (rooms joined by doors, 1-wide corridors): found, legal moves,
     never shorter than the scenario's optimal length."""
     from oracle import movingai_tolerance, spread
+    from rmbcore import movingai
 
     path = movingai_dir / f"{name}.map"
     if not path.exists():
         pytest.skip(f"{path} not found")
-    grid, scenarios = rmbcore.movingai.read_map_and_scen(path)
+    grid, scenarios = movingai.read_map_and_scen(path)
     planner = rmbcore.Planner(grid)
     lattice_failed = 0
     for s in spread(scenarios, 12, offset=0.5):
