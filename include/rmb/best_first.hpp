@@ -53,6 +53,8 @@ template <class Open>
 Open& open_list_of(Workspace& ws) {
     if constexpr (std::is_same_v<Open, RadixOpenList>) {
         return ws.radix_open;
+    } else if constexpr (std::is_same_v<Open, IndexedOpenList>) {
+        return ws.indexed_open;
     } else {
         return ws.open;
     }
@@ -111,12 +113,21 @@ class Refill {
     const Successors& successors_;
 };
 
-// OPEN is `Open`: OpenList (the binary heap, every planner's default) or
+// OPEN is `Open`: OpenList (the binary heap, every planner's default),
 // RadixOpenList (Options::open_list = radix for astar and dijkstra, whose f
-// is monotone; RMB's first search with a corridor, corridor.hpp).
+// is monotone; RMB's first search with a corridor, corridor.hpp) or
+// IndexedOpenList (Options::open_list = indexed; astar and dijkstra): there a
+// cell reached again with a smaller g moves up in OPEN instead of being
+// pushed again, so no stale entry is ever popped, and the nodes come out in
+// OpenList's order, so the results are the same. Result::generated counts
+// the relaxations that improved a cell's g (pushes, and decreases in
+// IndexedOpenList). IndexedOpenList is for policies that never refill OPEN.
 template <class Successors, class Open = OpenList>
 Result best_first_search(const Grid& grid, Workspace& ws, Cell start, Cell goal, const Options& options,
                          Successors& successors) {
+    constexpr bool indexed = std::is_same_v<Open, IndexedOpenList>;
+    static_assert(!indexed || !Successors::keeps_closed_list,
+                  "the indexed OPEN list is for policies that never refill OPEN");
     Result result;
     SearchLimits limits(options);
     auto& state = ws.state;
@@ -131,15 +142,23 @@ Result best_first_search(const Grid& grid, Workspace& ws, Cell start, Cell goal,
     // pushed and popped at once. An entry no later than the node being
     // expanded (the least in OPEN when popped) is no later than anything in
     // OPEN, so taking the best such successor next is exactly what OPEN would
-    // do: on an open map most expansions save a push and a pop.
+    // do: on an open map most expansions save a push and a pop. (With
+    // IndexedOpenList a cell decreased in OPEN since may come before it.)
     const OpenEntryLater later;
     OpenEntry expanding{}, next{};
     bool has_next = false;
     const auto relax = [&](std::int32_t qi, Cell q, double g, unsigned tag = 0) {
         if (!state.improves(qi, g)) return false;
+        [[maybe_unused]] const bool queued = indexed && state.seen(qi);  // seen and not closed: in OPEN
         state.set(qi, g, current, tag);
         const OpenEntry e = Open::entry(g + successors.h(q), g, qi);
         ++result.generated;
+        if constexpr (indexed) {
+            if (queued) {
+                open.decrease(e);
+                return true;
+            }
+        }
         if (has_next ? later(next, e) : !later(e, expanding)) {
             if (has_next) open.push(next);
             next = e;
@@ -158,17 +177,27 @@ Result best_first_search(const Grid& grid, Workspace& ws, Cell start, Cell goal,
     };
 
     state.set(current, 0.0, SearchState::no_parent);
-    open.push(successors.h(start), 0.0, current);
+    open.push(Open::entry(successors.h(start), 0.0, current));
     ++result.generated;
 
     for (;;) {
-        if (has_next) {
+        bool next_first = has_next;
+        if constexpr (indexed) next_first = has_next && (open.empty() || !later(next, open.top()));
+        if (next_first) {
             expanding = next;
             has_next = false;
         } else {
+            if constexpr (indexed) {
+                if (has_next) {
+                    open.push(next);
+                    has_next = false;
+                }
+            }
             if (open.empty()) {
-                Refill<Successors, Open> refill(ws, result, successors);
-                if (successors.exhausted(refill, result)) continue;
+                if constexpr (!indexed) {
+                    Refill<Successors, Open> refill(ws, result, successors);
+                    if (successors.exhausted(refill, result)) continue;
+                }
                 break;
             }
             expanding = open.pop();
@@ -176,7 +205,9 @@ Result best_first_search(const Grid& grid, Workspace& ws, Cell start, Cell goal,
         const OpenEntry& entry = expanding;
         // A stale entry (its cell since reached with a smaller g) has a larger
         // f than the cell's current entry, so it pops after the cell is closed.
-        if (state.closed(entry.index)) continue;
+        if constexpr (!indexed) {
+            if (state.closed(entry.index)) continue;
+        }
         if (entry.index == goal_index) return found();
         if (limits.reached(result.expanded, result.status)) return result;
         current = entry.index;
@@ -185,88 +216,6 @@ Result best_first_search(const Grid& grid, Workspace& ws, Cell start, Cell goal,
         if constexpr (Successors::keeps_closed_list) ws.expanded_nodes.push_back(current);
         ++result.expanded;
         Expansion node{current, grid.cell(current), g, entry.f, state.tag(current), state.parent(current)};
-        if (options.record_expanded) result.expanded_cells.push_back(node.cell);
-        if (successors.expand(node, relax, result)) return found();
-    }
-    result.status = successors.unreached(ws);
-    ws.mark_searched();
-    return result;
-}
-
-// The same search with OPEN as IndexedOpenList (Options::open_list =
-// indexed; astar and dijkstra): a cell reached again with a smaller g moves
-// up in OPEN instead of being pushed again, so no stale entry is ever popped.
-// For policies that never refill OPEN (the neighbour policy); the nodes
-// come out in the order of best_first_search, so results are the same.
-// Result::generated counts the relaxations that improved a cell's g (pushes
-// and decreases), the number best_first_search counts as pushes.
-template <class Successors>
-Result indexed_best_first_search(const Grid& grid, Workspace& ws, Cell start, Cell goal, const Options& options,
-                                 Successors& successors) {
-    static_assert(!Successors::keeps_closed_list, "the indexed OPEN list is for policies that never refill OPEN");
-    Result result;
-    SearchLimits limits(options);
-    auto& state = ws.state;
-    IndexedOpenList& open = ws.indexed_open;
-    state.begin();
-    open.clear();
-
-    const std::int32_t goal_index = grid.index(goal);
-    std::int32_t current = grid.index(start);
-    // As in best_first_search, the best successor no later than the node
-    // being expanded waits beside OPEN; it is taken next unless a cell
-    // decreased in OPEN since came before it.
-    const OpenEntryLater later;
-    OpenEntry expanding{}, next{};
-    bool has_next = false;
-    const auto relax = [&](std::int32_t qi, Cell q, double g, unsigned tag = 0) {
-        if (!state.improves(qi, g)) return false;
-        const bool queued = state.seen(qi);  // seen and not closed: in OPEN
-        state.set(qi, g, current, tag);
-        const OpenEntry e = IndexedOpenList::entry(g + successors.h(q), g, qi);
-        ++result.generated;
-        if (queued) {
-            open.decrease(e);
-        } else if (has_next ? later(next, e) : !later(e, expanding)) {
-            if (has_next) open.push(next);
-            next = e;
-            has_next = true;
-        } else {
-            open.push(e);
-        }
-        return true;
-    };
-    const auto found = [&]() {
-        ws.mark_searched();
-        result.status = Status::found;
-        result.waypoints = reconstruct(grid, state, goal_index);
-        successors.finish(result.waypoints);
-        return std::move(result);
-    };
-
-    state.set(current, 0.0, SearchState::no_parent);
-    open.push(IndexedOpenList::entry(successors.h(start), 0.0, current));
-    ++result.generated;
-
-    for (;;) {
-        if (has_next && (open.empty() || !later(next, open.top()))) {
-            expanding = next;
-            has_next = false;
-        } else {
-            if (has_next) {
-                open.push(next);
-                has_next = false;
-            }
-            if (open.empty()) break;
-            expanding = open.pop();
-        }
-        if (expanding.index == goal_index) return found();
-        if (limits.reached(result.expanded, result.status)) return result;
-        current = expanding.index;
-        const double g = state.g(current);
-        state.close(current);
-        ++result.expanded;
-        Expansion node{current, grid.cell(current), g, expanding.f, state.tag(current), state.parent(current)};
         if (options.record_expanded) result.expanded_cells.push_back(node.cell);
         if (successors.expand(node, relax, result)) return found();
     }

@@ -201,6 +201,19 @@ void with_column_type(std::int64_t cap, F&& f) {
         f(std::uint32_t{});
 }
 
+// Where the column pass of a one-byte-a-cell result keeps its distances:
+// in the result's own bytes when T is one byte (a row's column distances are
+// read before the row is written), else in `scratch`.
+template <class T>
+T* column_storage(std::ptrdiff_t h, std::ptrdiff_t w, std::uint8_t* out, std::vector<T>& scratch) {
+    if constexpr (sizeof(T) == 1) {
+        return reinterpret_cast<T*>(out);
+    } else {
+        scratch.resize(static_cast<std::size_t>(h) * static_cast<std::size_t>(w));
+        return scratch.data();
+    }
+}
+
 // The squared distance transform into out (h * w doubles, row-major):
 // 0 on blocked cells, +infinity everywhere when nothing is blocked.
 inline void squared_distance_transform(std::ptrdiff_t h, std::ptrdiff_t w, ByteRows blocked, double* out) {
@@ -231,11 +244,7 @@ inline void within_squared_distance(std::ptrdiff_t h, std::ptrdiff_t w, ByteRows
     with_column_type(cap, [&](auto type) {
         using T = decltype(type);
         std::vector<T> scratch;
-        T* column = reinterpret_cast<T*>(out);  // one byte a cell: the output's own memory
-        if (sizeof(T) != 1) {
-            scratch.resize(static_cast<std::size_t>(h) * static_cast<std::size_t>(w));
-            column = scratch.data();
-        }
+        T* column = column_storage(h, w, out, scratch);
         squared_distances(
             h, w, BlockedCells{blocked}, T(cap), column,
             [&](std::ptrdiff_t r, const LowerEnvelope* envelope) {
@@ -305,11 +314,7 @@ inline void inflation_codes(std::ptrdiff_t h, std::ptrdiff_t w, const CostmapLay
     with_column_type(cap, [&](auto type) {
         using T = decltype(type);
         std::vector<T> scratch;
-        T* column = reinterpret_cast<T*>(out);  // one byte a cell: the output's own memory
-        if (sizeof(T) != 1) {
-            scratch.resize(static_cast<std::size_t>(h) * static_cast<std::size_t>(w));
-            column = scratch.data();
-        }
+        T* column = column_storage(h, w, out, scratch);
         squared_distances(h, w, lethal, T(cap), column, [&](std::ptrdiff_t r, const LowerEnvelope* envelope) {
             std::uint8_t* row = out + r * w;
             if (envelope == nullptr) {

@@ -406,7 +406,7 @@ Result search_with_open_list(const Grid& grid, Workspace& ws, Cell start, Cell g
     if (options.open_list == OpenListKind::radix)
         return best_first_search<Successors, RadixOpenList>(grid, ws, start, goal, options, successors);
     if (options.open_list == OpenListKind::indexed && grid.size() <= indexed_open_list_max_cells)
-        return indexed_best_first_search(grid, ws, start, goal, options, successors);
+        return best_first_search<Successors, IndexedOpenList>(grid, ws, start, goal, options, successors);
     return best_first_search(grid, ws, start, goal, options, successors);
 }
 
