@@ -124,27 +124,17 @@ def _validated_options(
     # The defaults and bounds are the registry's; this checks the values it was given. One rule for
     # every option: a value of the wrong type is a TypeError (bool is not an integer, "no" is not
     # a bool), a value of the right type out of range an InvalidOptionError; both name the value.
-    for name, value, allowed in (("algorithm", algorithm, tuple(ALGORITHMS)), ("heuristic", heuristic, HEURISTICS),
-                                 ("diagonal", diagonal, DIAGONAL_RULES)):
+    choices = (("algorithm", "algorithm", algorithm, tuple(ALGORITHMS)),
+               ("heuristic", "heuristic", heuristic, HEURISTICS),
+               ("diagonal", "diagonal rule", diagonal, DIAGONAL_RULES),
+               ("successors", "successor rule", successors, SUCCESSOR_RULES),
+               ("open_list", "open list", open_list, OPEN_LISTS))
+    for name, _, value, allowed in choices:
         if not isinstance(value, str):
             raise TypeError(f"{name} must be a string, one of: {', '.join(allowed)}; got {number_text(value)}")
-    if algorithm not in ALGORITHMS:
-        raise InvalidOptionError(f"unknown algorithm {algorithm!r}; expected one of: {', '.join(ALGORITHMS)}")
-    if heuristic not in HEURISTICS:
-        raise InvalidOptionError(f"unknown heuristic {heuristic!r}; expected one of: {', '.join(HEURISTICS)}")
-    if diagonal not in DIAGONAL_RULES:
-        raise InvalidOptionError(
-            f"unknown diagonal rule {diagonal!r}; expected one of: {', '.join(DIAGONAL_RULES)}"
-        )
-    for name, value, allowed in (("successors", successors, SUCCESSOR_RULES), ("open_list", open_list, OPEN_LISTS)):
-        if not isinstance(value, str):
-            raise TypeError(f"{name} must be a string, one of: {', '.join(allowed)}; got {number_text(value)}")
-    if successors not in SUCCESSOR_RULES:
-        raise InvalidOptionError(
-            f"unknown successor rule {successors!r}; expected one of: {', '.join(SUCCESSOR_RULES)}"
-        )
-    if open_list not in OPEN_LISTS:
-        raise InvalidOptionError(f"unknown open list {open_list!r}; expected one of: {', '.join(OPEN_LISTS)}")
+    for _, what, value, allowed in choices:
+        if value not in allowed:
+            raise InvalidOptionError(f"unknown {what} {value!r}; expected one of: {', '.join(allowed)}")
     if open_list == "radix" and algorithm not in ("astar", "dijkstra"):
         raise InvalidOptionError(f"open_list='radix' is for astar and dijkstra, not {algorithm!r}")
     if isinstance(corridor, (bool, np.bool_)) or not isinstance(corridor, (int, np.integer)):
