@@ -1,264 +1,52 @@
-"""The ROS 2 planner node (rmbcore.ros) on a real ROS 2 graph.
+"""The ROS 2 planner node (rmbcore.ros) on a real ROS 2 graph: maps, make_plan, parameters, lifecycle.
 
-Each test brings up its own graph in this process: a ROS context on its own
-``ROS_DOMAIN_ID``, discovery limited to this machine, the ``rmb_planner`` node
-and a client node on a multi-threaded executor. Maps go out on ``map`` with
-map_server's QoS, requests through ``make_plan``, and warnings are read back
-from ``/rosout``. Nothing waits by sleeping: every wait is for an event
-(a future, a map taken in, a log line) with a generous deadline.
-Oracles: MovingAI optimal lengths, brute-force nearest free cells, and the
-plain ``rmbcore.plan`` on the same grid.
+The graph and its helpers are tests/ros_graph.py's. Oracles: MovingAI optimal lengths, brute-force
+nearest free cells, and the plain ``rmbcore.plan`` on the same grid.
 """
 
 from __future__ import annotations
 
-import gc
 import math
 import os
-import random
 import re
 import subprocess
 import sys
 import threading
-from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 import rmbcore
+from nav2_reference import nav2_costmap_values, nav2_static_layer
 from rmbcore import maps, movingai
+from ros_graph import (  # first: skips this module when the ROS 2 wheels are absent
+    ROOT,
+    TIMEOUT,
+    DescribeParameters,
+    GetPlan,
+    Graph,
+    Log,
+    OccupancyGrid,
+    Parameter,
+    ParameterType,
+    _change_state,
+    _costmap_message,
+    _domain,
+    _lifecycle_state,
+    _pose,
+    _xy,
+    _yaw,
+    check_path,
+    deserialize_message,
+    hold_plans,
+    length_m,
+    rclpy,
+    ros,
+    serialize_message,
+)
 
-# Discovery stays on this machine; set before any ROS context exists.
-os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-os.environ["ROS_STATIC_PEERS"] = ""
-
-try:
-    import rclpy
-    from geometry_msgs.msg import PoseStamped
-    from nav_msgs.msg import OccupancyGrid
-    from nav_msgs.msg import Path as PathMsg
-    from nav_msgs.srv import GetPlan
-    from rcl_interfaces.msg import Log, ParameterType
-    from rcl_interfaces.srv import DescribeParameters, SetParameters
-    from rclpy.executors import MultiThreadedExecutor
-    from rclpy.parameter import Parameter
-    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-    from rclpy.serialization import deserialize_message, serialize_message
-
-    from rmbcore import ros
-except ImportError as exc:  # the [ros] extra is not installed (or not installable: Python < 3.10)
-    pytest.skip(f"the ROS 2 wheels are not importable ({exc}); pip install '.[ros]'", allow_module_level=True)
-
-ROOT = Path(__file__).resolve().parent.parent
-TIMEOUT = 60.0  # seconds for any one wait: generous, for a loaded 2-core machine
-_DOMAINS = iter(random.Random(os.getpid()).sample(range(20, 230), 210))
-_HELD: list = []
-
-
-def _domain() -> int:
-    """A ROS_DOMAIN_ID no other test process on this machine holds (a lock file each, held until exit)."""
-    import fcntl
-    import tempfile
-
-    for domain in _DOMAINS:
-        fd = os.open(os.path.join(tempfile.gettempdir(), f"rmbcore-ros-test-domain-{domain}.lock"),
-                     os.O_CREAT | os.O_RDWR, 0o666)
-        try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError:
-            os.close(fd)
-            continue
-        _HELD.append(fd)
-        return domain
-    raise RuntimeError("every ROS_DOMAIN_ID 20..229 is held by another test process")
-
-
-class Graph:
-    """One ROS 2 graph: the planner node (or none), a client node, one executor thread."""
-
-    def __init__(self, domain_id: int, planner: bool = True, wait: bool = True, **parameters) -> None:
-        self.domain_id = domain_id
-        # Nodes of earlier graphs that only the garbage collector still holds are finalised now,
-        # not while this graph runs: a node finalised late takes the /rosout logger of a newer
-        # node of the same name in this process with it (see PlannerNode.destroy_node).
-        gc.collect()
-        self.context = rclpy.Context()
-        rclpy.init(context=self.context, domain_id=domain_id)
-        overrides = [Parameter(k, value=v) for k, v in parameters.items()]
-        self.planner = ros.PlannerNode(context=self.context, parameter_overrides=overrides) if planner else None
-        self.client_node = rclpy.create_node("rmb_test_client", context=self.context)
-        self.map_publisher = self.client_node.create_publisher(OccupancyGrid, "map", ros.MAP_QOS)
-        self.client = self.client_node.create_client(GetPlan, "make_plan")
-        self._logs: list[Log] = []
-        self._paths: list[PathMsg] = []
-        self._cv = threading.Condition()
-        # /rosout's own QoS (reliable, transient local): lines logged before this joined arrive too.
-        rosout_qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
-                                durability=DurabilityPolicy.TRANSIENT_LOCAL)
-        self.client_node.create_subscription(Log, "/rosout", self._on_log, rosout_qos)
-        self.client_node.create_subscription(PathMsg, "plan", self._on_path, 10)
-        self.executor = MultiThreadedExecutor(num_threads=4, context=self.context)
-        if self.planner is not None:
-            self.executor.add_node(self.planner)
-        self.executor.add_node(self.client_node)
-        self._thread = threading.Thread(target=self.executor.spin, daemon=True)
-        self._thread.start()
-        if wait:
-            assert self.client.wait_for_service(timeout_sec=TIMEOUT), "make_plan did not come up"
-
-    def _on_log(self, msg: Log) -> None:
-        with self._cv:
-            self._logs.append(msg)
-            self._cv.notify_all()
-
-    def _on_path(self, msg: PathMsg) -> None:
-        with self._cv:
-            self._paths.append(msg)
-            self._cv.notify_all()
-
-    def wait_log(self, pattern: str, level: int | None = None, node: str = "rmb_planner") -> Log:
-        """The first /rosout line of ``node`` matching ``pattern`` (waits for it)."""
-        regex = re.compile(pattern)
-
-        def find():
-            return next((m for m in self._logs if m.name == node and regex.search(m.msg)
-                         and (level is None or m.level == level)), None)
-
-        with self._cv:
-            assert self._cv.wait_for(find, TIMEOUT), (
-                f"no log line of {node} matches {pattern!r}; got {[m.msg for m in self._logs]}"
-            )
-            found = find()
-            self._logs.remove(found)
-            return found
-
-    def wait_plan_topic(self, count: int) -> PathMsg:
-        with self._cv:
-            assert self._cv.wait_for(lambda: len(self._paths) >= count, TIMEOUT), "nothing on plan"
-            return self._paths[count - 1]
-
-    def publish_map(self, gridmap: rmbcore.GridMap, frame_id: str = "map") -> None:
-        count = self.planner.maps_received
-        self.map_publisher.publish(ros.occupancy_grid_message(gridmap, frame_id))
-        assert self.planner.wait_for_map(count + 1, TIMEOUT), "the planner did not take the map in"
-
-    def request(self, start_xy, goal_xy, tolerance: float = 0.0, frame_id: str = "map", goal_yaw: float = 0.0):
-        req = GetPlan.Request()
-        req.start, req.goal = _pose(start_xy, frame_id), _pose(goal_xy, frame_id, goal_yaw)
-        req.tolerance = float(tolerance)
-        return self.call(self.client, req).plan
-
-    def call(self, client, request):
-        done = threading.Event()
-        future = client.call_async(request)
-        future.add_done_callback(lambda _: done.set())
-        assert done.wait(TIMEOUT), f"no answer from {client.srv_name} within {TIMEOUT} s"
-        return future.result()
-
-    def set_parameters(self, node_name: str = "rmb_planner", **values):
-        """Through the node's ROS parameter service, as `ros2 param set` would."""
-        client = self.client_node.create_client(SetParameters, f"/{node_name}/set_parameters")
-        assert client.wait_for_service(timeout_sec=TIMEOUT)
-        req = SetParameters.Request()
-        req.parameters = [Parameter(k, value=v).to_parameter_msg() for k, v in values.items()]
-        results = self.call(client, req).results
-        self.client_node.destroy_client(client)
-        return results
-
-    def close(self) -> None:
-        self.executor.shutdown(timeout_sec=TIMEOUT)
-        self._thread.join(TIMEOUT)
-        for node in (self.planner, self.client_node):
-            if node is not None:
-                node.destroy_node()
-        self.context.try_shutdown()
-
-
-def _pose(xy, frame_id: str = "map", yaw: float = 0.0) -> PoseStamped:
-    p = PoseStamped()
-    p.header.frame_id = frame_id
-    p.pose.position.x, p.pose.position.y = float(xy[0]), float(xy[1])
-    p.pose.orientation.z, p.pose.orientation.w = math.sin(yaw / 2), math.cos(yaw / 2)
-    return p
-
-
-def hold_plans(monkeypatch, results: list | None = None) -> tuple[threading.Event, threading.Event]:
-    """Hold every plan of the node inside its planner until the test lets it go.
-
-    Returns (started, release): ``started`` is set when a plan reaches the
-    planner, which then waits for ``release``. No timing is assumed. The
-    results the planner returns are appended to ``results`` when given.
-    """
-    started, release = threading.Event(), threading.Event()
-    real_planner = ros.PreparedMap.planner
-
-    class HeldPlanner:
-        def __init__(self, planner) -> None:
-            self.planner = planner
-
-        def plan(self, *args, **kwargs):
-            started.set()
-            assert release.wait(TIMEOUT)
-            result = self.planner.plan(*args, **kwargs)
-            if results is not None:
-                results.append(result)
-            return result
-
-    monkeypatch.setattr(ros.PreparedMap, "planner", lambda self: HeldPlanner(real_planner(self)))
-    return started, release
-
-
-@pytest.fixture
-def graph_factory() -> Iterator:
-    graphs: list[Graph] = []
-
-    def make(**kwargs) -> Graph:
-        g = Graph(_domain(), **kwargs)
-        graphs.append(g)
-        return g
-
-    yield make
-    for g in graphs:
-        g.close()
-
-
-@pytest.fixture(scope="module")
-def floor(tmp_path_factory) -> rmbcore.GridMap:
-    """The README's example ROS map, read from its map_server YAML."""
-    return rmbcore.load_map(maps.example_ros_map(tmp_path_factory.mktemp("floor")))
-
-
-def _xy(path_msg) -> np.ndarray:
-    return np.array([(p.pose.position.x, p.pose.position.y) for p in path_msg.poses]).reshape(-1, 2)
-
-
-def _yaw(q) -> float:
-    return math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
-
-
-def check_path(path_msg, gridmap: rmbcore.GridMap, grid: np.ndarray, frame_id: str = "map") -> np.ndarray:
-    """Frame, stamp, free cell centres, collision-free segments, orientations; returns the cells."""
-    assert path_msg.header.frame_id == frame_id
-    assert path_msg.header.stamp.sec > 0
-    xy = _xy(path_msg)
-    assert len(xy) >= 1
-    cells = rmbcore.world_to_cell(gridmap, xy)
-    np.testing.assert_allclose(rmbcore.cell_to_world(gridmap, cells), xy, atol=1e-9)  # cell centres
-    assert not grid[cells[:, 0], cells[:, 1]].any(), "a pose is on a blocked cell"
-    for a, b in zip(cells[:-1], cells[1:]):
-        assert rmbcore.segment_free(grid, tuple(a), tuple(b)), f"segment {a} -> {b} collides"
-    for pose, step in zip(path_msg.poses, np.diff(xy, axis=0)):
-        assert pose.header.frame_id == frame_id
-        assert math.isclose(_yaw(pose.pose.orientation), math.atan2(step[1], step[0]), abs_tol=1e-9)
-    return cells
-
-
-def length_m(path_msg) -> float:
-    return float(np.hypot(*np.diff(_xy(path_msg), axis=0).T).sum())
-
-
-# --------------------------------------------------------------------------------------------
+pytest_plugins = ("ros_graph",)  # its fixtures: graph_factory, action_graph, nav2_actions, floor
 
 
 def test_example_ros_map_plan_matches_rmbcore_plan(graph_factory, floor) -> None:
@@ -601,12 +389,6 @@ def test_ros_planner_command_answers_another_process(floor, tmp_path: Path) -> N
     assert proc.returncode == 0, out
 
 
-def test_import_rmbcore_does_not_import_ros() -> None:
-    code = "import sys, rmbcore, rmbcore.cli; rmbcore.cli.build_parser(); print('rclpy' in sys.modules)"
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
-    assert out.strip() == "False"
-
-
 def test_costmap_parameters_plan_over_inflation_costs(graph_factory) -> None:
     # A corridor 2 m wide with a wall along its middle third: the occupancy-only
     # path hugs the wall's end, the costmap path keeps away from it.
@@ -716,30 +498,6 @@ def test_a_burst_of_100_requests_from_10_clients_is_answered_in_full(graph_facto
 # --------------------------------------------------------------------------------------------
 
 
-def _change_state(g: Graph, transition: str, node: str = "rmb_planner") -> bool:
-    """Through the node's lifecycle services, as nav2's lifecycle manager does."""
-    from lifecycle_msgs.msg import Transition
-    from lifecycle_msgs.srv import ChangeState
-
-    client = g.client_node.create_client(ChangeState, f"/{node}/change_state")
-    assert client.wait_for_service(timeout_sec=TIMEOUT)
-    req = ChangeState.Request()
-    req.transition.id = getattr(Transition, f"TRANSITION_{transition.upper()}")
-    ok = g.call(client, req).success
-    g.client_node.destroy_client(client)
-    return ok
-
-
-def _lifecycle_state(g: Graph, node: str = "rmb_planner") -> str:
-    from lifecycle_msgs.srv import GetState
-
-    client = g.client_node.create_client(GetState, f"/{node}/get_state")
-    assert client.wait_for_service(timeout_sec=TIMEOUT)
-    label = g.call(client, GetState.Request()).current_state.label
-    g.client_node.destroy_client(client)
-    return label
-
-
 def test_lifecycle_serves_only_while_active(graph_factory) -> None:
     occ = np.zeros((20, 40), bool)
     gridmap = rmbcore.GridMap(occ, resolution=0.25)
@@ -783,25 +541,6 @@ def test_private_names_and_legacy_names_off(graph_factory) -> None:
     assert "/rmb_planner/make_plan" in names and "/make_plan" not in names
 
 
-def _nav2_costmap_values(codes: np.ndarray) -> np.ndarray:
-    """nav2's Costmap2DPublisher translation, written out independently: code -> OccupancyGrid value."""
-    table = np.zeros(256, np.int16)
-    for c in range(1, 253):
-        table[c] = 1 + (97 * (c - 1)) // 251
-    table[253], table[254], table[255] = 99, 100, -1
-    return table[codes].astype(np.int8)
-
-
-def test_costmap_value_translation_round_trips() -> None:
-    values = np.arange(-1, 101).astype(np.int8)
-    codes = ros.costs_from_costmap_values(values)
-    np.testing.assert_array_equal(_nav2_costmap_values(codes), values)  # publishing them back gives the same
-    # each value reads back as the lowest code nav2 publishes as that value
-    forward = _nav2_costmap_values(np.arange(256, dtype=np.uint8))
-    for v in range(1, 99):
-        assert codes[v + 1] == np.flatnonzero(forward == v).min()
-
-
 def test_costmap_topic_plans_on_nav2s_costmap_as_rmbcore_plan(graph_factory) -> None:
     occ = np.zeros((40, 80), bool)
     occ[0, :] = occ[-1, :] = True
@@ -810,7 +549,7 @@ def test_costmap_topic_plans_on_nav2s_costmap_as_rmbcore_plan(graph_factory) -> 
     codes = np.array(rmbcore.costmap(gridmap, inscribed_radius=0.1, inflation_radius=0.5,
                                      cost_scaling_factor=5.0).values)
     codes[30:33, 10:13] = 255  # an unknown patch
-    values = _nav2_costmap_values(codes)
+    values = nav2_costmap_values(codes)
     msg = ros.occupancy_grid_message(gridmap)
     import array as _array
 
@@ -976,287 +715,6 @@ def test_one_rebuild_per_parameter_batch(graph_factory) -> None:
     assert g.planner.map_builds == builds + 1
 
 
-# --------------------------------------------------------------------------------------------
-# nav2's actions, on the interface generated from tests/ros_interfaces/nav2_msgs/action/*.action
-# --------------------------------------------------------------------------------------------
-
-
-@pytest.fixture(scope="session")
-def nav2_actions(tmp_path_factory):
-    """nav2_msgs' ComputePathToPose and ComputePathThroughPoses: nav2's own if importable, else built once here."""
-    try:
-        from nav2_msgs.action import ComputePathThroughPoses, ComputePathToPose
-
-        return ComputePathToPose, ComputePathThroughPoses, {}
-    except ImportError:
-        pass
-    import importlib.util
-
-    build_py = ROOT / "tests" / "ros_interfaces" / "build.py"
-    spec = importlib.util.spec_from_file_location("nav2_interface_build", build_py)
-    builder = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(builder)
-    try:
-        out = builder.build(tmp_path_factory.mktemp("nav2_msgs"))
-    except builder.BuildUnavailable as exc:
-        pytest.skip(f"nav2_msgs cannot be built here: {exc}")
-    sys.path.insert(0, str(out / "python"))
-    builder.preload(out)  # the type support dispatch opens its libraries by name
-    os.environ["LD_LIBRARY_PATH"] = os.pathsep.join(filter(None, [str(out / "lib"),
-                                                                  os.environ.get("LD_LIBRARY_PATH")]))  # children
-    from nav2_msgs.action import ComputePathThroughPoses, ComputePathToPose
-
-    child_env = {"PYTHONPATH": os.pathsep.join(filter(None, [str(out / "python"), os.environ.get("PYTHONPATH")])),
-                 "LD_LIBRARY_PATH": os.environ["LD_LIBRARY_PATH"]}
-    return ComputePathToPose, ComputePathThroughPoses, child_env
-
-
-@pytest.fixture
-def action_graph(graph_factory, nav2_actions, monkeypatch):
-    to_pose, through, _ = nav2_actions
-    monkeypatch.setattr(ros, "ComputePathToPose", to_pose)
-    monkeypatch.setattr(ros, "ComputePathThroughPoses", through)
-    from rclpy.action import ActionClient
-
-    def make(**parameters):
-        g = graph_factory(**parameters)
-        g.to_pose = ActionClient(g.client_node, to_pose, "compute_path_to_pose")
-        g.through = ActionClient(g.client_node, through, "compute_path_through_poses")
-        assert g.to_pose.wait_for_server(timeout_sec=TIMEOUT) and g.through.wait_for_server(timeout_sec=TIMEOUT)
-        return g
-
-    return make
-
-
-def _wait(future):
-    done = threading.Event()
-    future.add_done_callback(lambda _: done.set())
-    assert done.wait(TIMEOUT), "no answer within the deadline"
-    return future.result()
-
-
-def _send(client, goal, on_accepted=None):
-    """(accepted, status, result) of one goal."""
-    handle = _wait(client.send_goal_async(goal))
-    if not handle.accepted:
-        return False, None, None
-    if on_accepted is not None:
-        on_accepted(handle)
-    answer = _wait(handle.get_result_async())
-    return True, answer.status, answer.result
-
-
-def _to_pose_goal(kind, start, goal, frame="map", planner_id="", use_start=True, yaw=0.0):
-    g = kind.Goal()
-    g.start, g.goal = _pose(start, frame), _pose(goal, frame, yaw)
-    g.planner_id, g.use_start = planner_id, use_start
-    return g
-
-
-def test_compute_path_to_pose_with_nav2s_error_codes(action_graph, nav2_actions) -> None:
-    from action_msgs.msg import GoalStatus
-
-    to_pose, _, _ = nav2_actions
-    R = to_pose.Result
-    occ = np.zeros((30, 30), bool)
-    occ[10, 10] = True
-    occ[20:25, 20] = occ[20:25, 24] = True
-    occ[20, 20:25] = occ[24, 20:25] = True  # a closed box around (21..23, 21..23)
-    occ[5, 0:25] = True
-    gridmap = rmbcore.GridMap(occ, resolution=0.5)
-    g = action_graph(algorithm="astar")
-    ok_start, ok_goal = (1.3, 1.2), (13.6, 13.7)
-    accepted, status, result = _send(g.to_pose, _to_pose_goal(to_pose, ok_start, ok_goal))
-    assert accepted and status == GoalStatus.STATUS_ABORTED
-    assert result.error_code == R.UNKNOWN and "no valid map" in result.error_msg
-    g.publish_map(gridmap)
-
-    accepted, status, result = _send(g.to_pose, _to_pose_goal(to_pose, ok_start, ok_goal, yaw=0.7))
-    assert status == GoalStatus.STATUS_SUCCEEDED and result.error_code == R.NONE and result.error_msg == ""
-    xy = _xy(result.path)
-    np.testing.assert_allclose(xy[0], ok_start)  # the exact poses at the ends
-    np.testing.assert_allclose(xy[-1], ok_goal)
-    assert math.isclose(_yaw(result.path.poses[-1].pose.orientation), 0.7, abs_tol=1e-9)
-    s, t = rmbcore.world_to_cell(gridmap, ok_start), rmbcore.world_to_cell(gridmap, ok_goal)
-    want = rmbcore.plan(gridmap, s, t, algorithm="astar")
-    np.testing.assert_allclose(xy[1:-1], rmbcore.cell_to_world(gridmap, want.path[1:-1]))
-    assert result.planning_time.sec > 0 or result.planning_time.nanosec > 0
-    assert result.path.header.frame_id == "map"
-
-    # planner_id: an rmbcore algorithm plans with it; anything else is INVALID_PLANNER.
-    _, _, rmb = _send(g.to_pose, _to_pose_goal(to_pose, ok_start, ok_goal, planner_id="rmb"))
-    assert rmb.error_code == R.NONE
-    want_rmb = rmbcore.plan(gridmap, s, t, algorithm="rmb")
-    np.testing.assert_allclose(_xy(rmb.path)[1:-1], rmbcore.cell_to_world(gridmap, want_rmb.path[1:-1]))
-
-    box = tuple(rmbcore.cell_to_world(gridmap, (22, 22)))
-    wall = tuple(rmbcore.cell_to_world(gridmap, (10, 10)))
-    cases = [
-        (dict(planner_id="SmacPlanner2D"), R.INVALID_PLANNER, r"planner_id 'SmacPlanner2D'"),
-        (dict(frame="odom"), R.TF_ERROR, r"frame 'odom'"),
-        (dict(start=(-0.1, 3.0)), R.START_OUTSIDE_MAP, r"outside the map"),
-        (dict(goal=(3.0, 15.5)), R.GOAL_OUTSIDE_MAP, r"outside the map"),
-        (dict(start=wall), R.START_OCCUPIED, r"is an obstacle"),
-        (dict(goal=wall), R.GOAL_OCCUPIED, r"is an obstacle"),
-        (dict(goal=box), R.NO_VALID_PATH, r"no path from start cell"),
-        (dict(use_start=False), R.TF_ERROR, r"no robot pose has arrived on /amcl_pose"),
-    ]
-    for overrides, code, reason in cases:
-        args = dict(start=ok_start, goal=ok_goal, frame="map", planner_id="", use_start=True)
-        args.update(overrides)
-        accepted, status, result = _send(g.to_pose, _to_pose_goal(to_pose, **args))
-        assert accepted and status == GoalStatus.STATUS_ABORTED, overrides
-        assert result.error_code == code and re.search(reason, result.error_msg), (overrides, result)
-        assert len(result.path.poses) == 0
-    # use_start=false: the robot's pose from amcl_pose.
-    pose_pub = g.client_node.create_publisher(ros.PoseWithCovarianceStamped, "amcl_pose", 1)
-    robot = ros.PoseWithCovarianceStamped()
-    robot.header.frame_id = "map"
-    robot.pose.pose.position.x, robot.pose.pose.position.y = ok_start
-    while g.planner._robot_pose is None:  # each publish is one more chance to be matched; no sleep
-        pose_pub.publish(robot)
-        g.planner.wait_for_map(10**9, 0.1)
-    _, status, result = _send(g.to_pose, _to_pose_goal(to_pose, (0.0, 0.0), ok_goal, use_start=False))
-    assert result.error_code == R.NONE
-    np.testing.assert_allclose(_xy(result.path)[0], ok_start)
-    # A bounded search: TIMEOUT.
-    assert g.set_parameters(max_iterations=3)[0].successful
-    _, status, result = _send(g.to_pose, _to_pose_goal(to_pose, ok_start, ok_goal))
-    assert status == GoalStatus.STATUS_ABORTED and result.error_code == R.TIMEOUT
-    assert "max_iterations" in result.error_msg
-    # Inactive: goals are rejected.
-    assert _change_state(g, "deactivate")
-    accepted, _, _ = _send(g.to_pose, _to_pose_goal(to_pose, ok_start, ok_goal))
-    assert not accepted
-    g.wait_log(r"goal rejected: rmb_planner is not active")
-
-
-def test_compute_path_through_poses(action_graph, nav2_actions) -> None:
-    from action_msgs.msg import GoalStatus
-
-    _, through, _ = nav2_actions
-    R = through.Result
-    occ = np.zeros((40, 40), bool)
-    occ[20, :30] = True
-    gridmap = rmbcore.GridMap(occ, resolution=0.25)
-    g = action_graph(algorithm="astar")
-    g.publish_map(gridmap)
-    start, via, goal = (0.4, 0.3), (9.6, 3.1), (0.6, 9.7)
-    req = through.Goal()
-    req.start, req.use_start = _pose(start), True
-    req.goals.goals = [_pose(via), _pose(goal, yaw=1.2)]
-    _, status, result = _send(g.through, req)
-    assert status == GoalStatus.STATUS_SUCCEEDED and result.error_code == R.NONE
-    xy = _xy(result.path)
-    np.testing.assert_allclose(xy[0], start)
-    np.testing.assert_allclose(xy[-1], goal)
-    k = int(np.flatnonzero(np.all(np.isclose(xy, via), axis=1))[0])  # through the via point exactly
-    cells = [rmbcore.world_to_cell(gridmap, p) for p in (start, via, goal)]
-    first = rmbcore.plan(gridmap, cells[0], cells[1], algorithm="astar").path
-    second = rmbcore.plan(gridmap, cells[1], cells[2], algorithm="astar").path
-    np.testing.assert_allclose(xy[1:k], rmbcore.cell_to_world(gridmap, first[1:-1]))
-    np.testing.assert_allclose(xy[k + 1:-1], rmbcore.cell_to_world(gridmap, second[1:-1]))
-    assert result.last_reached_index == R.ALL_GOALS
-    req.goals.goals = []
-    _, status, result = _send(g.through, req)
-    assert status == GoalStatus.STATUS_ABORTED and result.error_code == R.NO_VIAPOINTS_GIVEN
-    req.goals.goals = [_pose(via), _pose((-5.0, 1.0))]
-    _, status, result = _send(g.through, req)
-    assert result.error_code == R.GOAL_OUTSIDE_MAP
-
-
-def test_action_cancelled_while_planning(action_graph, nav2_actions, monkeypatch) -> None:
-    from action_msgs.msg import GoalStatus
-
-    to_pose, _, _ = nav2_actions
-    started, release = hold_plans(monkeypatch)
-    g = action_graph(algorithm="astar")
-    g.publish_map(rmbcore.GridMap(np.zeros((20, 20), bool), resolution=0.5))
-    cancel = {}
-
-    def cancel_once_planning(handle):
-        assert started.wait(TIMEOUT)
-        cancel["answer"] = _wait(handle.cancel_goal_async())
-        release.set()
-
-    accepted, status, result = _send(g.to_pose, _to_pose_goal(to_pose, (0.25, 0.25), (9.75, 9.75)),
-                                     on_accepted=cancel_once_planning)
-    assert accepted and len(cancel["answer"].goals_canceling) == 1
-    assert status == GoalStatus.STATUS_CANCELED and result.error_msg == "cancelled"
-    assert len(result.path.poses) == 0
-
-
-def test_a_cancel_reaches_the_search_in_progress(action_graph, nav2_actions, monkeypatch) -> None:
-    """The goal's cancel sets the token of its search: the search itself returns cancelled."""
-    from action_msgs.msg import GoalStatus
-
-    to_pose, _, _ = nav2_actions
-    searches: list = []
-    started, release = hold_plans(monkeypatch, searches)
-    g = action_graph(algorithm="dijkstra")
-    occ = np.zeros((1000, 1000), bool)
-    occ[-3, -3:] = occ[-3:, -3] = True  # the goal's corner walled off: a full flood without the cancel
-    gridmap = rmbcore.GridMap(occ, resolution=0.05)
-    g.publish_map(gridmap)
-    goal_xy = tuple(rmbcore.cell_to_world(gridmap, (999, 999)))
-
-    def cancel_once_planning(handle):
-        assert started.wait(TIMEOUT)
-        assert len(_wait(handle.cancel_goal_async()).goals_canceling) == 1
-        release.set()
-
-    accepted, status, result = _send(g.to_pose, _to_pose_goal(to_pose, (0.025, 49.975), goal_xy),
-                                     on_accepted=cancel_once_planning)
-    assert accepted and status == GoalStatus.STATUS_CANCELED and result.error_msg == "cancelled"
-    assert [r.status for r in searches] == ["cancelled"]
-    assert searches[0].expanded < occ.size - 9
-
-
-class _GoalHandle:
-    """A goal handle as rclpy's execute callback gets it, its cancel not yet recorded on it."""
-
-    def __init__(self, request, uuid: int) -> None:
-        from unique_identifier_msgs.msg import UUID
-
-        self.request = request
-        self.goal_id = UUID(uuid=[uuid] * 16)
-        self.is_cancel_requested = False
-        self.ended = None
-
-    def succeed(self):
-        self.ended = "succeeded"
-
-    def abort(self):
-        self.ended = "aborted"
-
-    def canceled(self):
-        self.ended = "canceled"
-
-
-def test_a_cancel_before_the_goal_runs_still_cancels_its_search(action_graph, nav2_actions, monkeypatch) -> None:
-    """The race: the cancel is answered before the goal's execution registered its token, and the
-    handle does not say so yet when the execution reads it. The search still ends cancelled."""
-    to_pose, _, _ = nav2_actions
-    searches: list = []
-    _, release = hold_plans(monkeypatch, searches)
-    release.set()
-    g = action_graph(algorithm="astar")
-    g.publish_map(rmbcore.GridMap(np.zeros((40, 40), bool), resolution=0.5))
-    node = g.planner
-    request = _to_pose_goal(to_pose, (0.25, 0.25), (19.75, 19.75))
-    plain = _GoalHandle(request, 1)  # no cancel: the same goal plans to its end
-    result = node._run_goal(plain, to_pose, [request.goal], through=False)
-    assert plain.ended == "succeeded" and result.error_code == to_pose.Result.NONE and len(result.path.poses) > 1
-    early = _GoalHandle(request, 2)
-    node._on_cancel(early)
-    result = node._run_goal(early, to_pose, [request.goal], through=False)
-    assert [r.status for r in searches] == ["found", "cancelled"]
-    assert early.ended == "aborted" and result.error_msg == ros.CANCELLED and len(result.path.poses) == 0
-    assert not node._cancelled_early and not node._searches  # nothing kept once the goal has ended
-    result = node._run_goal(_GoalHandle(request, 3), to_pose, [request.goal], through=False)
-    assert [r.status for r in searches][-1] == "found"  # the early cancel was that goal's only
-
-
 def test_deactivate_cancels_the_make_plan_in_progress(graph_factory, monkeypatch) -> None:
     """Deactivating ends the search in progress cancelled; activated again, the node plans."""
     searches: list = []
@@ -1298,80 +756,6 @@ def test_cancel_searches_stops_a_make_plan_in_progress(graph_factory, monkeypatc
     assert len(future.result().plan.poses) == 0
     g.wait_log(r"make_plan: search cancelled \[UNKNOWN\]")
     assert [r.status for r in searches] == ["cancelled"]
-
-
-def _costmap_message(gridmap: rmbcore.GridMap, codes: np.ndarray):
-    """The OccupancyGrid nav2 would publish for ``codes`` (its value translation, bottom row first)."""
-    import array as _array
-
-    msg = ros.occupancy_grid_message(gridmap)
-    data = _array.array("b")
-    data.frombytes(np.ascontiguousarray(_nav2_costmap_values(codes)[::-1]).tobytes())
-    msg.data = data
-    return msg
-
-
-@pytest.mark.parametrize(("algorithm", "open_list"), [("astar", "radix"), ("dijkstra", "heap")])
-def test_costmap_updates_keep_the_planner_and_plan_as_rmbcore_plan(action_graph, nav2_actions, algorithm,
-                                                                   open_list) -> None:
-    """A costmap of an unchanged shape goes into the same Planner; GetPlan and the action plan as rmbcore.plan."""
-    from action_msgs.msg import GoalStatus
-
-    to_pose, _, _ = nav2_actions
-    occ = np.zeros((60, 90), bool)
-    occ[0, :] = occ[-1, :] = True
-    occ[:40, 45] = True
-    gridmap = rmbcore.GridMap(occ, resolution=0.05, origin=(-1.0, 2.0, 0.0))
-    codes = np.array(rmbcore.costmap(gridmap, inscribed_radius=0.1, inflation_radius=0.5,
-                                     cost_scaling_factor=5.0).values)
-    g = action_graph(costmap_topic="global_costmap/costmap", algorithm=algorithm, open_list=open_list,
-                     cost_travel_multiplier=3.0)
-    pub = g.client_node.create_publisher(OccupancyGrid, "global_costmap/costmap", ros.MAP_QOS)
-    start, goal = (-0.5, 2.5), (2.8, 2.5)
-    s, t = rmbcore.world_to_cell(gridmap, start), rmbcore.world_to_cell(gridmap, goal)
-
-    def publish(values_of):
-        count = g.planner.maps_received
-        pub.publish(_costmap_message(gridmap, values_of))
-        assert g.planner.wait_for_map(count + 1, TIMEOUT)
-
-    def expected(codes_sent):
-        read_back = ros.costs_from_costmap_values(_nav2_costmap_values(codes_sent))
-        grid, costs = rmbcore.traversal_costs(read_back, cost_travel_multiplier=3.0, unknown=252)
-        want = rmbcore.plan(grid, s, t, algorithm=algorithm, costs=costs, open_list=open_list)
-        assert want.found
-        return grid, want
-
-    def check_both(codes_sent):
-        grid, want = expected(codes_sent)
-        np.testing.assert_array_equal(check_path(g.request(start, goal), gridmap, grid), want.path)
-        accepted, status, result = _send(g.to_pose, _to_pose_goal(to_pose, start, goal))
-        assert accepted and status == GoalStatus.STATUS_SUCCEEDED, result.error_msg
-        xy = _xy(result.path)
-        np.testing.assert_allclose(xy[[0, -1]], [start, goal])  # the exact poses at the ends
-        np.testing.assert_allclose(xy[1:-1], rmbcore.cell_to_world(gridmap, want.path[1:-1]))
-        return want
-
-    publish(codes)
-    first = check_both(codes)
-    builds = g.planner.planner_builds
-    assert builds == 1
-    # The wall's gap closes below and opens above: the same shape, so the same Planner takes it.
-    occ2 = occ.copy()
-    occ2[:40, 45] = False
-    occ2[20:, 45] = True
-    changed = np.array(rmbcore.costmap(rmbcore.GridMap(occ2, resolution=0.05), inscribed_radius=0.1,
-                                       inflation_radius=0.5, cost_scaling_factor=5.0).values)
-    publish(changed)
-    second = check_both(changed)
-    assert second.path.tolist() != first.path.tolist()  # the new codes were planned on
-    assert g.planner.planner_builds == builds
-    # A costmap of another shape gets a Planner of its own.
-    bigger = rmbcore.GridMap(np.zeros((70, 90), bool), resolution=0.05, origin=(-1.0, 2.0, 0.0))
-    count = g.planner.maps_received
-    pub.publish(_costmap_message(bigger, np.zeros((70, 90), np.uint8)))
-    assert g.planner.wait_for_map(count + 1, TIMEOUT)
-    assert g.planner.planner_builds == builds + 1
 
 
 def test_a_costmap_arriving_during_a_plan_gets_a_new_planner_instead_of_waiting(graph_factory, monkeypatch) -> None:
@@ -1429,48 +813,6 @@ def test_the_params_file_example_starts_the_node_as_planner_server() -> None:
         context.try_shutdown()
 
 
-def test_ros_planner_command_serves_the_action_to_another_process(floor, nav2_actions, tmp_path: Path) -> None:
-    """`rmbcore ros-planner --map` as its own process, asked by compute_path_to_pose from this one."""
-    from action_msgs.msg import GoalStatus
-    from rclpy.action import ActionClient
-
-    to_pose, _, child_env = nav2_actions
-    domain = _domain()
-    env = {**os.environ, **child_env, "ROS_DOMAIN_ID": str(domain), "PYTHONUNBUFFERED": "1"}
-    yaml_path = maps.example_ros_map(tmp_path / "floor")
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "rmbcore", "ros-planner", "--map", str(yaml_path),
-         "--ros-args", "-p", "robot_radius:=0.15", "-p", "algorithm:=astar", "-p", "clear_start:=true"],
-        env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-    )
-    try:
-        client = Graph(domain, planner=False)
-        try:
-            client.wait_log(r"map 90 x 60 cells")
-            action = ActionClient(client.client_node, to_pose, "compute_path_to_pose")
-            assert action.wait_for_server(timeout_sec=TIMEOUT)
-            start, goal = (-0.6, 2.0), (3.0, 1.0)
-            accepted, status, result = _send(action, _to_pose_goal(to_pose, start, goal))
-            assert accepted and status == GoalStatus.STATUS_SUCCEEDED, result
-            xy = _xy(result.path)
-            np.testing.assert_allclose(xy[[0, -1]], [start, goal])
-            s, t = rmbcore.world_to_cell(floor, start), rmbcore.world_to_cell(floor, goal)
-            want = rmbcore.plan(floor, s, t, robot_radius=0.15, algorithm="astar")
-            np.testing.assert_allclose(xy[1:-1], rmbcore.cell_to_world(floor, want.path[1:-1]))
-            action.destroy()
-        finally:
-            client.close()
-    finally:
-        proc.terminate()
-        try:
-            out, _ = proc.communicate(timeout=TIMEOUT)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            out, _ = proc.communicate()
-            pytest.fail(f"rmbcore ros-planner did not stop on SIGTERM within {TIMEOUT} s:\n{out}")
-    assert proc.returncode == 0, out
-
-
 def test_occupied_thresh_reads_the_map_as_nav2s_static_layer(graph_factory) -> None:
     import array as _array
 
@@ -1491,25 +833,6 @@ def test_occupied_thresh_reads_the_map_as_nav2s_static_layer(graph_factory) -> N
     assert g.set_parameters(occupied_thresh=1.0)[0].successful
     path = g.request(start, goal)
     assert math.isclose(length_m(path) / 0.5, 29.0, rel_tol=1e-9)  # straight through
-
-
-def _nav2_static_layer(value: int, lethal: int = 100, track_unknown: bool = True) -> int:
-    """nav2's StaticLayer::interpretValue (trinary_costmap false), one unsigned byte, written out independently."""
-    if value == 255:
-        return 255 if track_unknown else 0
-    if value == 99:
-        return 253
-    if value >= lethal:
-        return 254
-    return int(value / lethal * 254)  # a double converted to unsigned char: truncated
-
-
-@pytest.mark.parametrize("lethal", [100, 65, 1])
-def test_static_layer_codes_are_nav2s_interpretation(lethal) -> None:
-    values = np.arange(256, dtype=np.uint8).view(np.int8)
-    for track in (True, False):
-        want = [_nav2_static_layer(v, lethal, track) for v in range(256)]
-        assert ros.static_layer_codes(values, lethal, track).tolist() == want
 
 
 def test_trinary_costmap_false_plans_over_the_map_values_as_costs(graph_factory) -> None:
@@ -1534,7 +857,7 @@ def test_trinary_costmap_false_plans_over_the_map_values_as_costs(graph_factory)
     assert math.isclose(length_m(straight) / 0.5, 59.0, rel_tol=1e-9)
     assert g.set_parameters(trinary_costmap=False)[0].successful
     path = g.request(start, goal)
-    codes = np.array([[_nav2_static_layer(int(v)) for v in row] for row in values.view(np.uint8)], np.uint8)
+    codes = np.array([[nav2_static_layer(int(v)) for v in row] for row in values.view(np.uint8)], np.uint8)
     grid, costs = rmbcore.traversal_costs(codes, cost_travel_multiplier=10.0)  # unknown:=blocked
     want = rmbcore.plan(grid, s, t, algorithm="astar", costs=costs)
     assert want.found

@@ -19,11 +19,11 @@ def _ros_planner(args: argparse.Namespace) -> int:
     if args.threads < 2:
         raise ValueError(f"--threads must be >= 2 (maps and plans run side by side), got {args.threads}")
     try:
-        from . import ros
+        from .ros.main import main
     except ImportError as exc:
         print(f"rmbcore: error: {_MISSING} ({exc})", file=sys.stderr)
         return 2
-    return ros.main(args.ros_args, threads=args.threads, map_file=args.map, frame_id=args.frame_id)
+    return main(args.ros_args, threads=args.threads, map_file=args.map, frame_id=args.frame_id)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -37,7 +37,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         "Parameters: algorithm, n, alpha, diagonal, heuristic, max_iterations, max_planning_time, robot_radius (m), "
         "unknown (blocked/free), occupied_thresh, smooth, path_poses, exact_ends, tolerance (m), clear_start, "
         "costmap, inflation_radius, cost_scaling_factor, cost_travel_multiplier, costmap_topic, allow_unknown, "
-        "map_qos, pose_topic, legacy_names, autostart (see rmbcore.ros).",
+        "map_qos, pose_topic, legacy_names, autostart (see the README's ROS section).",
     )
     p.add_argument("--map", metavar="FILE", help="plan on this map file (ROS YAML, image, MovingAI, .npy) until "
                    "one arrives on the map topic: for machines without a map_server")

@@ -1,0 +1,169 @@
+"""nav2's planner actions, ``compute_path_to_pose`` and ``compute_path_through_poses``, as planner_server.
+
+A mixin of :class:`~.node.PlannerNode`: the servers are made on configure
+when ``nav2_msgs`` is importable (on a robot with nav2; the tests generate
+it from nav2's ``.action`` files).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from typing import Any
+
+from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
+from nav_msgs.msg import Path
+from std_msgs.msg import Header
+
+from .messages import path_message, xy_frame
+from .qos import SERVICE_QOS
+from .requests import PlanRefused, plan_between, planner_of
+
+try:  # on a robot with nav2 installed; tests generate the interface from its .action definitions
+    from nav2_msgs.action import ComputePathThroughPoses, ComputePathToPose
+except ImportError:
+    ComputePathToPose = ComputePathThroughPoses = None
+
+
+class Nav2Actions:
+    """The action servers, their goals' cancels and the robot's pose (``pose_topic``)."""
+
+    def _init_actions(self) -> None:
+        self._robot_pose: PoseWithCovarianceStamped | None = None
+        self._pose_subscription = None
+        self._action_servers: list[Any] = []
+
+    def _create_action_servers(self) -> None:
+        if ComputePathToPose is None:
+            return
+        from rclpy.action import ActionServer
+
+        for kind, name, execute in ((ComputePathToPose, "compute_path_to_pose", self._execute_to_pose),
+                                    (ComputePathThroughPoses, "compute_path_through_poses",
+                                     self._execute_through_poses)):
+            self._action_servers.append(ActionServer(
+                self, kind, name, execute, goal_callback=self._on_goal, cancel_callback=self._on_cancel,
+                callback_group=self._plan_group, goal_service_qos_profile=SERVICE_QOS,
+                result_service_qos_profile=SERVICE_QOS, cancel_service_qos_profile=SERVICE_QOS))
+
+    def _destroy_action_servers(self) -> None:
+        for server in self._action_servers:
+            server.destroy()
+        self._action_servers = []
+
+    def _subscribe_pose(self, config: dict[str, Any]) -> None:
+        if ComputePathToPose is not None and config["pose_topic"]:
+            self._pose_subscription = self.create_subscription(
+                PoseWithCovarianceStamped, config["pose_topic"], self._on_pose, 1, callback_group=self._map_group)
+
+    def _unsubscribe_pose(self) -> None:
+        if self._pose_subscription is not None:
+            self.destroy_subscription(self._pose_subscription)
+        self._pose_subscription = None
+
+    def _on_pose(self, msg: PoseWithCovarianceStamped) -> None:
+        self._robot_pose = msg
+
+    def _on_goal(self, goal_request: Any) -> Any:
+        from rclpy.action import GoalResponse
+
+        if not self._active:
+            self.get_logger().warning(f"goal rejected: {self.get_name()} is not active")
+            return GoalResponse.REJECT
+        return GoalResponse.ACCEPT
+
+    def _on_cancel(self, goal_handle: Any) -> Any:
+        from rclpy.action import CancelResponse
+
+        key = _goal_key(goal_handle)
+        with self._searches_lock:
+            token = self._searches.get(key)
+            if token is None:
+                # The goal's execution has not registered its token yet (and may read
+                # is_cancel_requested before this cancel is recorded on the handle):
+                # _search_token cancels the token it makes for this goal.
+                self._cancelled_early[key] = None
+                while len(self._cancelled_early) > 1024:  # cancels of goals that had already ended
+                    del self._cancelled_early[next(iter(self._cancelled_early))]
+        if token is not None:
+            token.cancel()  # the search in progress stops at its next checkpoint
+        return CancelResponse.ACCEPT
+
+    def _start_of(self, goal: Any) -> PoseStamped:
+        if goal.use_start:
+            return goal.start
+        pose = self._robot_pose
+        if pose is None:
+            raise PlanRefused(f"use_start is false and no robot pose has arrived on "
+                              f"{self.resolve_topic_name(self._config['pose_topic'])} (no tf2 here)", "TF_ERROR")
+        start = PoseStamped(header=pose.header)
+        start.pose = pose.pose.pose
+        return start
+
+    def _run_goal(self, goal_handle: Any, kind: Any, goals: Sequence[PoseStamped], through: bool) -> Any:
+        result = kind.Result()
+        t0 = time.perf_counter()
+        request = goal_handle.request
+        key = _goal_key(goal_handle)
+        token = self._search_token(key)
+        if goal_handle.is_cancel_requested:
+            token.cancel()  # cancelled between acceptance and now
+        try:
+            if through and not goals:
+                raise PlanRefused("no goals given", "NO_VIAPOINTS_GIVEN")
+            state, config = self._ready()
+            algorithm = planner_of(request.planner_id)
+            start = self._start_of(request)
+            tolerance = config["tolerance"]
+            header = Header(stamp=self.get_clock().now().to_msg(), frame_id=state.frame_id)
+            from_xy, poses = xy_frame(start), []
+            for goal in goals:
+                planned = plan_between(state, config, from_xy, xy_frame(goal), tolerance, algorithm,
+                                       log=self.get_logger().info, cancel=token)
+                ends = (planned.start_xy, None if planned.goal_moved else planned.goal_xy)
+                leg = path_message(state.gridmap, planned.cells, goal.pose.orientation, header, ends).poses
+                poses.extend(leg if not poses else leg[1:])
+                from_xy = ((leg[-1].pose.position.x, leg[-1].pose.position.y), state.frame_id)
+                if goal_handle.is_cancel_requested:
+                    break
+            result.path = Path(header=header, poses=poses)
+            code = "NONE"
+        except PlanRefused as exc:
+            code = exc.code
+            result.error_msg = str(exc)
+        except Exception as exc:  # noqa: BLE001 - a goal never takes the node down
+            code, result.error_msg = "UNKNOWN", f"{type(exc).__name__}: {exc}"
+        finally:
+            self._search_done(key)
+        elapsed = time.perf_counter() - t0
+        result.planning_time.sec = int(elapsed)
+        result.planning_time.nanosec = int((elapsed - int(elapsed)) * 1e9)
+        if through:
+            result.last_reached_index = kind.Result.ALL_GOALS if code == "NONE" else -1
+        if goal_handle.is_cancel_requested:
+            result.path = Path()
+            result.error_code, result.error_msg = kind.Result.UNKNOWN, "cancelled"
+            goal_handle.canceled()
+            self.get_logger().info("goal cancelled")
+            return result
+        result.error_code = getattr(kind.Result, code)
+        if code == "NONE":
+            self._publish(result.path)
+            goal_handle.succeed()
+        else:
+            self.get_logger().warning(f"{'compute_path_through_poses' if through else 'compute_path_to_pose'}: "
+                                      f"{result.error_msg} [{code}]")
+            goal_handle.abort()
+        return result
+
+    def _execute_to_pose(self, goal_handle: Any) -> Any:
+        return self._run_goal(goal_handle, ComputePathToPose, [goal_handle.request.goal], through=False)
+
+    def _execute_through_poses(self, goal_handle: Any) -> Any:
+        return self._run_goal(goal_handle, ComputePathThroughPoses, list(goal_handle.request.goals.goals),
+                              through=True)
+
+
+def _goal_key(goal_handle: Any) -> bytes:
+    return bytes(goal_handle.goal_id.uuid)
+

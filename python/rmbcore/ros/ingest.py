@@ -1,0 +1,152 @@
+"""Costmap ingestion: a map message made into the grid, cost codes and Planner the node plans on.
+
+No ROS import: a message is read by its fields (:mod:`.messages`).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from .._planning import Planner
+from ..costmap import costmap
+from ..geometry import inflate
+from ..maps import GridMap
+from .messages import costs_from_costmap_values, frame_of, gridmap_from_message
+
+
+class PreparedMap:
+    """One map as the node plans on it; replaced whole when a map arrives.
+
+    ``gridmap`` is the map as received (``unknown`` policy applied; its
+    ``occupancy`` the obstacles), ``grid`` the bool grid searched (``gridmap``
+    grown by ``robot_radius``, or the costmap's blocked cells: inscribed,
+    lethal, and unknown unless passable), ``codes`` the nav2 cost codes planned
+    over (None for plain occupancy), ``weighted`` whether they are. A map
+    with codes is planned by a :meth:`rmbcore.Planner.from_costmap` Planner,
+    made at once; over ``costmap_topic`` a costmap of the previous one's
+    shape, frame and cost model goes into the previous Planner with
+    :meth:`~rmbcore.Planner.update_costmap` (no Planner rebuilt) when no
+    search is running on it; while one runs, the costmap gets a new Planner,
+    so taking it in never waits for a search. An
+    occupancy map's Planner (its search buffers, 16 bytes per cell) is made
+    on the first plan, by the planning callback group alone. ``is_costmap``
+    says the message was nav2's costmap (``costmap_topic``).
+    """
+
+    def __init__(self, message: Any, config: dict[str, Any], is_costmap: bool = False,
+                 previous: PreparedMap | None = None, attach: bool = True) -> None:
+        self._attach = attach
+        self.message = message
+        self.frame_id = message.header.frame_id
+        self.is_costmap = is_costmap
+        radius = config["robot_radius"]
+        self.robot_radius = radius
+        self.codes: np.ndarray | None = None
+        self._planner: Planner | None = None
+        self._model: tuple[Any, ...] | None = None
+        if is_costmap:
+            info = message.info
+            w, h = int(info.width), int(info.height)
+            data = np.frombuffer(message.data, dtype=np.int8)
+            if w < 1 or h < 1 or data.size != w * h:
+                raise ValueError(f"costmap data has {data.size} values, width x height is {w} x {h}")
+            codes = costs_from_costmap_values(data.reshape(h, w)[::-1])  # row 0 at the top, C-contiguous
+            unknown = codes == 255
+            resolution, origin = frame_of(message)
+            obstacles = codes == 254
+            if not config["allow_unknown"]:
+                obstacles |= unknown
+            self.gridmap = GridMap(obstacles, resolution=resolution, origin=origin, unknown=unknown)
+            self._over_codes(codes, config, 252 if config["allow_unknown"] else "blocked", previous)
+            return
+        trinary = config["trinary_costmap"]
+        threshold = (int(math.ceil(100 * config["occupied_thresh"] - 1e-9)) if trinary
+                     else int(config["lethal_cost_threshold"]))
+        self.gridmap = gridmap_from_message(message, unknown=config["unknown"], threshold=threshold)
+        static = None if trinary else static_layer_codes(
+            np.frombuffer(message.data, dtype=np.int8).reshape(self.gridmap.shape[0], -1)[::-1], threshold,
+            track_unknown=config["unknown"] == "blocked")
+        if config["costmap"]:
+            # The robot's radius is the costmap's inscribed radius (253, blocked), as in nav2.
+            codes = np.asarray(costmap(self.gridmap, inscribed_radius=radius,
+                                       inflation_radius=max(config["inflation_radius"], radius),
+                                       cost_scaling_factor=config["cost_scaling_factor"]).values)
+            if static is not None:  # nav2's layers combine by the maximum (unknown stays unknown)
+                codes = np.where(static == 255, 255, np.maximum(codes, static)).astype(np.uint8)
+            self._over_codes(codes, config, config["unknown"], None)
+        elif static is not None:
+            if radius > 0:  # within the robot's radius of an obstacle: inscribed
+                static = np.where(inflate(self.gridmap, radius) & (static < 253), np.uint8(253), static)
+            self._over_codes(np.ascontiguousarray(static), config, config["unknown"], None)
+        else:
+            self.grid = inflate(self.gridmap, radius) if radius > 0 else self.gridmap.occupancy
+
+    def _over_codes(self, codes: np.ndarray, config: dict[str, Any], unknown: Any,
+                    previous: PreparedMap | None) -> None:
+        """Plan over nav2 cost codes: the blocked grid as traversal_costs makes it, a from_costmap Planner."""
+        self.codes = codes
+        blocked = codes >= 253  # inscribed, lethal, unknown
+        if unknown != "blocked":
+            blocked &= codes != 255
+        self.grid = blocked
+        multiplier = config["cost_travel_multiplier"]
+        self._model = (codes.shape, self.frame_id, self.gridmap.resolution, self.gridmap.origin, multiplier, unknown)
+        if self._attach:
+            self.attach_planner(previous)
+
+    def attach_planner(self, previous: PreparedMap | None = None) -> None:
+        """Give a map with codes its Planner: ``previous``'s, updated in place, if it fits, else a new one.
+
+        Updating waits for the searches running on that Planner; the node
+        passes ``previous`` only when none runs (see ``PlannerNode._install``).
+        """
+        if previous is not None and previous._model == self._model and previous._planner is not None:
+            self._planner = previous._planner
+            self._planner.update_costmap(self.codes)  # the same Planner, the new codes
+        else:
+            multiplier, unknown = self._model[4], self._model[5]
+            self._planner = Planner.from_costmap(self.codes, cost_travel_multiplier=multiplier, unknown=unknown)
+
+    @property
+    def weighted(self) -> bool:
+        return self.codes is not None
+
+    def planner(self) -> Planner:
+        if self._planner is None:
+            self._planner = Planner(self.grid)
+        return self._planner
+
+
+def static_layer_codes(values: Any, lethal_cost_threshold: int = 100, track_unknown: bool = True) -> np.ndarray:
+    """The cost codes nav2's static layer makes of ``OccupancyGrid`` values with ``trinary_costmap`` false.
+
+    Read as unsigned bytes (``-1`` is 255): 255 is unknown (255 with
+    ``track_unknown``, else free, 0), 99 inscribed (253), a value at or above
+    ``lethal_cost_threshold`` lethal (254), and a value ``v`` below it costs
+    ``v / lethal_cost_threshold * 254``, truncated.
+
+    >>> static_layer_codes(np.array([0, 1, 50, 98, 99, 100, -1], np.int8)).tolist()
+    [0, 2, 127, 248, 253, 254, 255]
+    """
+    v = np.asarray(values, dtype=np.int8).view(np.uint8)
+    table = np.zeros(256, np.uint8)
+    below = np.arange(max(lethal_cost_threshold, 0))
+    if lethal_cost_threshold > 0:
+        table[below] = (below.astype(np.float64) / lethal_cost_threshold * 254.0).astype(np.uint8)
+    table[lethal_cost_threshold:] = 254
+    table[99] = 253
+    table[255] = 255 if track_unknown else 0
+    return table[v]
+
+
+def prepare_grid(message: Any, config: dict[str, Any], is_costmap: bool = False,
+                 previous: PreparedMap | None = None) -> PreparedMap:
+    """Read a map message with the ``stage="map"`` parameters of ``config``.
+
+    ``previous``, the map planned on until now, lends its costmap Planner to
+    a costmap of the same shape, frame and cost model (see :class:`PreparedMap`).
+    """
+    return PreparedMap(message, config, is_costmap, previous)

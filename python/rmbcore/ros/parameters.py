@@ -1,0 +1,186 @@
+"""The node's parameters: their defaults, descriptors and checks, read from :mod:`rmbcore.registry`.
+
+No ROS import here (the descriptors import ``rcl_interfaces`` when asked for),
+so the checks run on plain values, without ROS. What each parameter means is
+documented once, in the README's ROS section ("On a ROS 2 robot").
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+from .. import registry
+from ..maps import UNKNOWN_POLICIES
+
+OPTIONS = registry.OPTIONS
+MAP_QOS_CHOICES = ("transient_local", "volatile")
+PATH_POSES = ("waypoints", "cells")
+#: The parameters that name topics, checked with ROS's name rules (see :func:`check_config`).
+TOPIC_PARAMETERS = ("costmap_topic", "pose_topic")
+
+
+def _registry_int(name: str, low: int | None = None) -> tuple[int, int]:
+    spec = OPTIONS[name]
+    return (spec.min if low is None else low), spec.max
+
+
+def _registry_float(name: str) -> tuple[float, float]:
+    spec = OPTIONS[name]
+    return float(spec.min), float(spec.max) if math.isfinite(spec.max) else 1e9
+
+
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """One node parameter: its default, what it means and the values it takes.
+
+    ``stage`` says when a change takes effect: ``"search"`` options are read
+    by every request; ``"map"`` options change the grid the node plans on
+    (inflation, unknown cells), which is prepared again from the last map
+    message when they change; ``"topic"`` options change the subscriptions
+    (made again); ``"startup"`` ones are read once, at start.
+    """
+
+    name: str
+    default: Any
+    description: str
+    stage: str = "search"
+    choices: tuple[str, ...] = ()
+    int_range: tuple[int, int] | None = None
+    float_range: tuple[float, float] | None = None
+
+    def descriptor(self) -> Any:
+        """The ``rcl_interfaces/ParameterDescriptor`` rclpy declares the parameter with."""
+        from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+
+        d = ParameterDescriptor(name=self.name, description=self.description, read_only=self.stage == "startup")
+        if self.choices:
+            d.additional_constraints = "one of: " + ", ".join(self.choices)
+        if self.int_range:
+            d.integer_range = [IntegerRange(from_value=self.int_range[0], to_value=self.int_range[1], step=1)]
+        if self.float_range:
+            d.floating_point_range = [
+                FloatingPointRange(from_value=self.float_range[0], to_value=self.float_range[1], step=0.0)
+            ]
+        return d
+
+
+#: The node's parameters. A new one is a row here (``stage="map"`` if it changes
+#: the prepared grid, then read in :func:`prepare_grid`). Planner options take their
+#: defaults, choices and bounds from :mod:`rmbcore.registry`.
+PARAMETERS: tuple[Parameter, ...] = (
+    Parameter("algorithm", OPTIONS["algorithm"].default, "planner (rmbcore.ALGORITHMS)",
+              choices=OPTIONS["algorithm"].choices),
+    Parameter("n", OPTIONS["n"].default, "motion block size of RMB A* (cells)", int_range=_registry_int("n")),
+    Parameter("alpha", OPTIONS["alpha"].default, "adaptive-cost weight of RMB A*",
+              float_range=_registry_float("alpha")),
+    Parameter("diagonal", OPTIONS["diagonal"].default, "diagonal move rule", choices=OPTIONS["diagonal"].choices),
+    Parameter("heuristic", OPTIONS["heuristic"].default, "A* heuristic", choices=OPTIONS["heuristic"].choices),
+    Parameter("open_list", OPTIONS["open_list"].default, "astar, dijkstra: the OPEN list (radix: faster over "
+              "costmaps, equal costs; other planners ignore it)", choices=OPTIONS["open_list"].choices),
+    Parameter("corridor", OPTIONS["corridor"].default, "rmb: then an optimal search over the cells within this "
+              "many of RMB's path (never worse than RMB's path; 0: RMB alone; other planners ignore it)",
+              int_range=_registry_int("corridor")),
+    Parameter("max_iterations", 0, "most expansions of one search (nav2's name; 0: no bound); reached: TIMEOUT",
+              int_range=_registry_int("max_expansions")),
+    Parameter("max_planning_time", 0.0, "most seconds of one search (nav2's name; 0: no bound); reached: TIMEOUT",
+              float_range=_registry_float("time_limit")),
+    Parameter(
+        "robot_radius", 0.0, "robot radius in metres: obstacles grow by it", stage="map", float_range=(0.0, 100.0)
+    ),
+    Parameter("unknown", "blocked", "what unknown (-1) map cells are", stage="map", choices=UNKNOWN_POLICIES),
+    Parameter("occupied_thresh", 0.65, "a map value >= 100 x this is an obstacle (map_server's name; 1.0: only "
+              "100, as nav2's static layer in trinary mode)", stage="map", float_range=(0.0, 1.0)),
+    Parameter("trinary_costmap", True, "map: free, obstacle or unknown by occupied_thresh (nav2's name and default; "
+              "false: values below lethal_cost_threshold scaled into costs, as nav2's static layer)", stage="map"),
+    Parameter("lethal_cost_threshold", 100, "trinary_costmap false: a map value >= this is lethal (nav2's name and "
+              "default)", stage="map", int_range=(0, 100)),
+    Parameter("smooth", False, "shortcut the path's waypoints by line of sight (rmbcore.smooth; over costs, "
+              "never nearer an obstacle than the planned path)"),
+    # nav2-style costmap (rmbcore.costmap): inflation costs that keep paths off walls.
+    Parameter("costmap", False, "plan over a costmap of the map: inflation costs keep paths off walls", stage="map"),
+    Parameter("inflation_radius", 0.55, "costmap: cells farther than this (metres) from obstacles cost nothing extra",
+              stage="map", float_range=(0.0, 100.0)),
+    Parameter("cost_scaling_factor", 10.0, "costmap: decay of the inflation cost per metre (nav2's default 10)",
+              stage="map", float_range=(0.0, 1000.0)),
+    Parameter("cost_travel_multiplier", 2.0, "costmap: a cell of code c costs 1 + m * c / 252 to enter",
+              stage="map", float_range=(0.0, 100.0)),
+    Parameter("path_poses", "waypoints", "a pose per path waypoint or per traversed cell", choices=PATH_POSES),
+    Parameter("exact_ends", False, "make_plan: the path starts and ends on the requested poses, not on their "
+              "cells' centres (the actions always do)"),
+    Parameter("tolerance", 0.0, "metres a blocked or unreachable goal may move to the nearest reachable cell "
+              "(NavFn's; make_plan uses the request's when it gives one)", float_range=(0.0, 1e6)),
+    Parameter("clear_start", False, "a start in the inflated zone (not on an obstacle) leaves it by the shortest "
+              "way, as NavFn clears the robot's cell"),
+    Parameter("costmap_topic", "", "plan on nav2's costmap OccupancyGrid from this topic instead of map "
+              "(empty: off)", stage="topic"),
+    Parameter("allow_unknown", True, "costmap_topic: unknown cells are passable at the highest inflated cost "
+              "(nav2's name and default)", stage="map"),
+    Parameter("map_qos", "transient_local", "durability of the map / costmap subscription", stage="topic",
+              choices=MAP_QOS_CHOICES),
+    Parameter("pose_topic", "amcl_pose", "actions with use_start=false: the robot's pose "
+              "(geometry_msgs/PoseWithCovarianceStamped; no tf2)", stage="topic"),
+    Parameter("legacy_names", True, "also serve make_plan and publish plan under their relative names "
+              "(false: only ~/make_plan and ~/plan)", stage="startup"),
+    Parameter("autostart", True, "configure and activate at start (false: wait for a lifecycle manager)",
+              stage="startup"),
+)
+BY_NAME = {p.name: p for p in PARAMETERS}
+SEARCH_OPTIONS = ("algorithm", "n", "alpha", "diagonal", "heuristic", "open_list", "corridor")
+_RADIX_PLANNERS = ("astar", "dijkstra")
+
+
+def search_options(config: dict[str, Any], algorithm: str | None = None) -> dict[str, Any]:
+    """The :func:`rmbcore.plan` options of a parameter set (nav2's bounds mapped onto the core's)."""
+    options = {k: config[k] for k in SEARCH_OPTIONS}
+    if algorithm:
+        options["algorithm"] = algorithm
+    if options["algorithm"] not in _RADIX_PLANNERS:
+        options.pop("open_list")  # the other planners have one OPEN list each
+    if options["algorithm"] != "rmb":
+        options.pop("corridor")  # RMB's path is what the corridor follows
+    if config.get("max_iterations", 0) > 0:
+        options["max_expansions"] = int(config["max_iterations"])
+    if config.get("max_planning_time", 0.0) > 0:
+        options["time_limit"] = float(config["max_planning_time"])
+    return options
+
+
+def check_config(config: dict[str, Any], topic_error: Callable[[str], str | None] | None = None) -> str | None:
+    """Why a full set of parameter values cannot be planned with, or None when it can.
+
+    Ranges and types are rclpy's to check (from the descriptors); this checks
+    the choices, and the combination of planner options by planning once on a
+    two-cell grid, so the core's own checks decide (e.g. jps needs
+    ``diagonal="no_corner_cut"``). ``topic_error(name)`` says why ROS refuses
+    a topic name (the node passes ROS's own rules, expanded with its name and
+    namespace); without it a name with white space is refused.
+
+    >>> config = {p.name: p.default for p in PARAMETERS}
+    >>> check_config(config) is None
+    True
+    >>> check_config({**config, "unknown": "maybe"})
+    "unknown must be one of: blocked, free; got 'maybe'"
+    >>> check_config({**config, "algorithm": "jps", "diagonal": "allow"})
+    "jps supports diagonal='no_corner_cut' only, got diagonal='allow'"
+    """
+    for p in PARAMETERS:
+        if p.choices and config[p.name] not in p.choices:
+            return f"{p.name} must be one of: {', '.join(p.choices)}; got {config[p.name]!r}"
+    try:
+        weighted = config["costmap"] or bool(config.get("costmap_topic")) or not config.get("trinary_costmap", True)
+        registry.check(has_costs=weighted, **search_options(config))
+    except (ValueError, TypeError) as exc:
+        return str(exc)
+    for name in TOPIC_PARAMETERS:
+        value = config.get(name)
+        if not value:
+            continue  # empty: off
+        why = topic_error(value) if topic_error else ("white space" if any(c.isspace() for c in value) else None)
+        if why:
+            return f"{name} must be a topic name ROS accepts, got {value!r}: {why}"
+    return None

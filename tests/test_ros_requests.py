@@ -1,0 +1,141 @@
+"""The node's ROS-free parts, without ROS: parameter checks on plain values, map ingestion, the request logic.
+
+rmbcore.ros.parameters, .messages (reading), .ingest and .requests import no
+rclpy; these tests run where the ROS 2 wheels are absent. A message is a plain
+object with an OccupancyGrid's fields. Oracles: nav2's conversions written out
+from its source (tests/nav2_reference.py), brute-force nearest cells, scipy's
+connected components, and the plain ``rmbcore.plan`` on the same grid.
+"""
+
+from __future__ import annotations
+
+import math
+import subprocess
+import sys
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+import rmbcore
+from nav2_reference import nav2_costmap_values, nav2_static_layer
+from rmbcore.maps import to_occupancy_grid
+from rmbcore.ros import ingest, messages, parameters, requests
+from rmbcore.ros.requests import PlanRefused
+
+DEFAULTS = {p.name: p.default for p in parameters.PARAMETERS}
+
+
+def plain_message(gridmap: rmbcore.GridMap, frame_id: str = "map") -> SimpleNamespace:
+    """An object with the fields of the OccupancyGrid of ``gridmap`` (what the node reads of a message)."""
+    ox, oy, yaw = gridmap.origin
+    h, w = gridmap.shape
+    pose = SimpleNamespace(position=SimpleNamespace(x=ox, y=oy, z=0.0),
+                           orientation=SimpleNamespace(x=0.0, y=0.0, z=math.sin(yaw / 2), w=math.cos(yaw / 2)))
+    info = SimpleNamespace(width=w, height=h, resolution=float(np.float32(gridmap.resolution)), origin=pose)
+    return SimpleNamespace(header=SimpleNamespace(frame_id=frame_id), info=info,
+                           data=to_occupancy_grid(gridmap).tobytes())
+
+
+def prepared(occupancy: np.ndarray, resolution: float = 0.5, **config) -> ingest.PreparedMap:
+    gridmap = rmbcore.GridMap(np.asarray(occupancy, bool), resolution=resolution)
+    return ingest.PreparedMap(plain_message(gridmap), {**DEFAULTS, **config})
+
+
+def test_the_ros_free_modules_import_without_rclpy() -> None:
+    code = ("import sys; sys.modules['rclpy'] = None; sys.modules['rcl_interfaces'] = None\n"
+            "import rmbcore.ros.parameters, rmbcore.ros.messages, rmbcore.ros.ingest, rmbcore.ros.requests\n"
+            "print(sorted(m for m, mod in sys.modules.items() if mod is not None\n"
+            "            and m.split('.')[0] in ('rclpy', 'rcl_interfaces', 'nav_msgs', 'geometry_msgs')))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[]"
+
+
+def test_import_rmbcore_does_not_import_ros() -> None:
+    code = "import sys, rmbcore, rmbcore.cli; rmbcore.cli.build_parser(); print('rclpy' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "False"
+
+
+def test_check_config_on_plain_values() -> None:
+    assert parameters.check_config(DEFAULTS) is None
+    assert parameters.check_config({**DEFAULTS, "unknown": "maybe"}) == (
+        "unknown must be one of: blocked, free; got 'maybe'")
+    assert "jps supports diagonal='no_corner_cut' only" in parameters.check_config(
+        {**DEFAULTS, "algorithm": "jps", "diagonal": "allow"})
+    assert "got -1" in parameters.check_config({**DEFAULTS, "corridor": -1})
+    # jps over costs (costmap): the registry refuses it
+    assert parameters.check_config({**DEFAULTS, "algorithm": "jps", "costmap": True}) is not None
+    # a topic name: the rule given (the node gives ROS's), else white space refused
+    assert "costmap_topic must be a topic name ROS accepts, got 'a b'" in parameters.check_config(
+        {**DEFAULTS, "costmap_topic": "a b"})
+    why = parameters.check_config({**DEFAULTS, "pose_topic": "1bad"}, topic_error=lambda t: "starts with a digit")
+    assert why == "pose_topic must be a topic name ROS accepts, got '1bad': starts with a digit"
+
+
+def test_search_options_map_nav2s_bounds_onto_the_core() -> None:
+    opts = parameters.search_options({**DEFAULTS, "algorithm": "astar", "max_iterations": 7, "max_planning_time": 0.5})
+    assert opts["max_expansions"] == 7 and opts["time_limit"] == 0.5 and "corridor" not in opts
+    opts = parameters.search_options(DEFAULTS, "rmb")
+    assert "open_list" not in opts and "max_expansions" not in opts and "time_limit" not in opts
+
+
+def test_costmap_value_translation_round_trips() -> None:
+    values = np.arange(-1, 101).astype(np.int8)
+    codes = messages.costs_from_costmap_values(values)
+    np.testing.assert_array_equal(nav2_costmap_values(codes), values)  # publishing them back gives the same
+    # each value reads back as the lowest code nav2 publishes as that value
+    forward = nav2_costmap_values(np.arange(256, dtype=np.uint8))
+    for v in range(1, 99):
+        assert codes[v + 1] == np.flatnonzero(forward == v).min()
+
+
+@pytest.mark.parametrize("lethal", [100, 65, 1])
+def test_static_layer_codes_are_nav2s_interpretation(lethal) -> None:
+    values = np.arange(256, dtype=np.uint8).view(np.int8)
+    for track in (True, False):
+        want = [nav2_static_layer(v, lethal, track) for v in range(256)]
+        assert ingest.static_layer_codes(values, lethal, track).tolist() == want
+
+
+def test_a_plain_message_reads_as_the_map() -> None:
+    rng = np.random.default_rng(3)
+    occ = rng.random((7, 11)) < 0.3
+    unknown = rng.random((7, 11)) < 0.1
+    gridmap = rmbcore.GridMap(occ | unknown, resolution=0.05, origin=(1.0, -2.0, 0.3), unknown=unknown)
+    back = messages.gridmap_from_message(plain_message(gridmap))
+    assert back.resolution == 0.05 and np.allclose(back.origin, gridmap.origin)
+    np.testing.assert_array_equal(back.occupancy, gridmap.occupancy)
+    np.testing.assert_array_equal(back.unknown, gridmap.unknown)
+
+
+def _plan(state, start_xy, goal_xy, tolerance=0.0, **config):
+    return requests.plan_between(state, {**DEFAULTS, **config}, (start_xy, "map"), (goal_xy, "map"), tolerance)
+
+
+def test_plan_between_gives_the_plain_plan_and_nav2s_error_codes() -> None:
+    occ = np.zeros((10, 20), bool)
+    occ[:8, 10] = True  # a wall, open at the bottom
+    state = prepared(occ)
+    start, goal = (1.25, 2.75), (8.25, 2.75)  # cells (4, 2) and (4, 16)
+    planned = _plan(state, start, goal, algorithm="astar")
+    want = rmbcore.plan(occ, (4, 2), (4, 16), algorithm="astar")
+    np.testing.assert_array_equal(planned.cells, want.path)
+    codes = {}
+    for name, args in {
+        "START_OUTSIDE_MAP": ((-1.0, 1.0), goal), "GOAL_OUTSIDE_MAP": (start, (99.0, 1.0)),
+        "START_OCCUPIED": ((5.25, 2.75), goal), "GOAL_OCCUPIED": (start, (5.25, 2.75)),
+    }.items():
+        with pytest.raises(PlanRefused) as info:
+            _plan(state, *args)
+        codes[name] = info.value.code
+    assert codes == {k: k for k in codes}
+    with pytest.raises(PlanRefused, match="frame 'odom', the map is in 'map'") as info:
+        requests.plan_between(state, DEFAULTS, (start, "odom"), (goal, "map"), 0.0)
+    assert info.value.code == "TF_ERROR"
+    with pytest.raises(PlanRefused, match="tolerance must be a finite number"):
+        _plan(state, start, goal, tolerance=math.nan)
+    assert requests.planner_of("GridBased") is None and requests.planner_of("astar") == "astar"
+    with pytest.raises(PlanRefused) as info:
+        requests.planner_of("NavFn")
+    assert info.value.code == "INVALID_PLANNER"
