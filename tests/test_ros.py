@@ -12,6 +12,7 @@ import re
 import subprocess
 import sys
 import threading
+import time
 from pathlib import Path
 
 import numpy as np
@@ -904,3 +905,75 @@ def test_smoothing_over_costs_keeps_the_planned_clearance(graph_factory) -> None
     dense = np.concatenate([np.linspace(a, b, 50) for a, b in zip(plain_xy[:-1], plain_xy[1:])])
     near = rmbcore.world_to_cell(gridmap, dense)
     assert distance[near[:, 0], near[:, 1]].min() < clearance(planned)
+
+
+def test_topic_parameters_are_checked_with_ros_name_rules_at_runtime(graph_factory) -> None:
+    """A topic name ROS refuses is refused when set, naming the parameter and ROS's reason; the node stays up."""
+    g = graph_factory()
+    floor_map = rmbcore.GridMap(np.zeros((20, 20), bool), resolution=0.1)
+    g.publish_map(floor_map)
+    for name in ("costmap_topic", "pose_topic"):
+        for bad in ("1bad", "a b", "x//y"):
+            (result,) = g.set_parameters(**{name: bad})
+            assert not result.successful, (name, bad)
+            assert result.reason.startswith(f"{name} must be a topic name ROS accepts, got {bad!r}: "), result.reason
+    (result,) = g.set_parameters(costmap_topic="1bad")
+    assert "must not start with a number" in result.reason
+    assert g.planner.get_parameter("costmap_topic").value == ""  # the old value kept
+    assert len(g.request((0.05, 0.05), (1.95, 1.95)).poses) > 1  # still answering, on the same map
+    (result,) = g.set_parameters(pose_topic="~/robot_pose")  # a name ROS accepts is taken
+    assert result.successful and g.planner.get_parameter("pose_topic").value == "~/robot_pose"
+    assert len(g.request((0.05, 0.05), (1.95, 1.95)).poses) > 1
+
+
+def test_a_bad_topic_at_start_up_names_the_parameter_and_the_reason() -> None:
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=_domain())
+    try:
+        with pytest.raises(ValueError, match=r"bad parameters: costmap_topic must be a topic name ROS accepts, "
+                                             r"got '1bad': .*must not start with a number"):
+            ros.PlannerNode(context=context, parameter_overrides=[Parameter("costmap_topic", value="1bad")])
+    finally:
+        context.try_shutdown()
+    # The command exits 2 with the parameter and the reason (it stayed up, unconfigured, printing neither).
+    env = {**os.environ, "ROS_DOMAIN_ID": str(_domain())}
+    run = subprocess.run([sys.executable, "-m", "rmbcore", "ros-planner", "--ros-args", "-p", "costmap_topic:=1bad"],
+                         env=env, capture_output=True, text=True, timeout=TIMEOUT)
+    assert run.returncode == 2, run.stdout + run.stderr
+    assert "costmap_topic must be a topic name ROS accepts, got '1bad'" in run.stderr, run.stderr
+
+
+def test_shutdown_answers_the_request_in_flight_before_its_service_goes(graph_factory, monkeypatch) -> None:
+    """A lifecycle shutdown while make_plan plans: the client gets its (cancelled) answer, the executor spins on."""
+    from lifecycle_msgs.msg import Transition
+    from lifecycle_msgs.srv import ChangeState
+
+    searches: list = []
+    started, release = hold_plans(monkeypatch, searches)
+    g = graph_factory(algorithm="astar")
+    g.publish_map(rmbcore.GridMap(np.zeros((400, 400), bool), resolution=0.05))
+    req = GetPlan.Request()
+    req.start, req.goal = _pose((0.025, 0.025)), _pose((19.975, 19.975))
+    answered = threading.Event()
+    future = g.client.call_async(req)
+    future.add_done_callback(lambda _: answered.set())
+    assert started.wait(TIMEOUT)
+    lifecycle = g.client_node.create_client(ChangeState, "/rmb_planner/change_state")
+    assert lifecycle.wait_for_service(timeout_sec=TIMEOUT)
+    change = ChangeState.Request()
+    change.transition.id = Transition.TRANSITION_ACTIVE_SHUTDOWN
+    shut = threading.Event()
+    shutdown = lifecycle.call_async(change)
+    shutdown.add_done_callback(lambda _: shut.set())
+    deadline = time.monotonic() + TIMEOUT
+    while not g.planner._stopping and time.monotonic() < deadline:  # the shutdown has cancelled the search
+        time.sleep(0.005)
+    release.set()
+    assert answered.wait(TIMEOUT), "the request in flight got no answer"
+    assert len(future.result().plan.poses) == 0
+    g.wait_log(r"make_plan: search cancelled \[UNKNOWN\]")
+    assert shut.wait(TIMEOUT) and shutdown.result().success
+    assert [r.status for r in searches] == ["cancelled"]
+    assert _lifecycle_state(g) == "finalized"  # the executor still spins and answers
+    assert g._thread.is_alive()
+    assert not g.client.service_is_ready() or not g.client.wait_for_service(timeout_sec=0.5)

@@ -139,3 +139,85 @@ def test_plan_between_gives_the_plain_plan_and_nav2s_error_codes() -> None:
     with pytest.raises(PlanRefused) as info:
         requests.planner_of("NavFn")
     assert info.value.code == "INVALID_PLANNER"
+
+
+def _brute_nearest(state, xy, tolerance, allowed=None):
+    """Every free cell's distance, the nearest within tolerance (ties: row-major): the oracle."""
+    ok = ~state.grid if allowed is None else ~state.grid & allowed
+    cells = np.argwhere(ok)
+    if len(cells) == 0:
+        return None
+    d = np.hypot(*(rmbcore.cell_to_world(state.gridmap, cells) - np.asarray(xy)).T)
+    order = np.lexsort((cells[:, 0] * state.grid.shape[1] + cells[:, 1], d))
+    i = order[0]
+    return tuple(int(v) for v in cells[i]) if d[i] <= tolerance + 1e-9 else None
+
+
+def test_nearest_free_cell_is_the_brute_force_nearest() -> None:
+    rng = np.random.default_rng(11)
+    for trial in range(300):
+        h, w = rng.integers(1, 25, size=2)
+        occ = rng.random((h, w)) < rng.choice([0.2, 0.6, 0.95, 1.0])
+        state = prepared(occ, resolution=float(rng.choice([0.05, 0.5, 1.0])))
+        res = state.gridmap.resolution
+        xy = (rng.uniform(0, w * res), rng.uniform(0, h * res))
+        cell = rmbcore.world_to_cell(state.gridmap, xy)
+        tolerance = float(rng.choice([0.0, res * rng.uniform(0, 6), 1e6]))
+        allowed = rng.random((h, w)) < 0.5 if trial % 3 == 0 else None
+        assert requests.nearest_free_cell(state, xy, cell, tolerance, allowed) == \
+            _brute_nearest(state, xy, tolerance, allowed), (trial, xy, tolerance)
+
+
+def test_a_large_tolerance_costs_the_distance_to_the_cell_found_not_the_tolerance() -> None:
+    """A goal on an obstacle beside free cells, tolerance 1e6 m, on 2000 x 2000 cells: memory of a few rings
+    (listing and sorting the window's free cells, as before, traced 320 MB)."""
+    import tracemalloc
+
+    occ = np.zeros((2000, 2000), bool)
+    occ[1000:1004, 1000:1004] = True
+    state = prepared(occ, resolution=0.05)
+    state.planner()  # made before measuring (its buffers are the core's, not Python's)
+    goal = (1001.5 * 0.05, (2000 - 1001.5) * 0.05)  # the middle of the block: cell (1001, 1001)
+    goal_cell = rmbcore.world_to_cell(state.gridmap, goal)
+    assert occ[goal_cell]
+    tracemalloc.start()
+    try:
+        planned = _plan(state, (0.025, 0.025), goal, tolerance=1e6, algorithm="astar")
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert tuple(planned.cells[-1]) == _brute_nearest(state, goal, 1e6) and planned.goal_moved
+    assert peak < 8e6, f"{peak / 1e6:.1f} MB traced"
+
+
+def test_tolerance_reaches_the_nearest_cell_of_the_start_s_component() -> None:
+    from scipy import ndimage
+
+    occ = np.zeros((30, 40), bool)
+    occ[5:20, 20] = occ[5:20, 32] = occ[5, 20:33] = occ[19, 20:33] = True  # a closed room
+    state = prepared(occ, resolution=0.5)
+    goal = ((26 + 0.5) * 0.5, (30 - 12 - 0.5) * 0.5)  # cell (12, 26), inside the room
+    labels, _ = ndimage.label(~occ, structure=np.ones((3, 3)))
+    reachable = labels == labels[0, 0]
+    planned = _plan(state, (0.25, 14.75), goal, tolerance=5.0, algorithm="astar")
+    assert tuple(planned.cells[-1]) == _brute_nearest(state, goal, 5.0, reachable)
+    with pytest.raises(PlanRefused, match="no free cell is within tolerance 2 m that is reachable") as info:
+        _plan(state, (0.25, 14.75), goal, tolerance=2.0)
+    assert info.value.code == "NO_VALID_PATH"
+
+
+def test_tolerance_is_bounded_on_its_own_not_by_max_iterations() -> None:
+    """A goal on a wall far from the start, max_iterations enough for the search but not for a flood of the
+    area: the plan reaches the nearest free cell (a flood first ended in TIMEOUT)."""
+    occ = np.zeros((400, 400), bool)
+    occ[:, 300] = True
+    occ[0, 300] = False
+    state = prepared(occ, resolution=0.05)
+    goal = (300.5 * 0.05, (400 - 200.5) * 0.05)  # cell (200, 300), on the wall
+    planned = _plan(state, (10.5 * 0.05, (400 - 200.5) * 0.05), goal, tolerance=1.0, algorithm="astar",
+                    max_iterations=5000)
+    assert tuple(planned.cells[-1]) == _brute_nearest(state, goal, 1.0)
+    with pytest.raises(PlanRefused) as info:  # the request's own search still has its bound
+        _plan(state, (10.5 * 0.05, (400 - 200.5) * 0.05), goal, tolerance=1.0, algorithm="dijkstra",
+              max_iterations=5000)
+    assert info.value.code == "TIMEOUT"

@@ -32,6 +32,7 @@ class Nav2Actions:
         self._robot_pose: PoseWithCovarianceStamped | None = None
         self._pose_subscription = None
         self._action_servers: list[Any] = []
+        self._goals_running = 0  # goal executions in progress (they run outside the callback group)
 
     def _create_action_servers(self) -> None:
         if ComputePathToPose is None:
@@ -45,6 +46,11 @@ class Nav2Actions:
                 self, kind, name, execute, goal_callback=self._on_goal, cancel_callback=self._on_cancel,
                 callback_group=self._plan_group, goal_service_qos_profile=SERVICE_QOS,
                 result_service_qos_profile=SERVICE_QOS, cancel_service_qos_profile=SERVICE_QOS))
+
+    def _goals_settled(self) -> bool:
+        """No goal executing, and every goal's result set (so a result request already made is answered)."""
+        return self._goals_running == 0 and all(
+            f.done() for server in self._action_servers for f in getattr(server, "_result_futures", {}).values())
 
     def _destroy_action_servers(self) -> None:
         for server in self._action_servers:
@@ -157,11 +163,19 @@ class Nav2Actions:
         return result
 
     def _execute_to_pose(self, goal_handle: Any) -> Any:
-        return self._run_goal(goal_handle, ComputePathToPose, [goal_handle.request.goal], through=False)
+        return self._counted(goal_handle, ComputePathToPose, [goal_handle.request.goal], through=False)
 
     def _execute_through_poses(self, goal_handle: Any) -> Any:
-        return self._run_goal(goal_handle, ComputePathThroughPoses, list(goal_handle.request.goals.goals),
-                              through=True)
+        return self._counted(goal_handle, ComputePathThroughPoses, list(goal_handle.request.goals.goals), through=True)
+
+    def _counted(self, goal_handle: Any, kind: Any, goals: Sequence[PoseStamped], through: bool) -> Any:
+        with self._searches_lock:
+            self._goals_running += 1
+        try:
+            return self._run_goal(goal_handle, kind, goals, through)
+        finally:
+            with self._searches_lock:
+                self._goals_running -= 1
 
 
 def _goal_key(goal_handle: Any) -> bytes:

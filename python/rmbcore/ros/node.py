@@ -17,9 +17,11 @@ from nav_msgs.msg import OccupancyGrid, Path
 from nav_msgs.srv import GetPlan
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
-from rclpy.exceptions import ParameterNotDeclaredException
+from rclpy.exceptions import NameValidationException, ParameterNotDeclaredException
+from rclpy.expand_topic_name import expand_topic_name
 from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.validate_full_topic_name import validate_full_topic_name
 from std_msgs.msg import Header
 
 from ..cancel import CancelToken
@@ -76,13 +78,15 @@ class PlannerNode(Nav2Actions, LifecycleNode):
         self.add_post_set_parameters_callback(self._apply_parameters)
         self._map_group = MutuallyExclusiveCallbackGroup()
         self._plan_group = MutuallyExclusiveCallbackGroup()
+        # Never triggered: the member of the planning group that _hold_plan_group holds it by.
+        self._plan_group_holder = self.create_guard_condition(lambda: None, callback_group=self._plan_group)
         # Applies the map parameters of one set_parameters call after it: the parameter services
         # run in the default (mutually exclusive) group, and so does this.
         self._rebuild_guard = self.create_guard_condition(self._rebuild, callback_group=self.default_callback_group)
         # The initial map (--map) is taken in by the executor too, so a signal is never kept waiting by it.
         self._initial_guard = self.create_guard_condition(self._take_initial, callback_group=self._map_group)
         if self._config["autostart"]:
-            reason = check_config(self._config)
+            reason = check_config(self._config, self._topic_error)
             if reason:
                 self.destroy_node()  # not left to the garbage collector (see destroy_node)
                 raise ValueError(f"{node_name}: bad parameters: {reason}")
@@ -109,12 +113,27 @@ class PlannerNode(Nav2Actions, LifecycleNode):
     def active(self) -> bool:
         return self._active
 
+    def _topic_error(self, name: str) -> str | None:
+        """Why ROS refuses the topic name ``name`` for this node (its name and namespace), or None."""
+        try:
+            validate_full_topic_name(expand_topic_name(name, self.get_name(), self.get_namespace()))
+        except (ValueError, NameValidationException) as exc:
+            return str(exc).split(", at /")[0].strip()  # rcl's message without its source location
+        return None
+
     def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
-        reason = check_config(self._config)
+        reason = check_config(self._config, self._topic_error)
         if reason:
             self.get_logger().error(f"configure failed: bad parameters: {reason}")
             return TransitionCallbackReturn.FAILURE
-        config = self._config
+        try:
+            return self._configure(self._config)
+        except Exception as exc:  # noqa: BLE001 - the transition fails with the reason, the node stays up
+            self._teardown()
+            self.get_logger().error(f"configure failed: {type(exc).__name__}: {exc}")
+            return TransitionCallbackReturn.FAILURE
+
+    def _configure(self, config: dict[str, Any]) -> TransitionCallbackReturn:
         names = ("make_plan", "~/make_plan") if config["legacy_names"] else ("~/make_plan",)
         for name in names:
             self._entities.append(self.create_service(GetPlan, name, self._on_make_plan, qos_profile=SERVICE_QOS,
@@ -148,27 +167,52 @@ class PlannerNode(Nav2Actions, LifecycleNode):
         return super().on_deactivate(state)
 
     def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
-        self.cancel_searches(stop=False)
-        self._teardown()
+        self._teardown("cleanup", stop=False)
         self.get_logger().info("cleaned up: map freed, services and subscriptions gone")
         return TransitionCallbackReturn.SUCCESS
 
     def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
         self._active = False
-        self.cancel_searches()
-        self._teardown()
+        self._teardown("shutdown", stop=True)
         return TransitionCallbackReturn.SUCCESS
 
-    def _teardown(self) -> None:
-        self._destroy_action_servers()
-        for entity in self._entities:
-            self.destroy_service(entity)
-        for pub in self._plan_publishers:
-            self.destroy_lifecycle_publisher(pub)
-        self._entities, self._plan_publishers = [], []
-        self._unsubscribe()
-        self._configured = False
-        self._state = None
+    def _teardown(self, why: str = "", stop: bool = True, timeout: float = 30.0) -> None:
+        """Cancel the searches, answer the requests in flight, then destroy the services and servers.
+
+        A service's reply is sent by the executor after its callback returns,
+        inside the callback group: holding the planning group (no callback of
+        it running, none starting) before destroying them means every request
+        taken has been answered (cancelled), and none meets a destroyed handle.
+        """
+        running = self.cancel_searches(stop=stop)
+        if why and running:
+            self.get_logger().info(f"{why}: {running} search(es) cancelled; answering them before the services go")
+        held = self._hold_plan_group(timeout)
+        try:
+            self._destroy_action_servers()
+            for entity in self._entities:
+                self.destroy_service(entity)
+            for pub in self._plan_publishers:
+                self.destroy_lifecycle_publisher(pub)
+            self._entities, self._plan_publishers = [], []
+            self._unsubscribe()
+            self._configured = False
+            self._state = None
+        finally:
+            if held:
+                self._plan_group.ending_execution(self._plan_group_holder)
+
+    def _hold_plan_group(self, timeout: float) -> bool:
+        """Wait until no planning callback runs and no goal executes, and keep new ones from starting."""
+        deadline = time.monotonic() + timeout
+        while not self._plan_group.beginning_execution(self._plan_group_holder):
+            if time.monotonic() > deadline:
+                self.get_logger().warning("a request is still being planned; its service goes anyway")
+                return False
+            time.sleep(0.002)
+        while not self._goals_settled() and time.monotonic() < deadline:
+            time.sleep(0.002)
+        return True
 
     def _subscribe(self, config: dict[str, Any]) -> None:
         qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.RELIABLE,
@@ -200,7 +244,7 @@ class PlannerNode(Nav2Actions, LifecycleNode):
     def _check_parameters(self, params: Sequence[Any]) -> SetParametersResult:
         proposed = dict(self._config)
         proposed.update({p.name: p.value for p in params if p.name in BY_NAME})
-        reason = check_config(proposed)
+        reason = check_config(proposed, self._topic_error)
         return SetParametersResult(successful=reason is None, reason=reason or "")
 
     def _apply_parameters(self, params: Sequence[Any]) -> None:
@@ -235,6 +279,8 @@ class PlannerNode(Nav2Actions, LifecycleNode):
                     self._subscribe(self._config)
                 elif self._state is not None:
                     self._install(self._state.message, self._config, self._state.is_costmap)
+            except Exception as exc:  # noqa: BLE001 - never out into the executor: the node keeps answering
+                self.get_logger().error(f"applying {', '.join(sorted(pending))} failed: {type(exc).__name__}: {exc}")
             finally:
                 with self._maps:
                     self._rebuilding = False

@@ -72,29 +72,73 @@ def _blocked_reason(state: PreparedMap, cell: tuple[int, int], xy: tuple[float, 
     return None
 
 
-def _cells_near(state: PreparedMap, xy: tuple[float, float], cell: tuple[int, int], tolerance: float) -> np.ndarray:
-    """The free cells whose centres are at most ``tolerance`` metres from ``xy``, nearest first."""
-    k = int(math.ceil(tolerance / state.gridmap.resolution)) + 1
+def _ring(cell: tuple[int, int], k: int, shape: tuple[int, int]) -> tuple[np.ndarray, np.ndarray] | None:
+    """The cells at Chebyshev distance ``k`` from ``cell`` inside the grid; None once the ring has left it."""
     r0, c0 = cell
-    h, w = state.grid.shape
-    top, left = max(r0 - k, 0), max(c0 - k, 0)
-    free = np.argwhere(~state.grid[top : min(r0 + k + 1, h), left : min(c0 + k + 1, w)]) + (top, left)
-    if len(free) == 0:
-        return free
-    d = np.hypot(*(cell_to_world(state.gridmap, free) - np.asarray(xy)).T)
-    order = np.argsort(d, kind="stable")  # ties: row-major order
-    return free[order][d[order] <= tolerance + 1e-9]
+    h, w = shape
+    if r0 - k < 0 and r0 + k >= h and c0 - k < 0 and c0 + k >= w:
+        return None
+    if k == 0:
+        return np.array([r0]), np.array([c0])
+    cols = np.arange(max(c0 - k, 0), min(c0 + k, w - 1) + 1)
+    side_rows = np.arange(max(r0 - k + 1, 0), min(r0 + k - 1, h - 1) + 1)
+    rows, columns = [], []
+    if r0 - k >= 0:
+        rows.append(np.full(len(cols), r0 - k))
+        columns.append(cols)
+    for c in (c0 - k, c0 + k):
+        if 0 <= c < w:
+            rows.append(side_rows)
+            columns.append(np.full(len(side_rows), c))
+    if r0 + k < h:
+        rows.append(np.full(len(cols), r0 + k))
+        columns.append(cols)
+    if not rows:
+        return np.zeros(0, np.int64), np.zeros(0, np.int64)
+    return np.concatenate(rows), np.concatenate(columns)
 
 
 def nearest_free_cell(
-    state: PreparedMap, xy: tuple[float, float], cell: tuple[int, int], tolerance: float
+    state: PreparedMap, xy: tuple[float, float], cell: tuple[int, int], tolerance: float,
+    allowed: np.ndarray | None = None,
 ) -> tuple[int, int] | None:
-    """The free cell whose centre is nearest to ``xy`` and at most ``tolerance`` metres from it.
+    """The free cell (and ``allowed``, when given) whose centre is nearest to ``xy``, at most ``tolerance`` m away.
 
-    Ties go to the first cell in row-major order; None when no free cell is that close.
+    ``cell`` is the cell of ``xy``. The search goes outward from it ring by
+    ring and stops at the first ring that cannot hold a nearer cell (a cell
+    ``k`` rings out is at least ``k - 0.5`` cells away), so its cost follows
+    the distance to the cell found, not the tolerance. Ties go to the first
+    cell in row-major order; None when no such cell is that close.
     """
-    near = _cells_near(state, xy, cell, tolerance)
-    return (int(near[0, 0]), int(near[0, 1])) if len(near) else None
+    res = state.gridmap.resolution
+    rings = int(math.ceil(tolerance / res)) + 1
+    best: tuple[float, int] | None = None  # (distance, row-major index)
+    w = state.grid.shape[1]
+    for k in range(rings + 1):
+        if best is not None and (k - 0.5) * res > best[0] + 1e-9:
+            break
+        ring = _ring(cell, k, state.grid.shape)
+        if ring is None:
+            break
+        rows, cols = ring
+        ok = ~state.grid[rows, cols]
+        if allowed is not None:
+            ok &= allowed[rows, cols]
+        if not ok.any():
+            continue
+        rows, cols = rows[ok], cols[ok]
+        d = np.hypot(*(cell_to_world(state.gridmap, np.stack([rows, cols], axis=1)) - np.asarray(xy)).T)
+        inside = d <= tolerance + 1e-9
+        if not inside.any():
+            continue
+        d, index = d[inside], rows[inside] * w + cols[inside]
+        i = np.lexsort((index, d))[0]
+        if best is None or (float(d[i]), int(index[i])) < best:
+            best = (float(d[i]), int(index[i]))
+    if best is None:
+        return None
+    r, c = divmod(best[1], w)
+    return int(r), int(c)
 
 
 def _escape(state: PreparedMap, start: tuple[int, int], diagonal: str) -> np.ndarray | None:
@@ -203,16 +247,16 @@ def plan_between(
                 raise PlanRefused(f"{reason}, and no free cell is within tolerance {tolerance:g} m", "GOAL_OCCUPIED")
             raise PlanRefused(f"no path from start cell {start_cell} to goal cell {goal_cell} ({result.status})",
                               "NO_VALID_PATH")
-        target = _nearest_reachable(state, planner, start_cell, goal[0], goal_cell, tolerance, config, options,
-                                    cancel)
-        if target is None:
+        found = _nearest_reachable(state, planner, start_cell, goal[0], goal_cell, tolerance, config["diagonal"],
+                                   result is not None, search, options.get("time_limit"), cancel)
+        if found is None:
             what = reason or f"goal cell {goal_cell} is not reachable from start cell {start_cell}"
             raise PlanRefused(f"{what}, and no free cell is within tolerance {tolerance:g} m that is reachable",
                               "GOAL_OCCUPIED" if reason else "NO_VALID_PATH")
         if log:
-            log(f"{reason or f'goal cell {goal_cell} is not reachable'}: planning to cell {target}, "
+            log(f"{reason or f'goal cell {goal_cell} is not reachable'}: planning to cell {found[0]}, "
                 f"within tolerance {tolerance:g} m")
-        result = search(target)
+        target, result = found
         if not result.found:
             raise PlanRefused(f"no path from start cell {start_cell} to goal cell {target} ({result.status})",
                               "NO_VALID_PATH")
@@ -257,33 +301,36 @@ def smooth_keeping_clearance(result: Any, obstacles: np.ndarray, grid: np.ndarra
 
 def _nearest_reachable(
     state: PreparedMap, planner: Planner, start_cell: tuple[int, int], goal_xy: tuple[float, float],
-    goal_cell: tuple[int, int], tolerance: float, config: dict[str, Any], options: dict[str, Any],
-    cancel: CancelToken | None = None,
-) -> tuple[int, int] | None:
-    """The free cell reachable from the start nearest to the goal point, within ``tolerance`` (NavFn's).
+    goal_cell: tuple[int, int], tolerance: float, diagonal: str, goal_unreachable: bool, search: Any,
+    time_limit: float | None = None, cancel: CancelToken | None = None,
+) -> tuple[tuple[int, int], Any] | None:
+    """The free cell reachable from the start nearest to the goal point within ``tolerance`` (NavFn's), and its plan.
 
-    One breadth-first search from the start to the nearest candidate: if it
-    reaches it, that is the answer; if not, it has expanded every cell
-    reachable from the start, and the nearest candidate among them is.
+    First the plan to the nearest free cell (the usual case: a goal on or
+    beside an obstacle), with the request's own search and bounds. When that
+    cell cannot be reached (the search ended with no path, having expanded
+    every cell reachable from the start), a breadth-first flood from the
+    start marks those cells, and the nearest of them is planned to. The
+    flood is bounded by the map alone (and ``max_planning_time``), not by
+    ``max_iterations``: it visits the start's connected part, as the search
+    that failed did. None when no reachable cell is that close.
     """
-    near = _cells_near(state, goal_xy, goal_cell, tolerance)
-    if len(near) == 0:
+    first = nearest_free_cell(state, goal_xy, goal_cell, tolerance)
+    if first is None:
         return None
-    first = (int(near[0, 0]), int(near[0, 1]))
-    bounds = {k: options[k] for k in ("max_expansions", "time_limit") if k in options}
-    flood = planner.plan(start_cell, first, algorithm="bfs", diagonal=config["diagonal"], record_expanded=True,
+    if not (goal_unreachable and first == goal_cell):
+        result = search(first)
+        if result.found:
+            return first, result
+    bounds = {"time_limit": time_limit} if time_limit else {}
+    flood = planner.plan(start_cell, first, algorithm="bfs", diagonal=diagonal, record_expanded=True,
                          cancel=cancel, **bounds)
-    if flood.found:
-        return first
     if flood.status == "cancelled":
         raise PlanRefused(CANCELLED, "UNKNOWN")
     if flood.status != "no_path":
-        raise PlanRefused(f"no reachable cell near the goal found within {_LIMIT_REASONS.get(flood.status, '')} "
-                          f"({flood.status})", "TIMEOUT")
+        raise PlanRefused(f"no reachable cell near the goal found within max_planning_time ({flood.status})",
+                          "TIMEOUT")
     reached = np.zeros(state.grid.shape, bool)
     reached[flood.expanded_cells[:, 0], flood.expanded_cells[:, 1]] = True
-    inside = reached[near[:, 0], near[:, 1]]
-    if not inside.any():
-        return None
-    best = near[np.argmax(inside)]
-    return (int(best[0]), int(best[1]))
+    target = nearest_free_cell(state, goal_xy, goal_cell, tolerance, allowed=reached)
+    return None if target is None else (target, search(target))
