@@ -292,34 +292,95 @@ def _lifecycle_state(g: Graph, node: str = "rmb_planner") -> str:
 # --------------------------------------------------------------------------------------------
 
 
+_BUILT: dict[str, Path] = {}
+
+
+def interface(package: str, tmp_path_factory) -> dict:
+    """Make the ROS interface package ``package`` importable: the installed one, else generated once per session
+    from tests/ros_interfaces/PACKAGE (tests/ros_interfaces/build.py); returns what a child process's
+    environment needs to import it too (empty when installed). Skips the test, with the reason, when it
+    cannot be built."""
+    import importlib
+    import importlib.util
+
+    if package not in _BUILT:
+        try:
+            importlib.import_module(package)
+            _BUILT[package] = None
+        except ImportError:
+            build_py = ROOT / "tests" / "ros_interfaces" / "build.py"
+            spec = importlib.util.spec_from_file_location("ros_interface_build", build_py)
+            builder = importlib.util.module_from_spec(spec)
+            spec.loader.exec_module(builder)
+            try:
+                out = builder.build(tmp_path_factory.mktemp(package), package)
+            except builder.BuildUnavailable as exc:
+                pytest.skip(f"{package} cannot be built here: {exc}")
+            sys.path.insert(0, str(out / "python"))
+            builder.preload(out, package)  # the type support dispatch opens its libraries by name
+            os.environ["LD_LIBRARY_PATH"] = os.pathsep.join(filter(None, [str(out / "lib"),
+                                                                          os.environ.get("LD_LIBRARY_PATH")]))
+            os.environ["RMBCORE_TEST_PYTHONPATH"] = os.pathsep.join(
+                filter(None, [str(out / "python"), os.environ.get("RMBCORE_TEST_PYTHONPATH")]))
+            _BUILT[package] = out
+    if all(v is None for v in _BUILT.values()):
+        return {}
+    return {"PYTHONPATH": os.pathsep.join(filter(None, [os.environ["RMBCORE_TEST_PYTHONPATH"],
+                                                        os.environ.get("PYTHONPATH")])),
+            "LD_LIBRARY_PATH": os.environ["LD_LIBRARY_PATH"]}
+
+
 @pytest.fixture(scope="session")
 def nav2_actions(tmp_path_factory):
     """nav2_msgs' ComputePathToPose and ComputePathThroughPoses: nav2's own if importable, else built once here."""
-    try:
-        from nav2_msgs.action import ComputePathThroughPoses, ComputePathToPose
-
-        return ComputePathToPose, ComputePathThroughPoses, {}
-    except ImportError:
-        pass
-    import importlib.util
-
-    build_py = ROOT / "tests" / "ros_interfaces" / "build.py"
-    spec = importlib.util.spec_from_file_location("nav2_interface_build", build_py)
-    builder = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(builder)
-    try:
-        out = builder.build(tmp_path_factory.mktemp("nav2_msgs"))
-    except builder.BuildUnavailable as exc:
-        pytest.skip(f"nav2_msgs cannot be built here: {exc}")
-    sys.path.insert(0, str(out / "python"))
-    builder.preload(out)  # the type support dispatch opens its libraries by name
-    os.environ["LD_LIBRARY_PATH"] = os.pathsep.join(filter(None, [str(out / "lib"),
-                                                                  os.environ.get("LD_LIBRARY_PATH")]))  # children
+    child_env = interface("nav2_msgs", tmp_path_factory)
     from nav2_msgs.action import ComputePathThroughPoses, ComputePathToPose
 
-    child_env = {"PYTHONPATH": os.pathsep.join(filter(None, [str(out / "python"), os.environ.get("PYTHONPATH")])),
-                 "LD_LIBRARY_PATH": os.environ["LD_LIBRARY_PATH"]}
     return ComputePathToPose, ComputePathThroughPoses, child_env
+
+
+@pytest.fixture(scope="session")
+def tf_messages(tmp_path_factory):
+    """tf2_msgs/msg/TFMessage: the installed one, else built once here."""
+    interface("tf2_msgs", tmp_path_factory)
+    from tf2_msgs.msg import TFMessage
+
+    return TFMessage
+
+
+@pytest.fixture
+def tf_graph(action_graph, tf_messages, monkeypatch):
+    """An action graph whose node reads /tf and /tf_static (``g.send_tf(parent, child, x, y, yaw, static)``)."""
+    from geometry_msgs.msg import TransformStamped
+
+    from rmbcore.ros import poses
+
+    monkeypatch.setattr(poses, "TFMessage", tf_messages)
+    monkeypatch.setattr(poses, "tf2_ros", None)  # the 2-D composition, whether or not tf2_ros is installed
+
+    def make(**parameters):
+        g = action_graph(**parameters)
+        pubs = {static: g.client_node.create_publisher(tf_messages, "/tf_static" if static else "/tf",
+                                                       poses.TF_STATIC_QOS if static else poses.TF_QOS)
+                for static in (False, True)}
+
+        def send_tf(parent, child, x, y, yaw, static=False):
+            t = TransformStamped()
+            t.header.frame_id, t.child_frame_id = parent, child
+            t.header.stamp = g.client_node.get_clock().now().to_msg()
+            t.transform.translation.x, t.transform.translation.y = float(x), float(y)
+            t.transform.rotation.z, t.transform.rotation.w = math.sin(yaw / 2), math.cos(yaw / 2)
+            count, waited = g.planner._tree.received, 0.0
+            while g.planner._tree.received == count:  # each publish is one more chance to be matched
+                assert waited < TIMEOUT, f"the node did not take in the transform {parent} <- {child}"
+                pubs[static].publish(tf_messages(transforms=[t]))
+                g.planner.wait_for_map(10**9, 0.05)
+                waited += 0.05
+
+        g.send_tf = send_tf
+        return g
+
+    return make
 
 
 @pytest.fixture

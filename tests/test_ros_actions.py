@@ -80,13 +80,15 @@ def test_compute_path_to_pose_with_nav2s_error_codes(action_graph, nav2_actions)
     wall = tuple(rmbcore.cell_to_world(gridmap, (10, 10)))
     cases = [
         (dict(planner_id="SmacPlanner2D"), R.INVALID_PLANNER, r"planner_id 'SmacPlanner2D'"),
-        (dict(frame="odom"), R.TF_ERROR, r"frame 'odom'"),
+        (dict(frame="odom"), R.TF_ERROR, r"start is in frame 'odom', the map is in 'map', and there is no "
+                                         r"transform map <- odom"),
         (dict(start=(-0.1, 3.0)), R.START_OUTSIDE_MAP, r"outside the map"),
         (dict(goal=(3.0, 15.5)), R.GOAL_OUTSIDE_MAP, r"outside the map"),
         (dict(start=wall), R.START_OCCUPIED, r"is an obstacle"),
         (dict(goal=wall), R.GOAL_OCCUPIED, r"is an obstacle"),
         (dict(goal=box), R.NO_VALID_PATH, r"no path from start cell"),
-        (dict(use_start=False), R.TF_ERROR, r"no robot pose has arrived on /amcl_pose"),
+        (dict(use_start=False), R.TF_ERROR, r"the robot's pose is unknown: no transform map <- base_link .*"
+                                            r"and no pose on /amcl_pose"),
     ]
     for overrides, code, reason in cases:
         args = dict(start=ok_start, goal=ok_goal, frame="map", planner_id="", use_start=True)
@@ -95,8 +97,8 @@ def test_compute_path_to_pose_with_nav2s_error_codes(action_graph, nav2_actions)
         assert accepted and status == GoalStatus.STATUS_ABORTED, overrides
         assert result.error_code == code and re.search(reason, result.error_msg), (overrides, result)
         assert len(result.path.poses) == 0
-    # use_start=false: the robot's pose from amcl_pose.
-    pose_pub = g.client_node.create_publisher(PoseWithCovarianceStamped, "amcl_pose", 1)
+    # use_start=false: the robot's pose from amcl_pose (AMCL's QoS: transient local).
+    pose_pub = g.client_node.create_publisher(PoseWithCovarianceStamped, "amcl_pose", ros.MAP_QOS)
     robot = PoseWithCovarianceStamped()
     robot.header.frame_id = "map"
     robot.pose.pose.position.x, robot.pose.pose.position.y = ok_start
@@ -347,3 +349,65 @@ def test_ros_planner_command_serves_the_action_to_another_process(floor, nav2_ac
             out, _ = proc.communicate()
             pytest.fail(f"rmbcore ros-planner did not stop on SIGTERM within {TIMEOUT} s:\n{out}")
     assert proc.returncode == 0, out
+
+
+def test_the_start_comes_from_tf_and_goals_in_other_frames_are_transformed(tf_graph, nav2_actions) -> None:
+    """map <- odom on /tf_static, odom <- base_link on /tf: use_start false starts at base_link's pose in map
+    (composed by hand below), and a goal in odom is planned to in map."""
+    from action_msgs.msg import GoalStatus
+
+    to_pose, _, _ = nav2_actions
+    g = tf_graph(algorithm="astar", pose_topic="")
+    gridmap = rmbcore.GridMap(np.zeros((60, 80), bool), resolution=0.1)  # 8 x 6 m
+    g.publish_map(gridmap)
+    accepted, status, result = _send(g.to_pose, _to_pose_goal(to_pose, (0.0, 0.0), (7.0, 5.0), use_start=False))
+    assert status == GoalStatus.STATUS_ABORTED and result.error_code == to_pose.Result.TF_ERROR
+    assert re.search(r"no transform map <- base_link \(/tf and /tf_static, composed in 2-D: no transform has been "
+                     r"received\), and no pose_topic", result.error_msg), result.error_msg
+    g.send_tf("map", "odom", 2.0, 1.0, math.pi / 2, static=True)
+    g.send_tf("odom", "base_link", 1.0, 0.5, 0.0)
+    # base_link in map: (2, 1) + R(90 deg) (1, 0.5) = (2 - 0.5, 1 + 1) = (1.5, 2.0)
+    _, status, result = _send(g.to_pose, _to_pose_goal(to_pose, (0.0, 0.0), (7.0, 5.0), use_start=False))
+    assert status == GoalStatus.STATUS_SUCCEEDED, result.error_msg
+    np.testing.assert_allclose(_xy(result.path)[[0, -1]], [(1.5, 2.0), (7.0, 5.0)], atol=1e-9)
+    # A goal in odom: (1, -3) in odom is (2 + 3, 1 + 1) = (5, 2) in map; the path's frame is the map's.
+    _, status, result = _send(g.to_pose, _to_pose_goal(to_pose, (0.0, 0.0), (1.0, -3.0), frame="odom",
+                                                       use_start=False))
+    assert status == GoalStatus.STATUS_SUCCEEDED, result.error_msg
+    assert result.path.header.frame_id == "map"
+    np.testing.assert_allclose(_xy(result.path)[[0, -1]], [(1.5, 2.0), (5.0, 2.0)], atol=1e-9)
+    # The robot moves (odom <- base_link changes): the next start follows.
+    g.send_tf("odom", "base_link", 2.0, 0.5, 0.0)
+    _, status, result = _send(g.to_pose, _to_pose_goal(to_pose, (0.0, 0.0), (7.0, 5.0), use_start=False))
+    np.testing.assert_allclose(_xy(result.path)[0], (1.5, 3.0), atol=1e-9)
+    # A frame tf never heard of: TF_ERROR naming it.
+    _, status, result = _send(g.to_pose, _to_pose_goal(to_pose, (0.0, 0.0), (1.0, 1.0), frame="utm"))
+    assert result.error_code == to_pose.Result.TF_ERROR and "frame 'utm' is in no transform received" in \
+        result.error_msg, result.error_msg
+
+
+def test_a_latched_amcl_pose_published_before_configure_is_the_start(action_graph, graph_factory,
+                                                                     nav2_actions) -> None:
+    """AMCL publishes amcl_pose transient local, once, before the planner is configured: it is still the start."""
+    from action_msgs.msg import GoalStatus
+    from rclpy.action import ActionClient
+
+    to_pose, _, _ = nav2_actions
+    g = graph_factory(autostart=False, wait=False, algorithm="astar")
+    pose_pub = g.client_node.create_publisher(PoseWithCovarianceStamped, "amcl_pose", ros.MAP_QOS)
+    robot = PoseWithCovarianceStamped()
+    robot.header.frame_id = "map"
+    robot.pose.pose.position.x, robot.pose.pose.position.y = 1.05, 2.05
+    pose_pub.publish(robot)  # once, before the planner subscribes
+    assert _change_state(g, "configure") and _change_state(g, "activate")
+    g.publish_map(rmbcore.GridMap(np.zeros((60, 80), bool), resolution=0.1))
+    client = ActionClient(g.client_node, to_pose, "compute_path_to_pose")
+    assert client.wait_for_server(timeout_sec=TIMEOUT)
+    waited = 0.0
+    while g.planner._robot_pose is None:  # delivered on matching, without another publish
+        assert waited < TIMEOUT, "the latched amcl_pose never arrived"
+        g.planner.wait_for_map(10**9, 0.05)
+        waited += 0.05
+    _, status, result = _send(client, _to_pose_goal(to_pose, (0.0, 0.0), (7.0, 5.0), use_start=False))
+    assert status == GoalStatus.STATUS_SUCCEEDED, result.error_msg
+    np.testing.assert_allclose(_xy(result.path)[0], (1.05, 2.05), atol=1e-9)

@@ -1,6 +1,10 @@
-"""Generate and build nav2_msgs' planner actions from the ``.action`` files beside this script.
+"""Generate and build a ROS interface package from the ``.msg``, ``.srv`` and ``.action`` files beside this script.
 
-    python tests/ros_interfaces/build.py OUT_DIR
+    python tests/ros_interfaces/build.py OUT_DIR [PACKAGE [SOURCE_DIR]]
+
+PACKAGE defaults to nav2_msgs (its planner actions); its definitions are in
+``tests/ros_interfaces/PACKAGE/{msg,srv,action}/`` (or SOURCE_DIR, e.g. one
+nav2 release's ``nav2_msgs_humble``).
 
 The ROS 2 wheels bring the rosidl generators (rosidl_adapter, rosidl_cli,
 rosidl_generator_c/py, the C type supports) with their templates, headers and
@@ -9,7 +13,7 @@ libraries, but no ament/colcon build: this script does what
 translates the ``.action`` files to IDL, generates the C structs, the Fast DDS
 and introspection type supports, the type support dispatch and the Python
 module, and compiles them with the system's C and C++ compilers into
-``OUT_DIR/lib`` (the shared libraries) and ``OUT_DIR/python/nav2_msgs`` (the
+``OUT_DIR/lib`` (the shared libraries) and ``OUT_DIR/python/PACKAGE`` (the
 package). A process uses it with ``OUT_DIR/python`` on ``sys.path`` and
 ``OUT_DIR/lib`` on ``LD_LIBRARY_PATH`` (the dispatch opens the type support
 libraries by name when a type is first used), or, in a process already
@@ -31,8 +35,8 @@ import sysconfig
 
 HERE = pathlib.Path(__file__).resolve().parent
 PACKAGE = "nav2_msgs"
-ACTIONS = ("ComputePathToPose", "ComputePathThroughPoses")
-#: Interface packages the actions use, each a wheel with headers and libraries.
+KINDS = ("msg", "srv", "action")
+#: Interface packages the definitions here use, each a wheel with headers and libraries.
 DEPENDENCIES = ("action_msgs", "builtin_interfaces", "geometry_msgs", "nav_msgs", "service_msgs", "std_msgs",
                 "unique_identifier_msgs")
 RUNTIME = ("rosidl_runtime_c", "rosidl_typesupport_interface", "rosidl_typesupport_c",
@@ -54,26 +58,31 @@ def _prefix() -> pathlib.Path:
     return pathlib.Path(rosidl_generator_c.__file__).resolve().parents[4]
 
 
-def _generate(out: pathlib.Path, prefix: pathlib.Path) -> pathlib.Path:
+def _generate(out: pathlib.Path, prefix: pathlib.Path, package: str, source: pathlib.Path) -> pathlib.Path:
     os.environ.setdefault("AMENT_PREFIX_PATH", str(prefix))
     import rosidl_cli.entry_points as entry_points
     from rosidl_adapter.action import convert_action_to_idl
+    from rosidl_adapter.msg import convert_msg_to_idl
+    from rosidl_adapter.srv import convert_srv_to_idl
     from rosidl_cli.command.generate.api import generate
 
+    convert = {"msg": convert_msg_to_idl, "srv": convert_srv_to_idl, "action": convert_action_to_idl}
     # Each generator wheel is registered twice (egg-info and dist-info): the same entry point,
     # which rosidl_cli refuses as a duplicate when strict.
     lookup = entry_points.get_entry_points
     entry_points.get_entry_points = lambda group, *, specs=None, strict=False: lookup(group, specs=specs)
     try:
         idl_dir = out / "idl"
-        (idl_dir / "action").mkdir(parents=True, exist_ok=True)
         idls = []
-        for name in ACTIONS:
-            convert_action_to_idl(HERE / PACKAGE, PACKAGE, pathlib.Path("action") / f"{name}.action",
-                                  idl_dir / "action")
-            idls.append(f"{idl_dir}:action/{name}.idl")
+        for kind in KINDS:
+            for f in sorted((source / kind).glob(f"*.{kind}")):
+                (idl_dir / kind).mkdir(parents=True, exist_ok=True)
+                convert[kind](source, package, pathlib.Path(kind) / f.name, idl_dir / kind)
+                idls.append(f"{idl_dir}:{kind}/{f.stem}.idl")
+        if not idls:
+            raise BuildUnavailable(f"no .msg, .srv or .action files under {source}")
         gen = out / "gen"
-        generate(package_name=PACKAGE, interface_files=idls, include_paths=[str(prefix / "share")],
+        generate(package_name=package, interface_files=idls, include_paths=[str(prefix / "share")],
                  output_path=gen, types=["c", "py"], typesupports=["c", "fastrtps_c", "introspection_c"])
     finally:
         entry_points.get_entry_points = lookup
@@ -87,10 +96,12 @@ def _compile(jobs: list[list[str]]) -> None:
                 raise RuntimeError(f"{' '.join(cmd[:3])} ... failed:\n{run.stderr[-3000:]}")
 
 
-def build(out: pathlib.Path | str) -> pathlib.Path:
-    """Generate and compile into ``out`` (done once: a finished build is reused); returns ``out``."""
+def build(out: pathlib.Path | str, package: str = PACKAGE, source: pathlib.Path | str | None = None) -> pathlib.Path:
+    """Generate and compile ``package`` from ``source`` (default: the folder of that name here) into ``out``
+    (done once: a finished build is reused); returns ``out``."""
     out = pathlib.Path(out).resolve()
-    done = out / "python" / PACKAGE / "action" / "__init__.py"
+    source = pathlib.Path(source) if source is not None else HERE / package
+    done = out / "python" / package / "__init__.py"
     if done.exists():
         return out
     prefix = _prefix()
@@ -105,10 +116,11 @@ def build(out: pathlib.Path | str) -> pathlib.Path:
         import numpy
     except ImportError as exc:
         raise BuildUnavailable(f"numpy is not importable ({exc})") from None
-    gen = out / "gen" if (out / "gen" / "py" / "action").is_dir() else _generate(out, prefix)
+    gen = out / "gen" if (out / "gen" / "py").is_dir() else _generate(out, prefix, package, source)
+    kinds = [k for k in KINDS if (gen / "py" / k).is_dir()]
 
-    # One include tree nav2_msgs/... holding the C, Fast DDS and introspection headers.
-    inc = out / "include" / PACKAGE
+    # One include tree PACKAGE/... holding the C, Fast DDS and introspection headers.
+    inc = out / "include" / package
     for part in ("c", "fastrtps_c", "introspection_c"):
         shutil.copytree(gen / part, inc, dirs_exist_ok=True)
     includes = [f"-I{out / 'include'}", f"-I{include}", *(f"-I{include / p}" for p in (*DEPENDENCIES, *RUNTIME)),
@@ -125,44 +137,45 @@ def build(out: pathlib.Path | str) -> pathlib.Path:
         return [*compiler, "-shared", "-fPIC", "-O1", "-w", *includes, *map(str, sources), "-o", str(lib / name),
                 f"-Wl,-soname,{pathlib.Path(name).name}", *rpath, *libs]
 
-    c_dir = gen / "c" / "action"
+    def sources(part: str, pattern: str, detail: bool = True) -> list[pathlib.Path]:
+        return sorted(f for k in kinds for f in (gen / part / k / ("detail" if detail else "")).glob(pattern))
+
     py_dir = gen / "py"
-    generator_c = f"lib{PACKAGE}__rosidl_generator_c.so"
-    _compile([shared(generator_c, sorted((c_dir / "detail").glob("*.c")),
-                     [*deps("rosidl_generator_c"), "-lrosidl_runtime_c", "-lrcutils"])])
-    own_c = f"-l{PACKAGE}__rosidl_generator_c"
+    generator_c = f"lib{package}__rosidl_generator_c.so"
+    _compile([shared(generator_c, sources("c", "*.c"), [*deps("rosidl_generator_c"), "-lrosidl_runtime_c",
+                                                         "-lrcutils"])])
+    own_c = f"-l{package}__rosidl_generator_c"
     _compile([
-        shared(f"lib{PACKAGE}__rosidl_typesupport_fastrtps_c.so",
-               sorted((gen / "fastrtps_c" / "action" / "detail").glob("*.cpp")),
+        shared(f"lib{package}__rosidl_typesupport_fastrtps_c.so", sources("fastrtps_c", "*.cpp"),
                [own_c, *deps("rosidl_typesupport_fastrtps_c"), *deps("rosidl_generator_c"),
                 "-lrosidl_typesupport_fastrtps_c", "-lrosidl_runtime_c", "-lfastcdr", "-lrmw", "-lrcutils"], cxx=True),
-        shared(f"lib{PACKAGE}__rosidl_typesupport_introspection_c.so",
-               sorted((gen / "introspection_c" / "action" / "detail").glob("*.c")),
+        shared(f"lib{package}__rosidl_typesupport_introspection_c.so", sources("introspection_c", "*.c"),
                [own_c, *deps("rosidl_typesupport_introspection_c"), *deps("rosidl_generator_c"),
                 "-lrosidl_runtime_c", "-lrcutils"]),
-        shared(f"lib{PACKAGE}__rosidl_typesupport_c.so", sorted(c_dir.glob("*__type_support.cpp")),
+        shared(f"lib{package}__rosidl_typesupport_c.so", sources("c", "*__type_support.cpp", detail=False),
                [own_c, *deps("rosidl_typesupport_c"), *deps("rosidl_generator_c"), "-lrosidl_typesupport_c",
                 "-lrosidl_runtime_c", "-lrcutils"], cxx=True),
-        shared(f"lib{PACKAGE}__rosidl_generator_py.so", sorted((py_dir / "action").glob("*_s.c")),
+        shared(f"lib{package}__rosidl_generator_py.so", sources("py", "*_s.c", detail=False),
                [own_c, *deps("rosidl_generator_py"), *deps("rosidl_generator_c"), "-lrosidl_runtime_c",
                 "-lrcutils"]),
     ])
-    package = out / "python" / PACKAGE
-    (package / "action").mkdir(parents=True, exist_ok=True)
-    for f in (py_dir / "action").glob("*.py"):
-        shutil.copy(f, package / "action" / f.name)
+    target = out / "python" / package
+    for k in kinds:
+        (target / k).mkdir(parents=True, exist_ok=True)
+        for f in (py_dir / k).glob("*.py"):
+            shutil.copy(f, target / k / f.name)
     suffix = sysconfig.get_config_var("EXT_SUFFIX")
-    _compile([shared(f"../python/{PACKAGE}/{PACKAGE}_s__rosidl_typesupport_c{suffix}",
-                     [py_dir / f"_{PACKAGE}_s.ep.rosidl_typesupport_c.c"],
-                     [f"-l{PACKAGE}__rosidl_generator_py", f"-l{PACKAGE}__rosidl_typesupport_c", own_c,
-                      *deps("rosidl_generator_py"), "-lrosidl_runtime_c", "-lrcutils"])])
-    (package / "__init__.py").write_text("")
-    shutil.move(str(package / "action" / "__init__.py"), str(done.with_suffix(".tmp")))
-    done.with_suffix(".tmp").rename(done)  # last: a build cut short is redone
+    _compile([shared(f"../python/{package}/{package}_s__rosidl_typesupport_c{suffix}",
+                     [py_dir / f"_{package}_s.ep.rosidl_typesupport_c.c"],
+                     [f"-l{package}__rosidl_generator_py", f"-l{package}__rosidl_typesupport_c", own_c,
+                      *deps("rosidl_generator_py"), *deps("rosidl_generator_c"), "-lrosidl_runtime_c",
+                      "-lrcutils"])])
+    (target / "__init__.py.tmp").write_text("")
+    (target / "__init__.py.tmp").rename(done)  # last: a build cut short is redone
     return out
 
 
-def preload(out: pathlib.Path | str) -> None:
+def preload(out: pathlib.Path | str, package: str = PACKAGE) -> None:
     """Load the built libraries into this process, so the dispatch's open by name finds them
     (``LD_LIBRARY_PATH`` is read once, when a process starts)."""
     import ctypes
@@ -170,8 +183,9 @@ def preload(out: pathlib.Path | str) -> None:
     lib = pathlib.Path(out) / "lib"
     for kind in ("rosidl_generator_c", "rosidl_typesupport_c", "rosidl_typesupport_fastrtps_c",
                  "rosidl_typesupport_introspection_c", "rosidl_generator_py"):
-        ctypes.CDLL(str(lib / f"lib{PACKAGE}__{kind}.so"), mode=ctypes.RTLD_GLOBAL)
+        ctypes.CDLL(str(lib / f"lib{package}__{kind}.so"), mode=ctypes.RTLD_GLOBAL)
 
 
 if __name__ == "__main__":
-    print(build(sys.argv[1] if len(sys.argv) > 1 else "build/nav2_msgs"))
+    args = sys.argv[1:]
+    print(build(args[0] if args else "build/nav2_msgs", *args[1:2], *args[2:3]))

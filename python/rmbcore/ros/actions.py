@@ -11,7 +11,7 @@ import time
 from collections.abc import Sequence
 from typing import Any
 
-from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
+from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Path
 from std_msgs.msg import Header
 
@@ -26,11 +26,9 @@ except ImportError:
 
 
 class Nav2Actions:
-    """The action servers, their goals' cancels and the robot's pose (``pose_topic``)."""
+    """The action servers and their goals' cancels."""
 
     def _init_actions(self) -> None:
-        self._robot_pose: PoseWithCovarianceStamped | None = None
-        self._pose_subscription = None
         self._action_servers: list[Any] = []
         self._goals_running = 0  # goal executions in progress (they run outside the callback group)
 
@@ -57,19 +55,6 @@ class Nav2Actions:
             server.destroy()
         self._action_servers = []
 
-    def _subscribe_pose(self, config: dict[str, Any]) -> None:
-        if ComputePathToPose is not None and config["pose_topic"]:
-            self._pose_subscription = self.create_subscription(
-                PoseWithCovarianceStamped, config["pose_topic"], self._on_pose, 1, callback_group=self._map_group)
-
-    def _unsubscribe_pose(self) -> None:
-        if self._pose_subscription is not None:
-            self.destroy_subscription(self._pose_subscription)
-        self._pose_subscription = None
-
-    def _on_pose(self, msg: PoseWithCovarianceStamped) -> None:
-        self._robot_pose = msg
-
     def _on_goal(self, goal_request: Any) -> Any:
         from rclpy.action import GoalResponse
 
@@ -95,17 +80,6 @@ class Nav2Actions:
             token.cancel()  # the search in progress stops at its next checkpoint
         return CancelResponse.ACCEPT
 
-    def _start_of(self, goal: Any) -> PoseStamped:
-        if goal.use_start:
-            return goal.start
-        pose = self._robot_pose
-        if pose is None:
-            raise PlanRefused(f"use_start is false and no robot pose has arrived on "
-                              f"{self.resolve_topic_name(self._config['pose_topic'])} (no tf2 here)", "TF_ERROR")
-        start = PoseStamped(header=pose.header)
-        start.pose = pose.pose.pose
-        return start
-
     def _run_goal(self, goal_handle: Any, kind: Any, goals: Sequence[PoseStamped], through: bool) -> Any:
         result = kind.Result()
         t0 = time.perf_counter()
@@ -119,11 +93,13 @@ class Nav2Actions:
                 raise PlanRefused("no goals given", "NO_VIAPOINTS_GIVEN")
             state, config = self._ready()
             algorithm = planner_of(request.planner_id)
-            start = self._start_of(request)
+            start = request.start if request.use_start else self.robot_start(state.frame_id)
+            start = self.in_frame(start, state.frame_id, "start")
             tolerance = config["tolerance"]
             header = Header(stamp=self.get_clock().now().to_msg(), frame_id=state.frame_id)
             from_xy, poses = xy_frame(start), []
             for goal in goals:
+                goal = self.in_frame(goal, state.frame_id, "goal")
                 planned = plan_between(state, config, from_xy, xy_frame(goal), tolerance, algorithm,
                                        log=self.get_logger().info, cancel=token)
                 ends = (planned.start_xy, None if planned.goal_moved else planned.goal_xy)

@@ -29,12 +29,13 @@ from .actions import Nav2Actions
 from .ingest import PreparedMap
 from .messages import path_message, xy_frame
 from .parameters import BY_NAME, PARAMETERS, check_config
+from .poses import RobotPose
 from .qos import SERVICE_QOS
 from .requests import PlanRefused, plan_between
 
 NODE_NAME = "rmb_planner"
 
-class PlannerNode(Nav2Actions, LifecycleNode):
+class PlannerNode(Nav2Actions, RobotPose, LifecycleNode):
     """The ``rmb_planner`` lifecycle node (its topics, services, actions and parameters: the README's ROS section).
 
     Run it on a :class:`rclpy.executors.MultiThreadedExecutor` (as
@@ -68,6 +69,7 @@ class PlannerNode(Nav2Actions, LifecycleNode):
         self._plan_publishers: list[Any] = []
         self._map_subscription = None
         self._init_actions()
+        self._init_poses()
         # The searches in progress, each with its token: a goal's cancel sets its own, shutdown all.
         self._searches_lock = threading.Lock()
         self._searches: dict[Any, CancelToken] = {}
@@ -224,13 +226,13 @@ class PlannerNode(Nav2Actions, LifecycleNode):
         else:
             self._map_subscription = self.create_subscription(
                 OccupancyGrid, "map", self._on_map, qos, callback_group=self._map_group)
-        self._subscribe_pose(config)
+        self._subscribe_poses(config)
 
     def _unsubscribe(self) -> None:
         if self._map_subscription is not None:
             self.destroy_subscription(self._map_subscription)
         self._map_subscription = None
-        self._unsubscribe_pose()
+        self._unsubscribe_poses()
 
     # ---- parameters --------------------------------------------------------------------------
 
@@ -410,6 +412,7 @@ class PlannerNode(Nav2Actions, LifecycleNode):
     def make_plan(self, start: PoseStamped, goal: PoseStamped, tolerance: float = 0.0) -> Path:
         """Plan from ``start`` to ``goal`` on the current map; :class:`PlanRefused` says why not."""
         state, config = self._ready()
+        start, goal = self.in_frame(start, state.frame_id, "start"), self.in_frame(goal, state.frame_id, "goal")
         if tolerance == 0.0:
             tolerance = config["tolerance"]
         key = object()

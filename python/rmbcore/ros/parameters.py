@@ -122,8 +122,12 @@ PARAMETERS: tuple[Parameter, ...] = (
               "(nav2's name and default)", stage="map"),
     Parameter("map_qos", "transient_local", "durability of the map / costmap subscription", stage="topic",
               choices=MAP_QOS_CHOICES),
-    Parameter("pose_topic", "amcl_pose", "actions with use_start=false: the robot's pose "
-              "(geometry_msgs/PoseWithCovarianceStamped; no tf2)", stage="topic"),
+    Parameter("pose_topic", "amcl_pose", "use_start false: the robot's pose when tf has none "
+              "(geometry_msgs/PoseWithCovarianceStamped; empty: tf only)", stage="topic"),
+    Parameter("pose_qos", "transient_local", "durability of the pose_topic subscription (transient_local: AMCL's "
+              "latched amcl_pose arrives; volatile: a volatile publisher's)", stage="topic", choices=MAP_QOS_CHOICES),
+    Parameter("robot_base_frame", "base_link", "use_start false: the robot's frame, looked up in tf from the map's "
+              "frame (nav2's name and default)"),
     Parameter("legacy_names", True, "also serve make_plan and publish plan under their relative names "
               "(false: only ~/make_plan and ~/plan)", stage="startup"),
     Parameter("autostart", True, "configure and activate at start (false: wait for a lifecycle manager)",
