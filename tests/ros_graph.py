@@ -348,6 +348,15 @@ def tf_messages(tmp_path_factory):
     return TFMessage
 
 
+@pytest.fixture(scope="session")
+def grid_updates(tmp_path_factory):
+    """map_msgs/msg/OccupancyGridUpdate: the installed one, else built once here."""
+    interface("map_msgs", tmp_path_factory)
+    from map_msgs.msg import OccupancyGridUpdate
+
+    return OccupancyGridUpdate
+
+
 @pytest.fixture
 def tf_graph(action_graph, tf_messages, monkeypatch):
     """An action graph whose node reads /tf and /tf_static (``g.send_tf(parent, child, x, y, yaw, static)``)."""
@@ -388,6 +397,9 @@ def action_graph(graph_factory, nav2_actions, monkeypatch):
     to_pose, through, _ = nav2_actions
     monkeypatch.setattr(ros_actions, "ComputePathToPose", to_pose)
     monkeypatch.setattr(ros_actions, "ComputePathThroughPoses", through)
+    from nav2_msgs.srv import IsPathValid
+
+    monkeypatch.setattr(ros_actions, "IsPathValid", IsPathValid)
     from rclpy.action import ActionClient
 
     def make(**parameters):

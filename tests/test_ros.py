@@ -977,3 +977,73 @@ def test_shutdown_answers_the_request_in_flight_before_its_service_goes(graph_fa
     assert _lifecycle_state(g) == "finalized"  # the executor still spins and answers
     assert g._thread.is_alive()
     assert not g.client.service_is_ready() or not g.client.wait_for_service(timeout_sec=0.5)
+
+
+def test_costmap_updates_windows_go_into_the_planner_and_a_misfit_waits_for_the_next_full_costmap(
+        graph_factory, grid_updates, monkeypatch) -> None:
+    """nav2's costmap publisher: one full costmap, then OccupancyGridUpdate windows on <topic>_updates. A window
+    closing a door changes the next plans (as rmbcore.plan over the updated codes), with no new Planner; a
+    window that does not fit is refused with a warning, and so are the next ones until a full costmap."""
+    from rmbcore.ros import intake as ros_intake
+
+    monkeypatch.setattr(ros_intake, "OccupancyGridUpdate", grid_updates)
+    occ = np.zeros((40, 60), bool)
+    occ[:, 30] = True
+    occ[18:22, 30] = False  # a door in the wall
+    gridmap = rmbcore.GridMap(occ, resolution=0.1)
+    codes = np.where(occ, 254, 0).astype(np.uint8)
+    g = graph_factory(costmap_topic="costmap", algorithm="astar", cost_travel_multiplier=3.0)
+    pub = g.client_node.create_publisher(OccupancyGrid, "costmap", ros.MAP_QOS)
+    updates = g.client_node.create_publisher(grid_updates, "costmap_updates", ros.MAP_QOS)
+
+    def publish_full(c):
+        count = g.planner.maps_received
+        pub.publish(_costmap_message(gridmap, c))
+        assert g.planner.wait_for_map(count + 1, TIMEOUT)
+
+    def send(x, y, window_codes):
+        msg = grid_updates()
+        msg.header.frame_id = "map"
+        msg.x, msg.y = x, y
+        msg.height, msg.width = window_codes.shape
+        msg.data = np.ascontiguousarray(nav2_costmap_values(window_codes)[::-1]).tobytes()
+        done = g.planner.updates_applied + g.planner.updates_refused
+        waited = 0.0
+        while g.planner.updates_applied + g.planner.updates_refused == done:  # once matched, it arrives
+            assert waited < TIMEOUT, "the update was not taken in"
+            updates.publish(msg)
+            g.planner.wait_for(lambda: g.planner.updates_applied + g.planner.updates_refused > done, 0.2)
+            waited += 0.2
+
+    def planned(c, start, goal):
+        grid, costs = rmbcore.traversal_costs(c, cost_travel_multiplier=3.0, unknown=252)
+        want = rmbcore.plan(grid, rmbcore.world_to_cell(gridmap, start), rmbcore.world_to_cell(gridmap, goal),
+                            algorithm="astar", costs=costs)
+        path = g.request(start, goal)
+        if not want.found:
+            return len(path.poses) == 0
+        return np.array_equal(check_path(path, gridmap, grid), want.path)
+
+    start, goal = (1.05, 2.05), (5.05, 2.05)
+    publish_full(codes)
+    builds = g.planner.planner_builds
+    assert planned(codes, start, goal) and len(g.request(start, goal).poses) > 1
+    # Close the door: a window of rows 18..21 (map y 18..21 counted from the bottom), columns 29..31.
+    closed = codes.copy()
+    closed[18:22, 29:32] = 254
+    send(29, 40 - 22, closed[18:22, 29:32])
+    assert g.planner.updates_applied == 1
+    assert planned(closed, start, goal) and len(g.request(start, goal).poses) == 0  # no way through now
+    assert g.planner.planner_builds == builds  # the window went into the same Planner
+    # A window beyond the costmap: refused, named; the next good one is refused too, until a full costmap.
+    send(55, 0, np.zeros((3, 10), np.uint8))
+    g.wait_log(r"costmap update refused \(the window x 55..64, y 0..2 does not fit the costmap of 60 x 40 cells\)")
+    opened = codes.copy()
+    send(29, 40 - 22, opened[18:22, 29:32])
+    g.wait_log(r"costmap update refused: awaiting the next full costmap on /costmap")
+    assert len(g.request(start, goal).poses) == 0  # still closed
+    publish_full(codes)
+    send(29, 40 - 22, closed[18:22, 29:32])
+    assert g.planner.updates_applied == 2 and len(g.request(start, goal).poses) == 0
+    send(29, 40 - 22, opened[18:22, 29:32])
+    assert g.planner.updates_applied == 3 and planned(opened, start, goal)

@@ -411,3 +411,31 @@ def test_a_latched_amcl_pose_published_before_configure_is_the_start(action_grap
     _, status, result = _send(client, _to_pose_goal(to_pose, (0.0, 0.0), (7.0, 5.0), use_start=False))
     assert status == GoalStatus.STATUS_SUCCEEDED, result.error_msg
     np.testing.assert_allclose(_xy(result.path)[0], (1.05, 2.05), atol=1e-9)
+
+
+def test_is_path_valid_as_planner_server(action_graph, nav2_actions) -> None:
+    """nav2_msgs/srv/IsPathValid on is_path_valid: a planned path is valid until an obstacle lands on it."""
+    from nav2_msgs.srv import IsPathValid
+
+    to_pose, _, _ = nav2_actions
+    g = action_graph(algorithm="astar", robot_radius=0.1)
+    gridmap = rmbcore.GridMap(np.zeros((40, 60), bool), resolution=0.1)
+    g.publish_map(gridmap)
+    client = g.client_node.create_client(IsPathValid, "is_path_valid")
+    assert client.wait_for_service(timeout_sec=TIMEOUT)
+    _, _, result = _send(g.to_pose, _to_pose_goal(to_pose, (0.55, 2.05), (5.55, 2.05)))
+    req = IsPathValid.Request(path=result.path)
+    answer = g.call(client, req)
+    assert answer.is_valid and list(answer.invalid_pose_indices) == []
+    blocked = gridmap.occupancy.copy()
+    blocked[19:22, 30] = True  # a wall across the path's middle
+    g.publish_map(rmbcore.GridMap(blocked, resolution=0.1))
+    answer = g.call(client, req)
+    cells = rmbcore.world_to_cell(gridmap, _xy(result.path))
+    inflated = rmbcore.inflate(rmbcore.GridMap(blocked, resolution=0.1), 0.1)
+    want = int(np.flatnonzero(inflated[cells[:, 0], cells[:, 1]])[0])  # the first pose within the radius
+    assert not answer.is_valid and list(answer.invalid_pose_indices) == [want]
+    assert not g.call(client, IsPathValid.Request()).is_valid  # an empty path: invalid, as nav2
+    if hasattr(req, "max_cost"):  # Kilted's fields: a cost bound below the inflation's
+        g.publish_map(gridmap)
+        assert g.call(client, req).is_valid

@@ -221,3 +221,30 @@ def test_tolerance_is_bounded_on_its_own_not_by_max_iterations() -> None:
         _plan(state, (10.5 * 0.05, (400 - 200.5) * 0.05), goal, tolerance=1.0, algorithm="dijkstra",
               max_iterations=5000)
     assert info.value.code == "TIMEOUT"
+
+
+def test_first_invalid_pose_is_planner_servers_rule() -> None:
+    occ = np.zeros((10, 10), bool)
+    occ[5, 5] = True
+    unknown = np.zeros((10, 10), bool)
+    unknown[1, 1] = True
+    gridmap = rmbcore.GridMap(occ | unknown, resolution=1.0, unknown=unknown)
+    codes = np.asarray(rmbcore.costmap(gridmap, inscribed_radius=1.0, inflation_radius=3.0,
+                                       cost_scaling_factor=1.0).values)
+    state = ingest.PreparedMap(plain_message(gridmap), {**DEFAULTS, "costmap": True, "robot_radius": 1.0,
+                                                        "inflation_radius": 3.0, "cost_scaling_factor": 1.0,
+                                                        "unknown": "free"})
+    np.testing.assert_array_equal(state.codes, codes)
+    centre = lambda r, c: rmbcore.cell_to_world(gridmap, (r, c))  # noqa: E731
+    free, near, inscribed, lethal, unk = centre(9, 0), centre(5, 7), centre(5, 6), centre(5, 5), centre(1, 1)
+    assert 0 < codes[5, 7] < 253 and codes[5, 6] == 253 and codes[5, 5] == 254
+    f = requests.first_invalid_pose
+    assert f(state, [free, free]) is None
+    assert f(state, [free, inscribed, free]) == 1 and f(state, [free, lethal]) == 1
+    assert f(state, [free, near]) is None and f(state, [free, near], max_cost=int(codes[5, 7])) == 1
+    assert f(state, [free, unk]) is None and f(state, [free, unk], unknown_is_obstacle=True) == 1
+    assert f(state, [free, (-5.0, 1.0)]) == 1  # outside the map: lethal
+    assert f(state, [lethal, free], first=1) is None  # poses before the robot's are not checked
+    # A map without codes: 254 on obstacles, 253 within robot_radius, as nav2's costmap would have them.
+    plain = prepared(occ, resolution=1.0, robot_radius=1.0)
+    assert f(plain, [free, near]) is None and f(plain, [free, inscribed]) == 1 and f(plain, [lethal]) == 0

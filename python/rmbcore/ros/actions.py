@@ -11,18 +11,23 @@ import time
 from collections.abc import Sequence
 from typing import Any
 
+import numpy as np
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Path
 from std_msgs.msg import Header
 
 from .messages import path_message, xy_frame
 from .qos import SERVICE_QOS
-from .requests import PlanRefused, plan_between, planner_of
+from .requests import PlanRefused, first_invalid_pose, plan_between, planner_of
 
 try:  # on a robot with nav2 installed; tests generate the interface from its .action definitions
     from nav2_msgs.action import ComputePathThroughPoses, ComputePathToPose
 except ImportError:
     ComputePathToPose = ComputePathThroughPoses = None
+try:
+    from nav2_msgs.srv import IsPathValid
+except ImportError:
+    IsPathValid = None
 
 
 class Nav2Actions:
@@ -30,6 +35,7 @@ class Nav2Actions:
 
     def _init_actions(self) -> None:
         self._action_servers: list[Any] = []
+        self._is_path_valid = None
         self._goals_running = 0  # goal executions in progress (they run outside the callback group)
 
     def _create_action_servers(self) -> None:
@@ -54,6 +60,50 @@ class Nav2Actions:
         for server in self._action_servers:
             server.destroy()
         self._action_servers = []
+        if self._is_path_valid is not None:
+            self.destroy_service(self._is_path_valid)
+        self._is_path_valid = None
+
+    def _create_is_path_valid(self) -> None:
+        if IsPathValid is not None:
+            self._is_path_valid = self.create_service(IsPathValid, "is_path_valid", self._on_is_path_valid,
+                                                      qos_profile=SERVICE_QOS, callback_group=self._plan_group)
+
+    def _on_is_path_valid(self, request: Any, response: Any) -> Any:
+        """nav2's is_path_valid: the path from the pose nearest the robot on, checked on the current map.
+
+        Fields a release lacks take their Kilted defaults (``max_cost`` 254,
+        ``consider_unknown_as_obstacle`` false). Without a map the path is
+        invalid; without the robot's pose the check starts at the first pose
+        (planner_server then answers valid without checking).
+        """
+        response.is_valid = False
+        if hasattr(response, "success"):
+            response.success = True
+        try:
+            state, _ = self._ready()
+            poses = list(request.path.poses)
+            if not poses:
+                return response
+            frame = request.path.header.frame_id
+            moved = [self.in_frame(p if p.header.frame_id or not frame else _with_frame(p, frame), state.frame_id,
+                                   "a path pose") for p in poses]
+            xy = np.array([(p.pose.position.x, p.pose.position.y) for p in moved], float)
+            first = 0
+            try:
+                robot = self.robot_start(state.frame_id).pose.position
+                first = int(np.argmin(np.hypot(xy[:, 0] - robot.x, xy[:, 1] - robot.y)))
+            except PlanRefused:
+                pass
+            bad = first_invalid_pose(state, xy, first, int(getattr(request, "max_cost", 254)),
+                                     bool(getattr(request, "consider_unknown_as_obstacle", False)))
+            response.is_valid = bad is None
+            response.invalid_pose_indices = [] if bad is None else [bad]
+        except PlanRefused as exc:
+            if hasattr(response, "success"):
+                response.success = False
+            self.get_logger().warning(f"is_path_valid: {exc} [{exc.code}]; answering invalid")
+        return response
 
     def _on_goal(self, goal_request: Any) -> Any:
         from rclpy.action import GoalResponse
@@ -152,6 +202,12 @@ class Nav2Actions:
         finally:
             with self._searches_lock:
                 self._goals_running -= 1
+
+
+def _with_frame(pose: PoseStamped, frame: str) -> PoseStamped:
+    out = PoseStamped(header=type(pose.header)(stamp=pose.header.stamp, frame_id=frame))
+    out.pose = pose.pose
+    return out
 
 
 def _goal_key(goal_handle: Any) -> bytes:

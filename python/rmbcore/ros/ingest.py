@@ -5,7 +5,9 @@ No ROS import: a message is read by its fields (:mod:`.messages`).
 
 from __future__ import annotations
 
+import copy
 import math
+from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
@@ -109,6 +111,50 @@ class PreparedMap:
         else:
             multiplier, unknown = self._model[4], self._model[5]
             self._planner = Planner.from_costmap(self.codes, cost_travel_multiplier=multiplier, unknown=unknown)
+
+    def with_window(self, update: Any, config: dict[str, Any], in_place: bool) -> PreparedMap:
+        """This costmap with an ``OccupancyGridUpdate``'s window applied (``ValueError`` if it does not fit).
+
+        The window's values are read as the full costmap's are. ``in_place``:
+        this map's Planner takes the window (:meth:`~rmbcore.Planner.update_costmap`,
+        nothing rebuilt), else the copy gets a new Planner (a search runs on
+        this one). This map is left as it was, for a plan already running.
+        """
+        if not self.is_costmap:
+            raise ValueError("a costmap update needs a costmap from costmap_topic, the map is from map")
+        h, w = self.codes.shape
+        x, y, uw, uh = int(update.x), int(update.y), int(update.width), int(update.height)
+        data = np.frombuffer(update.data, dtype=np.int8)
+        if update.header.frame_id and update.header.frame_id != self.frame_id:
+            raise ValueError(f"the update is in frame {update.header.frame_id!r}, the costmap in {self.frame_id!r}")
+        if uw < 1 or uh < 1 or data.size != uw * uh:
+            raise ValueError(f"the update has {data.size} values for a window of {uw} x {uh} cells")
+        if x < 0 or y < 0 or x + uw > w or y + uh > h:
+            raise ValueError(f"the window x {x}..{x + uw - 1}, y {y}..{y + uh - 1} does not fit the costmap of "
+                             f"{w} x {h} cells")
+        window = costs_from_costmap_values(data.reshape(uh, uw)[::-1])
+        row = h - (y + uh)  # row 0 at the top
+        new = copy.copy(self)
+        new.codes = self.codes.copy()
+        new.codes[row:row + uh, x:x + uw] = window
+        values = np.frombuffer(self.message.data, dtype=np.int8).reshape(h, w).copy()
+        values[y:y + uh, x:x + uw] = data.reshape(uh, uw)
+        new.message = SimpleNamespace(header=self.message.header, info=self.message.info, data=values.tobytes())
+        unknown = new.codes == 255
+        obstacles = new.codes == 254
+        if not config["allow_unknown"]:
+            obstacles |= unknown
+        new.gridmap = GridMap(obstacles, resolution=self.gridmap.resolution, origin=self.gridmap.origin,
+                              unknown=unknown)
+        new.grid = new.codes >= 253
+        if self._model[5] != "blocked":
+            new.grid &= ~unknown
+        if in_place and self._planner is not None:
+            self._planner.update_costmap(window, origin=(row, x))
+        else:
+            new._planner = None
+            new.attach_planner(None)
+        return new
 
     @property
     def weighted(self) -> bool:

@@ -20,13 +20,13 @@ from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.exceptions import NameValidationException, ParameterNotDeclaredException
 from rclpy.expand_topic_name import expand_topic_name
 from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.validate_full_topic_name import validate_full_topic_name
 from std_msgs.msg import Header
 
 from ..cancel import CancelToken
 from .actions import Nav2Actions
 from .ingest import PreparedMap
+from .intake import MapIntake
 from .messages import path_message, xy_frame
 from .parameters import BY_NAME, PARAMETERS, check_config
 from .poses import RobotPose
@@ -35,7 +35,7 @@ from .requests import PlanRefused, plan_between
 
 NODE_NAME = "rmb_planner"
 
-class PlannerNode(Nav2Actions, RobotPose, LifecycleNode):
+class PlannerNode(Nav2Actions, MapIntake, RobotPose, LifecycleNode):
     """The ``rmb_planner`` lifecycle node (its topics, services, actions and parameters: the README's ROS section).
 
     Run it on a :class:`rclpy.executors.MultiThreadedExecutor` (as
@@ -63,11 +63,13 @@ class PlannerNode(Nav2Actions, RobotPose, LifecycleNode):
         self.maps_received = 0
         self.map_builds = 0
         self.planner_builds = 0  # costmap Planners made (a costmap of an unchanged shape updates the last one)
+        self.updates_applied = self.updates_refused = 0  # costmap_updates windows
+        self._awaiting_full = False  # a window did not fit: the next full costmap first
         self._pending: set[str] = set()  # changed map/topic parameters not yet applied
         self._rebuilding = False
         self._entities: list[Any] = []
         self._plan_publishers: list[Any] = []
-        self._map_subscription = None
+        self._map_subscription = self._update_subscription = None
         self._init_actions()
         self._init_poses()
         # The searches in progress, each with its token: a goal's cancel sets its own, shutdown all.
@@ -144,6 +146,7 @@ class PlannerNode(Nav2Actions, RobotPose, LifecycleNode):
         self._plan_publishers = [self.create_lifecycle_publisher(Path, t, 1) for t in topics]
         self._subscribe(config)
         self._create_action_servers()
+        self._create_is_path_valid()
         self._configured = True
         if self._initial_map is not None and self._state is None:
             self._initial_guard.trigger()
@@ -216,24 +219,6 @@ class PlannerNode(Nav2Actions, RobotPose, LifecycleNode):
             time.sleep(0.002)
         return True
 
-    def _subscribe(self, config: dict[str, Any]) -> None:
-        qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.TRANSIENT_LOCAL if config["map_qos"] == "transient_local"
-                         else DurabilityPolicy.VOLATILE)
-        if config["costmap_topic"]:
-            self._map_subscription = self.create_subscription(
-                OccupancyGrid, config["costmap_topic"], self._on_costmap, qos, callback_group=self._map_group)
-        else:
-            self._map_subscription = self.create_subscription(
-                OccupancyGrid, "map", self._on_map, qos, callback_group=self._map_group)
-        self._subscribe_poses(config)
-
-    def _unsubscribe(self) -> None:
-        if self._map_subscription is not None:
-            self.destroy_subscription(self._map_subscription)
-        self._map_subscription = None
-        self._unsubscribe_poses()
-
     # ---- parameters --------------------------------------------------------------------------
 
     def set_parameters_atomically(self, parameter_list: Sequence[Any]) -> SetParametersResult:
@@ -293,60 +278,6 @@ class PlannerNode(Nav2Actions, RobotPose, LifecycleNode):
             self._maps.wait_for(lambda: not self._pending and not self._rebuilding, timeout)
 
     # ---- map ---------------------------------------------------------------------------------
-
-    def _on_map(self, msg: OccupancyGrid) -> None:
-        self._take_in(msg, is_costmap=False)
-
-    def _on_costmap(self, msg: OccupancyGrid) -> None:
-        self._take_in(msg, is_costmap=True)
-
-    def set_initial_map(self, msg: OccupancyGrid) -> None:
-        """Plan on ``msg`` until a map arrives (taken in by the executor once configured)."""
-        self._initial_map = msg
-        if self._configured:
-            self._initial_guard.trigger()
-
-    def _take_initial(self) -> None:
-        if self._initial_map is not None and self._state is None and self._configured:
-            self._on_map(self._initial_map)
-
-    @property
-    def busy(self) -> bool:
-        """Is a map being taken in (or the grid rebuilt) now?"""
-        return self._prepare_lock.locked()
-
-    def _take_in(self, msg: OccupancyGrid, is_costmap: bool) -> None:
-        t0 = time.perf_counter()
-        try:
-            with self._prepare_lock:
-                self._install(msg, self._config, is_costmap)
-        except (ValueError, TypeError) as exc:
-            self.get_logger().warning(f"{'costmap' if is_costmap else 'map'} ignored, the previous one is kept: {exc}")
-            return
-        info = msg.info
-        self.get_logger().info(
-            f"{'costmap' if is_costmap else 'map'} {info.width} x {info.height} cells at {info.resolution:g} m in "
-            f"frame {msg.header.frame_id!r} (taken in in {(time.perf_counter() - t0) * 1e3:.1f} ms)"
-        )
-
-    def _install(self, msg: OccupancyGrid, config: dict[str, Any], is_costmap: bool = False) -> None:
-        state = PreparedMap(msg, config, is_costmap, attach=False)
-        previous = self._state if is_costmap else None  # its costmap Planner takes a costmap of its shape ...
-        if state.weighted:
-            with self._searches_lock:  # ... unless a search runs on it: a new one then, never waiting for it
-                state.attach_planner(previous if not self._searches else None)
-        self._state = state  # one reference swap: a plan already running keeps the map it read
-        with self._maps:
-            self.maps_received += 1
-            self.map_builds += 1
-            if state.weighted and (previous is None or state._planner is not previous._planner):
-                self.planner_builds += 1
-            self._maps.notify_all()
-
-    def wait_for_map(self, count: int = 1, timeout: float = 30.0) -> bool:
-        """True once ``count`` maps have been taken in; False after ``timeout`` seconds."""
-        with self._maps:
-            return self._maps.wait_for(lambda: self.maps_received >= count, timeout)
 
     # ---- plans -------------------------------------------------------------------------------
 

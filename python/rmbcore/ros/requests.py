@@ -334,3 +334,33 @@ def _nearest_reachable(
     reached[flood.expanded_cells[:, 0], flood.expanded_cells[:, 1]] = True
     target = nearest_free_cell(state, goal_xy, goal_cell, tolerance, allowed=reached)
     return None if target is None else (target, search(target))
+
+
+def first_invalid_pose(state: PreparedMap, xy: np.ndarray, first: int = 0, max_cost: int = 254,
+                       unknown_is_obstacle: bool = False) -> int | None:
+    """The index of the first pose from ``first`` on that planner_server's ``is_path_valid`` finds invalid.
+
+    As nav2's ``PlannerServer::isPathValid`` with a robot radius: a pose is
+    invalid on a lethal (254) or inscribed (253) cell, at or above ``max_cost``,
+    outside the map, or on an unknown cell (255) when ``unknown_is_obstacle``
+    (else unknown counts as free). A map without cost codes gives its cells
+    the codes nav2's costmap would: 254 on an obstacle, 253 within
+    ``robot_radius`` of one, 255 unknown. None when every pose is valid.
+    """
+    xy = np.asarray(xy, dtype=float).reshape(-1, 2)
+    for i in range(first, len(xy)):
+        try:
+            cell = world_to_cell(state.gridmap, xy[i])
+        except (OutOfGridError, ValueError):
+            return i  # outside the map: lethal, as nav2's worldToMap failing
+        if state.codes is not None:
+            code = int(state.codes[cell])
+        elif state.gridmap.unknown is not None and state.gridmap.unknown[cell]:
+            code = 255
+        else:
+            code = 254 if state.gridmap.occupancy[cell] else 253 if state.grid[cell] else 0
+        if code == 255:
+            code = 254 if unknown_is_obstacle else 0
+        if code >= max_cost or code in (253, 254):
+            return i
+    return None
