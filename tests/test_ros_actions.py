@@ -10,6 +10,7 @@ import os
 import re
 import subprocess
 import sys
+import threading
 from pathlib import Path
 
 import numpy as np
@@ -21,6 +22,7 @@ from rmbcore import maps
 from ros_graph import (  # first: skips this module when the ROS 2 wheels are absent
     TIMEOUT,
     Graph,
+    MultiThreadedExecutor,
     OccupancyGrid,
     PoseWithCovarianceStamped,
     _change_state,
@@ -34,6 +36,7 @@ from ros_graph import (  # first: skips this module when the ROS 2 wheels are ab
     _yaw,
     check_path,
     hold_plans,
+    rclpy,
     ros,
 )
 
@@ -439,3 +442,126 @@ def test_is_path_valid_as_planner_server(action_graph, nav2_actions) -> None:
     if hasattr(req, "max_cost"):  # Kilted's fields: a cost bound below the inflation's
         g.publish_map(gridmap)
         assert g.call(client, req).is_valid
+
+
+NAV2_PLANNER_SERVER = """
+planner_server:
+  ros__parameters:
+    expected_planner_frequency: 1000000.0
+    planner_plugins: ["GridBased"]
+    costmap_update_timeout: 1.0
+    service_introspection_mode: "disabled"
+    GridBased:
+      plugin: "nav2_navfn_planner::NavfnPlanner"
+      tolerance: 0.5
+      use_astar: true
+      allow_unknown: true
+      bogus_field: 1
+    bogus_parameter: 3
+"""
+
+
+def test_nav2s_planner_server_section_is_read_as_nav2_reads_it(graph_factory, action_graph, nav2_actions,
+                                                               tmp_path) -> None:
+    """The planner_server section of a robot's nav2_params.yaml (nav2 Kilted's, plus two unknown names): the
+    node named planner_server waits for its lifecycle manager, GridBased's tolerance and use_astar apply to
+    goals naming it (or none), unknown names are warned by name, paths go to /plan, and a goal slower than
+    expected_planner_frequency is warned about as planner_server does."""
+    from action_msgs.msg import GoalStatus
+    from nav_msgs.msg import Path as PathMsg
+    from rclpy.action import ActionClient
+
+    to_pose, _, _ = nav2_actions
+    params = tmp_path / "nav2_params.yaml"
+    params.write_text(NAV2_PLANNER_SERVER)
+    g = graph_factory(planner=False, wait=False)  # a graph whose planner is started as nav2 starts it
+    context_args = ["rmbcore", "--ros-args", "-r", "__node:=planner_server", "--params-file", str(params)]
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, domain_id=g.domain_id, args=context_args)
+    try:
+        node = ros.PlannerNode(context=ctx)
+        try:
+            assert node.get_name() == "planner_server" and not node.active  # autostart false as planner_server
+            assert node.get_parameter("GridBased.tolerance").value == 0.5
+            assert node.request_overrides("GridBased") == {"tolerance": 0.5, "algorithm": "astar"}
+            assert node.request_overrides("") == {"tolerance": 0.5, "algorithm": "astar"}
+            assert node.request_overrides("dijkstra") == {"algorithm": "dijkstra"}
+            assert node.get_parameter("tolerance").value == 0.0  # the node's own, for make_plan
+        finally:
+            node.destroy_node()
+    finally:
+        ctx.try_shutdown()
+    # The same over a graph: the warnings, /plan, and a goal on an obstacle planned to within 0.5 m.
+    g2 = graph_factory(planner=False, wait=False)
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, domain_id=g2.domain_id, args=context_args)
+    node = ros.PlannerNode(context=ctx)
+    executor = MultiThreadedExecutor(num_threads=3, context=ctx)
+    executor.add_node(node)
+    spin = threading.Thread(target=executor.spin, daemon=True)
+    spin.start()
+    try:
+        g2.wait_log(r"parameter 'GridBased.bogus_field' is not one of this node's: ignored", node="planner_server")
+        g2.wait_log(r"parameter 'bogus_parameter' is not one of this node's: ignored", node="planner_server")
+        plans: list = []
+        g2.client_node.create_subscription(PathMsg, "/plan", plans.append, 10)
+        assert _change_state(g2, "configure", node="planner_server")
+        assert _change_state(g2, "activate", node="planner_server")
+        occ = np.zeros((40, 60), bool)
+        occ[15:25, 40:45] = True
+        gridmap = rmbcore.GridMap(occ, resolution=0.1)
+        pub = g2.client_node.create_publisher(OccupancyGrid, "map", ros.MAP_QOS)
+        pub.publish(ros.occupancy_grid_message(gridmap))
+        assert node.wait_for_map(1, TIMEOUT)
+        client = ActionClient(g2.client_node, to_pose, "compute_path_to_pose")
+        assert client.wait_for_server(timeout_sec=TIMEOUT)
+        goal = tuple(rmbcore.cell_to_world(gridmap, (20, 42)))  # inside the block, 0.25 m from its edge
+        _, status, result = _send(client, _to_pose_goal(to_pose, (0.55, 2.05), goal, planner_id="GridBased"))
+        assert status == GoalStatus.STATUS_SUCCEEDED, result.error_msg
+        end = rmbcore.world_to_cell(gridmap, _xy(result.path)[-1])
+        assert not occ[end] and math.dist(_xy(result.path)[-1], goal) <= 0.5 + 1e-9
+        s = rmbcore.world_to_cell(gridmap, (0.55, 2.05))
+        want = rmbcore.plan(occ, s, end, algorithm="astar")  # use_astar: true
+        np.testing.assert_array_equal(rmbcore.world_to_cell(gridmap, _xy(result.path)[1:-1]), want.path[1:-1])
+        g2.wait_log(r"Planner loop missed its desired rate of 1000000.0000 Hz", node="planner_server")
+        waited = 0.0
+        while not plans:  # /plan, as planner_server publishes it
+            assert waited < TIMEOUT, "nothing on /plan"
+            node.wait_for_map(10**9, 0.05)
+            waited += 0.05
+        assert len(plans[0].poses) == len(result.path.poses)
+        client.destroy()
+    finally:
+        executor.shutdown(timeout_sec=TIMEOUT)
+        spin.join(TIMEOUT)
+        node.destroy_node()
+        ctx.try_shutdown()
+
+
+def test_a_newer_goal_preempts_the_waiting_one_as_nav2(action_graph, nav2_actions, monkeypatch) -> None:
+    """While goal 1 plans, goal 2 waits; goal 3 replaces goal 2, which ends aborted (as nav2's
+    SimpleActionServer terminates it); then goal 3 is planned. One search at a time on the action."""
+    from action_msgs.msg import GoalStatus
+
+    to_pose, _, _ = nav2_actions
+    searches: list = []
+    started, release = hold_plans(monkeypatch, searches)
+    g = action_graph(algorithm="astar")
+    g.publish_map(rmbcore.GridMap(np.zeros((20, 20), bool), resolution=0.5))
+    goals = [_to_pose_goal(to_pose, (0.25, 0.25), (9.75, y)) for y in (9.75, 5.25, 1.25)]
+    handles = [_wait(g.to_pose.send_goal_async(goals[0]))]
+    assert handles[0].accepted and started.wait(TIMEOUT)
+    results = [handles[0].get_result_async()]
+    for goal in goals[1:]:
+        handles.append(_wait(g.to_pose.send_goal_async(goal)))
+        assert handles[-1].accepted
+        results.append(handles[-1].get_result_async())
+    second = _wait(results[1])  # replaced by the third while the first still plans
+    assert second.status == GoalStatus.STATUS_ABORTED and second.result.error_msg == "preempted by a newer goal"
+    assert len(searches) == 0 and g.planner.goals_preempted == 1
+    release.set()
+    first, third = _wait(results[0]), _wait(results[2])
+    assert first.status == third.status == GoalStatus.STATUS_SUCCEEDED
+    np.testing.assert_allclose(_xy(first.result.path)[-1], (9.75, 9.75))
+    np.testing.assert_allclose(_xy(third.result.path)[-1], (9.75, 1.25))
+    assert len(searches) == 2  # goals 1 and 3, one after the other

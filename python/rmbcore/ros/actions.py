@@ -7,6 +7,7 @@ it from nav2's ``.action`` files).
 
 from __future__ import annotations
 
+import functools
 import time
 from collections.abc import Sequence
 from typing import Any
@@ -18,7 +19,7 @@ from std_msgs.msg import Header
 
 from .messages import path_message, xy_frame
 from .qos import SERVICE_QOS
-from .requests import PlanRefused, first_invalid_pose, plan_between, planner_of
+from .requests import PlanRefused, first_invalid_pose, plan_between
 
 try:  # on a robot with nav2 installed; tests generate the interface from its .action definitions
     from nav2_msgs.action import ComputePathThroughPoses, ComputePathToPose
@@ -36,7 +37,9 @@ class Nav2Actions:
     def _init_actions(self) -> None:
         self._action_servers: list[Any] = []
         self._is_path_valid = None
-        self._goals_running = 0  # goal executions in progress (they run outside the callback group)
+        self._goals_running = 0
+        self._slots: dict[str, dict[str, Any]] = {}  # per action: the goal running and the one waiting
+        self.goals_preempted = 0  # goal executions in progress (they run outside the callback group)
 
     def _create_action_servers(self) -> None:
         if ComputePathToPose is None:
@@ -46,10 +49,56 @@ class Nav2Actions:
         for kind, name, execute in ((ComputePathToPose, "compute_path_to_pose", self._execute_to_pose),
                                     (ComputePathThroughPoses, "compute_path_through_poses",
                                      self._execute_through_poses)):
+            self._slots[name] = {"running": None, "pending": None, "kind": kind}
             self._action_servers.append(ActionServer(
                 self, kind, name, execute, goal_callback=self._on_goal, cancel_callback=self._on_cancel,
+                handle_accepted_callback=functools.partial(self._on_accepted, name, kind),
                 callback_group=self._plan_group, goal_service_qos_profile=SERVICE_QOS,
                 result_service_qos_profile=SERVICE_QOS, cancel_service_qos_profile=SERVICE_QOS))
+
+    # ---- preemption, as nav2's SimpleActionServer: one goal runs, one waits; a newer one replaces it ----
+
+    def _on_accepted(self, name: str, kind: Any, goal_handle: Any) -> None:
+        with self._searches_lock:
+            slot = self._slots.setdefault(name, {"running": None, "pending": None, "kind": kind})
+            if slot["running"] is None:
+                slot["running"], dropped, run = goal_handle, None, goal_handle
+            else:
+                dropped, slot["pending"], run = slot["pending"], goal_handle, None
+        if dropped is not None:
+            dropped.execute(functools.partial(self._drop, kind))
+        if run is not None:
+            run.execute()
+
+    def _drop(self, kind: Any, goal_handle: Any) -> Any:
+        """A waiting goal a newer one replaced: aborted with an empty result, as nav2's server terminates it."""
+        result = kind.Result()
+        if hasattr(result, "error_msg"):
+            result.error_msg = "preempted by a newer goal"
+        self.goals_preempted += 1
+        self.get_logger().info(f"goal {_goal_key(goal_handle).hex()[:8]}: preempted by a newer goal")
+        goal_handle.abort()
+        return result
+
+    def _drop_waiting(self) -> None:
+        """End the waiting goals (deactivate, cleanup, shutdown), as a newer goal would."""
+        with self._searches_lock:
+            waiting = [(s["pending"], s["kind"]) for s in self._slots.values() if s["pending"] is not None]
+            for s in self._slots.values():
+                s["pending"] = None
+        for goal_handle, kind in waiting:
+            goal_handle.execute(functools.partial(self._drop, kind))
+
+    def _next_goal(self, goal_handle: Any) -> None:
+        """The running goal of its action has ended: the waiting one (if any) runs."""
+        with self._searches_lock:
+            slot = next((s for s in self._slots.values() if s["running"] is goal_handle), None)
+            if slot is None:
+                return
+            slot["running"], slot["pending"] = slot["pending"], None
+            run = slot["running"]
+        if run is not None:
+            run.execute()
 
     def _goals_settled(self) -> bool:
         """No goal executing, and every goal's result set (so a result request already made is answered)."""
@@ -117,7 +166,11 @@ class Nav2Actions:
         from rclpy.action import CancelResponse
 
         key = _goal_key(goal_handle)
+        waiting = None
         with self._searches_lock:
+            for slot in self._slots.values():  # a waiting goal runs now, and ends at once (cancelled)
+                if slot["pending"] is goal_handle:
+                    waiting, slot["pending"] = goal_handle, None
             token = self._searches.get(key)
             if token is None:
                 # The goal's execution has not registered its token yet (and may read
@@ -128,6 +181,8 @@ class Nav2Actions:
                     del self._cancelled_early[next(iter(self._cancelled_early))]
         if token is not None:
             token.cancel()  # the search in progress stops at its next checkpoint
+        if waiting is not None:
+            waiting.execute()
         return CancelResponse.ACCEPT
 
     def _run_goal(self, goal_handle: Any, kind: Any, goals: Sequence[PoseStamped], through: bool) -> Any:
@@ -142,7 +197,7 @@ class Nav2Actions:
             if through and not goals:
                 raise PlanRefused("no goals given", "NO_VIAPOINTS_GIVEN")
             state, config = self._ready()
-            algorithm = planner_of(request.planner_id)
+            config = {**config, **self.request_overrides(request.planner_id)}  # planner_plugins' or an algorithm
             start = request.start if request.use_start else self.robot_start(state.frame_id)
             start = self.in_frame(start, state.frame_id, "start")
             tolerance = config["tolerance"]
@@ -150,7 +205,7 @@ class Nav2Actions:
             from_xy, poses = xy_frame(start), []
             for goal in goals:
                 goal = self.in_frame(goal, state.frame_id, "goal")
-                planned = plan_between(state, config, from_xy, xy_frame(goal), tolerance, algorithm,
+                planned = plan_between(state, config, from_xy, xy_frame(goal), tolerance,
                                        log=self.get_logger().info, cancel=token)
                 ends = (planned.start_xy, None if planned.goal_moved else planned.goal_xy)
                 leg = path_message(state.gridmap, planned.cells, goal.pose.orientation, header, ends).poses
@@ -182,6 +237,10 @@ class Nav2Actions:
         if code == "NONE":
             self._publish(result.path)
             goal_handle.succeed()
+            rate = self._config["expected_planner_frequency"]
+            if rate > 0 and elapsed > 1.0 / rate:  # planner_server's warning
+                self.get_logger().warning(f"Planner loop missed its desired rate of {rate:.4f} Hz. Current loop "
+                                          f"rate is {1.0 / elapsed:.4f} Hz")
         else:
             self.get_logger().warning(f"{'compute_path_through_poses' if through else 'compute_path_to_pose'}: "
                                       f"{result.error_msg} [{code}]")
@@ -202,6 +261,7 @@ class Nav2Actions:
         finally:
             with self._searches_lock:
                 self._goals_running -= 1
+            self._next_goal(goal_handle)
 
 
 def _with_frame(pose: PoseStamped, frame: str) -> PoseStamped:

@@ -20,6 +20,7 @@ from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.exceptions import NameValidationException, ParameterNotDeclaredException
 from rclpy.expand_topic_name import expand_topic_name
 from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
+from rclpy.parameter import Parameter as RosParameter
 from rclpy.validate_full_topic_name import validate_full_topic_name
 from std_msgs.msg import Header
 
@@ -28,10 +29,10 @@ from .actions import Nav2Actions
 from .ingest import PreparedMap
 from .intake import MapIntake
 from .messages import path_message, xy_frame
-from .parameters import BY_NAME, PARAMETERS, check_config
+from .parameters import BY_NAME, IGNORED_NAV2_PARAMETERS, PARAMETERS, PLUGIN_FIELDS, check_config, plugin_overrides
 from .poses import RobotPose
 from .qos import SERVICE_QOS
-from .requests import PlanRefused, plan_between
+from .requests import PlanRefused, plan_between, planner_of
 
 NODE_NAME = "rmb_planner"
 
@@ -49,11 +50,14 @@ class PlannerNode(Nav2Actions, MapIntake, RobotPose, LifecycleNode):
         super().__init__(node_name, **node_kwargs)
         try:
             for p in PARAMETERS:
-                self.declare_parameter(p.name, p.default, p.descriptor())
+                default = p.default if p.name != "autostart" else self.get_name() != "planner_server"
+                self.declare_parameter(p.name, default, p.descriptor())
+            self._plugins = self._declare_plugins()
         except BaseException:  # a value out of its descriptor's range: not left to the garbage collector
             self.destroy_node()
             raise
         self._config = {p.name: self.get_parameter(p.name).value for p in PARAMETERS}  # replaced whole
+        self._warn_unknown_parameters()
         self._state: PreparedMap | None = None
         self._initial_map: OccupancyGrid | None = None
         self._active = False
@@ -96,6 +100,38 @@ class PlannerNode(Nav2Actions, MapIntake, RobotPose, LifecycleNode):
                 raise ValueError(f"{node_name}: bad parameters: {reason}")
             self.trigger_configure()
             self.trigger_activate()
+
+    def _declare_plugins(self) -> dict[str, dict[str, Any]]:
+        """nav2's ``planner_plugins`` and each one's NAME.plugin, .tolerance, .use_astar, .allow_unknown."""
+        plugins = {}
+        for name in self.get_parameter("planner_plugins").value or []:
+            fields = {}
+            for field, default in PLUGIN_FIELDS.items():
+                key = f"{name}.{field}"
+                if key in self._parameter_overrides:  # only what the robot's file gives: the rest stays ours
+                    fields[field] = self.declare_parameter(key, default).value
+            plugins[name] = fields
+            if fields:
+                self.get_logger().info(f"planner_plugins {name}: {fields} (planner_id {name!r}: "
+                                       f"{plugin_overrides(fields) or 'the node parameters'})")
+            if "allow_unknown" in fields:  # one grid for every plugin: the first one's say
+                allow = bool(fields["allow_unknown"])
+                self.set_parameters([RosParameter("allow_unknown", value=allow),
+                                     RosParameter("unknown", value="free" if allow else "blocked")])
+        return plugins
+
+    def _warn_unknown_parameters(self) -> None:
+        for name in sorted(self._parameter_overrides):
+            if not self.has_parameter(name) and name not in IGNORED_NAV2_PARAMETERS:
+                self.get_logger().warning(f"parameter {name!r} is not one of this node's: ignored")
+
+    def request_overrides(self, planner_id: str) -> dict[str, Any]:
+        """The parameter values a goal's planner_id selects (a planner_plugins entry's, or an algorithm)."""
+        plugins = self._plugins
+        if planner_id in plugins or (planner_id == "" and plugins):
+            return plugin_overrides(plugins[planner_id or next(iter(plugins))])
+        algorithm = planner_of(planner_id)
+        return {"algorithm": algorithm} if algorithm else {}
 
     def destroy_node(self) -> None:
         """Destroy the node and its lifecycle state machine at once.
@@ -142,7 +178,8 @@ class PlannerNode(Nav2Actions, MapIntake, RobotPose, LifecycleNode):
         for name in names:
             self._entities.append(self.create_service(GetPlan, name, self._on_make_plan, qos_profile=SERVICE_QOS,
                                                       callback_group=self._plan_group))
-        topics = ("plan", "~/plan") if config["legacy_names"] else ("~/plan",)
+        # nav2's planner_server publishes on plan: so does the node under its name, whatever legacy_names.
+        topics = ("plan", "~/plan") if config["legacy_names"] or self.get_name() == "planner_server" else ("~/plan",)
         self._plan_publishers = [self.create_lifecycle_publisher(Path, t, 1) for t in topics]
         self._subscribe(config)
         self._create_action_servers()
@@ -286,6 +323,7 @@ class PlannerNode(Nav2Actions, MapIntake, RobotPose, LifecycleNode):
 
         With ``stop`` (shutdown), searches that start afterwards are cancelled at once too.
         """
+        self._drop_waiting()
         with self._searches_lock:
             self._stopping = self._stopping or stop
             tokens = list(self._searches.values())
@@ -312,6 +350,8 @@ class PlannerNode(Nav2Actions, MapIntake, RobotPose, LifecycleNode):
                               f"{'inactive' if self._configured else 'unconfigured'}): request refused")
         if self._pending or self._rebuilding:
             self._wait_for_parameters()
+        if self._state is None and self._config["costmap_update_timeout"] > 0:  # nav2's: wait for the costmap
+            self.wait_for(lambda: self._state is not None, self._config["costmap_update_timeout"])
         state, config = self._state, self._config  # this request's map and options, whatever arrives meanwhile
         if state is None:
             source = config["costmap_topic"] or "map"

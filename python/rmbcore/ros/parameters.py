@@ -130,9 +130,39 @@ PARAMETERS: tuple[Parameter, ...] = (
               "frame (nav2's name and default)"),
     Parameter("legacy_names", True, "also serve make_plan and publish plan under their relative names "
               "(false: only ~/make_plan and ~/plan)", stage="startup"),
-    Parameter("autostart", True, "configure and activate at start (false: wait for a lifecycle manager)",
-              stage="startup"),
+    Parameter("autostart", True, "configure and activate at start (false: wait for a lifecycle manager; the "
+              "default is false when the node is named planner_server, as every nav2 node)", stage="startup"),
+    # nav2's planner_server parameters, read as a robot's nav2_params.yaml has them.
+    Parameter("planner_plugins", ["GridBased"], "nav2's: the planner_id names served; each NAME's NAME.tolerance, "
+              "NAME.use_astar (true: astar) and NAME.allow_unknown apply to goals naming it (or the first, for an "
+              "empty planner_id); NAME.plugin is read and logged", stage="startup"),
+    Parameter("expected_planner_frequency", 1.0, "nav2's: a goal planned slower than this rate (Hz) is warned "
+              "about, as planner_server does (0: never)", float_range=(0.0, 1e6)),
+    Parameter("costmap_update_timeout", 1.0, "nav2's: seconds a request waits for the first map or costmap "
+              "before it is refused", float_range=(0.0, 1e6)),
 )
+#: nav2 planner_server parameters read and ignored (they change nothing here), so not warned about.
+IGNORED_NAV2_PARAMETERS = ("service_introspection_mode", "use_sim_time", "bond_heartbeat_period",
+                           "introspection_mode")
+#: What a planner_plugins entry NAME reads: NAME.<field> and its default (NavFn's).
+PLUGIN_FIELDS = {"plugin": "nav2_navfn_planner::NavfnPlanner", "tolerance": 0.5, "use_astar": False,
+                 "allow_unknown": True}
+
+
+def plugin_overrides(fields: dict[str, Any]) -> dict[str, Any]:
+    """The per-request parameter values a planner_plugins entry gives (its ``tolerance``, ``use_astar``).
+
+    >>> plugin_overrides({"plugin": "nav2_navfn_planner::NavfnPlanner", "tolerance": 0.25, "use_astar": True})
+    {'tolerance': 0.25, 'algorithm': 'astar'}
+    """
+    out: dict[str, Any] = {}
+    if "tolerance" in fields:
+        out["tolerance"] = float(fields["tolerance"])
+    if fields.get("use_astar"):
+        out["algorithm"] = "astar"
+    return out
+
+
 BY_NAME = {p.name: p for p in PARAMETERS}
 SEARCH_OPTIONS = ("algorithm", "n", "alpha", "diagonal", "heuristic", "open_list", "corridor")
 _RADIX_PLANNERS = ("astar", "dijkstra")
