@@ -193,6 +193,7 @@ class Nav2Actions:
         token = self._search_token(key)
         if goal_handle.is_cancel_requested:
             token.cancel()  # cancelled between acceptance and now
+        message = ""
         try:
             if through and not goals:
                 raise PlanRefused("no goals given", "NO_VIAPOINTS_GIVEN")
@@ -216,24 +217,24 @@ class Nav2Actions:
             result.path = Path(header=header, poses=poses)
             code = "NONE"
         except PlanRefused as exc:
-            code = exc.code
-            result.error_msg = str(exc)
+            code, message = exc.code, str(exc)
         except Exception as exc:  # noqa: BLE001 - a goal never takes the node down
-            code, result.error_msg = "UNKNOWN", f"{type(exc).__name__}: {exc}"
+            code, message = "UNKNOWN", f"{type(exc).__name__}: {exc}"
         finally:
             self._search_done(key)
         elapsed = time.perf_counter() - t0
         result.planning_time.sec = int(elapsed)
         result.planning_time.nanosec = int((elapsed - int(elapsed)) * 1e9)
         if through:
-            result.last_reached_index = kind.Result.ALL_GOALS if code == "NONE" else -1
+            if hasattr(result, "last_reached_index"):  # nav2 main's
+                result.last_reached_index = kind.Result.ALL_GOALS if code == "NONE" else -1
         if goal_handle.is_cancel_requested:
             result.path = Path()
-            result.error_code, result.error_msg = kind.Result.UNKNOWN, "cancelled"
+            _report(result, kind, "UNKNOWN", "cancelled")
             goal_handle.canceled()
             self.get_logger().info("goal cancelled")
             return result
-        result.error_code = getattr(kind.Result, code)
+        _report(result, kind, code, message)
         if code == "NONE":
             self._publish(result.path)
             goal_handle.succeed()
@@ -243,7 +244,7 @@ class Nav2Actions:
                                           f"rate is {1.0 / elapsed:.4f} Hz")
         else:
             self.get_logger().warning(f"{'compute_path_through_poses' if through else 'compute_path_to_pose'}: "
-                                      f"{result.error_msg} [{code}]")
+                                      f"{message} [{code}]")
             goal_handle.abort()
         return result
 
@@ -251,7 +252,7 @@ class Nav2Actions:
         return self._counted(goal_handle, ComputePathToPose, [goal_handle.request.goal], through=False)
 
     def _execute_through_poses(self, goal_handle: Any) -> Any:
-        return self._counted(goal_handle, ComputePathThroughPoses, list(goal_handle.request.goals.goals), through=True)
+        return self._counted(goal_handle, ComputePathThroughPoses, _goal_list(goal_handle.request.goals), through=True)
 
     def _counted(self, goal_handle: Any, kind: Any, goals: Sequence[PoseStamped], through: bool) -> Any:
         with self._searches_lock:
@@ -262,6 +263,19 @@ class Nav2Actions:
             with self._searches_lock:
                 self._goals_running -= 1
             self._next_goal(goal_handle)
+
+
+def _goal_list(goals: Any) -> list[PoseStamped]:
+    """ComputePathThroughPoses' goals: nav_msgs/Goals (Kilted and later) or PoseStamped[] (Humble, Jazzy)."""
+    return list(goals.goals) if hasattr(goals, "goals") else list(goals)
+
+
+def _report(result: Any, kind: Any, code: str, message: str) -> None:
+    """nav2's error code and message, in the fields the release has (Humble's results have neither)."""
+    if hasattr(result, "error_code"):
+        result.error_code = getattr(kind.Result, code, getattr(kind.Result, "UNKNOWN", 0))
+    if hasattr(result, "error_msg"):
+        result.error_msg = message
 
 
 def _with_frame(pose: PoseStamped, frame: str) -> PoseStamped:
