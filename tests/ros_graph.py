@@ -357,6 +357,15 @@ def grid_updates(tmp_path_factory):
     return OccupancyGridUpdate
 
 
+@pytest.fixture(scope="session")
+def bond_status(tmp_path_factory):
+    """bond/msg/Status: the installed one, else built once here."""
+    interface("bond", tmp_path_factory)
+    from bond.msg import Status
+
+    return Status
+
+
 @pytest.fixture
 def tf_graph(action_graph, tf_messages, monkeypatch):
     """An action graph whose node reads /tf and /tf_static (``g.send_tf(parent, child, x, y, yaw, static)``)."""

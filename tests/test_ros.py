@@ -1047,3 +1047,39 @@ def test_costmap_updates_windows_go_into_the_planner_and_a_misfit_waits_for_the_
     assert g.planner.updates_applied == 2 and len(g.request(start, goal).poses) == 0
     send(29, 40 - 22, opened[18:22, 29:32])
     assert g.planner.updates_applied == 3 and planned(opened, start, goal)
+
+
+def test_the_bond_heartbeats_while_active_as_nav2s_lifecycle_nodes(graph_factory, bond_status, monkeypatch) -> None:
+    """bond/msg/Status on bond with the node's name as id, every bond_heartbeat_period while active; a last
+    status with active false on deactivate, then silence; none with bond_heartbeat_period 0."""
+    from rmbcore.ros import bond
+
+    monkeypatch.setattr(bond, "Status", bond_status)
+    g = graph_factory(autostart=False, wait=False, bond_heartbeat_period=0.05)
+    heard: list = []
+    cv = threading.Condition()
+
+    def on_status(msg):
+        with cv:
+            heard.append(msg)
+            cv.notify_all()
+
+    g.client_node.create_subscription(bond_status, "bond", on_status, 10)
+    assert _change_state(g, "configure")
+    assert not heard  # configured, not active: no bond yet
+    assert _change_state(g, "activate")
+    with cv:
+        assert cv.wait_for(lambda: sum(m.active for m in heard) >= 5, TIMEOUT), "no heartbeats"
+    first = heard[0]
+    assert first.id == "rmb_planner" and first.active and first.heartbeat_timeout == 4.0
+    assert math.isclose(first.heartbeat_period, 0.05, rel_tol=1e-6)
+    stamps = [m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 for m in heard]
+    assert stamps == sorted(stamps) and len({m.instance_id for m in heard}) == 1
+    assert _change_state(g, "deactivate")
+    with cv:
+        assert cv.wait_for(lambda: any(not m.active for m in heard), TIMEOUT), "no closing status"
+        n = len(heard)
+    assert not heard[-1].active
+    # After it, silence: a heartbeat would come within 0.05 s; the planner's own map wait is the clock here.
+    g.planner.wait_for_map(10**9, 0.5)
+    assert len(heard) == n

@@ -26,6 +26,7 @@ from std_msgs.msg import Header
 
 from ..cancel import CancelToken
 from .actions import Nav2Actions
+from .bond import Bond
 from .ingest import PreparedMap
 from .intake import MapIntake
 from .messages import path_message, xy_frame
@@ -36,7 +37,7 @@ from .requests import PlanRefused, plan_between, planner_of
 
 NODE_NAME = "rmb_planner"
 
-class PlannerNode(Nav2Actions, MapIntake, RobotPose, LifecycleNode):
+class PlannerNode(Nav2Actions, MapIntake, RobotPose, Bond, LifecycleNode):
     """The ``rmb_planner`` lifecycle node (its topics, services, actions and parameters: the README's ROS section).
 
     Run it on a :class:`rclpy.executors.MultiThreadedExecutor` (as
@@ -76,6 +77,7 @@ class PlannerNode(Nav2Actions, MapIntake, RobotPose, LifecycleNode):
         self._map_subscription = self._update_subscription = None
         self._init_actions()
         self._init_poses()
+        self._init_bond()
         # The searches in progress, each with its token: a goal's cancel sets its own, shutdown all.
         self._searches_lock = threading.Lock()
         self._searches: dict[Any, CancelToken] = {}
@@ -199,11 +201,13 @@ class PlannerNode(Nav2Actions, MapIntake, RobotPose, LifecycleNode):
 
     def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
         self._active = True
+        self._create_bond()
         self.get_logger().info("active: serving")
         return super().on_activate(state)
 
     def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
         self._active = False
+        self._destroy_bond()
         self.cancel_searches(stop=False)  # the searches in progress end cancelled; activate serves again
         self.get_logger().info("inactive: requests are refused until activated")
         return super().on_deactivate(state)
@@ -226,6 +230,7 @@ class PlannerNode(Nav2Actions, MapIntake, RobotPose, LifecycleNode):
         it running, none starting) before destroying them means every request
         taken has been answered (cancelled), and none meets a destroyed handle.
         """
+        self._destroy_bond()
         running = self.cancel_searches(stop=stop)
         if why and running:
             self.get_logger().info(f"{why}: {running} search(es) cancelled; answering them before the services go")

@@ -138,12 +138,13 @@ PARAMETERS: tuple[Parameter, ...] = (
               "empty planner_id); NAME.plugin is read and logged", stage="startup"),
     Parameter("expected_planner_frequency", 1.0, "nav2's: a goal planned slower than this rate (Hz) is warned "
               "about, as planner_server does (0: never)", float_range=(0.0, 1e6)),
+    Parameter("bond_heartbeat_period", 0.1, "nav2's: seconds between the bond heartbeats on bond while active "
+              "(0: no bond)", stage="startup", float_range=(0.0, 1e6)),
     Parameter("costmap_update_timeout", 1.0, "nav2's: seconds a request waits for the first map or costmap "
               "before it is refused", float_range=(0.0, 1e6)),
 )
 #: nav2 planner_server parameters read and ignored (they change nothing here), so not warned about.
-IGNORED_NAV2_PARAMETERS = ("service_introspection_mode", "use_sim_time", "bond_heartbeat_period",
-                           "introspection_mode")
+IGNORED_NAV2_PARAMETERS = ("service_introspection_mode", "use_sim_time", "introspection_mode")
 #: What a planner_plugins entry NAME reads: NAME.<field> and its default (NavFn's).
 PLUGIN_FIELDS = {"plugin": "nav2_navfn_planner::NavfnPlanner", "tolerance": 0.5, "use_astar": False,
                  "allow_unknown": True}
