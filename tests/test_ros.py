@@ -793,7 +793,8 @@ def test_the_params_file_example_starts_the_node_as_planner_server() -> None:
 
     path = ROOT / "docs" / "ros" / "rmb_planner.yaml"
     params = yaml.safe_load(path.read_text())["planner_server"]["ros__parameters"]
-    assert set(params) <= {p.name for p in ros.PARAMETERS}, set(params) - {p.name for p in ros.PARAMETERS}
+    names = {p.name for p in ros.PARAMETERS} | set(params.get("planner_plugins", []))
+    assert set(params) <= names, set(params) - names
     context = rclpy.Context()
     rclpy.init(context=context, domain_id=_domain(),
                args=["rmbcore", "--ros-args", "-r", "__node:=planner_server", "--params-file", str(path)])
@@ -802,7 +803,11 @@ def test_the_params_file_example_starts_the_node_as_planner_server() -> None:
         try:
             assert node.get_name() == "planner_server"
             for name, value in params.items():
-                assert node.get_parameter(name).value == value, name
+                if isinstance(value, dict):  # a planner_plugins entry: NAME.field
+                    for field, v in value.items():
+                        assert node.get_parameter(f"{name}.{field}").value == v, (name, field)
+                else:
+                    assert node.get_parameter(name).value == value, name
             assert not node.active  # autostart: false, waiting for the lifecycle manager
             node.trigger_configure()
             node.trigger_activate()
