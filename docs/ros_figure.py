@@ -39,7 +39,8 @@ START, GOAL, RADIUS = (-0.6, 2.0), (3.0, 1.0), 0.15
 def node_answer(gridmap: rmbcore.GridMap):
     rclpy.init()
     node = ros.PlannerNode(parameter_overrides=[Parameter("robot_radius", value=RADIUS),
-                                                Parameter("smooth", value=False)])
+                                                Parameter("smooth", value=False),
+                                                Parameter("exact_goal", value=False)])  # every pose a cell centre
     client_node = rclpy.create_node("figure_client")
     executor = MultiThreadedExecutor(num_threads=3)
     for n in (node, client_node):

@@ -90,6 +90,7 @@ class Graph:
         gc.collect()
         self.context = rclpy.Context()
         rclpy.init(context=self.context, domain_id=domain_id)
+        parameters.setdefault("exact_goal", False)  # the tests check every pose is a cell centre, unless they ask
         overrides = [Parameter(k, value=v) for k, v in parameters.items()]
         self.planner = ros.PlannerNode(context=self.context, parameter_overrides=overrides) if planner else None
         self.client_node = rclpy.create_node("rmb_test_client", context=self.context)

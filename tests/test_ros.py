@@ -347,7 +347,7 @@ def test_ros_planner_command_answers_another_process(floor, tmp_path: Path) -> N
     yaml_path = maps.example_ros_map(tmp_path / "floor")
     proc = subprocess.Popen(
         [sys.executable, "-m", "rmbcore", "ros-planner", "--map", str(yaml_path),
-         "--ros-args", "-p", "robot_radius:=0.15", "-p", "algorithm:=astar"],
+         "--ros-args", "-p", "robot_radius:=0.15", "-p", "algorithm:=astar", "-p", "exact_goal:=false"],
         env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
     )
     try:
@@ -1088,3 +1088,20 @@ def test_the_bond_heartbeats_while_active_as_nav2s_lifecycle_nodes(graph_factory
     # After it, silence: a heartbeat would come within 0.05 s; the planner's own map wait is the clock here.
     g.planner.wait_for_map(10**9, 0.5)
     assert len(heard) == n
+
+
+def test_make_plan_ends_on_the_exact_goal_pose_by_default(graph_factory) -> None:
+    """As ROS's navfn make_plan: the last pose is the goal as requested (the others on cell centres)."""
+    g = graph_factory(exact_goal=True, algorithm="astar")
+    gridmap = rmbcore.GridMap(np.zeros((20, 30), bool), resolution=0.1)
+    g.publish_map(gridmap)
+    start, goal = (0.12, 0.13), (2.71, 1.38)
+    path = g.request(start, goal, goal_yaw=0.5)
+    xy = _xy(path)
+    np.testing.assert_allclose(xy[-1], goal)
+    np.testing.assert_allclose(xy[0], rmbcore.cell_to_world(gridmap, rmbcore.world_to_cell(gridmap, start)))
+    cells = rmbcore.world_to_cell(gridmap, xy[:-1])
+    np.testing.assert_allclose(rmbcore.cell_to_world(gridmap, cells), xy[:-1], atol=1e-9)
+    assert math.isclose(_yaw(path.poses[-1].pose.orientation), 0.5, abs_tol=1e-9)
+    context = {p.name: p.default for p in ros.PARAMETERS}
+    assert context["exact_goal"] is True  # the node's default

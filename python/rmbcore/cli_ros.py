@@ -35,9 +35,11 @@ def register(sub: argparse._SubParsersAction) -> None:
         "serves make_plan and ~/make_plan (nav_msgs/srv/GetPlan), nav2's compute_path_to_pose and "
         "compute_path_through_poses when nav2_msgs is importable, and publishes plan and ~/plan (nav_msgs/Path). "
         "Parameters: algorithm, n, alpha, diagonal, heuristic, max_iterations, max_planning_time, robot_radius (m), "
-        "unknown (blocked/free), occupied_thresh, smooth, path_poses, exact_ends, tolerance (m), clear_start, "
+        "unknown (blocked/free), occupied_thresh, smooth, path_poses, exact_goal, exact_ends, tolerance (m), "
+        "clear_start, "
         "costmap, inflation_radius, cost_scaling_factor, cost_travel_multiplier, costmap_topic, allow_unknown, "
-        "map_qos, pose_topic, legacy_names, autostart (see the README's ROS section).",
+        "map_qos, pose_topic, pose_qos, robot_base_frame, legacy_names, autostart, and nav2's planner_server "
+        "parameters (see the README's ROS section).",
     )
     p.add_argument("--map", metavar="FILE", help="plan on this map file (ROS YAML, image, MovingAI, .npy) until "
                    "one arrives on the map topic: for machines without a map_server")

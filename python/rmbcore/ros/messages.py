@@ -106,17 +106,18 @@ def path_message(
     ends: tuple[tuple[float, float], tuple[float, float] | None] | None = None,
 ) -> Any:
     """The ``nav_msgs/Path`` of ``cells`` (cell centres of ``gridmap``), each pose facing the next, the last
-    with ``goal_orientation``; ``ends`` = (start xy, goal xy or None) puts exact points at its ends."""
+    with ``goal_orientation``; ``ends`` = (start xy or None, goal xy or None) puts exact points at its ends."""
     from geometry_msgs.msg import PoseStamped
     from nav_msgs.msg import Path
 
     xy = cell_to_world(gridmap, cells).reshape(-1, 2)
-    if ends is not None:
+    if ends is not None:  # a None end stays on its cell's centre
         start_xy, goal_xy = ends
         if len(xy) == 1 and goal_xy is not None:
-            xy = np.array([start_xy, goal_xy], dtype=float)
+            xy = np.array([xy[0] if start_xy is None else start_xy, goal_xy], dtype=float)
         else:
-            xy[0] = start_xy
+            if start_xy is not None:
+                xy[0] = start_xy
             if goal_xy is not None:
                 xy[-1] = goal_xy
     step = np.diff(xy, axis=0)

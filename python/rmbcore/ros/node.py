@@ -399,7 +399,9 @@ class PlannerNode(Nav2Actions, MapIntake, RobotPose, Bond, LifecycleNode):
         finally:
             self._search_done(key)
         header = Header(stamp=self.get_clock().now().to_msg(), frame_id=state.frame_id)
-        ends = (planned.start_xy, None if planned.goal_moved else planned.goal_xy) if config["exact_ends"] else None
+        goal_xy = None if planned.goal_moved else planned.goal_xy
+        ends = ((planned.start_xy, goal_xy) if config["exact_ends"] else
+                (None, goal_xy) if config["exact_goal"] and goal_xy is not None else None)
         return path_message(state.gridmap, planned.cells, goal.pose.orientation, header, ends)
 
     # ---- nav2's actions ----------------------------------------------------------------------

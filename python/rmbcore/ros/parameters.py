@@ -110,6 +110,8 @@ PARAMETERS: tuple[Parameter, ...] = (
     Parameter("cost_travel_multiplier", 2.0, "costmap: a cell of code c costs 1 + m * c / 252 to enter",
               stage="map", float_range=(0.0, 100.0)),
     Parameter("path_poses", "waypoints", "a pose per path waypoint or per traversed cell", choices=PATH_POSES),
+    Parameter("exact_goal", True, "make_plan: the path ends on the requested goal pose, not its cell's centre, "
+              "as ROS's navfn make_plan (unless tolerance moved the goal)"),
     Parameter("exact_ends", False, "make_plan: the path starts and ends on the requested poses, not on their "
               "cells' centres (the actions always do)"),
     Parameter("tolerance", 0.0, "metres a blocked or unreachable goal may move to the nearest reachable cell "
