@@ -5,8 +5,8 @@ Shared by the test suite (``tests/test_fuzz_short.py``, a short run) and
 
 Targets (each input is written to a file and read by the public reader):
 
-* ``movingai_map``  -- :func:`rmbcore.movingai.read_map` on mutated ``.map`` files
-* ``movingai_scen`` -- :func:`rmbcore.movingai.read_scen`, with and without the map checks
+* ``movingai_map``  -- :func:`rmbcore.maps.movingai.read_map` on mutated ``.map`` files
+* ``movingai_scen`` -- :func:`rmbcore.maps.movingai.read_scen`, with and without the map checks
 * ``ros_yaml``      -- :func:`rmbcore.load_map` on ROS map_server YAML (structured values of
   every YAML type, aliases, raw YAML-ish text), next to valid and corrupt images
 * ``pgm_text``      -- :func:`rmbcore.load_map` on ASCII/binary PGM headers (``P2``/``P5``)
@@ -48,9 +48,10 @@ from hypothesis import HealthCheck, Phase, given, settings
 from hypothesis import seed as hypothesis_seed
 from hypothesis import strategies as st
 
-from rmbcore import maps, movingai
-from rmbcore.cli_plan import parse_cell, parse_point
+from rmbcore import maps
+from rmbcore.cli.plan import parse_cell, parse_point
 from rmbcore.errors import InvalidOptionError, MapFormatError
+from rmbcore.maps import movingai
 
 ALLOWED = (MapFormatError, InvalidOptionError)
 

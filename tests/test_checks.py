@@ -8,9 +8,11 @@ import numpy as np
 import pytest
 
 import rmbcore
-from rmbcore import _checks, experiment, selection
+from rmbcore import _checks
 from rmbcore.errors import InvalidOptionError
 from rmbcore.maps import GridMap, from_occupancy_grid
+from rmbcore.paper import experiment
+from rmbcore.paper import select_n as select_n_module
 
 
 @pytest.mark.parametrize("value", [2.5, "3", True, None, [1]])
@@ -43,7 +45,7 @@ def test_helpers_accept_numpy_scalars_and_name_bad_values():
 
 def test_one_seed_check_for_generate_select_n_and_the_experiment(tmp_path):
     for call in (lambda s: rmbcore.generate("mazes", (64, 64), seed=s),
-                 lambda s: selection.select_n([tmp_path], seed=s, queries=1),
+                 lambda s: select_n_module.select_n([tmp_path], seed=s, queries=1),
                  lambda s: experiment.run_experiment(tmp_path / "run", seed=s, maps_per_family=1),
                  lambda s: experiment.prepare_maps(tmp_path / "prep", seed=s, maps_per_family=1)):
         with pytest.raises(InvalidOptionError, match=r"seed must be an integer >= 0, got -1"):
@@ -87,4 +89,4 @@ def test_map_types_follow_the_rule():
     with pytest.raises(TypeError, match=r"Costmap inscribed_radius must be a number, got 'big'"):
         rmbcore.Costmap(np.zeros((2, 2), np.uint8), inscribed_radius="big")
     with pytest.raises(TypeError, match=r"max_n must be an integer >= 1, got 2\.5"):
-        selection.select_n(["nowhere"], max_n=2.5)
+        select_n_module.select_n(["nowhere"], max_n=2.5)

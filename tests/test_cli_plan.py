@@ -14,7 +14,7 @@ import rmbcore
 from oracle import optimal_costs
 from rmbcore import maps
 from rmbcore.cli import main
-from rmbcore.cli_plan import parse_cell, parse_point
+from rmbcore.cli.plan import parse_cell, parse_point
 from rmbcore.errors import InvalidOptionError
 from rmbcore.registry import OPTIONS
 

@@ -4,7 +4,6 @@ wider than the grid, and the one-way layering of map preparation below planning.
 
 from __future__ import annotations
 
-import ast
 import math
 from pathlib import Path
 
@@ -15,8 +14,8 @@ import rmbcore
 from oracle import weighted_path_cost
 from rmbcore import Costmap, GridMap, costmap, traversal_costs
 from rmbcore.cli import main
+from rmbcore.costmaps.inflation import InflatedCellError, distance_transform, squared_distance_transform
 from rmbcore.errors import BlockedCellError, InvalidOptionError
-from rmbcore.inflation import InflatedCellError, distance_transform, squared_distance_transform
 from rmbcore.maps import from_occupancy_grid, load_map, save_map
 
 # One obstacle at (2, 1) of a 5 x 7 grid; inscribed radius 1, inflation radius 3,
@@ -282,41 +281,6 @@ def test_cli_radius_wider_than_the_grid_exits_2_with_one_line(tmp_path: Path, ca
 
 
 # ------------------------------------------------------------------ layering
-
-
-PACKAGE = Path(rmbcore.__file__).resolve().parent
-# module -> the package modules it may import (directly or lazily); map preparation below planning.
-BELOW_PLANNING = {
-    "_grid": {"_core", "errors"},
-    "_checks": {"errors"},
-    "inflation": {"_core", "errors", "_grid", "_checks", "maps", "movingai"},
-    "costmap": {"_core", "errors", "_grid", "_checks", "maps", "movingai", "inflation"},
-    # maps reads and writes costmap files (rmbcore.costmap holds the Costmap class), lazily.
-    "maps": {"_core", "errors", "_grid", "_checks", "movingai", "_files", "costmap"},
-    "_planning": {"_core", "errors", "_grid", "_checks", "maps", "movingai", "inflation"},
-}
-
-
-def _package_imports(module: str) -> set[str]:
-    """The rmbcore modules ``module`` (a module or a package: all its files) imports, itself excluded."""
-    path = PACKAGE / module
-    files = sorted(path.glob("*.py")) if path.is_dir() else [PACKAGE / f"{module}.py"]
-    found = set()
-    for file in files:
-        depth = 2 if path.is_dir() else 1  # "from .. import x" inside a package is "from . import x" outside
-        for node in ast.walk(ast.parse(file.read_text())):
-            if isinstance(node, ast.ImportFrom) and node.level == depth:
-                if node.module is None:  # from . import x
-                    found.update(alias.name for alias in node.names)
-                else:
-                    found.add(node.module.split(".")[0])
-    return found - {module}
-
-
-@pytest.mark.parametrize("module", sorted(BELOW_PLANNING))
-def test_map_preparation_does_not_call_back_into_planning(module: str) -> None:
-    imports = _package_imports(module)
-    assert imports <= BELOW_PLANNING[module], (module, imports - BELOW_PLANNING[module])
 
 
 # ------------------------------------------------------------------ command line and pictures

@@ -8,9 +8,8 @@ import numpy as np
 import pytest
 
 import rmbcore
-from rmbcore import inflation
-from rmbcore.costmap import LETHAL_OBSTACLE, MAX_NON_OBSTACLE, NO_INFORMATION, inflation_cost
-from rmbcore.inflation import distance_transform
+from rmbcore.costmaps import LETHAL_OBSTACLE, MAX_NON_OBSTACLE, NO_INFORMATION, inflation, inflation_cost
+from rmbcore.costmaps.inflation import distance_transform
 from rmbcore.maps import GridMap
 
 

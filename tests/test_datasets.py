@@ -9,7 +9,9 @@ import pytest
 from PIL import Image
 
 import rmbcore
-from rmbcore.datasets import (
+from rmbcore.errors import InvalidOptionError, MapFormatError
+from rmbcore.maps.movingai import read_map_and_scen
+from rmbcore.paper.datasets import (
     FAMILIES,
     SIZES,
     export_movingai,
@@ -20,8 +22,6 @@ from rmbcore.datasets import (
     prepared_maps,
     queries_for,
 )
-from rmbcore.errors import InvalidOptionError, MapFormatError
-from rmbcore.movingai import read_map_and_scen
 
 SHAPES = {"261x261": (261, 261), "462x261": (261, 462), "462x462": (462, 462)}
 
@@ -209,8 +209,8 @@ def test_export_movingai_round_trip_with_oracle_lengths(paper_dataset_dir, tmp_p
 
 
 def test_procedural_source_tiles_like_the_dataset():
-    from rmbcore.datasets import procedural_image_seed
-    from rmbcore.generators import generate
+    from rmbcore.paper.datasets import procedural_image_seed
+    from rmbcore.paper.generators import generate
 
     m = prepared_map(None, "forest", "462x261", 5)
     images = [generate("forest", (201, 201), seed=procedural_image_seed(0, "forest", i)) for i in (10, 11)]

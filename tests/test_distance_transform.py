@@ -15,12 +15,14 @@ import numpy as np
 import pytest
 
 import rmbcore
-from rmbcore import GridMap, _core, inflation
+from reference_costmap import inflate_by_runs, squared_distance_strips
+from rmbcore import GridMap, _core
+from rmbcore.costmaps import inflation
+from rmbcore.costmaps.inflation import distance_transform, squared_distance_transform
 from rmbcore.errors import InvalidOptionError
-from rmbcore.inflation import _inflate_by_runs, distance_transform, squared_distance_strips, squared_distance_transform
 
 ndimage = pytest.importorskip("scipy.ndimage")
-costmap_module = importlib.import_module("rmbcore.costmap")
+costmap_module = importlib.import_module("rmbcore.costmaps.model")
 
 SHAPES = [(1, 1), (1, 2), (2, 1), (1, 97), (97, 1), (2, 2), (3, 300), (300, 3), (17, 23), (64, 64), (129, 70),
           (70, 129)]
@@ -93,7 +95,7 @@ def test_inflate_equals_scipy_and_the_row_runs(radius: float) -> None:
             want = blocked
         assert np.array_equal(got, want), (blocked.shape, radius)
         if radius >= 1:
-            assert np.array_equal(got, _inflate_by_runs(blocked, radius)), (blocked.shape, radius)
+            assert np.array_equal(got, inflate_by_runs(blocked, radius)), (blocked.shape, radius)
 
 
 def test_inflate_by_a_radius_wider_than_any_grid() -> None:

@@ -16,10 +16,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import rmbcore.experiment as experiment
+import rmbcore.paper.experiment as experiment
 from rmbcore.cli import main
-from rmbcore.datasets import PreparedMap, prepared_map
-from rmbcore.experiment import (
+from rmbcore.maps.movingai import read_map_and_scen
+from rmbcore.paper.datasets import PreparedMap, prepared_map
+from rmbcore.paper.experiment import (
     COLUMNS,
     CONFIGS,
     ExperimentError,
@@ -28,7 +29,6 @@ from rmbcore.experiment import (
     export_csv,
     run_experiment,
 )
-from rmbcore.movingai import read_map_and_scen
 
 TINY = dict(families=["forest", "mazes"], sizes=["261x261"], maps_per_family=2,
             configs=configs_named(["dijkstra", "astar", "rmb_n3", "rmb_n3_a0"]))
@@ -99,9 +99,9 @@ def test_tiny_run_end_to_end(tmp_path):
 
 
 def test_maps_are_exported_only_on_request_and_the_report_rebuilds_the_ones_it_draws(tmp_path):
-    from rmbcore.report import write_report
-    from rmbcore.report_data import load_results
-    from rmbcore.report_figures import _Replanner
+    from rmbcore.paper.report import write_report
+    from rmbcore.paper.report_data import load_results
+    from rmbcore.paper.report_figures import _Replanner
 
     exported, plain = tmp_path / "exported", tmp_path / "plain"
     run_experiment(exported, workers=1, export_maps=True, **TINY)

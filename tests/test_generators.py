@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 import rmbcore
-from rmbcore.datasets import FAMILIES, SIZES, load_image, prepared_maps
 from rmbcore.errors import InvalidOptionError
-from rmbcore.generators import generate
+from rmbcore.paper.datasets import FAMILIES, SIZES, load_image, prepared_maps
+from rmbcore.paper.generators import generate
 
 
 @pytest.mark.parametrize("family", FAMILIES)

@@ -9,8 +9,8 @@ import pytest
 
 import rmbcore
 from rmbcore import cell_to_world, inflate, plan_world, world_to_cell
+from rmbcore.costmaps.inflation import InflatedCellError, nearest_obstacle_distance
 from rmbcore.errors import BlockedCellError, InvalidOptionError, OutOfGridError
-from rmbcore.geometry import InflatedCellError, nearest_obstacle_distance
 from rmbcore.maps import GridMap
 
 ndimage = pytest.importorskip("scipy.ndimage")

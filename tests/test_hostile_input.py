@@ -26,12 +26,12 @@ import pytest
 from PIL import Image
 
 import rmbcore
-import rmbcore.experiment as experiment
+import rmbcore.paper.experiment as experiment
 from rmbcore import maps
 from rmbcore.cli import main
-from rmbcore.datasets import load_image, prepared_map
 from rmbcore.errors import InvalidOptionError, MapFormatError
-from rmbcore.movingai import read_map, read_scen
+from rmbcore.maps.movingai import read_map, read_scen
+from rmbcore.paper.datasets import load_image, prepared_map
 
 LINUX_PROC = Path("/proc/self/stat").exists()
 try:
@@ -129,7 +129,7 @@ def _env() -> dict[str, str]:
 
 _HOLDER = """
 import sys, time
-from rmbcore.experiment import output_lock
+from rmbcore.paper.experiment import output_lock
 with output_lock(sys.argv[1], "reproduce", {"configs": "somebody else's"}):
     print("locked", flush=True)
     time.sleep(120)

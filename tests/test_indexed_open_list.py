@@ -16,7 +16,7 @@ import pytest
 
 import rmbcore
 from oracle import assert_legal_path, optimal_costs, random_costs, random_free_cell, random_grid
-from rmbcore.experiment import CONFIGS
+from rmbcore.paper.experiment import CONFIGS
 
 pytest.importorskip("scipy.sparse.csgraph")
 

@@ -17,7 +17,7 @@ import pytest
 
 import rmbcore
 from oracle import assert_legal_path, movingai_tolerance, optimal_costs, random_free_cell, random_grid, spread
-from rmbcore import movingai
+from rmbcore.maps import movingai
 
 SQRT2 = math.sqrt(2.0)
 

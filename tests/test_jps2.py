@@ -21,7 +21,7 @@ import pytest
 
 import rmbcore
 from oracle import assert_legal_path, movingai_tolerance, optimal_costs, random_free_cell, spread
-from rmbcore import movingai
+from rmbcore.maps import movingai
 from test_jps import assert_optimal_jump_path, grid_from, random_oracle_cases, rooms_and_corridors
 from test_movingai import bench_rmb_executable, map_files
 

@@ -20,7 +20,7 @@ import pytest
 
 import rmbcore
 from oracle import assert_legal_path, movingai_tolerance, optimal_costs, random_free_cell, random_grid, spread
-from rmbcore import movingai
+from rmbcore.maps import movingai
 from test_jps import (
     assert_optimal_jump_path,
     assert_straight_segments,

@@ -10,9 +10,9 @@ import pytest
 from PIL import Image
 
 import rmbcore
-from rmbcore import maps, movingai
+from rmbcore import maps
 from rmbcore.errors import InvalidOptionError, MapFormatError
-from rmbcore.maps import GridMap, from_occupancy_grid, load_map, save_map, to_occupancy_grid
+from rmbcore.maps import GridMap, from_occupancy_grid, load_map, movingai, save_map, to_occupancy_grid
 
 
 def random_map(seed: int, shape=(23, 31), with_unknown=True) -> GridMap:

@@ -20,7 +20,7 @@ import pytest
 
 import rmbcore
 from oracle import movingai_tolerance, spread
-from rmbcore import movingai
+from rmbcore.maps import movingai
 
 PER_MAP = 60
 

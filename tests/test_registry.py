@@ -44,12 +44,12 @@ def test_registry_lists_every_algorithm_once_with_its_description() -> None:
 
 
 def test_defaults_are_plans_and_make_options_defaults() -> None:
-    for function in (rmbcore.plan, rmbcore._planning.make_options):
+    for function in (rmbcore.plan, rmbcore.planning.api.make_options):
         signature = inspect.signature(function).parameters
         for name, spec in registry.OPTIONS.items():
             expected = None if name in NONE_IS_NO_BOUND else spec.default
             assert signature[name].default == expected, (function.__name__, name)
-    made = rmbcore._planning.make_options()
+    made = rmbcore.planning.api.make_options()
     assert (made.max_expansions, made.time_limit_s) == (registry.defaults()["max_expansions"],
                                                         registry.defaults()["time_limit"]) == (0, 0.0)
     names = [name for name in registry.OPTIONS if name not in NONE_IS_NO_BOUND]

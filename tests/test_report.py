@@ -1,4 +1,4 @@
-"""Tests of rmbcore.report: Eqs. 5-9 on the paper's own numbers, and the report end to end.
+"""Tests of rmbcore.paper.report: Eqs. 5-9 on the paper's own numbers, and the report end to end.
 
 The selection functions (Eqs. 5-7) are fed the paper's Table II means and must
 give its Table III rows to the paper's rounding, except where the paper's table
@@ -21,11 +21,12 @@ import pytest
 
 import rmbcore
 import rmbcore.cli
-from rmbcore import report
-from rmbcore.movingai import write_map, write_scen
+from rmbcore.maps.movingai import write_map, write_scen
+from rmbcore.paper import datasets, report, report_data, report_tables
+from rmbcore.paper import selection as equations
 
 PAPER = report.paper_values()
-N = report.N_VALUES
+N = equations.N_VALUES
 TABLE_III_ROWS = ("expanded", "cost", "time_s")
 
 
@@ -43,7 +44,7 @@ def _ranged_error_bound(values: list[float], decimals: int) -> np.ndarray:
     """
     u = _half_unit(decimals)
     spread = max(values) - min(values)
-    return 1.01 * 2 * u * (report.R_RANGE + report.ranged(values)) / spread
+    return 1.01 * 2 * u * (equations.R_RANGE + equations.ranged(values)) / spread
 
 
 def _table_ii(family: str, size: str) -> dict | None:
@@ -73,10 +74,10 @@ def test_eq5_eq6_on_table_ii_reproduce_table_iii(family, size, row):
     printed = next(b for b in PAPER["table_III"]["blocks"] if (b["family"], b["size"]) == (family, size))
     decimals = PAPER["conventions"]["printed_decimals"]["table_II"]
     table_iii_half_unit = _half_unit(PAPER["conventions"]["printed_decimals"]["table_III"]["average"])
-    ranged = {p: report.ranged(means[p]) for p in TABLE_III_ROWS}
+    ranged = {p: equations.ranged(means[p]) for p in TABLE_III_ROWS}
     bounds = {p: _ranged_error_bound(means[p], decimals[p]) for p in TABLE_III_ROWS}
     if row == "average":
-        ours = report.ranged_average([ranged[p] for p in TABLE_III_ROWS])
+        ours = equations.ranged_average([ranged[p] for p in TABLE_III_ROWS])
         bound = np.mean([bounds[p] for p in TABLE_III_ROWS], axis=0)
     else:
         ours, bound = ranged[row], bounds[row]
@@ -94,64 +95,64 @@ def _table_iii_average_params():
 
 @pytest.mark.parametrize("block", list(_table_iii_average_params()))
 def test_eq6_on_printed_table_iii_rows_gives_its_average_row(block):
-    ours = report.ranged_average([block[p] for p in TABLE_III_ROWS])
+    ours = equations.ranged_average([block[p] for p in TABLE_III_ROWS])
     # Inputs rounded to 0.01 (mean error <= 0.005) and the average printed to 0.01.
     np.testing.assert_allclose(ours, block["average"], atol=0.0101)
 
 
 def test_eq7_on_the_papers_table_iii_selects_n3_for_every_size():
     blocks = PAPER["table_III"]["blocks"]
-    for size in report.SIZES:
-        selection = report.optimal_rmb({b["family"]: b["average"] for b in blocks if b["size"] == size})
+    for size in datasets.SIZES:
+        selection = equations.optimal_rmb({b["family"]: b["average"] for b in blocks if b["size"] == size})
         assert selection.n == PAPER["table_III"]["selected_n"] == 3, (size, selection)
-    assert report.paper_selections()["overall"].n == 3
+    assert report_tables.paper_selections()["overall"].n == 3
 
 
 def test_eq7_on_table_iii_per_family_matches_the_text_for_gaps_and_forest():
     # The text: "for the map type gaps_and_forest n = 2 is optimal ... for 462 x 462 the values are 94.02 and 105.11".
     block = next(b for b in PAPER["table_III"]["blocks"] if (b["family"], b["size"]) == ("gaps_and_forest", "462x462"))
-    selection = report.optimal_rmb([block["average"]])
+    selection = equations.optimal_rmb([block["average"]])
     assert selection.n == 2
     assert (selection.scores[2], selection.scores[3]) == (94.02, 105.11)
 
 
 def test_ranged_edge_cases():
-    assert report.ranged([3.0, 3.0, 3.0]).tolist() == [0.0, 0.0, 0.0]
-    assert report.ranged([1.0, 2.0], R=10).tolist() == [0.0, 10.0]
-    partial = report.ranged([1.0, math.nan, 3.0])
+    assert equations.ranged([3.0, 3.0, 3.0]).tolist() == [0.0, 0.0, 0.0]
+    assert equations.ranged([1.0, 2.0], R=10).tolist() == [0.0, 10.0]
+    partial = equations.ranged([1.0, math.nan, 3.0])
     assert partial[0] == 0.0 and math.isnan(partial[1]) and partial[2] == 1000.0
     with pytest.raises(ValueError, match="1-D"):
-        report.ranged([[1.0, 2.0]])
+        equations.ranged([[1.0, 2.0]])
 
 
 def test_optimal_rmb_skips_n_without_a_score_and_names_bad_shapes():
-    selection = report.optimal_rmb([[5.0, math.nan, 1.0], [5.0, 0.0, 1.0]], n_values=(1, 2, 3))
+    selection = equations.optimal_rmb([[5.0, math.nan, 1.0], [5.0, 0.0, 1.0]], n_values=(1, 2, 3))
     assert selection.n == 3 and math.isnan(selection.scores[2])
     with pytest.raises(ValueError, match=r"one per n in \(1, 2\)"):
-        report.optimal_rmb([[1.0, 2.0, 3.0]], n_values=(1, 2))
+        equations.optimal_rmb([[1.0, 2.0, 3.0]], n_values=(1, 2))
 
 
 def test_eq8_on_table_iv_gives_the_headline_reductions():
     rows = PAPER["table_IV"]["rows"]
     for parameter, key in (("expanded", "expanded_reduction_percent"), ("time_s", "time_s_reduction_percent")):
-        per_size = [[rows[a][s][parameter] for s in report.SIZES] for a in ("astar", "proposed")]
-        assert round(report.impact(*per_size), 2) == PAPER["headline"][key]
+        per_size = [[rows[a][s][parameter] for s in datasets.SIZES] for a in ("astar", "proposed")]
+        assert round(equations.impact(*per_size), 2) == PAPER["headline"][key]
         averages = [rows[a]["average"][parameter] for a in ("astar", "proposed")]
-        assert round(report.impact(*averages), 2) == PAPER["headline"][key]
+        assert round(equations.impact(*averages), 2) == PAPER["headline"][key]
     # The paper states no path-cost impact for n = 3; its Table IV gives a 0.83 % longer path.
-    assert round(report.impact(rows["astar"]["average"]["cost"], rows["proposed"]["average"]["cost"]), 2) == -0.83
+    assert round(equations.impact(rows["astar"]["average"]["cost"], rows["proposed"]["average"]["cost"]), 2) == -0.83
 
 
 def test_eq8_on_table_i_gives_its_reductions():
     rows, printed = PAPER["table_I"]["rows"], PAPER["table_I"]["reductions_percent"]
     for parameter in ("expanded", "cost", "time_s"):
-        assert round(report.impact(rows["astar"][parameter], rows["rmb_n1"][parameter]), 2) == printed[parameter]
+        assert round(equations.impact(rows["astar"][parameter], rows["rmb_n1"][parameter]), 2) == printed[parameter]
 
 
 def test_table_iv_average_rows_are_the_means_of_their_sizes():
     for algorithm, row in PAPER["table_IV"]["rows"].items():
         for parameter in ("expanded", "cost", "time_s"):
-            mean = np.mean([row[s][parameter] for s in report.SIZES])
+            mean = np.mean([row[s][parameter] for s in datasets.SIZES])
             assert abs(mean - row["average"][parameter]) <= 0.0051, (algorithm, parameter)
 
 
@@ -169,14 +170,14 @@ def _fig14_params():
 def test_eq9_on_table_iv_gives_fig14(algorithm, parameter):
     row = PAPER["table_IV"]["rows"][algorithm]
     maximum = PAPER["fig_14"]["maxima_used"][parameter]
-    ours = report.performance([row[s][parameter] for s in report.SIZES], maximum)
+    ours = equations.performance([row[s][parameter] for s in datasets.SIZES], maximum)
     assert abs(ours - PAPER["fig_14"]["percent"][algorithm][parameter]) <= 0.0051
 
 
 def test_fig14_path_costs_fit_the_printed_maximum_not_the_texts():
     row = PAPER["table_IV"]["rows"]["dfs"]["average"]
-    assert round(report.performance(row["cost"], PAPER["fig_14"]["maxima_printed"]["cost"]), 2) == 82.34
-    assert round(report.performance(row["cost"], PAPER["fig_14"]["maxima_text"]["cost"]), 2) != 82.34
+    assert round(equations.performance(row["cost"], PAPER["fig_14"]["maxima_printed"]["cost"]), 2) == 82.34
+    assert round(equations.performance(row["cost"], PAPER["fig_14"]["maxima_text"]["cost"]), 2) != 82.34
 
 
 def test_paper_values_ship_as_package_data():
@@ -219,7 +220,7 @@ def _tiny_map(shape, seed):
     return grid
 
 
-def build_results_folder(out: Path, configs=report.EXPECTED_CONFIGS, maps_per_family=2) -> Path:
+def build_results_folder(out: Path, configs=report_data.EXPECTED_CONFIGS, maps_per_family=2) -> Path:
     connection = sqlite3.connect(out / "results.sqlite")
     connection.executescript(SCHEMA)
     connection.executemany("INSERT INTO meta VALUES (?, ?)", [
@@ -357,7 +358,7 @@ def test_table_iii_and_the_selection_follow_from_table_ii(full_report):
 
 
 def test_report_on_a_partial_run_says_what_is_missing(tmp_path):
-    configs = [c for c in report.EXPECTED_CONFIGS if c not in ("dfs", "rmb_n5", "rmb_n6_a0")]
+    configs = [c for c in report_data.EXPECTED_CONFIGS if c not in ("dfs", "rmb_n5", "rmb_n6_a0")]
     out = build_results_folder(tmp_path, configs=configs, maps_per_family=1)
     connection = sqlite3.connect(out / "results.sqlite")
     connection.execute("DELETE FROM runs WHERE size = '462x462'")
@@ -399,10 +400,10 @@ def test_report_on_a_few_configurations_names_what_is_missing(tmp_path, configs)
     out = build_results_folder(tmp_path, configs=configs, maps_per_family=1)
     assert rmbcore.cli.main(["report", str(out)]) == 0
     text = (out / "report.md").read_text()
-    absent = [c for c in report.EXPECTED_CONFIGS if c not in configs]
+    absent = [c for c in report_data.EXPECTED_CONFIGS if c not in configs]
     assert f"Configurations not in the results: {', '.join(absent)}." in text
     has_rmb = any(c.startswith("rmb_n") and not c.endswith("_a0") for c in configs)
-    for number, size in zip((9, 10, 11), report.SIZES):
+    for number, size in zip((9, 10, 11), datasets.SIZES):
         if has_rmb:
             assert (out / "figures" / f"fig{number:02d}_{size}.png").is_file()
         else:

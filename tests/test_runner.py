@@ -8,10 +8,11 @@ import os
 import numpy as np
 import pytest
 
-from rmbcore import runner, selection
 from rmbcore.cli import main
 from rmbcore.errors import InvalidOptionError
-from rmbcore.movingai import write_map, write_scen
+from rmbcore.maps.movingai import write_map, write_scen
+from rmbcore.paper import runner
+from rmbcore.paper import select_n as select_n_module
 
 
 class _CountingPool(cf.ProcessPoolExecutor):
@@ -51,7 +52,7 @@ def test_select_n_shares_the_bound(tmp_path, counting_pool):
     grid = np.zeros((20, 20), bool)
     write_map(tmp_path / "a.map", grid)
     write_scen(tmp_path / "a.map.scen", "a.map", grid.shape, [(0, (0, 0), (19, 19), 26.87)])
-    table = selection.select_n([tmp_path], max_n=2, workers=1000, parameters=("expanded", "cost"))
+    table = select_n_module.select_n([tmp_path], max_n=2, workers=1000, parameters=("expanded", "cost"))
     assert table.settings["queries"] == 1
     [pool] = counting_pool
     assert pool.asked == 1 and pool.peak == 1  # one map, one batch of queries: one worker

@@ -1,4 +1,4 @@
-"""Tests of rmbcore.selection: Eqs. 5-7 by hand, ``select_n`` on small folders, and ``rmbcore select-n``.
+"""Tests of rmbcore.paper.selection: Eqs. 5-7 by hand, ``select_n`` on small folders, and ``rmbcore select-n``.
 
 The expected selections are computed here from the equations' definitions
 (Eq. 5: ``R (A_j - min A) / (max A - min A)``, 0 when max = min; Eq. 6: the
@@ -20,9 +20,10 @@ import pytest
 
 import rmbcore
 import rmbcore.cli
-from rmbcore import selection
 from rmbcore.errors import InvalidOptionError
-from rmbcore.movingai import write_map, write_scen
+from rmbcore.maps.movingai import write_map, write_scen
+from rmbcore.paper import select_n as select_n_module
+from rmbcore.paper import selection
 
 
 def eq5(values):
@@ -156,7 +157,7 @@ def _by_hand(written, n_values, parameters):
 def test_select_n_on_a_folder_gives_the_selection_computed_by_hand(tmp_path):
     written = _write_folder(tmp_path / "maps")
     parameters = ("expanded", "cost")
-    got = selection.select_n(tmp_path / "maps", max_n=4, scenarios=None, parameters=parameters, workers=1)
+    got = select_n_module.select_n(tmp_path / "maps", max_n=4, scenarios=None, parameters=parameters, workers=1)
     n, scores, means = _by_hand(written, (1, 2, 3, 4), parameters)
     assert got.n == n
     assert [got.scores[k] for k in (1, 2, 3, 4)] == pytest.approx(scores)
@@ -171,7 +172,7 @@ def test_select_n_on_a_folder_gives_the_selection_computed_by_hand(tmp_path):
 
 def test_with_time_the_selection_follows_from_the_table_by_hand(tmp_path):
     _write_folder(tmp_path / "maps")
-    got = selection.select_n(tmp_path / "maps", max_n=3, scenarios=None, workers=1)
+    got = select_n_module.select_n(tmp_path / "maps", max_n=3, scenarios=None, workers=1)
     per_type = []
     for name in ("a.map", "b.map"):
         rows = sorted((r for r in got.rows if r["map_type"] == name), key=lambda r: r["n"])
@@ -184,7 +185,7 @@ def test_with_time_the_selection_follows_from_the_table_by_hand(tmp_path):
 
 def test_the_command_and_the_function_agree(tmp_path, capsys):
     _write_folder(tmp_path / "maps")
-    got = selection.select_n(tmp_path / "maps", max_n=3, scenarios=3, seed=5, parameters=("expanded", "cost"),
+    got = select_n_module.select_n(tmp_path / "maps", max_n=3, scenarios=3, seed=5, parameters=("expanded", "cost"),
                              workers=1)
     out = tmp_path / "sel.json"
     code = rmbcore.cli.main(["select-n", str(tmp_path / "maps"), "--max-n", "3", "--scenarios", "3", "--seed", "5",
@@ -212,11 +213,11 @@ def test_the_command_and_the_function_agree(tmp_path, capsys):
 
 def test_scenarios_are_spread_over_the_buckets():
     rng = np.random.default_rng(0)
-    picks = selection.spread_scenarios(100, 10, rng)  # 10 buckets of 10, in bucket order
+    picks = select_n_module.spread_scenarios(100, 10, rng)  # 10 buckets of 10, in bucket order
     assert sorted(p // 10 for p in picks) == list(range(10))
-    assert selection.spread_scenarios(7, None, rng) == list(range(7))
-    assert selection.spread_scenarios(7, 9, rng) == list(range(7))
-    assert selection.spread_scenarios(50, 4, np.random.default_rng(3)) == selection.spread_scenarios(
+    assert select_n_module.spread_scenarios(7, None, rng) == list(range(7))
+    assert select_n_module.spread_scenarios(7, 9, rng) == list(range(7))
+    assert select_n_module.spread_scenarios(50, 4, np.random.default_rng(3)) == select_n_module.spread_scenarios(
         50, 4, np.random.default_rng(3))
 
 
@@ -228,7 +229,7 @@ def test_random_queries_are_reachable_seeded_and_images_of_a_yaml_are_not_maps(t
     grid[3:6, 14] = True
     np.save(tmp_path / "rooms.npy", grid)
     rmbcore.maps.example_ros_map(tmp_path, "floor")  # floor.yaml + its image
-    got = selection.select_n(tmp_path, max_n=2, queries=6, seed=4, workers=1)
+    got = select_n_module.select_n(tmp_path, max_n=2, queries=6, seed=4, workers=1)
     assert sorted(got.settings["maps"]) == ["floor.yaml", "rooms.npy"]
     labels, _ = ndimage.label(~grid)  # 4-connected: the reachability of no_corner_cut
     runs = [r for r in got.runs if r["map"] == "rooms.npy"]
@@ -238,8 +239,8 @@ def test_random_queries_are_reachable_seeded_and_images_of_a_yaml_are_not_maps(t
         assert start != goal and not grid[start] and not grid[goal]
         assert labels[start] == labels[goal]
         assert r["status"] == "found"
-    again = selection.select_n(tmp_path / "rooms.npy", max_n=2, queries=6, seed=4, workers=1)
-    other = selection.select_n(tmp_path / "rooms.npy", max_n=2, queries=6, seed=5, workers=1)
+    again = select_n_module.select_n(tmp_path / "rooms.npy", max_n=2, queries=6, seed=4, workers=1)
+    other = select_n_module.select_n(tmp_path / "rooms.npy", max_n=2, queries=6, seed=5, workers=1)
 
     def cells(t):
         return [(r["start_row"], r["start_col"], r["goal_row"], r["goal_col"]) for r in t.runs]
@@ -251,7 +252,7 @@ def test_random_queries_are_reachable_seeded_and_images_of_a_yaml_are_not_maps(t
 def test_group_by_folder_makes_each_folder_a_map_type(tmp_path):
     _write_folder(tmp_path, maps=(("x/a.map", (16, 16), 1), ("x/b.map", (16, 16), 2), ("y/c.map", (16, 16), 3)),
                   queries=2)
-    got = selection.select_n(tmp_path, max_n=2, scenarios=None, group="folder", parameters=("expanded",),
+    got = select_n_module.select_n(tmp_path, max_n=2, scenarios=None, group="folder", parameters=("expanded",),
                              workers=1)
     assert sorted({r["map_type"] for r in got.rows}) == ["x", "y"]
     assert {r["queries"] for r in got.rows if r["map_type"] == "x"} == {4}
@@ -267,34 +268,34 @@ def test_bad_input_is_a_clear_error(tmp_path, capsys):
     empty.mkdir()
     (empty / "notes.txt").write_text("not a map")
     with pytest.raises(FileNotFoundError, match=r"no map files in the folder '.*empty'"):
-        selection.select_n(empty)
+        select_n_module.select_n(empty)
     assert rmbcore.cli.main(["select-n", str(empty)]) == 2
     assert "no map files in the folder" in capsys.readouterr().err
 
     with pytest.raises(FileNotFoundError, match="does not exist"):
-        selection.select_n(tmp_path / "nowhere")
+        select_n_module.select_n(tmp_path / "nowhere")
 
     lone = tmp_path / "lone"
     lone.mkdir()
     write_map(lone / "m.map", np.zeros((5, 5), bool))
     with pytest.raises(FileNotFoundError, match=r"m\.map: no scenario file m\.map\.scen .*--queries K"):
-        selection.select_n(lone)
+        select_n_module.select_n(lone)
     assert rmbcore.cli.main(["select-n", str(lone)]) == 2
     assert "no scenario file" in capsys.readouterr().err
-    assert selection.select_n(lone, queries=2, max_n=2, workers=1).settings["queries"] == 2
+    assert select_n_module.select_n(lone, queries=2, max_n=2, workers=1).settings["queries"] == 2
 
     for bad in (0, -1, True, 2.5):
         with pytest.raises(InvalidOptionError, match=r"max_n must be an integer >= 1, got"):
-            selection.select_n(lone, max_n=bad, queries=2)
+            select_n_module.select_n(lone, max_n=bad, queries=2)
     with pytest.raises(SystemExit) as exit_info:
         rmbcore.cli.main(["select-n", str(lone), "--max-n", "0", "--queries", "2"])
     assert exit_info.value.code == 2
     assert "expected an integer >= 1, got 0" in capsys.readouterr().err
 
     with pytest.raises(InvalidOptionError, match=r"parameters must be distinct names"):
-        selection.select_n(lone, queries=2, parameters=("cells",))
+        select_n_module.select_n(lone, queries=2, parameters=("cells",))
     with pytest.raises(InvalidOptionError, match=r"alpha must be a finite number between 0 and 1e\+06, got -1"):
-        selection.select_n(lone, queries=2, alpha=-1.0)
+        select_n_module.select_n(lone, queries=2, alpha=-1.0)
     assert rmbcore.cli.main(["select-n", str(lone), "--queries", "2", "--option", "bogus=1"]) == 2
     assert "bogus" in capsys.readouterr().err
 
@@ -302,12 +303,12 @@ def test_bad_input_is_a_clear_error(tmp_path, capsys):
     boxed.mkdir()
     np.save(boxed / "one.npy", np.ones((4, 4), bool))
     with pytest.raises(InvalidOptionError, match=r"one\.npy: 0 free cells"):
-        selection.select_n(boxed, queries=2)
+        select_n_module.select_n(boxed, queries=2)
 
 
 def test_successors_is_passed_only_when_given(tmp_path, capsys):
     _write_folder(tmp_path / "maps", maps=(("a.map", (16, 16), 1),), queries=2)
-    got = selection.select_n(tmp_path / "maps", max_n=2, workers=1)
+    got = select_n_module.select_n(tmp_path / "maps", max_n=2, workers=1)
     assert "successors" not in got.settings["options"]
     assert rmbcore.cli.main(["select-n", str(tmp_path / "maps"), "--max-n", "2", "--workers", "1", "--strict",
                              "--alpha", "0", "--option", "weight=1.5", "--out", str(tmp_path / "strict.json")]) == 0
@@ -325,7 +326,7 @@ def test_successors_is_passed_only_when_given(tmp_path, capsys):
 
 
 def test_a_movingai_map_runs(movingai_dir):
-    got = selection.select_n(movingai_dir / "arena.map", max_n=3, scenarios=5, workers=1)
+    got = select_n_module.select_n(movingai_dir / "arena.map", max_n=3, scenarios=5, workers=1)
     assert got.n in (1, 2, 3) and all(math.isfinite(v) for v in got.scores.values())
     assert {r["queries"] for r in got.rows} == {5}
 
@@ -334,23 +335,23 @@ def test_a_dask_cluster_gives_the_selection_of_the_local_pool(tmp_path):
     distributed = pytest.importorskip("dask.distributed")
     _write_folder(tmp_path / "maps")
     options = {"max_n": 3, "scenarios": None, "parameters": ("expanded", "cost")}
-    local = selection.select_n(tmp_path / "maps", workers=2, **options)
+    local = select_n_module.select_n(tmp_path / "maps", workers=2, **options)
     with distributed.LocalCluster(n_workers=1, processes=False, threads_per_worker=1,
                                   dashboard_address=None) as cluster:
-        remote = selection.select_n(tmp_path / "maps", scheduler=cluster.scheduler_address, **options)
+        remote = select_n_module.select_n(tmp_path / "maps", scheduler=cluster.scheduler_address, **options)
     assert (remote.n, remote.scores) == (local.n, local.scores)
     assert [(r["map"], r["query"], r["n"], r["expanded"]) for r in remote.runs] == [
         (r["map"], r["query"], r["n"], r["expanded"]) for r in local.runs]
 
 
 def test_on_the_experiment_maps_select_n_measures_what_the_report_tabulates(tmp_path):
-    from rmbcore import report
+    from rmbcore.paper import report, report_tables
     from test_report import build_results_folder
 
     out = build_results_folder(tmp_path, maps_per_family=1)
-    got = selection.select_n(out / "maps", group="folder", scenarios=None, parameters=("expanded", "cost"),
+    got = select_n_module.select_n(out / "maps", group="folder", scenarios=None, parameters=("expanded", "cost"),
                              workers=1)
-    table_ii = {(f"{r[1]}/{r[0]}", r[2]): r for r in report.table_ii(report.load_results(out)).rows}
+    table_ii = {(f"{r[1]}/{r[0]}", r[2]): r for r in report_tables.table_ii(report.load_results(out)).rows}
     assert len(got.rows) == len(table_ii) == 3 * 2 * 6  # sizes x families x n
     for row in got.rows:
         printed = table_ii[(row["map_type"], row["n"])]

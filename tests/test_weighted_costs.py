@@ -210,7 +210,7 @@ def test_costs_with_a_robot_radius_and_a_costmap() -> None:
     r = rmbcore.plan(blocked, (15, 2), (15, 27), algorithm="astar", costs=costs)
     plain = rmbcore.plan(grid, (15, 2), (15, 27), algorithm="astar", robot_radius=1.5)
     assert r.found and plain.found
-    clearance = rmbcore.inflation.distance_transform(grid)
+    clearance = rmbcore.costmaps.inflation.distance_transform(grid)
     on_r, on_plain = r.cells(), plain.cells()
     # Over the costmap the path keeps farther from the wall than the occupancy-only one.
     assert clearance[tuple(on_r.T)].mean() > clearance[tuple(on_plain.T)].mean()

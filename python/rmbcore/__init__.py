@@ -10,30 +10,34 @@ non-zero cells are obstacles.
 (True, [0, 0], [49, 49])
 """
 
-from . import registry
-from ._planning import (
+import sys
+
+from . import _compat, registry
+from .costmaps import Costmap, TraversalCosts, costmap, inflate, traversal_costs
+from .errors import BlockedCellError, InvalidOptionError, OutOfGridError
+from .maps import GridMap, from_occupancy_grid, load_map, save_map
+from .paper.generators import generate
+from .planning import (
     ALGORITHMS,
     DIAGONAL_RULES,
     HEURISTICS,
     OPEN_LISTS,
-    BlockedCellError,
-    InvalidOptionError,
-    OutOfGridError,
+    CancelToken,
     Planner,
     PlanResult,
     as_grid,
+    cell_to_world,
     path_cost,
     plan,
+    plan_many,
+    plan_world,
     segment_free,
+    smooth,
+    world_to_cell,
 )
-from .batch import plan_many
-from .cancel import CancelToken
-from .costmap import Costmap, TraversalCosts, costmap, traversal_costs
-from .generators import generate
-from .geometry import cell_to_world, inflate, plan_world, world_to_cell
-from .maps import GridMap, from_occupancy_grid, load_map, save_map
 from .registry import planners
-from .smooth import smooth
+
+_compat.install(sys.modules[__name__])  # rmbcore 0.1.0's module paths (rmbcore.costmap, ...), one table
 
 __version__ = "0.1.0"
 

@@ -18,7 +18,8 @@ from typing import Any
 
 import numpy as np
 
-from ._planning import PlanResult, as_grid
+from .costmaps.codes import INSCRIBED_INFLATED_OBSTACLE, LETHAL_OBSTACLE, MAX_NON_OBSTACLE, NO_INFORMATION
+from .planning.api import PlanResult, as_grid
 
 SEARCHED_COLOUR = "cyan"
 PATH_COLOUR = "red"
@@ -107,7 +108,7 @@ def plot_result(
     import matplotlib.pyplot as plt
     from matplotlib.colors import ListedColormap
 
-    from .geometry import WorldPlan, cell_to_world
+    from .planning.world import WorldPlan, cell_to_world
 
     if isinstance(result, WorldPlan):
         result = result.result
@@ -141,10 +142,10 @@ def plot_result(
         codes = np.asarray(getattr(costs, "values", costs))
         if codes.shape != blocked.shape:
             raise ValueError(f"costs has shape {codes.shape}, the map {blocked.shape}")
-        shade[codes == 253] = 4
-        shade[codes == 254] = 2
-        shade[codes == 255] = 1
-        patches.append(Patch(facecolor=INSCRIBED_COLOUR, label="inscribed (253)"))
+        shade[codes == INSCRIBED_INFLATED_OBSTACLE] = 4
+        shade[codes == LETHAL_OBSTACLE] = 2
+        shade[codes == NO_INFORMATION] = 1
+        patches.append(Patch(facecolor=INSCRIBED_COLOUR, label=f"inscribed ({INSCRIBED_INFLATED_OBSTACLE})"))
     cmap = ListedColormap([(1, 1, 1), (UNKNOWN_GREY,) * 3, (0, 0, 0), INFLATION_COLOUR, INSCRIBED_COLOUR])
     metric = _metric(grid)
     if metric:
@@ -167,9 +168,9 @@ def plot_result(
 
     ax.imshow(shade, cmap=cmap, vmin=0, vmax=4, origin="upper", extent=extent, interpolation="nearest")
     if codes is not None:
-        inflated_codes = np.ma.masked_where((codes == 0) | (codes > 252), codes)
-        layer = ax.imshow(inflated_codes, cmap=COST_COLOURMAP, vmin=1, vmax=252, origin="upper", extent=extent,
-                          interpolation="nearest")
+        inflated_codes = np.ma.masked_where((codes == 0) | (codes > MAX_NON_OBSTACLE), codes)
+        layer = ax.imshow(inflated_codes, cmap=COST_COLOURMAP, vmin=1, vmax=MAX_NON_OBSTACLE, origin="upper",
+                          extent=extent, interpolation="nearest")
         # Below the legend, outside the axes on the right, so neither moves the map.
         bar = ax.figure.colorbar(layer, cax=ax.inset_axes((1.04, 0.0, 0.035, 0.4)))
         bar.set_label("costmap code", fontsize="small")

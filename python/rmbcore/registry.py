@@ -121,6 +121,6 @@ def check(*, has_costs: bool = False, **options: Any) -> None:
     combination the planner cannot plan with (its diagonal rules, its cost
     support) :class:`~rmbcore.InvalidOptionError`; both name the value.
     """
-    from ._planning import make_options
+    from .planning.api import make_options
 
     _core.check(make_options(**options), bool(has_costs))

@@ -16,8 +16,8 @@ concern:
 * :mod:`rmbcore.maps.dispatch` — :func:`load_map`, :func:`map_format`, :func:`save_map`;
 * :mod:`rmbcore.maps.examples` — the example floor plan.
 
-Costmaps (:class:`~rmbcore.costmap.Costmap` and nav2's codes) live in
-:mod:`rmbcore.costmap`, with the code that computes them. Every file is saved
+Costmaps (:class:`~rmbcore.costmaps.Costmap` and nav2's codes) live in
+:mod:`rmbcore.costmaps`, which builds on this package (never the other way round). Every file is saved
 atomically; malformed input raises :class:`~rmbcore.errors.MapFormatError`
 naming the file, the key or line, and the value.
 
@@ -28,9 +28,6 @@ naming the file, the key or line, and the value.
 """
 
 from __future__ import annotations
-
-import warnings
-from typing import Any
 
 from . import movingai
 from .dispatch import load_map, map_format, save_map
@@ -63,35 +60,3 @@ __all__ = [
     "write_npy",
     "write_ros_yaml",
 ]
-
-# Names that moved to rmbcore.costmap, the home of costmaps and nav2's codes.
-_MOVED_TO_COSTMAP = ("Costmap", "MAX_NON_OBSTACLE", "INSCRIBED_INFLATED_OBSTACLE", "LETHAL_OBSTACLE", "NO_INFORMATION")
-
-
-def __getattr__(name: str) -> Any:
-    if name in _MOVED_TO_COSTMAP:
-        import importlib
-
-        costmap = importlib.import_module("rmbcore.costmap")  # the package's name costmap is the function
-        warnings.warn(f"rmbcore.maps.{name} is deprecated; use rmbcore.costmap.{name}", DeprecationWarning,
-                      stacklevel=2)
-        return getattr(costmap, name)
-    if name == "ros_pixels_to_occupancy":
-        warnings.warn("rmbcore.maps.ros_pixels_to_occupancy is deprecated; rmbcore.load_map reads ROS maps",
-                      DeprecationWarning, stacklevel=2)
-        return _ros_pixels_to_occupancy
-    raise AttributeError(f"module 'rmbcore.maps' has no attribute {name!r}")
-
-
-def _ros_pixels_to_occupancy(grey: Any, alpha: Any = None, *, mode: str = "trinary", negate: bool = False,
-                             occupied_thresh: float = 0.65, free_thresh: float = 0.196) -> Any:
-    import numpy as np
-
-    from .ros_yaml import map_server_rule
-
-    grey = np.asarray(grey, dtype=np.float64)
-    values = map_server_rule(mode, negate, occupied_thresh, free_thresh)(grey)
-    if mode == "scale" and alpha is not None:
-        between = map_server_rule(mode, negate, occupied_thresh, free_thresh, between=True)(grey)
-        values[between & (np.asarray(alpha) < 255)] = -1
-    return values

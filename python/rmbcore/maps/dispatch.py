@@ -13,7 +13,7 @@ from .._files import replacing
 from ..errors import InvalidOptionError, MapFormatError
 from . import movingai
 from .images import IMAGE_EXTENSIONS, read_image, write_image
-from .model import GridMap
+from .model import GridMap, is_coded_map
 from .npy import read_npy, write_npy
 from .ros_yaml import read_ros_yaml, write_ros_yaml
 
@@ -126,7 +126,7 @@ def save_map(
     """Write a map in the format its extension names; :func:`load_map` reads it back.
 
     ``.yaml``/``.yml``: ROS map_server YAML plus a PGM image beside it
-    (resolution, origin and unknown cells kept; a :class:`~rmbcore.costmap.Costmap` is written
+    (resolution, origin and unknown cells kept; a :class:`~rmbcore.costmaps.Costmap` is written
     in raw mode with its codes, and only as YAML). ``.png``: black/white image,
     unknown cells transparent, resolution and origin in text chunks. ``.pgm``,
     ``.bmp``: plain black/white image. ``.map``: MovingAI; with
@@ -145,12 +145,10 @@ def save_map(
     full disk, a file size limit) raises and leaves the old files loadable,
     with no empty or partial file behind.
     """
-    from ..costmap import Costmap  # the costmap layer builds on this one
-
     m = gridmap if isinstance(gridmap, GridMap) else GridMap(np.asarray(gridmap))
     p = Path(path)
     suffix = p.suffix.lower()
-    if isinstance(m, Costmap) and suffix not in (".yaml", ".yml"):
+    if is_coded_map(m) and suffix not in (".yaml", ".yml"):
         raise InvalidOptionError(
             f"{path}: a Costmap is saved as ROS map YAML (raw mode PGM of its codes); use a .yaml path"
         )

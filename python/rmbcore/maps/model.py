@@ -187,8 +187,28 @@ def check_unknown_policy(unknown: Any) -> str:
     return str(unknown)
 
 
-#: nav2's costmap codes (nav2_costmap_2d ``cost_values.hpp``).
-FREE_SPACE, MAX_NON_OBSTACLE, INSCRIBED_INFLATED_OBSTACLE, LETHAL_OBSTACLE, NO_INFORMATION = 0, 252, 253, 254, 255
+# A GridMap whose cells are cost codes (rmbcore.costmaps.Costmap) registers its class here, so the
+# map files read and write it while this package imports nothing from the costmap layer above it.
+_CODED_MAPS: list[type] = []
+
+
+def register_coded_map(cls: type) -> type:
+    """Class decorator: ``cls`` (a GridMap with ``values`` codes and ``parameters``) is a coded map."""
+    if cls not in _CODED_MAPS:
+        _CODED_MAPS.append(cls)
+    return cls
+
+
+def is_coded_map(gridmap: Any) -> bool:
+    """Is ``gridmap`` a map of cost codes (a registered coded map class)?"""
+    return bool(_CODED_MAPS) and isinstance(gridmap, tuple(_CODED_MAPS))
+
+
+def coded_map(*args: Any, **kwargs: Any) -> GridMap:
+    """A map of cost codes, of the registered class (``Costmap(values, resolution, origin, source, **parameters)``)."""
+    if not _CODED_MAPS:
+        raise MapFormatError("a costmap file needs rmbcore.costmaps, which is not imported")
+    return _CODED_MAPS[0](*args, **kwargs)
 
 
 # --------------------------------------------------------------------------------------------

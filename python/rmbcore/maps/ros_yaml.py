@@ -32,7 +32,7 @@ from .._files import replacing
 from .._grid import number_text
 from ..errors import MapFormatError
 from .images import grey_levels, open_image, save_image
-from .model import GridMap, check_extent, check_unknown_policy, from_occupancy_grid
+from .model import GridMap, check_extent, check_unknown_policy, coded_map, from_occupancy_grid, is_coded_map
 
 __all__ = ["ROS_MODES", "RosMapMetadata", "map_server_rule", "read_ros_metadata", "read_ros_yaml", "write_ros_yaml"]
 
@@ -102,10 +102,8 @@ def read_ros_yaml(
         h, w = grey.shape
         check_extent(meta.resolution, meta.origin, (h, w), f"{path}: key 'resolution'")
         if meta.costmap is not None:  # the pixels are the codes
-            from ..costmap import Costmap  # the costmap layer builds on this one
-
             codes = grey.apply(lambda v: np.clip(np.rint(v), 0, 255).astype(np.uint8))
-            return Costmap(codes, meta.resolution, meta.origin, str(path), **meta.costmap)
+            return coded_map(codes, meta.resolution, meta.origin, str(path), **meta.costmap)
         options = (meta.mode, meta.negate, meta.occupied_thresh, meta.free_thresh)
         values = grey.apply(map_server_rule(*options))
         if meta.mode == "scale" and grey.has_alpha:
@@ -314,7 +312,7 @@ def write_ros_yaml(gridmap: GridMap, path: str | os.PathLike[str], image_name: s
     """Write ``path`` (YAML) and the PGM image beside it, as ROS map_saver does; return the image path.
 
     Free cells are 254, blocked 0, unknown 205 (read back as -1 in trinary
-    mode); a :class:`~rmbcore.costmap.Costmap` is written in raw mode with its
+    mode); a :class:`~rmbcore.costmaps.Costmap` is written in raw mode with its
     codes and its parameters under ``rmbcore_costmap``. Both files are
     written beside their targets and renamed over them, the image first: a
     failed write leaves the old map as it was.
@@ -322,11 +320,9 @@ def write_ros_yaml(gridmap: GridMap, path: str | os.PathLike[str], image_name: s
     import yaml
     from PIL import Image
 
-    from ..costmap import Costmap  # the costmap layer builds on this one
-
     yaml_path = Path(path)
     image_name = image_name or yaml_path.with_suffix(".pgm").name
-    if isinstance(gridmap, Costmap):
+    if is_coded_map(gridmap):
         pixels = gridmap.values.copy()
     else:
         pixels = np.where(gridmap.occupancy, _ROS_OCCUPIED, _ROS_FREE).astype(np.uint8)
@@ -341,7 +337,7 @@ def write_ros_yaml(gridmap: GridMap, path: str | os.PathLike[str], image_name: s
         "occupied_thresh": 0.65,
         "free_thresh": 0.196,
     }
-    if isinstance(gridmap, Costmap):
+    if is_coded_map(gridmap):
         doc["mode"] = "raw"
         doc[_COSTMAP_KEY] = {k: (None if math.isnan(v) else v) for k, v in gridmap.parameters.items()}
     image_path = yaml_path.parent / image_name

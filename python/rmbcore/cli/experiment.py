@@ -17,9 +17,9 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
-from . import DIAGONAL_RULES
-from .datasets import FAMILIES, SIZES
-from .experiment import (
+from .. import DIAGONAL_RULES
+from ..paper.datasets import FAMILIES, SIZES
+from ..paper.experiment import (
     CONFIGS,
     CONFIGS_BY_NAME,
     DB_NAME,
@@ -103,7 +103,7 @@ def _prepare(args: argparse.Namespace) -> int:
 
 def _write_report(out: Path) -> int:
     try:
-        from .report import write_report
+        from ..paper.report import write_report
     except ImportError as exc:  # the report module (or one of its dependencies) is not installed
         print(f"Report skipped: rmbcore.report cannot be imported ({exc}).")
         return 0

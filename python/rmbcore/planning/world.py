@@ -27,16 +27,9 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from ._planning import PlanResult, plan
-from .errors import InvalidOptionError, OutOfGridError
-from .inflation import (  # noqa: F401  (map preparation, re-exported here where it used to live)
-    InflatedCellError,
-    distance_transform,
-    inflate,
-    inflated_for_queries,
-    nearest_obstacle_distance,
-)
-from .maps import GridMap
+from ..errors import InvalidOptionError, OutOfGridError
+from ..maps import GridMap
+from .api import PlanResult, plan
 
 # --------------------------------------------------------------------------------------------
 # Coordinates

@@ -19,11 +19,11 @@ from typing import Any
 
 import numpy as np
 
-from . import _core
-from ._grid import as_costs, as_grid
-from ._planning import PlanResult, cancel_arg, make_options, number_text
-from .errors import BlockedCellError, InvalidOptionError, OutOfGridError
-from .inflation import inflated_for_queries
+from .. import _core
+from .._grid import as_costs, as_grid
+from ..costmaps.inflation import inflated_for_queries
+from ..errors import BlockedCellError, InvalidOptionError, OutOfGridError
+from .api import PlanResult, cancel_arg, make_options, number_text
 
 __all__ = ["plan_many"]
 

@@ -31,13 +31,13 @@ from typing import Any
 
 import numpy as np
 
-from . import _core
-from ._grid import as_cell as _as_cell
-from ._grid import as_costs, as_grid, costmap_codes, number_text, unknown_code
-from ._grid import check_cell as _check_cell
-from .errors import BlockedCellError, InvalidOptionError, OutOfGridError
-from .inflation import inflated_for_queries, nonnegative
-from .maps import GridMap
+from .. import _core
+from .._grid import as_cell as _as_cell
+from .._grid import as_costs, as_grid, costmap_codes, number_text, unknown_code
+from .._grid import check_cell as _check_cell
+from ..costmaps.inflation import inflated_for_queries, nonnegative
+from ..errors import BlockedCellError, InvalidOptionError, OutOfGridError
+from ..maps import GridMap
 
 __all__ = [
     "ALGORITHMS", "DIAGONAL_RULES", "HEURISTICS", "OPEN_LISTS", "BlockedCellError", "InvalidOptionError",

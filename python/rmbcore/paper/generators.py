@@ -35,8 +35,8 @@ from typing import Callable
 
 import numpy as np
 
-from . import _checks
-from .errors import InvalidOptionError
+from .. import _checks
+from ..errors import InvalidOptionError
 
 #: Side of the dataset's images; feature counts are scaled by area relative to it.
 _REFERENCE_AREA = 201 * 201

@@ -19,7 +19,7 @@ def _ros_planner(args: argparse.Namespace) -> int:
     if args.threads < 2:
         raise ValueError(f"--threads must be >= 2 (maps and plans run side by side), got {args.threads}")
     try:
-        from . import ros
+        from .. import ros
     except ImportError as exc:
         print(f"rmbcore: error: {_MISSING} ({exc})", file=sys.stderr)
         return 2

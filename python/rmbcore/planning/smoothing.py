@@ -22,9 +22,9 @@ from typing import Any
 
 import numpy as np
 
-from . import _core
-from ._planning import DIAGONAL_RULES, PlanResult, as_grid, path_cost
-from .errors import InvalidOptionError
+from .. import _core
+from ..errors import InvalidOptionError
+from .api import DIAGONAL_RULES, PlanResult, as_grid, path_cost
 
 
 def smooth(path: Any, grid: Any, diagonal: str | None = None) -> Any:

@@ -35,8 +35,8 @@ from typing import Any, Callable
 
 import numpy as np
 
-from . import _checks
-from .errors import InvalidOptionError
+from .. import _checks
+from ..errors import InvalidOptionError
 
 __all__ = [
     "LOCK_NAME",
@@ -197,7 +197,7 @@ def machine_description() -> str:
 
 
 def versions() -> dict[str, str]:
-    from . import __version__
+    from .. import __version__
 
     found = {"rmbcore": __version__, "python": platform.python_version(), "numpy": np.__version__}
     for name in ("PIL", "dask", "distributed"):

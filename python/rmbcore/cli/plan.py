@@ -18,8 +18,8 @@ prints strict JSON: a number that is not finite is ``null``.
 
 ``--costmap`` plans over a nav2-style costmap of the map (:func:`rmbcore.costmap`:
 ``--robot-radius`` is the inscribed radius, ``--inflation-radius`` and
-``--cost-scaling-factor`` the inflation layer's, nav2's defaults 0.55 m and 10
-per metre; cells and per cell on maps without a resolution), with cell costs
+``--cost-scaling-factor`` the inflation layer's, nav2's defaults
+(:mod:`rmbcore.costmaps.codes`); cells and per cell on maps without a resolution), with cell costs
 ``1 + C * code / 252`` (:func:`rmbcore.traversal_costs`); a costmap file saved
 by :func:`rmbcore.save_map` is planned over as it is. ``--compare-occupancy``
 also plans without costs on the same inscribed-radius grid and prints and draws
@@ -34,9 +34,10 @@ import math
 import re
 from typing import Any
 
-from . import registry
-from .errors import InvalidOptionError
-from .registry import OPTIONS
+from .. import registry
+from ..costmaps.codes import COST_SCALING_FACTOR, COST_TRAVEL_MULTIPLIER, INFLATION_RADIUS, NAV2_DEFAULTS
+from ..errors import InvalidOptionError
+from ..registry import OPTIONS
 
 _UNSIGNED = r"(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?"
 _NUMBER = rf"[+-]?{_UNSIGNED}"
@@ -132,11 +133,14 @@ def register(subparsers: Any) -> None:
     costs.add_argument("--costmap", action="store_true",
                        help="plan over a costmap of the map (--robot-radius is its inscribed radius)")
     costs.add_argument("--inflation-radius", type=float, default=None, metavar="R",
-                       help="inflation layer radius (metres; cells without a resolution); default 0.55")
+                       help="inflation layer radius (metres; cells without a resolution); "
+                            f"default {INFLATION_RADIUS:g}")
     costs.add_argument("--cost-scaling-factor", type=float, default=None, metavar="K",
-                       help="decay 252 * exp(-K * (d - inscribed)) (per metre; per cell); default 10")
+                       help="decay 252 * exp(-K * (d - inscribed)) (per metre; per cell); "
+                            f"default {COST_SCALING_FACTOR:g}")
     costs.add_argument("--cost-travel-multiplier", type=float, default=None, metavar="C",
-                       help="cell cost 1 + C * code / 252 (nav2 Smac's cost_travel_multiplier); default 2")
+                       help="cell cost 1 + C * code / 252 (nav2 Smac's cost_travel_multiplier); "
+                            f"default {COST_TRAVEL_MULTIPLIER:g}")
     costs.add_argument("--compare-occupancy", action="store_true",
                        help="also plan on occupancy alone (same inscribed radius) and show that path")
     out = p.add_argument_group("output")
@@ -173,7 +177,7 @@ def _map_options(args: argparse.Namespace, kind: str) -> dict[str, Any]:
 
 
 def _endpoints(args: argparse.Namespace, gridmap: Any) -> tuple[tuple[int, int], tuple[int, int]]:
-    from .geometry import world_to_cell
+    from ..planning.world import world_to_cell
 
     cells = []
     for name in ("start", "goal"):
@@ -193,12 +197,13 @@ def _endpoints(args: argparse.Namespace, gridmap: Any) -> tuple[tuple[int, int],
     return cells[0], cells[1]
 
 
-_COSTMAP_DEFAULTS = {"inflation_radius": 0.55, "cost_scaling_factor": 10.0, "cost_travel_multiplier": 2.0}
+_COSTMAP_DEFAULTS = {name: NAV2_DEFAULTS[name] for name in ("inflation_radius", "cost_scaling_factor",
+                                                             "cost_travel_multiplier")}
 
 
 def _costmap_for(args: argparse.Namespace, gridmap: Any) -> Any:
     """The costmap to plan over, or None when planning on occupancy alone."""
-    from .costmap import Costmap, costmap
+    from ..costmaps.model import Costmap, costmap
 
     inflation_options = ("inflation_radius", "cost_scaling_factor")
     given = [name for name in inflation_options if getattr(args, name) is not None]
@@ -225,10 +230,11 @@ def _costmap_for(args: argparse.Namespace, gridmap: Any) -> Any:
 
 def run(args: argparse.Namespace) -> int:
     """Execute ``rmbcore plan``; return the exit status (0 found, 1 not)."""
-    from . import maps
-    from ._planning import plan
-    from .costmap import check_cells, traversal_costs
-    from .geometry import cell_to_world, inflate
+    from .. import maps
+    from ..costmaps.inflation import inflate
+    from ..costmaps.model import check_cells, traversal_costs
+    from ..planning.api import plan
+    from ..planning.world import cell_to_world
 
     kind = maps.map_format(args.map)
     gridmap = maps.load_map(args.map, **_map_options(args, kind))
@@ -256,7 +262,7 @@ def run(args: argparse.Namespace) -> int:
             occupancy_result = plan(grid, start, goal, **options)
     raw_cost = result.cost
     if args.smooth and result.found:
-        from .smooth import smooth
+        from ..planning.smoothing import smooth
 
         planned_on = inflate(gridmap, args.robot_radius) if args.robot_radius else gridmap
         result = smooth(result, planned_on)
@@ -338,7 +344,7 @@ def _json_safe(value: Any) -> Any:
 
 
 def _describe(gridmap: Any, cell: tuple[int, int], metric: bool) -> str:
-    from .geometry import cell_to_world
+    from ..planning.world import cell_to_world
 
     text = f"cell {cell[0]},{cell[1]}"
     if metric:
@@ -368,8 +374,8 @@ def _plot(
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from .geometry import inflate
-    from .plot import plot_result, save_figure
+    from ..costmaps.inflation import inflate
+    from ..plot import plot_result, save_figure
 
     bits = [f"{gridmap.source}"]
     if args.robot_radius:

@@ -11,9 +11,10 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from .cli_experiment import name_list, positive_int
-from .registry import OPTIONS
-from .selection import DEFAULT_MAX_N, DEFAULT_SCENARIOS, PARAMETERS, select_n
+from ..paper.select_n import DEFAULT_MAX_N, DEFAULT_SCENARIOS, select_n
+from ..paper.selection import PARAMETERS
+from ..registry import OPTIONS
+from .experiment import name_list, positive_int
 
 
 def _scenarios(text: str) -> int | None:

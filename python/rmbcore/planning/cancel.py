@@ -12,7 +12,7 @@ that cancels is never kept waiting by it.
 
 from __future__ import annotations
 
-from . import _core
+from .. import _core
 
 __all__ = ["CancelToken"]
 

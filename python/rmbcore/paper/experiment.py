@@ -42,7 +42,9 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
-from . import _checks, results, runner
+from .. import _checks
+from ..errors import InvalidOptionError
+from . import results, runner
 from .datasets import (
     FAMILIES,
     SIZES,
@@ -55,7 +57,6 @@ from .datasets import (
     prepared_map,
     write_prepared_map,
 )
-from .errors import InvalidOptionError
 from .results import (
     COLUMNS,
     DB_NAME,
@@ -199,7 +200,7 @@ class CaseResult:
 
 def run_case(case: Case) -> CaseResult:
     """Plan one map's query with every configuration (runs in a worker)."""
-    from ._planning import Planner
+    from ..planning.api import Planner
 
     prepared = prepared_map(case.source, case.family, case.size, case.index, split=case.split, seed=case.seed)
     planner = Planner(prepared.grid)
@@ -480,7 +481,7 @@ def prepare_maps(
 def _check_run(families: Sequence[str], sizes: Sequence[str], maps_per_family: Any, diagonal: Any, split: Any,
                seed: Any) -> tuple[list[str], list[str], int | None, int]:
     """The settings every run and every ``prepare`` shares, checked (docs/design.md §9)."""
-    from ._planning import DIAGONAL_RULES
+    from ..planning.api import DIAGONAL_RULES
 
     if isinstance(families, str) or isinstance(sizes, str):
         raise _checks.OptionTypeError(f"families and sizes must be sequences of names, got {families!r}, {sizes!r}")

@@ -63,14 +63,7 @@ from .report_data import (
     paper_values,
     rows_by_map,
 )
-from .report_figures import (
-    Replanner,
-    figure_8,
-    figure_9_11,
-    figure_12,
-    figure_13,
-    figure_14,
-)
+from .report_figures import Replanner, figure_8, figure_9_11, figure_12, figure_13, figure_14
 from .report_tables import (
     REPRODUCED_PERCENT,
     all_tables,
@@ -79,10 +72,7 @@ from .report_tables import (
     selections,
     table_cells_vs_paper,
 )
-from .selection import (
-    N_VALUES,
-    PARAMETERS,
-)
+from .selection import N_VALUES, PARAMETERS
 
 # ---------------------------------------------------------------------------------------------
 # report.md
@@ -356,7 +346,7 @@ def write_report(out_dir: str | os.PathLike[str]) -> Path:
     ValueError
         It is not a results database or has no runs.
     """
-    from . import __version__
+    from .. import __version__
 
     results = load_results(out_dir)
     out = Path(out_dir)
@@ -435,26 +425,3 @@ def write_report(out_dir: str | os.PathLike[str]) -> Path:
 
 
 __all__ = ["load_results", "paper_values", "write_report"]
-
-# The names the report's modules define, importable from here as they always were; each has one home.
-_HOMES = {
-    "rmbcore.datasets": ("FAMILIES", "SIZES"),
-    "rmbcore.report_data": ("ALGORITHM_LABELS", "BASELINES", "EXPECTED_CONFIGS", "FAMILY_ABBREVIATIONS",
-                            "PAPER_OPTIMAL_N", "Results", "Summary"),
-    "rmbcore.experiment": ("rmb_config",),
-    "rmbcore.report_figures": ("FIG8_FAMILIES", "figure_8", "figure_9_11", "figure_12", "figure_13", "figure_14"),
-    "rmbcore.report_tables": ("Table", "all_tables", "our_table_iii", "paper_selections", "selected_n", "selections",
-                              "table_alpha", "table_cells_vs_paper", "table_i", "table_ii", "table_iii",
-                              "table_impact", "table_iv", "table_optimal", "table_performance"),
-    "rmbcore.selection": ("N_VALUES", "PARAMETERS", "PARAMETER_LABELS", "R_RANGE", "Selection", "impact",
-                          "optimal_rmb", "performance", "ranged", "ranged_average"),
-}
-
-
-def __getattr__(name: str) -> Any:
-    import importlib
-
-    for module, names in _HOMES.items():
-        if name in names:
-            return getattr(importlib.import_module(module), name)
-    raise AttributeError(f"module 'rmbcore.report' has no attribute {name!r}")

@@ -99,7 +99,7 @@ class Replanner:
 
     def grid(self, map_id: str) -> np.ndarray:
         """The map's file under ``OUT/maps`` if there is one, else the map rebuilt from the run's dataset."""
-        from .movingai import read_map
+        from ..maps.movingai import read_map
 
         if map_id not in self._grids:
             path = map_path_for(self.results.out_dir, map_id)
@@ -113,7 +113,7 @@ class Replanner:
         return self._grids[map_id]
 
     def plan(self, row: Mapping[str, Any]) -> Any:
-        from ._planning import plan
+        from ..planning.api import plan
 
         result = plan(self.grid(row["map_id"]), (row["start_row"], row["start_col"]),
                       (row["goal_row"], row["goal_col"]), algorithm=row["algorithm"], n=int(row["n"]),
@@ -133,7 +133,7 @@ def _caption(expanded: float, cost: float | None, time_s: float) -> str:
 
 
 def _draw(ax: Any, grid: np.ndarray, result: Any, title: str, scale: float) -> None:
-    from .plot import plot_result
+    from ..plot import plot_result
 
     plot_result(grid, result, ax=ax, title=title, legend=False, path_width=1.2 * scale, marker_size=5 * scale)
     ax.set_xticks([])
@@ -281,7 +281,7 @@ def figure_13(results: Results, replanner: Replanner, path: Path) -> str | None:
     figure = _new_figure(12, 9, top_in=1.15, bottom_in=0.1, hspace=0.42)
     axes = figure.subplots(2, 3, squeeze=False).ravel()
     first = rows[configs[0]]
-    from .plot import plot_result
+    from ..plot import plot_result
 
     plot_result(grid, None, ax=axes[0], legend=False,
                 title=f"(a) {map_id}: {grid.size} cells, {int((~grid).sum())} free")

@@ -20,7 +20,7 @@ from typing import Any, NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .errors import InvalidOptionError
+from ..errors import InvalidOptionError
 
 #: Range of Eq. 5's ranged values.
 R_RANGE = 1000.0
@@ -198,18 +198,3 @@ def select_from_rows(
             + (f" (left out: {', '.join(excluded)})" if excluded else "")
         )
     return table, optimal_rmb(averages, n_values), excluded
-
-
-# The select-n command's machinery (map discovery, query sampling, workers, output) lives in
-# rmbcore.select_n; its names stay importable from here.
-_SELECT_N_NAMES = ("DEFAULT_MAX_N", "DEFAULT_SCENARIOS", "SelectionTable", "find_maps", "random_queries", "select_n",
-                   "spread_scenarios")
-
-
-def __getattr__(name: str) -> Any:
-    if name in _SELECT_N_NAMES:
-        import importlib
-
-        return getattr(importlib.import_module("rmbcore.select_n"), name)
-    raise AttributeError(f"module 'rmbcore.selection' has no attribute {name!r}")
-

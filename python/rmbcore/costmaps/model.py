@@ -6,7 +6,7 @@ with the distance ``d`` from the cell's centre to the nearest obstacle cell's
 centre, and its planners prefer paths that keep away from walls.
 :func:`costmap` computes that layer exactly (nav2_costmap_2d
 ``InflationLayer::computeCost``), on the exact Euclidean distance transform of
-:mod:`rmbcore.inflation` (nav2 propagates distances cell by cell, which can be
+:mod:`rmbcore.costmaps.inflation` (nav2 propagates distances cell by cell, which can be
 a little off the true nearest obstacle; this is exact):
 
 ============================  ==============================================
@@ -25,10 +25,11 @@ Radii are in metres and ``cost_scaling_factor`` per metre for a
 :class:`~rmbcore.maps.GridMap` (its resolution converts them), in cells (per
 cell) for a bare grid. The static layer: a GridMap read from ROS YAML in
 ``scale`` or ``raw`` mode or from ``nav_msgs/OccupancyGrid`` data keeps its
-values 0..100; a free cell with value ``v`` gets ``floor(v * 254 / 100)``
-(nav2's ``StaticLayer::interpretValue`` with ``lethal_cost_threshold`` 100,
-``trinary_costmap`` false) and the inflation cost is the maximum of the two.
-The map's blocked cells (the loader's ``threshold``) are the lethal ones.
+values 0..100; a free cell with value ``v`` gets nav2's static layer code
+(:func:`rmbcore.costmaps.static_layer_codes` with ``trinary=False``:
+``floor(v / 100 * 254)``, 99 inscribed, 100 lethal) and the inflation cost is
+the maximum of the two. The map's blocked cells (the loader's ``threshold``)
+are the lethal ones, its unknown cells unknown.
 
 :func:`traversal_costs` maps the codes to what the planner minimises, nav2
 Smac's ``cost_travel_multiplier`` rule: a free or inflated cell with code
@@ -54,11 +55,20 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from . import _checks, _core
-from ._grid import as_cell, as_grid, costmap_codes, unknown_code
-from .errors import BlockedCellError, InvalidOptionError, OutOfGridError
+from .. import _checks, _core
+from .._grid import as_cell, as_grid, costmap_codes, unknown_code
+from ..errors import BlockedCellError, InvalidOptionError, OutOfGridError
+from ..maps import GridMap
+from ..maps.model import register_coded_map
+from .codes import (
+    COST_TRAVEL_MULTIPLIER,
+    INSCRIBED_INFLATED_OBSTACLE,
+    LETHAL_OBSTACLE,
+    MAX_NON_OBSTACLE,
+    NO_INFORMATION,
+)
 from .inflation import nonnegative
-from .maps import GridMap
+from .static_layer import static_layer_table
 
 __all__ = ["INSCRIBED_INFLATED_OBSTACLE", "LETHAL_OBSTACLE", "MAX_NON_OBSTACLE", "NO_INFORMATION", "Costmap",
            "TraversalCosts", "check_cells", "costmap", "inflation_cost", "traversal_costs"]
@@ -66,11 +76,8 @@ __all__ = ["INSCRIBED_INFLATED_OBSTACLE", "LETHAL_OBSTACLE", "MAX_NON_OBSTACLE",
 UNKNOWN_COST_POLICIES = ("blocked", "free")
 _TOUCH = 1e-9  # distances within this of a radius count as on it (float rounding of d * resolution)
 
-#: nav2's costmap codes (nav2_costmap_2d ``cost_values.hpp``; docs/design.md §6): the highest
-#: inflated code, the inscribed, lethal and unknown ones. Free is 0.
-MAX_NON_OBSTACLE, INSCRIBED_INFLATED_OBSTACLE, LETHAL_OBSTACLE, NO_INFORMATION = 252, 253, 254, 255
 
-
+@register_coded_map
 class Costmap(GridMap):
     """A nav2-style costmap: one uint8 code per cell, with the map's place in the world.
 
@@ -237,8 +244,8 @@ def costmap(
     if isinstance(gridmap_or_grid, Costmap):
         raise InvalidOptionError("costmap() takes an occupancy map; this is already a Costmap")
     # One pass of the C++ core over the map (docs/design.md §6): the distance transform with the
-    # codes of each squared distance from a table of this module's rule, and the layers combined
-    # as _strip_codes does; beyond the output it holds one byte a cell (its own memory) and a row.
+    # codes of each squared distance from a table of this module's rule, and the layers combined as
+    # tests/reference_costmap.py's strip_codes does; beyond the output it holds one byte a cell and a row.
     h, w = occupancy.shape
     reach = _reach_cells(h, w, resolution, inscribed, inflation, scaling) ** 2
     table = _code_table(min(reach + 1, (h - 1) ** 2 + (w - 1) ** 2 + 1, _TABLE_SIZE),
@@ -269,7 +276,7 @@ def _reach_cells(h: int, w: int, resolution: float, inscribed: float, inflation:
 
 
 def _code_table(size: int, resolution: float, inscribed: float, inflation: float, scaling: float) -> np.ndarray:
-    """The inflation code of every squared distance 0 .. size - 1 (cells): what _strip_codes computes for it."""
+    """The inflation code of every squared distance 0 .. size - 1 (cells)."""
     d = np.sqrt(np.arange(size, dtype=np.float64)) * resolution
     codes = inflation_cost(d, inscribed, scaling)
     codes[d > inflation + _TOUCH] = 0
@@ -277,33 +284,9 @@ def _code_table(size: int, resolution: float, inscribed: float, inflation: float
 
 
 def _static_codes() -> np.ndarray:
-    """The static layer's code of each int8 map value, indexed by the value's byte (as _strip_codes scales it)."""
-    values = np.arange(256, dtype=np.uint8).view(np.int8)
-    scaled = np.floor(np.clip(values, 0, 100).astype(np.float64) * LETHAL_OBSTACLE / 100).astype(np.uint8)
-    return np.minimum(scaled, MAX_NON_OBSTACLE)  # the map's threshold, not 100, decides lethal
-
-
-def _strip_codes(
-    squared: np.ndarray, lethal: np.ndarray, unknown: np.ndarray, static: np.ndarray | None, resolution: float,
-    inscribed: float, inflation: float, scaling: float, inflate_unknown: bool,
-) -> np.ndarray:
-    """The codes of a strip of a map from its squared distances (cells) to the nearest lethal cell.
-
-    The cost rule on numpy arrays: :func:`costmap` takes its codes of each distance from here
-    (:func:`_code_table`) and combines the layers in the C++ core the same way, cell by cell.
-    """
-    d = np.sqrt(squared) * resolution  # metres (cells for a bare grid)
-    codes = inflation_cost(d, inscribed, scaling)
-    codes[d > inflation + _TOUCH] = 0
-    del d
-    if static is not None:
-        scaled = np.floor(np.clip(static, 0, 100).astype(np.float64) * LETHAL_OBSTACLE / 100).astype(np.uint8)
-        scaled = np.minimum(scaled, MAX_NON_OBSTACLE)  # the map's threshold, not 100, decides lethal
-        np.maximum(codes, np.where(lethal | unknown, 0, scaled).astype(np.uint8), out=codes)
-    keep_unknown = unknown & (codes < (1 if inflate_unknown else INSCRIBED_INFLATED_OBSTACLE))
-    codes[keep_unknown] = NO_INFORMATION
-    codes[lethal] = LETHAL_OBSTACLE
-    return codes
+    """The static layer's code of each map byte: nav2's rule with ``trinary_costmap`` false; unknown
+    cells are the map's ``unknown`` mask and lethal ones its blocked cells, so the table leaves both out."""
+    return static_layer_table(trinary=False, track_unknown=False)
 
 
 class TraversalCosts(NamedTuple):
@@ -316,7 +299,7 @@ class TraversalCosts(NamedTuple):
 
 
 def traversal_costs(
-    costmap: Any, *, cost_travel_multiplier: float = 2.0, unknown: Any = "blocked"
+    costmap: Any, *, cost_travel_multiplier: float = COST_TRAVEL_MULTIPLIER, unknown: Any = "blocked"
 ) -> TraversalCosts:
     """Turn nav2 costmap codes into the occupancy grid and float32 cell costs rmbcore plans with.
 

@@ -24,10 +24,10 @@ import importlib
 import sys
 from collections.abc import Sequence
 
-from .registry import EVERY_PLANNER_READS, OPTIONS, PLANNERS
+from ..registry import EVERY_PLANNER_READS, OPTIONS, PLANNERS
 
 # Modules that add subcommands, in the order --help lists them.
-_COMMAND_MODULES = ("rmbcore.cli_plan", "rmbcore.cli_experiment", "rmbcore.cli_selection", "rmbcore.cli_ros")
+_COMMAND_MODULES = ("rmbcore.cli.plan", "rmbcore.cli.experiment", "rmbcore.cli.selection", "rmbcore.cli.ros")
 
 
 def _algorithms(args: argparse.Namespace) -> int:
@@ -114,7 +114,7 @@ def classify_error(exc: BaseException) -> tuple[int, str]:
     import sqlite3
 
     try:
-        from .experiment import ExperimentError, OutputInUseError
+        from ..paper.experiment import ExperimentError, OutputInUseError
     except ImportError:  # the error classification must not fail itself
         ExperimentError = OutputInUseError = ()  # type: ignore[assignment,misc]  # noqa: N806
 

@@ -31,8 +31,8 @@ from pathlib import Path
 
 import numpy as np
 
-from . import _checks
-from .errors import InvalidOptionError, MapFormatError
+from .. import _checks
+from ..errors import InvalidOptionError, MapFormatError
 
 #: The five dataset families the paper uses, in its order.
 FAMILIES: tuple[str, ...] = ("alternating_gaps", "forest", "bugtrap_forest", "gaps_and_forest", "mazes")
@@ -84,7 +84,7 @@ def load_image(path: str | os.PathLike[str], threshold: int = 128, negate: bool 
     >>> load_image(path).tolist()
     [[True, False], [True, False]]
     """
-    from .maps import image_occupancy
+    from ..maps import image_occupancy
 
     _checks.integer(threshold, "threshold", minimum=0, maximum=256)
     if not Path(path).is_file():
@@ -406,7 +406,7 @@ def write_prepared_map(
     MovingAI scenario files have no notation for an unreachable query, so when
     ``optimal_length`` is ``None`` (no path) the ``.scen`` holds no query line.
     """
-    from .movingai import write_map, write_scen
+    from ..maps.movingai import write_map, write_scen
 
     path = map_path_for(out_dir, prepared.map_id)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -418,7 +418,7 @@ def write_prepared_map(
 
 def optimal_length(prepared: PreparedMap, diagonal: str = "no_corner_cut") -> float | None:
     """Length of the optimal path of the map's query (A*), ``None`` when there is none."""
-    from ._planning import plan
+    from ..planning.api import plan
 
     result = plan(prepared.grid, prepared.start, prepared.goal, algorithm="astar", diagonal=diagonal)
     return float(result.cost) if result.found else None

@@ -21,9 +21,10 @@ from typing import Any
 
 import numpy as np
 
-from . import _checks, registry, runner
-from .errors import InvalidOptionError, MapFormatError
-from .registry import OPTIONS
+from .. import _checks, registry
+from ..errors import InvalidOptionError, MapFormatError
+from ..registry import OPTIONS
+from . import runner
 from .selection import PARAMETERS, Selection, select_from_rows
 
 __all__ = ["DEFAULT_MAX_N", "DEFAULT_SCENARIOS", "SelectionTable", "find_maps", "random_queries", "select_n",
@@ -40,7 +41,7 @@ _MAP_SUFFIXES = (".map", ".yaml", ".yml", ".npy")
 
 
 def _image_suffixes() -> tuple[str, ...]:
-    from .maps import IMAGE_EXTENSIONS
+    from ..maps import IMAGE_EXTENSIONS
 
     return tuple(IMAGE_EXTENSIONS)
 
@@ -57,7 +58,7 @@ def find_maps(sources: Iterable[str | os.PathLike[str]]) -> list[tuple[Path, str
     FileNotFoundError
         A source does not exist, or a folder holds no map file.
     """
-    from .maps import read_ros_metadata
+    from ..maps import read_ros_metadata
 
     found: list[tuple[Path, str]] = []
     suffixes = _MAP_SUFFIXES + _image_suffixes()
@@ -112,7 +113,7 @@ def random_queries(grid: np.ndarray, count: int, rng: np.random.Generator, diago
     ValueError
         Fewer than two free cells, or not enough reachable pairs in ``200 * count`` draws.
     """
-    from ._planning import Planner
+    from ..planning.api import Planner
 
     free = np.argwhere(~grid)
     if len(free) < 2:
@@ -150,7 +151,7 @@ class _Batch:
 
 def _run_batch(batch: _Batch) -> list[dict[str, Any]]:
     """Plan every query of ``batch`` with RMB A* for each n (runs in a worker)."""
-    from ._planning import Planner
+    from ..planning.api import Planner
 
     planner = Planner(runner.unpack_grid(batch.packed_grid, batch.shape))
     options = dict(batch.options)
@@ -269,7 +270,7 @@ class SelectionTable:
 
 def _scenario_queries(path: Path, name: str, grid: np.ndarray, limit: int | None,
                       rng: np.random.Generator) -> list[tuple[int, tuple[int, int], tuple[int, int]]]:
-    from .movingai import read_scen
+    from ..maps.movingai import read_scen
 
     scen = Path(str(path) + ".scen")
     scenarios = read_scen(scen, map_name=path.name, shape=grid.shape)
@@ -352,8 +353,8 @@ def select_n(
     InvalidOptionError, MapFormatError (ValueErrors), TypeError
         Bad options or files; the message names the value.
     """
-    from .maps import load_map
-    from .movingai import read_map
+    from ..maps import load_map
+    from ..maps.movingai import read_map
 
     max_n = _checks.integer(max_n, "max_n", minimum=1)
     queries = _checks.integer(queries, "queries", minimum=1, none=True)
