@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import rmbcore
-from rmbcore.costmaps import LETHAL_OBSTACLE, MAX_NON_OBSTACLE, NO_INFORMATION, inflation, inflation_cost
+from rmbcore.costmaps import LETHAL_OBSTACLE, MAX_NON_OBSTACLE, NO_INFORMATION, inflation_cost
 from rmbcore.costmaps.inflation import distance_transform
 from rmbcore.maps import GridMap
 
@@ -30,9 +30,7 @@ def _whole_map_codes(m: GridMap, inscribed: float, inflation_radius: float, scal
 
 
 @pytest.mark.parametrize("shape", [(37, 53), (53, 37), (120, 41), (1, 90), (90, 1), (64, 64)])
-def test_strips_give_the_whole_maps_codes(monkeypatch, shape):
-    monkeypatch.setattr(inflation, "_ONE_STRIP_CELLS", 16)  # force strips (and column blocks) on small maps
-    monkeypatch.setattr(inflation, "_STRIP_CELLS", 50)
+def test_strips_give_the_whole_maps_codes(shape):
     rng = np.random.default_rng(sum(shape))
     for trial in range(4):
         values = np.where(rng.random(shape) < 0.05, 100, rng.integers(0, 60, shape)).astype(np.int8)

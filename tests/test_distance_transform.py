@@ -1,8 +1,8 @@
 """The C++ distance transform, inflation and costmap codes against scipy's exact EDT and rmbcore's numpy code.
 
 scipy.ndimage.distance_transform_edt is the independent oracle of the distances;
-the numpy implementations rmbcore keeps (``squared_distance_strips``, the
-row-run inflation and ``_strip_codes``, the cost rule on arrays) are the
+the numpy implementations (``squared_distance_strips``, the
+row-run inflation and ``strip_codes``, the cost rule on arrays; tests/reference_costmap.py) are the
 oracle of the codes, which must stay exactly those, rounding included.
 """
 
@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 import rmbcore
-from reference_costmap import inflate_by_runs, squared_distance_strips
+from reference_costmap import inflate_by_runs, squared_distance_strips, strip_codes
 from rmbcore import GridMap, _core
 from rmbcore.costmaps import inflation
 from rmbcore.costmaps.inflation import distance_transform, squared_distance_transform
@@ -121,7 +121,7 @@ def numpy_costmap(m, inscribed: float, inflation_radius: float, scaling: float, 
     codes = np.empty(lethal.shape, np.uint8)
     for index, squared in squared_distance_strips(lethal):
         with np.errstate(invalid="ignore"):  # no obstacle and no decay: 0 * inf, then cut off at the radius
-            codes[index] = costmap_module._strip_codes(
+            codes[index] = strip_codes(
                 squared, lethal[index], unknown[index], None if static is None else static[index], resolution,
                 inscribed, inflation_radius, scaling, inflate_unknown)
     return codes
