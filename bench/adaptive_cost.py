@@ -16,7 +16,7 @@ import itertools
 import numpy as np
 
 import rmbcore
-from rmbcore import datasets
+from rmbcore.paper import datasets
 
 
 def main() -> None:

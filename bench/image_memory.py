@@ -32,7 +32,7 @@ import numpy as np
 _MEASURE = r"""
 import json, re, resource, sys, time
 import numpy as np
-import rmbcore, rmbcore.maps, rmbcore.datasets
+import rmbcore, rmbcore.maps, rmbcore.paper.datasets
 from PIL import Image
 def high_water_kb():
     try:
@@ -56,7 +56,7 @@ if method == "float64 baseline":
 elif method == "load_map":
     occupancy = rmbcore.load_map(path).occupancy
 else:
-    occupancy = rmbcore.datasets.load_image(path)
+    occupancy = rmbcore.paper.datasets.load_image(path)
 elapsed = time.perf_counter() - began
 peak = high_water_kb()
 print(json.dumps({"before_kb": before, "peak_kb": peak, "time_s": elapsed,

@@ -1,11 +1,11 @@
 """Map preparation: rmbcore's C++ distance transform, inflate and costmap against the numpy code they replace.
 
-The baseline is rmbcore's previous numpy code, kept in the package as an
-independent check: ``inflation._inflate_by_runs`` (one sliding-window pass per
+The baseline is rmbcore's previous numpy code, kept in tests/reference_costmap.py
+as an independent check: ``inflate_by_runs`` (one sliding-window pass per
 row of the disc; inflate used it up to 48 cells), the strip-wise
-Felzenszwalb & Huttenlocher transform ``inflation.squared_distance_strips``
+Felzenszwalb & Huttenlocher transform ``squared_distance_strips``
 (inflate beyond 48 cells, the transform, costmap) and the cost rule on arrays
-``costmap._strip_codes``. Every result is checked equal to the baseline's
+``strip_codes``. Every result is checked equal to the baseline's
 (and the transform to scipy.ndimage.distance_transform_edt) before anything is
 timed; old and new alternate, ``--repeat`` times each, and the ratio is new /
 old of the medians. Maps: ``side`` x ``side``, ``--density`` random obstacles
@@ -20,17 +20,19 @@ against the rule on whole arrays it replaced (median of 5 x --repeat).
 from __future__ import annotations
 
 import argparse
-import importlib
 import os
 import statistics
+import sys
 import time
 
 import numpy as np
 
 import rmbcore
-from rmbcore.inflation import _inflate_by_runs, distance_transform, squared_distance_strips, squared_distance_transform
+from rmbcore.costmaps.inflation import distance_transform, squared_distance_transform
 
-costmap_module = importlib.import_module("rmbcore.costmap")
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests"))
+from reference_costmap import inflate_by_runs, squared_distance_strips, strip_codes  # noqa: E402
+
 PARAMETERS = {"inscribed_radius": 0.5, "inflation_radius": 6.0, "cost_scaling_factor": 0.7}
 
 
@@ -44,7 +46,7 @@ def numpy_squared(blocked: np.ndarray) -> np.ndarray:
 def numpy_inflate(blocked: np.ndarray, radius: float) -> np.ndarray:
     """The previous rmbcore.inflate: row runs up to 48 cells, the numpy transform beyond."""
     if radius <= 48:
-        return _inflate_by_runs(blocked, radius)
+        return inflate_by_runs(blocked, radius)
     return np.sqrt(numpy_squared(blocked)) <= radius + 1e-9
 
 
@@ -53,7 +55,7 @@ def numpy_costmap(blocked: np.ndarray) -> np.ndarray:
     unknown = np.zeros(blocked.shape, bool)
     codes = np.empty(blocked.shape, np.uint8)
     for index, squared in squared_distance_strips(blocked):
-        codes[index] = costmap_module._strip_codes(
+        codes[index] = strip_codes(
             squared, blocked[index], unknown[index], None, 1.0, PARAMETERS["inscribed_radius"],
             PARAMETERS["inflation_radius"], PARAMETERS["cost_scaling_factor"], False)
     return codes
@@ -112,7 +114,7 @@ def main() -> None:
                              args.repeat)
         print(f"| distance_transform | {side}² | {ms(old)} | {ms(new)} | {new / old:.3f} |")
         assert np.array_equal(rmbcore.costmap(blocked, **PARAMETERS).values, numpy_costmap(blocked))
-        old, new = alternate(lambda b=blocked: costmap_module.Costmap(numpy_costmap(b), **PARAMETERS),
+        old, new = alternate(lambda b=blocked: rmbcore.Costmap(numpy_costmap(b), **PARAMETERS),
                              lambda b=blocked: rmbcore.costmap(b, **PARAMETERS), args.repeat)
         print(f"| costmap() | {side}² | {ms(old)} | {ms(new)} | {new / old:.3f} |")
         codes = rmbcore.costmap(blocked, **PARAMETERS).values

@@ -63,9 +63,10 @@ from pathlib import Path
 import numpy as np
 
 import rmbcore
-from rmbcore import datasets, movingai
-from rmbcore.experiment import machine_description
-from rmbcore.inflation import distance_transform
+from rmbcore.costmaps.inflation import distance_transform
+from rmbcore.maps import movingai
+from rmbcore.paper import datasets
+from rmbcore.paper.experiment import machine_description
 
 ROOT = Path(__file__).resolve().parent.parent
 SHARED = Path(os.environ.get("RMBCORE_SHARED_DATASETS", ROOT.parent / "shared" / "datasets"))

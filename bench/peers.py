@@ -45,8 +45,9 @@ from typing import Any, Callable
 import numpy as np
 
 import rmbcore
-from rmbcore import datasets, movingai
-from rmbcore.experiment import machine_description
+from rmbcore.maps import movingai
+from rmbcore.paper import datasets
+from rmbcore.paper.experiment import machine_description
 
 ROOT = Path(__file__).resolve().parent.parent
 SHARED = Path(os.environ.get("RMBCORE_SHARED_DATASETS", ROOT.parent / "shared" / "datasets"))

@@ -40,7 +40,7 @@ from pathlib import Path
 import numpy as np
 
 import rmbcore
-from rmbcore import datasets
+from rmbcore.paper import datasets
 
 MOTION = ((1, 0, 1.0), (0, 1, 1.0), (-1, 0, 1.0), (0, -1, 1.0),
           (-1, -1, math.sqrt(2)), (-1, 1, math.sqrt(2)), (1, -1, math.sqrt(2)), (1, 1, math.sqrt(2)))

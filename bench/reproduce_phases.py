@@ -54,10 +54,10 @@ def worker_split(cli_args: list[str], count: int) -> dict[str, float]:
     """Time the worker's steps on the first ``count`` cases of the run, serially."""
     import numpy as np
 
-    from rmbcore import experiment
-    from rmbcore._planning import Planner
     from rmbcore.cli import build_parser
-    from rmbcore.datasets import prepared_map
+    from rmbcore.paper import experiment
+    from rmbcore.paper.datasets import prepared_map
+    from rmbcore.planning.api import Planner
 
     args = build_parser().parse_args(cli_args)
     source = None if args.dataset is None else str(__import__("pathlib").Path(args.dataset).resolve())
@@ -100,7 +100,9 @@ def main() -> int:
     options = parser.parse_args()
     cli_args = options.cli[1:] if options.cli[:1] == ["--"] else options.cli
 
-    from rmbcore import cli, cli_experiment, datasets, experiment, report, runner
+    from rmbcore import cli
+    from rmbcore.cli import experiment as cli_experiment
+    from rmbcore.paper import datasets, experiment, report, runner
 
     phases: dict[str, float] = defaultdict(float)
     phases_cpu: dict[str, float] = defaultdict(float)

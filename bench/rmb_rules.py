@@ -16,7 +16,7 @@ Maps: every ``*.map`` of ``--movingai`` with ``--per-map`` scenarios spread over
 its ``.scen`` (a seeded offset into evenly spaced scenarios), classified by name
 (32room_* room, maze* maze, random* random, Berlin* street, the rest game); and
 ``--paper-maps`` prepared maps per size (261x261, 462x462) of the paper's
-dataset (``rmbcore.datasets.prepared_map``: the map and its one query), spread
+dataset (``rmbcore.paper.datasets.prepared_map``: the map and its one query), spread
 over the five families and their indices.
 
 Printed per family and configuration: the median of per-query ratios
@@ -40,7 +40,8 @@ from pathlib import Path
 import numpy as np
 
 import rmbcore
-from rmbcore import datasets, movingai
+from rmbcore.maps import movingai
+from rmbcore.paper import datasets
 
 ROOT = Path(__file__).resolve().parents[1]
 RULES = ("paper", "openings")

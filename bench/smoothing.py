@@ -2,7 +2,7 @@
 
 Maps are the paper's 261 x 261 maps (Section IV-A: 201 x 201 image, threshold 128,
 a 15-cell free border inside a 15-cell obstacle border, start and goal on the free
-border's centre line, direction k mod 4), made by ``rmbcore.datasets.prepared_maps``
+border's centre line, direction k mod 4), made by ``rmbcore.paper.datasets.prepared_maps``
 from ``../shared/datasets/motion_planning_datasets`` (or from the procedural
 generators with ``--procedural``). For every map and n = 1..6, RMB A* (alpha =
 0.007, complete) plans, :func:`rmbcore.smooth` shortcuts the path, and A* gives the
@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 
 import rmbcore
-from rmbcore import datasets
+from rmbcore.paper import datasets
 
 DEFAULT_DATASET = Path(__file__).resolve().parent.parent.parent / "shared" / "datasets" / "motion_planning_datasets"
 
