@@ -456,6 +456,13 @@ PYBIND11_MODULE(_core, m) {
     m.attr("OPEN_LISTS") = py::tuple(py::cast(rmb::choices(rmb::Option::open_list)));
     m.attr("PLANNERS") = planner_rows();
     m.attr("OPTIONS") = option_rows();
+    py::list every_reads, radix;
+    for (const auto& spec : rmb::option_specs)
+        if (rmb::every_planner_reads & rmb::option_bit(spec.option)) every_reads.append(std::string(spec.name));
+    for (const auto& spec : rmb::planner_specs)
+        if (rmb::takes_radix(spec.algorithm)) radix.append(std::string(spec.name));
+    m.attr("EVERY_PLANNER_READS") = py::tuple(every_reads);
+    m.attr("RADIX_ALGORITHMS") = py::tuple(radix);
 
     const rmb::Options defaults{};
     py::class_<rmb::Options>(m, "Options")

@@ -16,7 +16,7 @@ import pytest
 import rmbcore
 from oracle import optimal_costs
 from rmbcore import InvalidOptionError
-from rmbcore.planning.api import make_options
+from rmbcore.planning.options import make_options
 
 ALGORITHMS = list(rmbcore.ALGORITHMS)
 OPTIMAL = ("astar", "dijkstra", "jps", "jps_plus")

@@ -17,6 +17,7 @@ import pytest
 import rmbcore
 from oracle import optimal_costs, random_costs, random_free_cell, random_grid
 from rmbcore import registry
+from rmbcore.errors import InvalidOptionError
 
 PLANNERS = registry.PLANNERS
 RULES = registry.OPTIONS["diagonal"].choices
@@ -44,12 +45,12 @@ def test_registry_lists_every_algorithm_once_with_its_description() -> None:
 
 
 def test_defaults_are_plans_and_make_options_defaults() -> None:
-    for function in (rmbcore.plan, rmbcore.planning.api.make_options):
+    for function in (rmbcore.plan, rmbcore.planning.options.make_options):
         signature = inspect.signature(function).parameters
         for name, spec in registry.OPTIONS.items():
             expected = None if name in NONE_IS_NO_BOUND else spec.default
             assert signature[name].default == expected, (function.__name__, name)
-    made = rmbcore.planning.api.make_options()
+    made = rmbcore.planning.options.make_options()
     assert (made.max_expansions, made.time_limit_s) == (registry.defaults()["max_expansions"],
                                                         registry.defaults()["time_limit"]) == (0, 0.0)
     names = [name for name in registry.OPTIONS if name not in NONE_IS_NO_BOUND]
@@ -172,3 +173,17 @@ def test_readme_table_is_the_registry() -> None:
     for name, spec in PLANNERS.items():
         assert rows[name] == ["yes" if spec.optimal else "no", ", ".join(spec.diagonal), spec.costs,
                               "yes" if spec.per_grid_table else "no", ", ".join(spec.options) or "–"], name
+
+
+def test_the_core_says_which_options_every_planner_reads_and_which_planners_take_radix() -> None:
+    assert registry.EVERY_PLANNER_READS == ("algorithm", "diagonal", "record_expanded", "max_expansions", "time_limit")
+    assert registry.RADIX_ALGORITHMS == ("astar", "dijkstra")
+    grid = np.zeros((3, 3), bool)
+    for name, spec in registry.PLANNERS.items():
+        assert not set(spec.options) & set(registry.EVERY_PLANNER_READS), name
+        diagonal = spec.diagonal[0]
+        if name in registry.RADIX_ALGORITHMS:
+            assert rmbcore.plan(grid, (0, 0), (2, 2), algorithm=name, open_list="radix", diagonal=diagonal).found
+        else:
+            with pytest.raises(InvalidOptionError, match=f"open_list 'radix' is for astar and dijkstra, not {name}"):
+                rmbcore.plan(grid, (0, 0), (2, 2), algorithm=name, open_list="radix", diagonal=diagonal)

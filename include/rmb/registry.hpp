@@ -36,6 +36,15 @@ enum class Option {
 constexpr unsigned option_bit(Option o) { return 1u << static_cast<unsigned>(o); }
 constexpr unsigned diagonal_bit(DiagonalRule d) { return 1u << static_cast<unsigned>(d); }
 
+// The options every planner reads; a planner's row lists the others it reads.
+inline constexpr unsigned every_planner_reads = option_bit(Option::algorithm) | option_bit(Option::diagonal) |
+                                                option_bit(Option::record_expanded) |
+                                                option_bit(Option::max_expansions) | option_bit(Option::time_limit);
+
+// The planners that take open_list 'radix' (the radix heap needs f monotone along the search,
+// search_state.hpp; astar only with weight 1, Options::validate).
+constexpr bool takes_radix(Algorithm a) { return a == Algorithm::astar || a == Algorithm::dijkstra; }
+
 // What a planner does with per-cell traversal costs (planner.hpp).
 //  minimised — searches over them: an optimal planner returns the least weighted cost;
 //  ignored   — plans as if there were none (every move costs its length or 1);
@@ -62,8 +71,7 @@ struct PlannerSpec {
     // Builds a table per grid on its first query, which a Planner keeps
     // until `rebind` (jps: the bit-packed grid; jps_plus: the jump table).
     bool per_grid_table;
-    // option_bit of each option it reads beyond those every planner reads
-    // (algorithm, diagonal, record_expanded, max_expansions, time_limit).
+    // option_bit of each option it reads beyond those every planner reads (every_planner_reads).
     unsigned options;
 
     constexpr bool supports(DiagonalRule d) const { return (diagonal_rules & diagonal_bit(d)) != 0; }
@@ -209,7 +217,7 @@ struct Options {
             throw InvalidOption("time_limit_s must be a number >= 0 (0: no bound), got " + number_text(time_limit_s));
         // The radix heap needs f monotone along the search (search_state.hpp).
         // (indexed pops in the heap's order: the planners that do not read open_list ignore it.)
-        if (open_list == OpenListKind::radix && algorithm != Algorithm::astar && algorithm != Algorithm::dijkstra)
+        if (open_list == OpenListKind::radix && !takes_radix(algorithm))
             throw InvalidOption("open_list 'radix' is for astar and dijkstra, not " +
                                 std::string(planner_specs[static_cast<std::size_t>(algorithm)].name));
         if (open_list == OpenListKind::radix && algorithm == Algorithm::astar && weight != 1.0)

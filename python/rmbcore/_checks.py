@@ -29,11 +29,26 @@ import numpy as np
 
 from .errors import InvalidOptionError
 
-__all__ = ["OptionTypeError", "choice", "flag", "integer", "number", "seed"]
+__all__ = ["OptionTypeError", "choice", "flag", "integer", "is_flag", "is_integer", "is_number", "number", "seed"]
 
 
 class OptionTypeError(TypeError, InvalidOptionError):
     """A value of the wrong type: a ``TypeError`` (the rule) and an ``InvalidOptionError`` (as it was)."""
+
+
+def is_integer(value: Any) -> bool:
+    """The type rule of an integer: Python's or numpy's, not bool (nor an integral float)."""
+    return isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_))
+
+
+def is_number(value: Any) -> bool:
+    """The type rule of a number: an integer or a float, Python's or numpy's, not bool."""
+    return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, (bool, np.bool_))
+
+
+def is_flag(value: Any) -> bool:
+    """The type rule of a flag: True or False, Python's or numpy's."""
+    return isinstance(value, (bool, np.bool_))
 
 
 def _bounds(minimum: float | None, maximum: float | None) -> str:
@@ -58,7 +73,7 @@ def integer(value: Any, what: str, *, minimum: int | None = None, maximum: int |
     if value is None and none:
         return None
     expected = f"{what} must be an integer{_bounds(minimum, maximum)}{_or_none(none)}, got {value!r}"
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+    if not is_integer(value):
         raise OptionTypeError(expected)
     if (minimum is not None and value < minimum) or (maximum is not None and value > maximum):
         raise InvalidOptionError(expected)
@@ -71,7 +86,7 @@ def number(value: Any, what: str, *, minimum: float | None = None, maximum: floa
     if value is None and none:
         return None
     expected = f"{what} must be a number{_bounds(minimum, maximum)}{_or_none(none)}, got {value!r}"
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
+    if not is_number(value):
         raise OptionTypeError(expected)
     try:
         v = float(value)
@@ -86,7 +101,7 @@ def number(value: Any, what: str, *, minimum: float | None = None, maximum: floa
 
 def flag(value: Any, what: str) -> bool:
     """``value`` as a ``bool``: True or False (numpy's too), nothing else."""
-    if not isinstance(value, (bool, np.bool_)):
+    if not is_flag(value):
         raise OptionTypeError(f"{what} must be True or False, got {value!r}")
     return bool(value)
 

@@ -19,7 +19,7 @@ from typing import Any
 
 #: Old module path -> the modules its names now live in (first match wins).
 MOVED: dict[str, tuple[str, ...]] = {
-    "rmbcore._planning": ("rmbcore.planning.api",),
+    "rmbcore._planning": ("rmbcore.planning.api", "rmbcore.planning.options"),
     "rmbcore.batch": ("rmbcore.planning.batch",),
     "rmbcore.cancel": ("rmbcore.planning.cancel",),
     "rmbcore.smooth": ("rmbcore.planning.smoothing",),

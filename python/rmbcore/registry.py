@@ -42,11 +42,15 @@ from typing import Any
 
 from . import _core
 
-__all__ = ["EVERY_PLANNER_READS", "OPTIONS", "PLANNERS", "OptionSpec", "PlannerSpec", "check", "defaults", "planners"]
+__all__ = ["EVERY_PLANNER_READS", "OPTIONS", "PLANNERS", "RADIX_ALGORITHMS", "OptionSpec", "PlannerSpec", "check",
+           "defaults", "planners"]
 
 
-#: The options every planner reads (a row's ``options`` lists the others it reads).
-EVERY_PLANNER_READS: tuple[str, ...] = ("algorithm", "diagonal", "record_expanded", "max_expansions", "time_limit")
+#: The options every planner reads (a row's ``options`` lists the others it reads): the core's
+#: ``every_planner_reads`` (include/rmb/registry.hpp).
+EVERY_PLANNER_READS: tuple[str, ...] = tuple(_core.EVERY_PLANNER_READS)
+#: The planners that take ``open_list="radix"`` (the core's ``takes_radix``; astar only with weight 1).
+RADIX_ALGORITHMS: tuple[str, ...] = tuple(_core.RADIX_ALGORITHMS)
 
 
 @dataclass(frozen=True)
@@ -121,6 +125,6 @@ def check(*, has_costs: bool = False, **options: Any) -> None:
     combination the planner cannot plan with (its diagonal rules, its cost
     support) :class:`~rmbcore.InvalidOptionError`; both name the value.
     """
-    from .planning.api import make_options
+    from .planning.options import make_options
 
     _core.check(make_options(**options), bool(has_costs))

@@ -17,8 +17,8 @@ Conventions (the same everywhere in rmbcore):
   dijkstra and rmb minimise that (``PlanResult.weighted_cost``); bfs and dfs
   ignore costs; jps refuses them (it needs uniform costs).
 
-Layering: map preparation (:mod:`rmbcore.inflation` for ``robot_radius``,
-:mod:`rmbcore.costmap` for costs) runs first and hands this module a grid and
+Layering: map preparation (:mod:`rmbcore.costmaps.inflation` for ``robot_radius``,
+:mod:`rmbcore.costmaps` for costs) runs first and hands this module a grid and
 costs; nothing here calls back up into it.
 """
 
@@ -33,165 +33,18 @@ import numpy as np
 
 from .. import _core
 from .._grid import as_cell as _as_cell
-from .._grid import as_costs, as_grid, costmap_codes, number_text, unknown_code
+from .._grid import as_costs, as_grid, costmap_codes, unknown_code
 from .._grid import check_cell as _check_cell
 from ..costmaps.inflation import inflated_for_queries, nonnegative
 from ..errors import BlockedCellError, InvalidOptionError, OutOfGridError
 from ..maps import GridMap
+from .options import _D, _OPTIONS_CACHE_SIZE, ALGORITHMS, DIAGONAL_RULES, HEURISTICS, OPEN_LISTS, make_options
 
 __all__ = [
     "ALGORITHMS", "DIAGONAL_RULES", "HEURISTICS", "OPEN_LISTS", "BlockedCellError", "InvalidOptionError",
     "OutOfGridError", "PlanResult", "Planner", "as_costs", "as_grid", "make_options", "path_cost", "plan",
     "segment_free",
 ]
-
-# The core's option table (include/rmb/registry.hpp; rmbcore.registry is its public reader):
-# every default, bound and choice below comes from it.
-_OPTIONS: dict[str, dict[str, Any]] = {row["name"]: row for row in _core.OPTIONS}
-_D = {name: row["default"] for name, row in _OPTIONS.items()}
-
-#: The planners of the registry (:mod:`rmbcore.registry`): ``name -> one-line description``.
-ALGORITHMS: dict[str, str] = dict(_core.ALGORITHMS)
-HEURISTICS: tuple[str, ...] = _OPTIONS["heuristic"]["choices"]
-DIAGONAL_RULES: tuple[str, ...] = _OPTIONS["diagonal"]["choices"]
-#: RMB's successor rules: ``"paper"`` (the paper's reading, docs/design.md §3) and
-#: ``"openings"`` (beyond the paper: doors and corridors without the global fallback).
-SUCCESSOR_RULES: tuple[str, ...] = _OPTIONS["successors"]["choices"]
-#: The OPEN lists of astar and dijkstra: ``"heap"`` (the binary heap the paper's configurations
-#: run), ``"radix"`` (beyond the paper: a radix heap, faster over costmaps) and ``"indexed"``
-#: (beyond the paper, the default: a binary heap with decrease-key, the heap's results).
-
-OPEN_LISTS: tuple[str, ...] = _OPTIONS["open_list"]["choices"]
-
-# Validated options by their exact arguments (values and types): the same
-# options, planned with again and again, are validated once. Bounded, so odd
-# callers cannot grow it without limit.
-_OPTIONS_CACHE: dict[tuple[Any, ...], _core.Options] = {}
-_OPTIONS_CACHE_SIZE = 256
-
-
-def make_options(
-    *,
-    algorithm: str = _D["algorithm"],
-    n: int = _D["n"],
-    alpha: float = _D["alpha"],
-    heuristic: str = _D["heuristic"],
-    diagonal: str = _D["diagonal"],
-    complete: bool = _D["complete"],
-    weight: float = _D["weight"],
-    record_expanded: bool = _D["record_expanded"],
-    successors: str = _D["successors"],
-    max_expansions: int | None = None,
-    time_limit: float | None = None,
-    open_list: str = _D["open_list"],
-    corridor: int = _D["corridor"],
-) -> _core.Options:
-    """Validate planner options; errors name the value and the allowed ones.
-
-    >>> make_options(algorithm="astar", n=1).algorithm
-    'astar'
-    >>> make_options(max_expansions=1000).max_expansions
-    1000
-    """
-    values = (algorithm, n, alpha, heuristic, diagonal, complete, weight, record_expanded, successors,
-              max_expansions, time_limit, open_list, corridor)
-    key = values + tuple(map(type, values))
-    try:
-        return _OPTIONS_CACHE[key]
-    except KeyError:
-        pass
-    except TypeError:  # an unhashable value; validation names it
-        key = None
-    options = _validated_options(*values)
-    if key is not None and len(_OPTIONS_CACHE) < _OPTIONS_CACHE_SIZE:
-        _OPTIONS_CACHE[key] = options
-    return options
-
-
-#: Largest ``alpha`` and ``weight`` (the core's bound: beyond it g and f overflow to infinity on large maps).
-OPTION_MAX: float = _OPTIONS["alpha"]["max"]
-
-
-#: Largest ``max_expansions`` (the core counts expansions in a signed 64-bit integer).
-MAX_EXPANSIONS: int = _OPTIONS["max_expansions"]["max"]
-
-
-def _validated_options(
-    algorithm: Any, n: Any, alpha: Any, heuristic: Any, diagonal: Any, complete: Any, weight: Any,
-    record_expanded: Any, successors: Any, max_expansions: Any = None, time_limit: Any = None,
-    open_list: Any = _D["open_list"], corridor: Any = _D["corridor"],
-) -> _core.Options:
-    # The defaults and bounds are the registry's; this checks the values it was given. One rule for
-    # every option: a value of the wrong type is a TypeError (bool is not an integer, "no" is not
-    # a bool), a value of the right type out of range an InvalidOptionError; both name the value.
-    choices = (("algorithm", "algorithm", algorithm, tuple(ALGORITHMS)),
-               ("heuristic", "heuristic", heuristic, HEURISTICS),
-               ("diagonal", "diagonal rule", diagonal, DIAGONAL_RULES),
-               ("successors", "successor rule", successors, SUCCESSOR_RULES),
-               ("open_list", "open list", open_list, OPEN_LISTS))
-    for name, _, value, allowed in choices:
-        if not isinstance(value, str):
-            raise TypeError(f"{name} must be a string, one of: {', '.join(allowed)}; got {number_text(value)}")
-    for _, what, value, allowed in choices:
-        if value not in allowed:
-            raise InvalidOptionError(f"unknown {what} {value!r}; expected one of: {', '.join(allowed)}")
-    if open_list == "radix" and algorithm not in ("astar", "dijkstra"):
-        raise InvalidOptionError(f"open_list='radix' is for astar and dijkstra, not {algorithm!r}")
-    if isinstance(corridor, (bool, np.bool_)) or not isinstance(corridor, (int, np.integer)):
-        raise TypeError(f"corridor must be an integer >= 0 (0: off), got {number_text(corridor)}")
-    c_low, c_high = _OPTIONS["corridor"]["min"], _OPTIONS["corridor"]["max"]
-    if corridor < c_low or corridor > c_high:
-        raise InvalidOptionError(f"corridor must be between {c_low} (off) and {c_high}, got {number_text(corridor)}")
-    if isinstance(n, (bool, np.bool_)) or not isinstance(n, (int, np.integer)):
-        raise TypeError(f"n (motion block size) must be an integer >= 1, got {number_text(n)}")
-    n_low, n_high = _OPTIONS["n"]["min"], _OPTIONS["n"]["max"]
-    if n < n_low or n > n_high:
-        raise InvalidOptionError(f"n (motion block size) must be between {n_low} and {n_high}, got {number_text(n)}")
-    for name, value in (("alpha", alpha), ("weight", weight)):
-        low, high = _OPTIONS[name]["min"], _OPTIONS[name]["max"]
-        if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
-            raise TypeError(f"{name} must be a number, got {number_text(value)}")
-        try:
-            number = float(value)
-        except OverflowError:  # an int beyond the float range
-            number = math.inf
-        if not (low <= number <= high):
-            raise InvalidOptionError(
-                f"{name} must be a finite number between {low:g} and {high:g}, got {number_text(value)}"
-            )
-    for name, value in (("complete", complete), ("record_expanded", record_expanded)):
-        if not isinstance(value, (bool, np.bool_)):
-            raise TypeError(f"{name} must be True or False, got {number_text(value)}")
-    # The bounds of one search: None is no bound (the core's 0).
-    expansions = 0
-    if max_expansions is not None:
-        if isinstance(max_expansions, (bool, np.bool_)) or not isinstance(max_expansions, (int, np.integer)):
-            raise TypeError(f"max_expansions must be an integer >= 1 or None, got {number_text(max_expansions)}")
-        if not 1 <= max_expansions <= MAX_EXPANSIONS:
-            raise InvalidOptionError(
-                f"max_expansions must be between 1 and {MAX_EXPANSIONS} (None: no bound), "
-                f"got {number_text(max_expansions)}"
-            )
-        expansions = int(max_expansions)
-    seconds = 0.0
-    if time_limit is not None:
-        if isinstance(time_limit, (bool, np.bool_)) or not isinstance(
-            time_limit, (int, float, np.integer, np.floating)
-        ):
-            raise TypeError(f"time_limit must be a number of seconds > 0 or None, got {number_text(time_limit)}")
-        try:
-            seconds = float(time_limit)
-        except OverflowError:  # an int beyond the float range: no bound in practice
-            seconds = math.inf
-        if not seconds > 0.0:
-            raise InvalidOptionError(
-                f"time_limit must be a number of seconds > 0 (None: no bound), got {number_text(time_limit)}"
-            )
-    return _core.Options(
-        algorithm, int(n), float(alpha), heuristic, diagonal, bool(complete), float(weight), bool(record_expanded),
-        successors, expansions, seconds, open_list, int(corridor),
-    )
-
 
 @dataclass(frozen=True)
 class PlanResult:

@@ -20,10 +20,11 @@ from typing import Any
 import numpy as np
 
 from .. import _core
-from .._grid import as_costs, as_grid
+from .._grid import as_costs, as_grid, number_text
 from ..costmaps.inflation import inflated_for_queries
 from ..errors import BlockedCellError, InvalidOptionError, OutOfGridError
-from .api import PlanResult, cancel_arg, make_options, number_text
+from .api import PlanResult, cancel_arg
+from .options import make_options
 
 __all__ = ["plan_many"]
 
