@@ -1,8 +1,8 @@
 """The bottom layer: grids, cells and cost arrays as the core takes them, validated.
 
-Everything above (map preparation in :mod:`rmbcore.inflation` and
-:mod:`rmbcore.costmap`, planning in :mod:`rmbcore._planning` and
-:mod:`rmbcore.batch`, coordinates in :mod:`rmbcore.geometry`) imports from
+Everything above (map preparation in :mod:`rmbcore.costmaps.inflation` and
+:mod:`rmbcore.costmaps`, planning in :mod:`rmbcore.planning.api` and
+:mod:`rmbcore.planning.batch`, coordinates in :mod:`rmbcore.planning.world`) imports from
 here; this module imports only the native core and the errors. So the flow is
 one way: a map is prepared, then handed to the planner as a grid and costs.
 

@@ -1,10 +1,10 @@
 """The experiment's subcommands: ``prepare``, ``reproduce``, ``results export``, ``report``.
 
 ``rmbcore reproduce`` regenerates the evaluation of Kabir et al. (Section IV):
-it runs :func:`rmbcore.experiment.run_experiment` into an output folder and then
-writes the report with :func:`rmbcore.report.write_report`. The dataset comes
+it runs :func:`rmbcore.paper.experiment.run_experiment` into an output folder and then
+writes the report with :func:`rmbcore.paper.report.write_report`. The dataset comes
 from ``--dataset DIR`` or the ``RMBCORE_DATASET`` environment variable; without
-either, the procedural maps of :mod:`rmbcore.generators` are used, and the
+either, the procedural maps of :mod:`rmbcore.paper.generators` are used, and the
 command says so.
 """
 
@@ -105,7 +105,7 @@ def _write_report(out: Path) -> int:
     try:
         from ..paper.report import write_report
     except ImportError as exc:  # the report module (or one of its dependencies) is not installed
-        print(f"Report skipped: rmbcore.report cannot be imported ({exc}).")
+        print(f"Report skipped: rmbcore.paper.report cannot be imported ({exc}).")
         return 0
     written = write_report(out)
     print(f"Report: {written if written else out / 'report.md'}")

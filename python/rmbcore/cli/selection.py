@@ -1,6 +1,6 @@
 """``rmbcore select-n MAPS...``: the paper's optimal-RMB selection (Eqs. 5-7) on your own maps.
 
-Runs :func:`rmbcore.selection.select_n`: RMB A* with n = 1..N on the queries of
+Runs :func:`rmbcore.paper.select_n.select_n`: RMB A* with n = 1..N on the queries of
 every map (MovingAI ``.scen`` scenarios, or ``--queries K`` seeded random
 reachable pairs for maps without one), prints the ranged table and the
 selected n, and writes CSV/JSON with ``--out``.

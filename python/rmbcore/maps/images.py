@@ -3,7 +3,7 @@
 The paper (Kabir et al., Section IV-A) reads its maps from PNG with "pixel <
 128 is an obstacle"; the same rule is the default here, and every image reader
 of rmbcore (:func:`read_image`, :func:`rmbcore.load_map`, the ROS YAML reader,
-:func:`rmbcore.datasets.load_image`) reads pixels through :class:`GreyLevels`.
+:func:`rmbcore.paper.datasets.load_image`) reads pixels through :class:`GreyLevels`.
 """
 
 from __future__ import annotations
@@ -245,7 +245,7 @@ def image_occupancy(
     0..255); ``grey < threshold`` is blocked (``grey >= threshold`` with
     ``negate``). Pixels with alpha < 128 are unknown and follow ``unknown``.
     :func:`read_image`, :func:`load_map` and
-    :func:`rmbcore.datasets.load_image` all read images through this, so a
+    :func:`rmbcore.paper.datasets.load_image` all read images through this, so a
     pure green pixel (grey 85) is blocked through every one of them.
 
     >>> import tempfile, os, numpy as np

@@ -10,7 +10,7 @@ Conventions (docs/design.md §2)
 * ROS stores maps bottom row first (``nav_msgs/OccupancyGrid.data[j * width +
   i]`` with ``j = 0`` at the map origin); map_server flips the image
   vertically on load. Here the flip happens in :func:`from_occupancy_grid` and
-  in :func:`rmbcore.geometry.cell_to_world` instead: map index
+  in :func:`rmbcore.planning.world.cell_to_world` instead: map index
   ``(i, j) = (col, height - 1 - row)``.
 * ``resolution`` is metres per cell (1.0 when the format has none) and
   ``origin`` is ``(x, y, yaw)`` of the lower-left corner of the lower-left cell,

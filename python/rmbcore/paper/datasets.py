@@ -17,7 +17,7 @@ reads it:
 
 Cells are ``(row, col)``; a grid is a bool array with ``True`` = obstacle.
 Without a dataset (``source=None``) the tiles come from the procedural
-generators of :mod:`rmbcore.generators`, image ``i`` of a family being a fixed
+generators of :mod:`rmbcore.paper.generators`, image ``i`` of a family being a fixed
 function of ``(seed, family, i)``.
 """
 
@@ -441,7 +441,7 @@ def export_movingai(
     Examples
     --------
     >>> import tempfile
-    >>> from rmbcore.movingai import read_map_and_scen
+    >>> from rmbcore.maps.movingai import read_map_and_scen
     >>> out = tempfile.mkdtemp()
     >>> [path] = export_movingai(prepared_maps(None, "mazes", "261x261", indices=[0]), out)
     >>> path.relative_to(out).as_posix()

@@ -1,20 +1,20 @@
 """The paper's experiment: its configurations, the worker that plans one map, ``run_experiment`` and ``prepare_maps``.
 
 Runs the evaluation of Kabir et al. (Section IV: Tables I-IV, Figs. 8-14) on the
-maps of :mod:`rmbcore.datasets`: every configuration of :data:`CONFIGS` on every
+maps of :mod:`rmbcore.paper.datasets`: every configuration of :data:`CONFIGS` on every
 prepared map's query, under one diagonal rule (docs/design.md §7).
 
 * A *case* is one map with all configurations, planned by one
   :class:`rmbcore.Planner` so the search buffers are reused. Workers get the
   map's coordinates ``(source, family, size, index)``, never the grid, and
   return the rows (plus the packed grid when the maps are exported).
-* Cases run on the executors of :mod:`rmbcore.runner`: local worker processes
+* Cases run on the executors of :mod:`rmbcore.paper.runner`: local worker processes
   (never more than there are cases) by default, or the executor of a Dask
   distributed cluster (``scheduler="tcp://HOST:PORT"``; the ``rmbcore[dask]``
   extra). With a remote cluster, the dataset must be at the same path on the
   workers (or use the procedural maps).
 * The parent process alone writes ``OUT/results.sqlite``
-  (:mod:`rmbcore.results`: schema, protocol check, CSV export), one
+  (:mod:`rmbcore.paper.results`: schema, protocol check, CSV export), one
   transaction per case, as each case finishes, and, with ``export_maps=True``
   only, ``OUT/maps/...`` (MovingAI ``.map`` + ``.map.scen``; 735 MB for the
   full run, read by nothing in a run: the report rebuilds the few maps it
@@ -23,7 +23,7 @@ prepared map's query, under one diagonal rule (docs/design.md §7).
 * Resumable: a rerun skips every case whose rows are all in the database, so
   after Ctrl-C, a killed worker or a crash nothing finished is recomputed or
   lost; resuming with other settings is refused, naming the key that differs.
-* One run per output folder (:func:`rmbcore.runner.output_lock`); worker
+* One run per output folder (:func:`rmbcore.paper.runner.output_lock`); worker
   processes die with the parent that started them.
 
 The names of the runner and the results store used to live here and are
@@ -299,7 +299,7 @@ def run_experiment(
         The ``motion_planning_datasets`` folder; ``None`` uses the procedural
         generators (seeded by ``seed``).
     families, sizes : sequences of str
-        Subsets of :data:`~rmbcore.datasets.FAMILIES` and :data:`~rmbcore.datasets.SIZES`.
+        Subsets of :data:`~rmbcore.paper.datasets.FAMILIES` and :data:`~rmbcore.paper.datasets.SIZES`.
     maps_per_family : int or None
         The first K maps of each family at each size; ``None`` takes all
         (800 / 400 / 200 per family from the train split: 7,000 queries).

@@ -27,9 +27,9 @@ file in the package, ``rmbcore/data/paper_values.json`` (:func:`paper_values`),
 which also records where the paper disagrees with itself.
 
 The parts live in their own modules, and every public name is importable from
-here as well: the equations in :mod:`rmbcore.selection`, the results folder
-and the paper's numbers in :mod:`rmbcore.report_data`, the tables in
-:mod:`rmbcore.report_tables`, the figures in :mod:`rmbcore.report_figures`;
+here as well: the equations in :mod:`rmbcore.paper.selection`, the results folder
+and the paper's numbers in :mod:`rmbcore.paper.report_data`, the tables in
+:mod:`rmbcore.paper.report_tables`, the figures in :mod:`rmbcore.paper.report_figures`;
 this module writes the narrative of ``report.md``.
 
 Aggregation, as the paper's tables imply: a (configuration, family, size) cell
@@ -386,7 +386,7 @@ def write_report(out_dir: str | os.PathLike[str]) -> Path:
         "",
         "Kabir et al., *Enhanced Robot Motion Block of A-star Algorithm for Robotic Path Planning*: Tables I–IV, "
         "Eqs. 5–9 and Figs. 8–14 from the runs in `results.sqlite`, each beside the paper's published value "
-        "(from `rmbcore/data/paper_values.json`). Written by `rmbcore.report.write_report` "
+        "(from `rmbcore/data/paper_values.json`). Written by `rmbcore.paper.report.write_report` "
         f"(rmbcore {__version__}, numpy {np.__version__}, matplotlib {_matplotlib_version()}).",
         "",
         f"{len(results.rows)} runs: {len(results.configs)} configurations x "

@@ -1,7 +1,7 @@
 """The results of ``rmbcore reproduce`` for the report: configurations, the paper's numbers, loading.
 
 Reads the experiment's on-disk contract (``OUT/results.sqlite``, see
-:mod:`rmbcore.report`) into per-(configuration, family, size) means
+:mod:`rmbcore.paper.report`) into per-(configuration, family, size) means
 (:class:`Results`), and holds the paper's published values
 (:func:`paper_values`) and the names of the experiment's configurations.
 """

@@ -1,6 +1,6 @@
 """The report's tables: Tables I-IV, Eq. 7's optimal RMB, Eqs. 8-9, the adaptive cost; Markdown and CSV.
 
-Every generated table puts the paper's figure (:func:`~rmbcore.report_data.paper_values`)
+Every generated table puts the paper's figure (:func:`~rmbcore.paper.report_data.paper_values`)
 beside the one measured here, and the difference.
 """
 

@@ -1,7 +1,7 @@
 """The results store of the experiment: ``OUT/results.sqlite``, its schema, the protocol check, CSV export.
 
 The schema (``runs`` and ``meta``) is the contract between the runner and
-:mod:`rmbcore.report`: one row per (config, map_id, query); ``cost`` is the
+:mod:`rmbcore.paper.report`: one row per (config, map_id, query); ``cost`` is the
 polyline length of the path in cells, NULL when none was found; ``time_s`` is
 the search's wall time in seconds measured in C++; ``optimal_cost`` is the A*
 optimum of the query. The database is in WAL mode and written by one process

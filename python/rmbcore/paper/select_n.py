@@ -3,8 +3,8 @@
 :func:`select_n` finds the maps (:func:`find_maps`), picks their queries
 (MovingAI scenarios spread over the buckets, :func:`spread_scenarios`, or
 seeded random reachable pairs, :func:`random_queries`), plans them with RMB A*
-for n = 1..N on the workers of :mod:`rmbcore.runner`, and applies the pure
-equations of :mod:`rmbcore.selection` to the means (:func:`rmbcore.selection.select_from_rows`).
+for n = 1..N on the workers of :mod:`rmbcore.paper.runner`, and applies the pure
+equations of :mod:`rmbcore.paper.selection` to the means (:func:`rmbcore.paper.selection.select_from_rows`).
 """
 
 from __future__ import annotations
@@ -339,7 +339,7 @@ def select_n(
     group : {"map", "folder"}
         What a map type (Eq. 7's q) is: each map, or each folder of maps.
     workers, scheduler, progress
-        As :func:`rmbcore.experiment.run_experiment` (never more workers than batches of queries).
+        As :func:`rmbcore.paper.experiment.run_experiment` (never more workers than batches of queries).
 
     Returns
     -------

@@ -227,7 +227,7 @@ def plan(
     robot_radius : float
         Grow obstacles by this radius first (:func:`rmbcore.inflate`): in
         cells for a plain array, in metres for a :class:`rmbcore.GridMap`. A
-        start or goal within it raises :class:`rmbcore.geometry.InflatedCellError`.
+        start or goal within it raises :class:`rmbcore.costmaps.InflatedCellError`.
     costs : array-like, optional
         Traversal cost of entering each cell, the grid's shape, every free
         cell's cost a finite number ``>= 1`` (values at obstacle cells are
