@@ -47,7 +47,7 @@ import numpy as np
 import rmbcore
 from rmbcore.maps import movingai
 from rmbcore.paper import datasets
-from rmbcore.paper.experiment import machine_description
+from rmbcore.paper.runner import machine_description
 
 ROOT = Path(__file__).resolve().parent.parent
 SHARED = Path(os.environ.get("RMBCORE_SHARED_DATASETS", ROOT.parent / "shared" / "datasets"))

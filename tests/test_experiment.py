@@ -21,7 +21,6 @@ from rmbcore.cli import main
 from rmbcore.maps.movingai import read_map_and_scen
 from rmbcore.paper.datasets import PreparedMap, prepared_map
 from rmbcore.paper.experiment import (
-    COLUMNS,
     CONFIGS,
     ExperimentError,
     ProtocolMismatchError,
@@ -29,6 +28,7 @@ from rmbcore.paper.experiment import (
     export_csv,
     run_experiment,
 )
+from rmbcore.paper.results import COLUMNS
 
 TINY = dict(families=["forest", "mazes"], sizes=["261x261"], maps_per_family=2,
             configs=configs_named(["dijkstra", "astar", "rmb_n3", "rmb_n3_a0"]))

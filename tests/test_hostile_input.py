@@ -32,6 +32,7 @@ from rmbcore.cli import main
 from rmbcore.errors import InvalidOptionError, MapFormatError
 from rmbcore.maps.movingai import read_map, read_scen
 from rmbcore.paper.datasets import load_image, prepared_map
+from rmbcore.paper.runner import LOCK_NAME, output_lock
 
 LINUX_PROC = Path("/proc/self/stat").exists()
 try:
@@ -129,7 +130,7 @@ def _env() -> dict[str, str]:
 
 _HOLDER = """
 import sys, time
-from rmbcore.paper.experiment import output_lock
+from rmbcore.paper.runner import output_lock
 with output_lock(sys.argv[1], "reproduce", {"configs": "somebody else's"}):
     print("locked", flush=True)
     time.sleep(120)
@@ -158,7 +159,7 @@ def test_a_held_output_folder_is_refused_naming_the_holder_and_a_killed_holder_l
 
 
 def test_the_same_output_folder_twice_in_one_process_is_refused(tmp_path):
-    with experiment.output_lock(tmp_path, "reproduce", {}):
+    with output_lock(tmp_path, "reproduce", {}):
         with pytest.raises(experiment.OutputInUseError, match="in this process"):
             experiment.run_experiment(tmp_path, families=["mazes"], sizes=["261x261"], maps_per_family=1,
                                       configs=experiment.configs_named(["astar"]))
@@ -210,7 +211,7 @@ def _waits_for_a_lock(pid: int) -> bool:
 def test_a_run_refused_before_the_holder_wrote_its_note_waits_for_the_note(tmp_path):
     out = tmp_path / "run"
     out.mkdir()
-    holder = subprocess.Popen([sys.executable, "-c", _SLOW_NOTE, str(out / experiment.LOCK_NAME)],
+    holder = subprocess.Popen([sys.executable, "-c", _SLOW_NOTE, str(out / LOCK_NAME)],
                               stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
     try:
         assert holder.stdout.readline().strip() == "locked"

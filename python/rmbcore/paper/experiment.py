@@ -25,9 +25,6 @@ prepared map's query, under one diagonal rule (docs/design.md §7).
   lost; resuming with other settings is refused, naming the key that differs.
 * One run per output folder (:func:`rmbcore.paper.runner.output_lock`); worker
   processes die with the parent that started them.
-
-The names of the runner and the results store used to live here and are
-importable from here still.
 """
 
 from __future__ import annotations
@@ -58,9 +55,7 @@ from .datasets import (
     write_prepared_map,
 )
 from .results import (
-    COLUMNS,
     DB_NAME,
-    SCHEMA,
     ProtocolMismatchError,
     ResultsDatabaseError,
     check_protocol,
@@ -70,11 +65,9 @@ from .results import (
     read_meta,
 )
 from .runner import (
-    LOCK_NAME,
     ExperimentError,
     OutputInUseError,
     machine_description,
-    make_executor,
     output_lock,
     pack_grid,
     unpack_grid,
@@ -513,7 +506,3 @@ __all__ = [
     "rmb_config",
     "run_experiment",
 ]
-
-# Names of the runner and the results store that lived here (importable from here still).
-_REEXPORTED = (COLUMNS, DB_NAME, SCHEMA, LOCK_NAME, check_protocol, finished_maps, read_meta, machine_description,
-               make_executor, output_lock, versions, cf)

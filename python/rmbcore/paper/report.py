@@ -26,8 +26,8 @@ The folder is the experiment's on-disk contract (written by
 file in the package, ``rmbcore/data/paper_values.json`` (:func:`paper_values`),
 which also records where the paper disagrees with itself.
 
-The parts live in their own modules, and every public name is importable from
-here as well: the equations in :mod:`rmbcore.paper.selection`, the results folder
+The parts live in their own modules:
+the equations in :mod:`rmbcore.paper.selection`, the results folder
 and the paper's numbers in :mod:`rmbcore.paper.report_data`, the tables in
 :mod:`rmbcore.paper.report_tables`, the figures in :mod:`rmbcore.paper.report_figures`;
 this module writes the narrative of ``report.md``.

@@ -23,7 +23,7 @@ from urllib.parse import quote
 import numpy as np
 
 from .datasets import FAMILIES, SIZES
-from .experiment import CONFIGS, rmb_config  # noqa: F401  (rmb_config was defined here; importable still)
+from .experiment import CONFIGS
 from .selection import impact
 
 #: The paper's optimal motion block (Section IV-B-3).

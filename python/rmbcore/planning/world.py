@@ -1,7 +1,7 @@
 """Map coordinates: cell <-> world, and planning between world points in metres.
 
 Obstacle inflation for a robot's radius lives in :mod:`rmbcore.costmaps.inflation`
-(map preparation, below planning) and is re-exported here. This module sits
+(map preparation, below planning). This module sits
 above planning: :func:`plan_world` converts poses to cells and calls
 :func:`rmbcore.plan`; nothing below calls back up into it.
 
