@@ -18,8 +18,8 @@ to the bench's (4.032), where its cost model is exactly rmbcore's.
 
 Maps, queries and costmap: those of ``bench/navfn.py`` (its ``bench_maps``):
 the same nav2 codes ``rmbcore.costmap(grid, inscribed_radius=0.5,
-inflation_radius=6, cost_scaling_factor=0.7)`` (cells) with a lethal border
-of one cell for every planner, and ``cost_travel_multiplier=4.032`` for
+inflation_radius=6, cost_scaling_factor=0.7)`` (cells) for every planner, the
+map's outermost cells made lethal first (NavFn never enters them), and ``cost_travel_multiplier=4.032`` for
 rmbcore (a cell with code c costs 1 + 0.016 c: NavFn's 50 + 0.8 c scaled by
 1/50). The nav2 planners read a Costmap2D of 0.05 m cells (Smac's
 tolerance, 0.125 m, is then 2.5 cells).
@@ -230,8 +230,17 @@ def rmbcore_planners() -> dict[str, dict]:
     return planners
 
 
+def with_border(occupancy: np.ndarray) -> np.ndarray:
+    """The map with its outermost cells blocked: NavFn's propagation never enters them (setupNavFn), so every
+    planner gets the same 1-cell lethal border."""
+    blocked = np.array(occupancy, bool)
+    blocked[[0, -1], :] = True
+    blocked[:, [0, -1]] = True
+    return blocked
+
+
 def run_map(navfn_lib, peers_lib, m, repeat: int, smac_model: bool) -> dict:
-    codes = rmbcore.costmap(m.occupancy, **INFLATION).values
+    codes = rmbcore.costmap(with_border(m.occupancy), **INFLATION).values
     blocked, costs = rmbcore.traversal_costs(codes, cost_travel_multiplier=MULTIPLIER)
     costs = np.where(blocked, np.inf, costs)
     planner = rmbcore.Planner.from_costmap(codes, cost_travel_multiplier=MULTIPLIER)
