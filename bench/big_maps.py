@@ -54,7 +54,7 @@ from rmbcore.experiment import machine_description
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import navfn  # noqa: E402
-from nav2_peers import line_cost, with_border  # noqa: E402
+from nav2_peers import line_cost, rmbcore_source, with_border  # noqa: E402
 from navfn import MULTIPLIER, NAV2, SHARED, NavFn, free_pairs, geomean  # noqa: E402
 
 RESOLUTION = 0.05
@@ -232,11 +232,11 @@ def main(argv=None) -> int:
     parser.add_argument("--start", type=int, nargs=2, help=argparse.SUPPRESS)
     parser.add_argument("--goal", type=int, nargs=2, help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
+    navfn.TIME_LIMIT_S = 1e9  # no cancellation: every NavFn request runs to its end
     if args.child:
         return child(args)
     if args.quick:
         args.side, args.queries, args.huge = 2048, 3, 0
-    navfn.TIME_LIMIT_S = 1e9  # no cancellation: every NavFn request runs to its end
     lib = navfn.build_navfn(NAV2, args.navfn_build)
     files = map_files(args)
     if not files:
@@ -269,7 +269,8 @@ def main(argv=None) -> int:
     lines = [f"`python bench/big_maps.py{' ' + shown if shown else ''}` — {len(files)} map(s) at {args.side}², "
              f"{sum(len(r['queries']) for r in results.values())} queries, {elapsed:.0f} s; load average "
              f"{load[0]:.2f} at the start, {load_end[0]:.2f} at the end; affinity {sorted(os.sched_getaffinity(0))}; "
-             f"NavFn at navigation2 {(args.navfn_build / 'commit').read_text()[:12]}; {machine_description()}.", ""]
+             f"NavFn at navigation2 {(args.navfn_build / 'commit').read_text()[:12]}; {rmbcore_source()}; "
+             f"{machine_description()}.", ""]
     for name, res in results.items():
         codes = res["codes"]
         inflated = (codes > 0) & (codes < 253)
@@ -281,7 +282,7 @@ def main(argv=None) -> int:
         rows = res["rows"]
         nav = rows["NavFn dijkstra"]
         lines += ["| planner | found | median s (min-max) | / NavFn request, median (min-max) | expanded, median | "
-                  "generated, median | ns per expansion | weighted / astar's | line cost / astar's |",
+                  "generated, median | ns per touched cell | weighted / astar's | line cost / astar's |",
                   "|---|--:|--:|--:|--:|--:|--:|--:|--:|"]
         ref = rows["rmbcore astar"]
         for p, rs in rows.items():
@@ -289,7 +290,8 @@ def main(argv=None) -> int:
             ratio = [r["seconds"] / n["seconds"] for r, n in zip(rs, nav)]
             exp = [r.get("expanded", r.get("touched")) for r in rs]
             gen = [r.get("generated", math.nan) for r in rs]
-            ns = [1e9 * r["seconds"] / r["expanded"] for r in rs if r.get("expanded")]
+            ns = [1e9 * r["seconds"] / r.get("expanded", r.get("touched")) for r in rs
+                  if r.get("expanded", r.get("touched"))]
             w = [r["weighted"] / a["weighted"] for r, a in zip(rs, ref) if "weighted" in r and r["found"]]
             lc = [r["line"] / a["line"] for r, a in zip(rs, ref) if r["found"] and a["found"]]
             lines.append(

@@ -221,6 +221,18 @@ class Outcome:
     note: str = ""
 
 
+def rmbcore_source() -> str:
+    """Where the rmbcore under test comes from: its folder and, in a git checkout, the commit (+ if modified)."""
+    folder = Path(rmbcore.__file__).resolve().parent.parent.parent
+    git = ["git", "-C", str(folder)]
+    head = subprocess.run([*git, "rev-parse", "--short", "HEAD"], capture_output=True, text=True)
+    if head.returncode != 0 or Path(subprocess.run([*git, "rev-parse", "--show-toplevel"], capture_output=True,
+                                                   text=True).stdout.strip() or "/") != folder:
+        return f"rmbcore from {folder}"
+    dirty = subprocess.run([*git, "status", "--porcelain", "--untracked-files=no"], capture_output=True, text=True)
+    return f"rmbcore {head.stdout.strip()}{'+' if dirty.stdout.strip() else ''} ({folder})"
+
+
 def rmbcore_planners() -> dict[str, dict]:
     planners = {"rmbcore astar": {"algorithm": "astar"},
                 "rmbcore astar radix": {"algorithm": "astar", "open_list": "radix"}}
@@ -421,7 +433,7 @@ def main(argv=None) -> int:
               f"{sum(len(r['rmbcore astar']) for r in results.values())} queries, {elapsed:.0f} s; load average "
               f"{load[0]:.2f} at the start, {load_end[0]:.2f} at the end; affinity "
               f"{sorted(os.sched_getaffinity(0))}; NavFn at navigation2 {navfn_commit}, Smac 2D and Theta* at "
-              f"{peers_commit}; {machine_description()}.")
+              f"{peers_commit}; {rmbcore_source()}; {machine_description()}.")
     text = report(results, maps, header, peers, ours)
     print(text)
     if args.out:
