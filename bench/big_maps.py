@@ -89,6 +89,24 @@ def reset_peak() -> None:
     Path("/proc/self/clear_refs").write_text("5")
 
 
+def memory_limits(repeat: int = 5) -> dict:
+    """This machine's memory limits, fastest of ``repeat``: streaming copy bandwidth (GB/s, bytes read + written)
+    over 512 MiB, and the time of one random 4-byte read from a 1 GiB array (ns; numpy gather of 2^24 indices)."""
+    src = np.ones(2**29, np.uint8)
+    dst = np.empty_like(src)
+    big = np.ones(2**28, np.float32)
+    idx = np.random.default_rng(0).integers(0, big.size, 2**24)
+    copy = gather = math.inf
+    for _ in range(repeat):
+        t = time.perf_counter()
+        np.copyto(dst, src)
+        copy = min(copy, time.perf_counter() - t)
+        t = time.perf_counter()
+        big[idx].sum()
+        gather = min(gather, time.perf_counter() - t)
+    return {"copy_gb_s": 2 * src.nbytes / copy / 1e9, "random_read_ns": 1e9 * gather / idx.size}
+
+
 # ---------------------------------------------------------------------------------------------- maps
 
 
@@ -227,6 +245,8 @@ def main(argv=None) -> int:
     parser.add_argument("--navfn-build", type=Path, default=Path("/work/peers/navfn"))
     parser.add_argument("--quick", action="store_true", help="2048², 3 queries, no huge plan")
     parser.add_argument("--out", type=Path)
+    parser.add_argument("--limits", action="store_true",
+                        help="only measure this machine's streaming bandwidth and random-read time")
     parser.add_argument("--child", help=argparse.SUPPRESS)
     parser.add_argument("--codes", type=Path, help=argparse.SUPPRESS)
     parser.add_argument("--start", type=int, nargs=2, help=argparse.SUPPRESS)
@@ -235,6 +255,14 @@ def main(argv=None) -> int:
     navfn.TIME_LIMIT_S = 1e9  # no cancellation: every NavFn request runs to its end
     if args.child:
         return child(args)
+    if args.limits:
+        load = os.getloadavg()
+        limits = memory_limits()
+        print(f"`python bench/big_maps.py --limits` — load average {load[0]:.2f}; affinity "
+              f"{sorted(os.sched_getaffinity(0))}; {machine_description()}: streaming copy "
+              f"{limits['copy_gb_s']:.1f} GB/s (read + write, 512 MiB); one random 4-byte read from a 1 GiB array "
+              f"{limits['random_read_ns']:.1f} ns (a gather of 2^24 random indices); fastest of 5.")
+        return 0
     if args.quick:
         args.side, args.queries, args.huge = 2048, 3, 0
     lib = navfn.build_navfn(NAV2, args.navfn_build)
