@@ -11,7 +11,8 @@ and costmap wrapper) into one shared library called through ctypes. Nothing
 of navigation2 is part of rmbcore. Smac 2D's headers name OMPL's state spaces
 (its Hybrid-A* and lattice nodes), so OMPL's headers must be installed
 (Debian: ``apt-get install libompl-dev nlohmann-json3-dev``); no OMPL code
-runs in a 2D plan. A request is what the plugin's ``createPlan`` does
+runs in a 2D request (the smoother builds a Dubins space when configured and
+uses it only for non-holonomic paths). A request is what the plugin's ``createPlan`` does
 (nav2_peers_driver.cpp says exactly what), with the parameters the plugin
 declares by default; Smac 2D also runs with ``cost_travel_multiplier`` set
 to the bench's (4.032), where its cost model is exactly rmbcore's.
