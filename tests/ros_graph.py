@@ -31,7 +31,7 @@ import pytest
 
 import rmbcore
 from nav2_reference import nav2_costmap_values
-from rmbcore import maps, movingai
+from rmbcore import maps
 
 # Discovery stays on this machine; set before any ROS context exists.
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"

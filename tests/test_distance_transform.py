@@ -1,8 +1,8 @@
 """The C++ distance transform, inflation and costmap codes against scipy's exact EDT and rmbcore's numpy code.
 
 scipy.ndimage.distance_transform_edt is the independent oracle of the distances;
-the numpy implementations rmbcore keeps (``squared_distance_strips``, the
-row-run inflation and ``_strip_codes``, the cost rule on arrays) are the
+the numpy implementations (``squared_distance_strips``, the
+row-run inflation and ``strip_codes``, the cost rule on arrays; tests/reference_costmap.py) are the
 oracle of the codes, which must stay exactly those, rounding included.
 """
 
@@ -15,12 +15,14 @@ import numpy as np
 import pytest
 
 import rmbcore
-from rmbcore import GridMap, _core, inflation
+from reference_costmap import inflate_by_runs, squared_distance_strips, strip_codes
+from rmbcore import GridMap, _core
+from rmbcore.costmaps import inflation
+from rmbcore.costmaps.inflation import distance_transform, squared_distance_transform
 from rmbcore.errors import InvalidOptionError
-from rmbcore.inflation import _inflate_by_runs, distance_transform, squared_distance_strips, squared_distance_transform
 
 ndimage = pytest.importorskip("scipy.ndimage")
-costmap_module = importlib.import_module("rmbcore.costmap")
+costmap_module = importlib.import_module("rmbcore.costmaps.model")
 
 SHAPES = [(1, 1), (1, 2), (2, 1), (1, 97), (97, 1), (2, 2), (3, 300), (300, 3), (17, 23), (64, 64), (129, 70),
           (70, 129)]
@@ -93,7 +95,7 @@ def test_inflate_equals_scipy_and_the_row_runs(radius: float) -> None:
             want = blocked
         assert np.array_equal(got, want), (blocked.shape, radius)
         if radius >= 1:
-            assert np.array_equal(got, _inflate_by_runs(blocked, radius)), (blocked.shape, radius)
+            assert np.array_equal(got, inflate_by_runs(blocked, radius)), (blocked.shape, radius)
 
 
 def test_inflate_by_a_radius_wider_than_any_grid() -> None:
@@ -119,7 +121,7 @@ def numpy_costmap(m, inscribed: float, inflation_radius: float, scaling: float, 
     codes = np.empty(lethal.shape, np.uint8)
     for index, squared in squared_distance_strips(lethal):
         with np.errstate(invalid="ignore"):  # no obstacle and no decay: 0 * inf, then cut off at the radius
-            codes[index] = costmap_module._strip_codes(
+            codes[index] = strip_codes(
                 squared, lethal[index], unknown[index], None if static is None else static[index], resolution,
                 inscribed, inflation_radius, scaling, inflate_unknown)
     return codes

@@ -20,7 +20,8 @@ import pytest
 
 import rmbcore
 from nav2_reference import nav2_costmap_values, nav2_static_layer
-from rmbcore import maps, movingai
+from rmbcore import maps
+from rmbcore.maps import movingai
 from ros_graph import (  # first: skips this module when the ROS 2 wheels are absent
     ROOT,
     TIMEOUT,

@@ -91,11 +91,21 @@ def test_costmap_value_translation_round_trips() -> None:
 
 
 @pytest.mark.parametrize("lethal", [100, 65, 1])
-def test_static_layer_codes_are_nav2s_interpretation(lethal) -> None:
-    values = np.arange(256, dtype=np.uint8).view(np.int8)
+def test_the_node_reads_a_map_with_the_one_static_layer_rule(lethal) -> None:
+    """trinary_costmap false: the codes planned over are nav2's interpretValue of every map value (the
+    oracle written out from nav2's source), through rmbcore.costmaps' static layer."""
+    values = np.arange(-1, 101).astype(np.int8).reshape(6, 17)  # every value a map message may hold
     for track in (True, False):
-        want = [nav2_static_layer(v, lethal, track) for v in range(256)]
-        assert ingest.static_layer_codes(values, lethal, track).tolist() == want
+        msg = SimpleNamespace(header=SimpleNamespace(frame_id="map"), data=np.ascontiguousarray(values).tobytes(),
+                              info=SimpleNamespace(width=17, height=6, resolution=0.5, origin=SimpleNamespace(
+                                  position=SimpleNamespace(x=0.0, y=0.0),
+                                  orientation=SimpleNamespace(x=0.0, y=0.0, z=0.0, w=1.0))))
+        config = {**DEFAULTS, "trinary_costmap": False, "lethal_cost_threshold": lethal,
+                  "unknown": "blocked" if track else "free"}
+        state = ingest.PreparedMap(msg, config)
+        want = np.array([[nav2_static_layer(int(v), lethal, track) for v in row] for row in values.view(np.uint8)],
+                        np.uint8)[::-1]  # row 0 at the top
+        np.testing.assert_array_equal(state.codes, want)
 
 
 def test_a_plain_message_reads_as_the_map() -> None:

@@ -26,7 +26,7 @@ _PUBLIC = {
     "PlannerNode": "node", "NODE_NAME": "node", "MAP_QOS": "qos", "SERVICE_QOS": "qos",
     "PARAMETERS": "parameters", "check_config": "parameters", "search_options": "parameters",
     "occupancy_grid_message": "messages", "gridmap_from_message": "messages",
-    "costs_from_costmap_values": "messages", "PreparedMap": "ingest", "static_layer_codes": "ingest",
+    "costs_from_costmap_values": "messages", "PreparedMap": "ingest",
     "PlanRefused": "requests", "CANCELLED": "requests", "ERROR_CODES": "requests", "plan_between": "requests",
 }
 __all__ = sorted(_PUBLIC)

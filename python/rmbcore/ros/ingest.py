@@ -12,10 +12,12 @@ from typing import Any
 
 import numpy as np
 
-from .._planning import Planner
-from ..costmap import costmap
-from ..geometry import inflate
+from ..costmaps import static_layer_codes
+from ..costmaps.codes import INSCRIBED_INFLATED_OBSTACLE, LETHAL_OBSTACLE, MAX_NON_OBSTACLE, NO_INFORMATION
+from ..costmaps.inflation import inflate
+from ..costmaps.model import costmap
 from ..maps import GridMap
+from ..planning.api import Planner
 from .messages import costs_from_costmap_values, frame_of, gridmap_from_message
 
 
@@ -56,32 +58,33 @@ class PreparedMap:
             if w < 1 or h < 1 or data.size != w * h:
                 raise ValueError(f"costmap data has {data.size} values, width x height is {w} x {h}")
             codes = costs_from_costmap_values(data.reshape(h, w)[::-1])  # row 0 at the top, C-contiguous
-            unknown = codes == 255
+            unknown = codes == NO_INFORMATION
             resolution, origin = frame_of(message)
-            obstacles = codes == 254
+            obstacles = codes == LETHAL_OBSTACLE
             if not config["allow_unknown"]:
                 obstacles |= unknown
             self.gridmap = GridMap(obstacles, resolution=resolution, origin=origin, unknown=unknown)
-            self._over_codes(codes, config, 252 if config["allow_unknown"] else "blocked", previous)
+            self._over_codes(codes, config, MAX_NON_OBSTACLE if config["allow_unknown"] else "blocked", previous)
             return
         trinary = config["trinary_costmap"]
         threshold = (int(math.ceil(100 * config["occupied_thresh"] - 1e-9)) if trinary
                      else int(config["lethal_cost_threshold"]))
         self.gridmap = gridmap_from_message(message, unknown=config["unknown"], threshold=threshold)
-        static = None if trinary else static_layer_codes(
-            np.frombuffer(message.data, dtype=np.int8).reshape(self.gridmap.shape[0], -1)[::-1], threshold,
-            track_unknown=config["unknown"] == "blocked")
+        static = None if trinary else static_layer_codes(  # nav2's StaticLayer::interpretValue, the one rule
+            np.frombuffer(message.data, dtype=np.int8).reshape(self.gridmap.shape[0], -1)[::-1], trinary=False,
+            lethal_threshold=threshold, track_unknown=config["unknown"] == "blocked")
         if config["costmap"]:
             # The robot's radius is the costmap's inscribed radius (253, blocked), as in nav2.
             codes = np.asarray(costmap(self.gridmap, inscribed_radius=radius,
                                        inflation_radius=max(config["inflation_radius"], radius),
                                        cost_scaling_factor=config["cost_scaling_factor"]).values)
             if static is not None:  # nav2's layers combine by the maximum (unknown stays unknown)
-                codes = np.where(static == 255, 255, np.maximum(codes, static)).astype(np.uint8)
+                codes = np.where(static == NO_INFORMATION, NO_INFORMATION, np.maximum(codes, static)).astype(np.uint8)
             self._over_codes(codes, config, config["unknown"], None)
         elif static is not None:
             if radius > 0:  # within the robot's radius of an obstacle: inscribed
-                static = np.where(inflate(self.gridmap, radius) & (static < 253), np.uint8(253), static)
+                static = np.where(inflate(self.gridmap, radius) & (static < INSCRIBED_INFLATED_OBSTACLE),
+                                  np.uint8(INSCRIBED_INFLATED_OBSTACLE), static)
             self._over_codes(np.ascontiguousarray(static), config, config["unknown"], None)
         else:
             self.grid = inflate(self.gridmap, radius) if radius > 0 else self.gridmap.occupancy
@@ -90,9 +93,9 @@ class PreparedMap:
                     previous: PreparedMap | None) -> None:
         """Plan over nav2 cost codes: the blocked grid as traversal_costs makes it, a from_costmap Planner."""
         self.codes = codes
-        blocked = codes >= 253  # inscribed, lethal, unknown
+        blocked = codes >= INSCRIBED_INFLATED_OBSTACLE  # inscribed, lethal, unknown
         if unknown != "blocked":
-            blocked &= codes != 255
+            blocked &= codes != NO_INFORMATION
         self.grid = blocked
         multiplier = config["cost_travel_multiplier"]
         self._model = (codes.shape, self.frame_id, self.gridmap.resolution, self.gridmap.origin, multiplier, unknown)
@@ -140,13 +143,13 @@ class PreparedMap:
         values = np.frombuffer(self.message.data, dtype=np.int8).reshape(h, w).copy()
         values[y:y + uh, x:x + uw] = data.reshape(uh, uw)
         new.message = SimpleNamespace(header=self.message.header, info=self.message.info, data=values.tobytes())
-        unknown = new.codes == 255
-        obstacles = new.codes == 254
+        unknown = new.codes == NO_INFORMATION
+        obstacles = new.codes == LETHAL_OBSTACLE
         if not config["allow_unknown"]:
             obstacles |= unknown
         new.gridmap = GridMap(obstacles, resolution=self.gridmap.resolution, origin=self.gridmap.origin,
                               unknown=unknown)
-        new.grid = new.codes >= 253
+        new.grid = new.codes >= INSCRIBED_INFLATED_OBSTACLE
         if self._model[5] != "blocked":
             new.grid &= ~unknown
         if in_place and self._planner is not None:
@@ -164,28 +167,6 @@ class PreparedMap:
         if self._planner is None:
             self._planner = Planner(self.grid)
         return self._planner
-
-
-def static_layer_codes(values: Any, lethal_cost_threshold: int = 100, track_unknown: bool = True) -> np.ndarray:
-    """The cost codes nav2's static layer makes of ``OccupancyGrid`` values with ``trinary_costmap`` false.
-
-    Read as unsigned bytes (``-1`` is 255): 255 is unknown (255 with
-    ``track_unknown``, else free, 0), 99 inscribed (253), a value at or above
-    ``lethal_cost_threshold`` lethal (254), and a value ``v`` below it costs
-    ``v / lethal_cost_threshold * 254``, truncated.
-
-    >>> static_layer_codes(np.array([0, 1, 50, 98, 99, 100, -1], np.int8)).tolist()
-    [0, 2, 127, 248, 253, 254, 255]
-    """
-    v = np.asarray(values, dtype=np.int8).view(np.uint8)
-    table = np.zeros(256, np.uint8)
-    below = np.arange(max(lethal_cost_threshold, 0))
-    if lethal_cost_threshold > 0:
-        table[below] = (below.astype(np.float64) / lethal_cost_threshold * 254.0).astype(np.uint8)
-    table[lethal_cost_threshold:] = 254
-    table[99] = 253
-    table[255] = 255 if track_unknown else 0
-    return table[v]
 
 
 def prepare_grid(message: Any, config: dict[str, Any], is_costmap: bool = False,

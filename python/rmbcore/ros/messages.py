@@ -13,8 +13,9 @@ from typing import Any
 
 import numpy as np
 
-from ..geometry import cell_to_world
+from ..costmaps.codes import INSCRIBED_INFLATED_OBSTACLE, LETHAL_OBSTACLE, MAX_NON_OBSTACLE, NO_INFORMATION
 from ..maps import GridMap, from_occupancy_grid, to_occupancy_grid
+from ..planning.world import cell_to_world
 
 
 def yaw_of(q: Any) -> float:
@@ -55,11 +56,12 @@ def _costmap_value_table() -> np.ndarray:
     value 1..98 reads back as the lowest code that publishes as it, so that
     publishing the code read back gives the same value again.
     """
-    table = np.full(256, 254, np.uint8)  # values nav2 never sends (101..127, -128..-2) read as lethal
+    table = np.full(256, LETHAL_OBSTACLE, np.uint8)  # values nav2 never sends (101..127, -128..-2): lethal
     table[0] = 0
-    for code in range(252, 0, -1):  # downwards: the lowest code of each value is written last
+    for code in range(MAX_NON_OBSTACLE, 0, -1):  # downwards: the lowest code of each value is written last
         table[1 + 97 * (code - 1) // 251] = code
-    table[99], table[100], table[255] = 253, 254, 255  # 255: -1 as an unsigned byte
+    table[99], table[100] = INSCRIBED_INFLATED_OBSTACLE, LETHAL_OBSTACLE
+    table[255] = NO_INFORMATION  # 255: -1 as an unsigned byte
     return table
 
 

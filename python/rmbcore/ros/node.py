@@ -24,7 +24,7 @@ from rclpy.parameter import Parameter as RosParameter
 from rclpy.validate_full_topic_name import validate_full_topic_name
 from std_msgs.msg import Header
 
-from ..cancel import CancelToken
+from ..planning.cancel import CancelToken
 from .actions import Nav2Actions
 from .bond import Bond
 from .ingest import PreparedMap

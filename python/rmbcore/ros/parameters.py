@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from .. import registry
+from ..costmaps.codes import NAV2_DEFAULTS as NAV2
 from ..maps import UNKNOWN_POLICIES
 
 OPTIONS = registry.OPTIONS
@@ -97,18 +98,18 @@ PARAMETERS: tuple[Parameter, ...] = (
               "100, as nav2's static layer in trinary mode)", stage="map", float_range=(0.0, 1.0)),
     Parameter("trinary_costmap", True, "map: free, obstacle or unknown by occupied_thresh (nav2's name and default; "
               "false: values below lethal_cost_threshold scaled into costs, as nav2's static layer)", stage="map"),
-    Parameter("lethal_cost_threshold", 100, "trinary_costmap false: a map value >= this is lethal (nav2's name and "
-              "default)", stage="map", int_range=(0, 100)),
+    Parameter("lethal_cost_threshold", NAV2["lethal_cost_threshold"], "trinary_costmap false: a map value >= "
+              "this is lethal (nav2's name and default)", stage="map", int_range=(0, 100)),
     Parameter("smooth", False, "shortcut the path's waypoints by line of sight (rmbcore.smooth; over costs, "
               "never nearer an obstacle than the planned path)"),
     # nav2-style costmap (rmbcore.costmap): inflation costs that keep paths off walls.
     Parameter("costmap", False, "plan over a costmap of the map: inflation costs keep paths off walls", stage="map"),
-    Parameter("inflation_radius", 0.55, "costmap: cells farther than this (metres) from obstacles cost nothing extra",
-              stage="map", float_range=(0.0, 100.0)),
-    Parameter("cost_scaling_factor", 10.0, "costmap: decay of the inflation cost per metre (nav2's default 10)",
-              stage="map", float_range=(0.0, 1000.0)),
-    Parameter("cost_travel_multiplier", 2.0, "costmap: a cell of code c costs 1 + m * c / 252 to enter",
-              stage="map", float_range=(0.0, 100.0)),
+    Parameter("inflation_radius", NAV2["inflation_radius"], "costmap: cells farther than this (metres) from "
+              "obstacles cost nothing extra (nav2's default)", stage="map", float_range=(0.0, 100.0)),
+    Parameter("cost_scaling_factor", NAV2["cost_scaling_factor"], "costmap: decay of the inflation cost per "
+              "metre (nav2's default)", stage="map", float_range=(0.0, 1000.0)),
+    Parameter("cost_travel_multiplier", NAV2["cost_travel_multiplier"], "costmap: a cell of code c costs "
+              "1 + m * c / 252 to enter", stage="map", float_range=(0.0, 100.0)),
     Parameter("path_poses", "waypoints", "a pose per path waypoint or per traversed cell", choices=PATH_POSES),
     Parameter("exact_goal", True, "make_plan: the path ends on the requested goal pose, not its cell's centre, "
               "as ROS's navfn make_plan (unless tolerance moved the goal)"),

@@ -14,12 +14,13 @@ from typing import Any
 
 import numpy as np
 
-from .._planning import ALGORITHMS, Planner
-from ..cancel import CancelToken
+from ..costmaps.codes import INSCRIBED_INFLATED_OBSTACLE, LETHAL_OBSTACLE, NO_INFORMATION
+from ..costmaps.inflation import squared_distance_transform
 from ..errors import BlockedCellError, OutOfGridError
-from ..geometry import cell_to_world, world_to_cell
-from ..inflation import squared_distance_transform
-from ..smooth import smooth as smooth_path
+from ..planning.api import ALGORITHMS, Planner
+from ..planning.cancel import CancelToken
+from ..planning.smoothing import smooth as smooth_path
+from ..planning.world import cell_to_world, world_to_cell
 from .ingest import PreparedMap
 from .parameters import search_options
 
@@ -336,7 +337,7 @@ def _nearest_reachable(
     return None if target is None else (target, search(target))
 
 
-def first_invalid_pose(state: PreparedMap, xy: np.ndarray, first: int = 0, max_cost: int = 254,
+def first_invalid_pose(state: PreparedMap, xy: np.ndarray, first: int = 0, max_cost: int = LETHAL_OBSTACLE,
                        unknown_is_obstacle: bool = False) -> int | None:
     """The index of the first pose from ``first`` on that planner_server's ``is_path_valid`` finds invalid.
 
@@ -356,11 +357,12 @@ def first_invalid_pose(state: PreparedMap, xy: np.ndarray, first: int = 0, max_c
         if state.codes is not None:
             code = int(state.codes[cell])
         elif state.gridmap.unknown is not None and state.gridmap.unknown[cell]:
-            code = 255
+            code = NO_INFORMATION
         else:
-            code = 254 if state.gridmap.occupancy[cell] else 253 if state.grid[cell] else 0
-        if code == 255:
-            code = 254 if unknown_is_obstacle else 0
-        if code >= max_cost or code in (253, 254):
+            code = (LETHAL_OBSTACLE if state.gridmap.occupancy[cell] else
+                    INSCRIBED_INFLATED_OBSTACLE if state.grid[cell] else 0)
+        if code == NO_INFORMATION:
+            code = LETHAL_OBSTACLE if unknown_is_obstacle else 0
+        if code >= max_cost or code in (INSCRIBED_INFLATED_OBSTACLE, LETHAL_OBSTACLE):
             return i
     return None
