@@ -258,3 +258,30 @@ def test_first_invalid_pose_is_planner_servers_rule() -> None:
     # A map without codes: 254 on obstacles, 253 within robot_radius, as nav2's costmap would have them.
     plain = prepared(occ, resolution=1.0, robot_radius=1.0)
     assert f(plain, [free, near]) is None and f(plain, [free, inscribed]) == 1 and f(plain, [lethal]) == 0
+
+
+def test_the_2d_transform_tree_composes_chains_and_says_why_not() -> None:
+    from rmbcore.ros.transforms import Transform2D, TransformTree
+
+    tree = TransformTree()
+    with pytest.raises(LookupError, match="no transform has been received"):
+        tree.lookup("map", "base_link")
+    tree.set("map", "odom", Transform2D(2.0, 1.0, math.pi / 2))
+    tree.set("/odom", "base_link", Transform2D(1.0, 0.5, 0.25))
+    tree.set("base_link", "laser", Transform2D(0.2, 0.0, math.pi))
+    t = tree.lookup("map", "base_link")  # by hand: (2, 1) + R(90) (1, 0.5) = (1.5, 2), heading 90 + 0.25
+    assert t.x == pytest.approx(1.5) and t.y == pytest.approx(2.0) and t.yaw == pytest.approx(math.pi / 2 + 0.25)
+    back = tree.lookup("base_link", "map")  # the inverse: composing both gives the identity
+    both = t.then(back)
+    assert both.x == pytest.approx(0.0, abs=1e-12) and both.y == pytest.approx(0.0, abs=1e-12)
+    laser_in_odom = tree.lookup("odom", "laser")  # across a branch: odom -> base_link -> laser
+    want = Transform2D(1.0, 0.5, 0.25).then(Transform2D(0.2, 0.0, math.pi))
+    assert laser_in_odom == pytest.approx(want)
+    tree.set("world", "utm", Transform2D(0.0, 0.0, 0.0))
+    with pytest.raises(LookupError, match="'map' and 'utm' are not connected"):
+        tree.lookup("map", "utm")
+    with pytest.raises(LookupError, match="frame 'nowhere' is in no transform received"):
+        tree.lookup("map", "nowhere")
+    tree.set("odom", "map", Transform2D(0.0, 0.0, 0.0))  # a loop in what was published: refused, no hang
+    with pytest.raises(LookupError, match="not connected"):
+        tree.lookup("map", "base_link")
