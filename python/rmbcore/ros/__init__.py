@@ -11,8 +11,12 @@ modules do, as they need it.
 - :mod:`.messages`: messages to and from maps, cost codes and paths;
 - :mod:`.ingest`: a map message made into what the node plans on (no ROS);
 - :mod:`.requests`: tolerance, start clearing, smoothing, nav2's error codes (no ROS);
-- :mod:`.node`: the lifecycle node, its parameters, map and ``make_plan``;
-- :mod:`.actions`: nav2's ``compute_path_to_pose`` and ``compute_path_through_poses``;
+- :mod:`.node`: the lifecycle node, its parameters and ``make_plan``;
+- :mod:`.nav2_parameters`: nav2's planner_server section (planner_plugins);
+- :mod:`.intake`: the map, costmap and costmap update subscriptions;
+- :mod:`.poses`, :mod:`.transforms` (no ROS): tf and the pose topic;
+- :mod:`.bond`: nav2's bond heartbeats; :mod:`.qos`: the QoS profiles;
+- :mod:`.actions`: nav2's ``compute_path_to_pose``, ``compute_path_through_poses`` and ``is_path_valid``;
 - :mod:`.main`: ``rmbcore ros-planner``.
 """
 

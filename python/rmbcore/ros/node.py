@@ -20,7 +20,6 @@ from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.exceptions import NameValidationException, ParameterNotDeclaredException
 from rclpy.expand_topic_name import expand_topic_name
 from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
-from rclpy.parameter import Parameter as RosParameter
 from rclpy.validate_full_topic_name import validate_full_topic_name
 from std_msgs.msg import Header
 
@@ -30,14 +29,15 @@ from .bond import Bond
 from .ingest import PreparedMap
 from .intake import MapIntake
 from .messages import path_message, xy_frame
-from .parameters import BY_NAME, IGNORED_NAV2_PARAMETERS, PARAMETERS, PLUGIN_FIELDS, check_config, plugin_overrides
+from .nav2_parameters import Nav2Parameters
+from .parameters import BY_NAME, PARAMETERS, check_config
 from .poses import RobotPose
 from .qos import SERVICE_QOS
-from .requests import PlanRefused, plan_between, planner_of
+from .requests import PlanRefused, plan_between
 
 NODE_NAME = "rmb_planner"
 
-class PlannerNode(Nav2Actions, MapIntake, RobotPose, Bond, LifecycleNode):
+class PlannerNode(Nav2Actions, Nav2Parameters, MapIntake, RobotPose, Bond, LifecycleNode):
     """The ``rmb_planner`` lifecycle node (its topics, services, actions and parameters: the README's ROS section).
 
     Run it on a :class:`rclpy.executors.MultiThreadedExecutor` (as
@@ -102,38 +102,6 @@ class PlannerNode(Nav2Actions, MapIntake, RobotPose, Bond, LifecycleNode):
                 raise ValueError(f"{node_name}: bad parameters: {reason}")
             self.trigger_configure()
             self.trigger_activate()
-
-    def _declare_plugins(self) -> dict[str, dict[str, Any]]:
-        """nav2's ``planner_plugins`` and each one's NAME.plugin, .tolerance, .use_astar, .allow_unknown."""
-        plugins = {}
-        for name in self.get_parameter("planner_plugins").value or []:
-            fields = {}
-            for field, default in PLUGIN_FIELDS.items():
-                key = f"{name}.{field}"
-                if key in self._parameter_overrides:  # only what the robot's file gives: the rest stays ours
-                    fields[field] = self.declare_parameter(key, default).value
-            plugins[name] = fields
-            if fields:
-                self.get_logger().info(f"planner_plugins {name}: {fields} (planner_id {name!r}: "
-                                       f"{plugin_overrides(fields) or 'the node parameters'})")
-            if "allow_unknown" in fields:  # one grid for every plugin: the first one's say
-                allow = bool(fields["allow_unknown"])
-                self.set_parameters([RosParameter("allow_unknown", value=allow),
-                                     RosParameter("unknown", value="free" if allow else "blocked")])
-        return plugins
-
-    def _warn_unknown_parameters(self) -> None:
-        for name in sorted(self._parameter_overrides):
-            if not self.has_parameter(name) and name not in IGNORED_NAV2_PARAMETERS:
-                self.get_logger().warning(f"parameter {name!r} is not one of this node's: ignored")
-
-    def request_overrides(self, planner_id: str) -> dict[str, Any]:
-        """The parameter values a goal's planner_id selects (a planner_plugins entry's, or an algorithm)."""
-        plugins = self._plugins
-        if planner_id in plugins or (planner_id == "" and plugins):
-            return plugin_overrides(plugins[planner_id or next(iter(plugins))])
-        algorithm = planner_of(planner_id)
-        return {"algorithm": algorithm} if algorithm else {}
 
     def destroy_node(self) -> None:
         """Destroy the node and its lifecycle state machine at once.
