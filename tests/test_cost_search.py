@@ -79,9 +79,9 @@ def test_cost_search_bounds_and_recorded_cells() -> None:
 
 
 def test_a_costmap_over_the_flat_limit_plans_with_the_radix_heap() -> None:
-    # One row of 2^22 cells: more than the flat state takes; the same query on a short row, the cost search.
+    # One row of 2^22 + 1 cells: more than the flat state takes; the same query on a short row, the cost search.
     costs = np.array([0, 100, 200, 0, 50, 252, 7, 0], np.uint8)
-    long_row = np.zeros((1, 1 << 22), np.uint8)
+    long_row = np.zeros((1, (1 << 22) + 1), np.uint8)
     long_row[0, :costs.size] = costs
     big = rmbcore.Planner.from_costmap(long_row, cost_travel_multiplier=4.032)
     small = rmbcore.Planner.from_costmap(costs[None, :].copy(), cost_travel_multiplier=4.032)
@@ -115,3 +115,60 @@ def test_an_updated_window_gives_the_cost_search_of_a_fresh_planner() -> None:
                 b = fresh.plan(start, goal, algorithm=algorithm, open_list="radix")
                 assert a.status == b.status and np.array_equal(a.path, b.path), (step, algorithm)
                 assert a.expanded == b.expanded and (a.weighted_cost == b.weighted_cost or not a.found)
+
+
+def _same_plan(a, b) -> bool:
+    return (a.status == b.status and np.array_equal(a.path, b.path) and (a.expanded, a.generated, a.checked)
+            == (b.expanded, b.generated, b.checked) and (a.weighted_cost == b.weighted_cost or not a.found))
+
+
+@pytest.mark.parametrize("multiplier", [2894.0, 2895.0, 3000.0, 1e4, 1e5])
+def test_large_multipliers_plan_over_codes_as_over_their_float_costs(multiplier: float) -> None:
+    # Whether the bucket queue takes a map's keys depends on the costs its free cells can be entered at
+    # (docs/design.md §6): the same rule for codes and floats, so the same engine, path and counters.
+    # Codes capped at `top`: at these multipliers some caps fit the buckets and some do not; a window
+    # update can raise the largest code or take it away.
+    rng = np.random.default_rng(1730 + int(multiplier) % 97)
+    compared = 0
+    for trial in range(24):
+        shape = tuple(int(v) for v in rng.integers(20, 60, size=2))
+        top = int(rng.choice([0, 1, 20, 73, 200, 252]))
+        codes = rng.integers(0, top + 1, size=shape).astype(np.uint8)
+        codes[rng.random(shape) < 0.2] = 254
+        codes[rng.random(shape) < 0.03] = 253
+        coded = rmbcore.Planner.from_costmap(codes, cost_travel_multiplier=multiplier)
+        for step in range(2):
+            blocked, costs = rmbcore.traversal_costs(codes, cost_travel_multiplier=multiplier)
+            if blocked.all():
+                break
+            floats = rmbcore.Planner(blocked, costs)
+            for _ in range(3):
+                start, goal = random_free_cell(rng, blocked), random_free_cell(rng, blocked)
+                for algorithm in ("astar", "dijkstra"):
+                    a = coded.plan(start, goal, algorithm=algorithm, open_list="radix")
+                    b = floats.plan(start, goal, algorithm=algorithm, open_list="radix")
+                    assert _same_plan(a, b), (trial, step, top, algorithm, start, goal)
+                    compared += 1
+            # A window of other codes: the largest code may rise or vanish.
+            r0, c0 = int(rng.integers(0, shape[0])), int(rng.integers(0, shape[1]))
+            h, w = int(rng.integers(1, shape[0] - r0 + 1)), int(rng.integers(1, shape[1] - c0 + 1))
+            window = rng.integers(0, int(rng.choice([1, 73, 253])), size=(h, w)).astype(np.uint8)
+            codes = codes.copy()
+            codes[r0:r0 + h, c0:c0 + w] = window
+            coded.update_costmap(window, origin=(r0, c0))
+    assert compared > 150
+
+
+def test_the_flat_limit_counts_the_cells_of_the_map_for_codes_and_floats() -> None:
+    # A map of exactly cost_search_flat_max_cells (2^22) cells: codes and floats plan with one engine.
+    codes = np.zeros((2048, 2048), np.uint8)
+    rng = np.random.default_rng(1740)
+    codes[:64, :64] = rng.integers(0, 253, size=(64, 64))
+    codes[10:50, 30] = 254
+    blocked, costs = rmbcore.traversal_costs(codes, cost_travel_multiplier=4.032)
+    coded = rmbcore.Planner.from_costmap(codes, cost_travel_multiplier=4.032)
+    floats = rmbcore.Planner(blocked, costs)
+    for algorithm in ("astar", "dijkstra"):
+        a = coded.plan((30, 2), (30, 60), algorithm=algorithm, open_list="radix")
+        b = floats.plan((30, 2), (30, 60), algorithm=algorithm, open_list="radix")
+        assert a.found and _same_plan(a, b), algorithm

@@ -99,8 +99,8 @@ class Planner {
         }
         costmap_->model = model;
         costmap_->codes.resize(codes.rows(), codes.cols());
-        for (int c = 0; c <= 252; ++c) max_cost_ = std::max(max_cost_, costmap_->table[c]);
-        if (static_cast<std::size_t>(codes.rows() + 2) * static_cast<std::size_t>(codes.cols() + 2) <=
+        // The flat state's limit counts the map's cells, as for float costs (cost_search_applies).
+        if (static_cast<std::size_t>(codes.rows()) * static_cast<std::size_t>(codes.cols()) <=
             cost_search_flat_max_cells)
             costmap_->padded.build(static_cast<int>(codes.rows()), static_cast<int>(codes.cols()));
         copy_codes(codes, 0, 0);
@@ -224,14 +224,37 @@ class Planner {
     }
     void copy_codes(const GridView& from, int row, int col) {
         const auto& stored = costmap_->stored;
+        const bool whole = from.rows() == costmap_->codes.rows() && from.cols() == costmap_->codes.cols();
+        const bool tracked = !costmap_->padded.empty();  // the cost search reads max_cost_
+        const int before = tracked && !whole ? top_free_code(row, col, from.rows(), from.cols()) : -1;
         for (Eigen::Index r = 0; r < from.rows(); ++r) {
             const std::uint8_t* in = from.data() + r * from.outerStride();
             std::uint8_t* out = costmap_->codes.data() + (row + r) * costmap_->codes.cols() + col;
             for (Eigen::Index c = 0; c < from.cols(); ++c) out[c] = stored[in[c]];
-            if (!costmap_->padded.empty())
+            if (tracked)
                 std::memcpy(costmap_->padded.row(static_cast<int>(row + r)) + col, out,
                             static_cast<std::size_t>(from.cols()));
         }
+        if (!tracked) return;
+        // max_cost_ is the cost of the largest code of a free cell, as checked_costs takes the largest
+        // cost of a free cell (the same bucket-fit rule). A window that held the largest code and no
+        // longer does makes the whole map read again.
+        const int after = top_free_code(row, col, from.rows(), from.cols());
+        if (whole || after >= costmap_->top)
+            costmap_->top = after;
+        else if (before == costmap_->top)
+            costmap_->top = top_free_code(0, 0, costmap_->codes.rows(), costmap_->codes.cols());
+        max_cost_ = costmap_->top < 0 ? 0.0 : costmap_->table[static_cast<std::size_t>(costmap_->top)];
+    }
+    // The largest code below costmap_blocked_from in a window of the codes, -1 when none is.
+    int top_free_code(Eigen::Index row, Eigen::Index col, Eigen::Index rows, Eigen::Index cols) const {
+        std::uint8_t top = 0;  // the code + 1
+        for (Eigen::Index r = row; r < row + rows; ++r) {
+            const std::uint8_t* in = costmap_->codes.data() + r * costmap_->codes.cols() + col;
+            for (Eigen::Index c = 0; c < cols; ++c)
+                top = std::max(top, static_cast<std::uint8_t>(in[c] < costmap_blocked_from ? in[c] + 1 : 0));
+        }
+        return static_cast<int>(top) - 1;
     }
     void bind_costmap() {
         grid_ = Grid(GridView(costmap_->codes), costmap_blocked_from);
@@ -298,9 +321,7 @@ class Planner {
     // search (cost_search.hpp) on maps of up to cost_search_flat_max_cells.
     bool cost_search_applies(const Options& options) const {
         if (options.open_list != OpenListKind::radix || !has_costs()) return false;
-        const std::size_t cells = costmap_ != nullptr ? static_cast<std::size_t>(grid_.rows() + 2) *
-                                                            static_cast<std::size_t>(grid_.cols() + 2)
-                                                      : grid_.size();
+        const std::size_t cells = grid_.size();  // the map's cells, for codes and float costs alike
         if (cells > cost_search_flat_max_cells) return false;
         if (costmap_ != nullptr && costmap_->padded.empty()) return false;
         return cost_search_keys_fit(cells, grid_.rows(), grid_.cols(), max_cost_);
@@ -327,6 +348,7 @@ class Planner {
         std::array<std::uint8_t, 256> stored{};
         CostmapModel model;
         PaddedCodes padded;  // the codes with an outside border, for the cost search (small maps)
+        int top = -1;        // the largest code of a free cell (-1: none), kept while `padded` is
     };
     std::unique_ptr<Costmap> costmap_;
     Workspace workspace_;
