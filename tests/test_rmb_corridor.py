@@ -155,3 +155,33 @@ def test_corridor_is_in_the_registry() -> None:
     assert (row.kind, row.default, row.min) == ("integer", 0, 0) and row.max >= 1000
     assert rmbcore.planners()["rmb"].uses("corridor")
     assert not rmbcore.planners()["astar"].uses("corridor")
+
+
+def test_corridor_never_reports_more_than_rmbs_own_path_on_the_empty_5_by_20_grid() -> None:
+    # The README's `assert near.weighted_cost <= r.weighted_cost`, exactly (no tolerance), for every goal.
+    grid = np.zeros((5, 20), bool)
+    planner = rmbcore.Planner(grid)
+    for goal in np.ndindex(grid.shape):
+        for radius in (1, 2, 3):
+            alone = planner.plan((0, 0), goal, algorithm="rmb", n=3)
+            near = planner.plan((0, 0), goal, algorithm="rmb", n=3, corridor=radius)
+            assert near.found and near.weighted_cost <= alone.weighted_cost, (goal, radius)
+
+
+@pytest.mark.parametrize("diagonal", DIAGONALS)
+def test_corridor_never_reports_more_than_rmbs_own_path_on_random_queries(diagonal: str) -> None:
+    # Exactly: the corridor's optimum is searched over the search's sums, the result reports another sum of
+    # the same moves; the path returned is whichever reports less (docs/design.md §4).
+    checked = 0
+    for uniform in (True, False):
+        seed = 90 + DIAGONALS.index(diagonal) + 10 * uniform
+        for trial, _, _, planner, start, goal, best in _queries(seed, 150, diagonal, uniform):
+            if math.isinf(best):
+                continue
+            for n in (2, 3, 5):
+                alone = planner.plan(start, goal, algorithm="rmb", n=n, diagonal=diagonal)
+                for radius in (1, 2):
+                    near = planner.plan(start, goal, algorithm="rmb", n=n, diagonal=diagonal, corridor=radius)
+                    assert near.weighted_cost <= alone.weighted_cost, (trial, uniform, start, goal, n, radius)
+                    checked += 1
+    assert checked > 1200

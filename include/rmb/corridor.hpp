@@ -10,7 +10,9 @@
 // is therefore never worse than RMB's path, and, being a path of the grid's
 // move graph, never below the grid's optimum. Found iff RMB found (the
 // corridor search cannot fail where RMB's path exists; if a bound stops it,
-// RMB's path stands).
+// RMB's path stands). Of RMB's path and the corridor's, the one whose reported
+// weighted cost (reported_weighted_cost) is lower is returned, the corridor's
+// on a tie: the search's own sums can rank them an ulp or two otherwise.
 //
 // How: the corridor is a byte grid of the planner's shape (Workspace::corridor,
 // kept all-blocked between queries) into which the corridor's cells are copied
@@ -143,7 +145,12 @@ inline Result rmb_corridor_search(const Grid& grid, Workspace& ws, Cell start, C
     result.generated += refined.generated;
     result.checked += refined.checked;
     if (refined.found()) {
-        result.waypoints = detail::straight_runs(refined.waypoints);
+        // The corridor's optimum is the optimum of the search's sums (search_sqrt2, in the search's
+        // order); a result reports another sum of a path's moves, which can put it an ulp or two above
+        // RMB's own path. Whichever path reports less is returned, the corridor's on a tie.
+        std::vector<Cell> runs = detail::straight_runs(refined.waypoints);
+        if (reported_weighted_cost(runs, cell_costs) <= reported_weighted_cost(result.waypoints, cell_costs))
+            result.waypoints = std::move(runs);
     } else if (refined.status == Status::cancelled) {
         result.status = Status::cancelled;  // a cancel asked for no path
         result.waypoints.clear();

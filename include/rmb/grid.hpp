@@ -249,6 +249,20 @@ bool walk_segment(Cell a, Cell b, Visit&& visit) {
     return true;
 }
 
+// The weighted cost a result reports for a path of waypoints (Result::weighted_cost):
+// over costs, the sum over its single moves of length x the cost of the cell
+// entered; without costs, its polyline length.
+inline double reported_weighted_cost(const std::vector<Cell>& waypoints, const CellCosts& costs) {
+    if (!costs.any()) return polyline_cost(waypoints);
+    double total = 0.0;
+    for (std::size_t i = 1; i < waypoints.size(); ++i)
+        walk_segment(waypoints[i - 1], waypoints[i], [&](Cell, Cell next, int dr, int dc) {
+            total += (dr != 0 && dc != 0 ? sqrt2 : 1.0) * costs.at(next.row, next.col);
+            return true;
+        });
+    return total;
+}
+
 // Is the straight segment a -> b collision-free under the diagonal rule?
 // Adds the cells it examines to `checked`.
 inline bool segment_free(const Grid& grid, Cell a, Cell b, DiagonalRule rule, std::int64_t& checked) {

@@ -211,7 +211,7 @@ class Planner {
         result.search_time_s = std::chrono::duration<double>(searched - t0).count();
         if (result.found()) {
             result.cost = polyline_cost(result.waypoints);
-            result.weighted_cost = has_costs() ? path_cost_over(result.waypoints) : result.cost;
+            result.weighted_cost = has_costs() ? reported_weighted_cost(result.waypoints, costs_) : result.cost;
         } else {
             result.cost = result.weighted_cost = std::numeric_limits<double>::infinity();
         }
@@ -281,17 +281,6 @@ class Planner {
                 if (!grid.blocked(r, c) && v > max_cost) max_cost = v;
             }
         return GridCosts{costs.data(), static_cast<std::ptrdiff_t>(costs.outerStride())};
-    }
-
-    // Sum over the path's single moves of length x the cost of the cell entered.
-    double path_cost_over(const std::vector<Cell>& waypoints) const {
-        double total = 0.0;
-        for (std::size_t i = 1; i < waypoints.size(); ++i)
-            walk_segment(waypoints[i - 1], waypoints[i], [&](Cell, Cell next, int dr, int dc) {
-                total += (dr != 0 && dc != 0 ? sqrt2 : 1.0) * costs_.at(next.row, next.col);
-                return true;
-            });
-        return total;
     }
 
     Result dispatch(Cell start, Cell goal, const Options& options, Workspace& ws) const {

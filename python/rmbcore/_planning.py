@@ -416,7 +416,9 @@ def plan(
         RMB only (beyond the paper; docs/design.md §4): ``r >= 1`` follows
         RMB's search with an optimal search over the cells within ``r``
         (Chebyshev distance) of RMB's path, and returns that corridor's
-        optimum, never worse than RMB's path and never below the optimum.
+        optimum, never below the optimum; its ``weighted_cost`` never exceeds
+        RMB's own (where rounding puts the corridor's an ulp above, RMB's
+        path is returned; on a tie, the corridor's).
         ``0`` (default): RMB alone. Over costmaps it brings RMB close to the
         optimum for little time (bench/README.md).
 
