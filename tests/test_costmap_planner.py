@@ -193,7 +193,7 @@ def test_costmap_planner_errors() -> None:
         planner.plan((5, 0), (0, 0))
     with pytest.raises(InvalidOptionError, match=r"does not fit"):
         planner.update_costmap(np.zeros((2, 2), np.uint8), origin=(4, 0))
-    with pytest.raises(InvalidOptionError, match=r"does not fit"):
+    with pytest.raises(OutOfGridError, match=r"origin \(-1, 0\) is outside the costmap"):
         planner.update_costmap(np.zeros((1, 1), np.uint8), origin=(-1, 0))
     with pytest.raises(InvalidOptionError, match=r"shape \(4, 6\)"):
         planner.update_costmap(np.zeros((4, 6), np.uint8))

@@ -85,11 +85,17 @@ def as_cell(value: Any, what: str) -> tuple[int, int]:
     return int(row), int(col)
 
 
+def check_inside(shape: tuple[int, int], cell: tuple[int, int], what: str, where: str = "grid") -> None:
+    """Raise :class:`OutOfGridError` naming ``what`` and ``cell`` (Python ints, as given) outside ``shape``."""
+    row, col = cell
+    if not (0 <= row < shape[0] and 0 <= col < shape[1]):
+        raise OutOfGridError(f"{what} {cell} is outside the {where} of shape {tuple(shape)}")
+
+
 def check_cell(grid: np.ndarray, cell: tuple[int, int], what: str) -> None:
     """Raise :class:`OutOfGridError` / :class:`BlockedCellError` naming ``what`` and ``cell``."""
+    check_inside(grid.shape, cell, what)
     row, col = cell
-    if not (0 <= row < grid.shape[0] and 0 <= col < grid.shape[1]):
-        raise OutOfGridError(f"{what} {cell} is outside the grid of shape {grid.shape}")
     if grid[row, col]:
         raise BlockedCellError(f"{what} {cell} is an obstacle")
 

@@ -35,6 +35,7 @@ from . import _core
 from ._grid import as_cell as _as_cell
 from ._grid import as_costs, as_grid, costmap_codes, number_text, unknown_code
 from ._grid import check_cell as _check_cell
+from ._grid import check_inside as _check_inside
 from .errors import BlockedCellError, InvalidOptionError, OutOfGridError
 from .inflation import inflated_for_queries, nonnegative
 from .maps import GridMap
@@ -570,7 +571,9 @@ class Planner:
         ``(row, col)`` (what nav2's ``costmap_updates`` carries). The codes
         are copied and mapped in one pass; the next plans are exactly those of
         a fresh :meth:`from_costmap` Planner over the updated costmap.
-        Searches running in other threads finish first.
+        Searches running in other threads finish first. An ``origin``
+        outside the costmap is an :class:`OutOfGridError`, a window that does
+        not fit from it an :class:`InvalidOptionError`.
         """
         if self._costmap_model is None:
             raise InvalidOptionError("update_costmap needs a Planner made with Planner.from_costmap")
@@ -579,6 +582,7 @@ class Planner:
             self._native.update_costmap(codes, 0, 0, False)
         else:
             row, col = _as_cell(origin, "origin")
+            _check_inside(self.shape, (row, col), "origin", "costmap")  # named as given, before the core narrows it
             self._native.update_costmap(codes, row, col, True)
 
     def update_costs(self, costs: Any) -> None:
@@ -622,9 +626,12 @@ class Planner:
         opts = make_options(**options)
         token = cancel_arg(cancel)
         s, g = _as_cell(start, "start"), _as_cell(goal, "goal")
-        if self.grid is not None:  # a costmap planner's own check names the cell in the core
+        if self.grid is not None:
             _check_cell(self.grid, s, "start")
             _check_cell(self.grid, g, "goal")
+        else:  # a costmap Planner: the core checks blocked cells, cells in range only
+            _check_inside(self.shape, s, "start")
+            _check_inside(self.shape, g, "goal")
         return PlanResult._from_raw(self._native.plan(s, g, opts, token), opts, self._weighted)
 
 
@@ -674,7 +681,10 @@ def segment_free(grid: Any, a: Sequence[int], b: Sequence[int], diagonal: str = 
         raise InvalidOptionError(
             f"unknown diagonal rule {diagonal!r}; expected one of: {', '.join(DIAGONAL_RULES)}"
         )
-    return bool(_core.segment_free(as_grid(grid), _as_cell(a, "a"), _as_cell(b, "b"), diagonal))
+    array, ca, cb = as_grid(grid), _as_cell(a, "a"), _as_cell(b, "b")
+    if not all(0 <= v < n for cell in (ca, cb) for v, n in zip(cell, array.shape)):
+        return False  # an end outside the grid is not free (any int, before the core narrows it)
+    return bool(_core.segment_free(array, ca, cb, diagonal))
 
 
 def path_cost(path: Any) -> float:

@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from . import _core
-from ._grid import as_costs, as_grid
+from ._grid import as_cell, as_costs, as_grid
 from ._planning import PlanResult, cancel_arg, make_options, number_text
 from .errors import BlockedCellError, InvalidOptionError, OutOfGridError
 from .inflation import inflated_for_queries
@@ -60,8 +60,12 @@ def _as_cells(values: Any, what: str) -> tuple[np.ndarray, np.ndarray]:
         raise InvalidOptionError(f"{what} is ragged (every query must be a (row, col) pair){detail}") from None
     if array.size == 0:
         return np.zeros((0, 2), np.int64), array
+    # Messages name a query as given: numpy turns [(np.uint64(2**64 - 1), 0)] into float64, which rounds it.
+    given = values if isinstance(values, (list, tuple)) and len(values) == len(array) else array
     if array.ndim != 2 or array.shape[1] != 2:
         raise InvalidOptionError(f"{what} must be a (K, 2) array of (row, col) cells, got shape {array.shape}")
+    if array.dtype == object:  # Python ints beyond int64 (or mixed types): each query checked as plan() does
+        return _object_cells(array, what), array
     if array.dtype == np.bool_ or not (
         np.issubdtype(array.dtype, np.integer) or np.issubdtype(array.dtype, np.floating)
     ):
@@ -71,15 +75,27 @@ def _as_cells(values: Any, what: str) -> tuple[np.ndarray, np.ndarray]:
         if bad.any():
             i = int(np.argmax(bad))
             raise TypeError(f"query {i}: {what[:-1]} {tuple(array[i].tolist())} is not a pair of integers")
-        return np.clip(array, -_FAR, _FAR).astype(np.int64), array
+        return np.clip(array, -_FAR, _FAR).astype(np.int64), given
     if array.dtype == np.uint64:
-        return np.minimum(array, _FAR).astype(np.int64), array
-    return array.astype(np.int64), array
+        return np.minimum(array, _FAR).astype(np.int64), given
+    return array.astype(np.int64), given
 
 
-def _cell_text(original: np.ndarray, i: int) -> tuple[int, ...]:
+def _object_cells(array: np.ndarray, what: str) -> np.ndarray:
+    """An object array of (row, col) pairs as clipped int64 cells; ``TypeError`` naming a query that is not integers."""
+    cells = np.empty(array.shape, np.int64)
+    for i, pair in enumerate(array):
+        try:
+            row, col = as_cell(tuple(pair), what[:-1])
+        except TypeError:
+            raise TypeError(f"query {i}: {what[:-1]} {tuple(pair)} is not a pair of integers") from None
+        cells[i] = (max(-_FAR, min(_FAR, row)), max(-_FAR, min(_FAR, col)))
+    return cells
+
+
+def _cell_text(original: Any, i: int) -> tuple[int, ...]:
     """Query ``i``'s cell as the caller gave it (``1e20`` as 100000000000000000000, not a clipped value)."""
-    return tuple(int(v) for v in original[i].tolist())
+    return tuple(int(v) for v in original[i])
 
 
 def _check_queries(grid: np.ndarray, cells: np.ndarray, what: str, original: np.ndarray | None = None) -> None:

@@ -27,6 +27,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from ._grid import number_text
 from ._planning import PlanResult, plan
 from .errors import InvalidOptionError, OutOfGridError
 from .inflation import (  # noqa: F401  (map preparation, re-exported here where it used to live)
@@ -75,7 +76,10 @@ def world_to_cell(gridmap: GridMap, xy: Any, *, check: bool = True) -> Any:
     """The ``(row, col)`` cell containing world point ``xy`` (metres); ``(N, 2)`` in, ``(N, 2)`` out.
 
     With ``check`` (default) a point outside the map raises
-    :class:`~rmbcore.errors.OutOfGridError` naming the point and the map's extent.
+    :class:`~rmbcore.errors.OutOfGridError` naming the point as given and the
+    map's extent; without, a far point gives a cell outside the map (never
+    one wrapped into it). A coordinate beyond the float range is an
+    ``OutOfGridError`` either way.
 
     >>> import numpy as np
     >>> m = GridMap(np.zeros((4, 6), bool), resolution=0.5, origin=(10.0, 20.0, 0.0))
@@ -87,7 +91,16 @@ def world_to_cell(gridmap: GridMap, xy: Any, *, check: bool = True) -> Any:
     rmbcore._core.OutOfGridError: point (x 9.9, y 20) m is outside the map: x in [10, 13), y in [20, 22) m
     """
     ox, oy, yaw, res, h = _frame(gridmap)
-    a = np.asarray(xy, dtype=np.float64)
+    extent = (
+        f"x in [{ox:g}, {ox + gridmap.width_m:g}), y in [{oy:g}, {oy + gridmap.height_m:g}) m"
+        if not yaw
+        else f"{gridmap.width_m:g} m x {gridmap.height_m:g} m at origin {gridmap.origin}"
+    )
+    try:
+        a = np.asarray(xy, dtype=np.float64)
+    except OverflowError:  # an int beyond the float range: outside every map
+        x, y = next(p for p in ([xy] if len(xy) == 2 and np.ndim(xy[0]) == 0 else xy) if not _floats(p))
+        raise OutOfGridError(f"point (x {_metres(x)}, y {_metres(y)}) m is outside the map: {extent}") from None
     if a.shape[-1:] != (2,) or a.ndim > 2:
         raise TypeError(f"world points must be (x, y) or an (N, 2) array, got shape {a.shape}")
     if not np.isfinite(a).all():
@@ -98,20 +111,41 @@ def world_to_cell(gridmap: GridMap, xy: Any, *, check: bool = True) -> Any:
     if yaw:
         c, s = math.cos(yaw), math.sin(yaw)
         dx, dy = c * dx + s * dy, -s * dx + c * dy
-    i = np.floor(dx / res).astype(np.int64)
-    j = np.floor(dy / res).astype(np.int64)
-    cells = np.stack([h - 1 - j, i], axis=1)
+    # Compared as floats and clipped before the cast: a far point stays outside, never wraps.
+    fi, fj = np.floor(dx / res), np.floor(dy / res)
     if check:
-        outside = (i < 0) | (i >= gridmap.shape[1]) | (j < 0) | (j >= h)
+        outside = (fi < 0) | (fi >= gridmap.shape[1]) | (fj < 0) | (fj >= h)
         if outside.any():
-            x, y = a[np.argmax(outside)]
-            extent = (
-                f"x in [{ox:g}, {ox + gridmap.width_m:g}), y in [{oy:g}, {oy + gridmap.height_m:g}) m"
-                if not yaw
-                else f"{gridmap.width_m:g} m x {gridmap.height_m:g} m at origin {gridmap.origin}"
-            )
-            raise OutOfGridError(f"point (x {x:g}, y {y:g}) m is outside the map: {extent}")
+            k = int(np.argmax(outside))
+            try:
+                x, y = xy if single else xy[k]  # as given (an int stays an int)
+            except (TypeError, ValueError, IndexError, KeyError):
+                x, y = a[k]
+            raise OutOfGridError(f"point (x {_metres(x)}, y {_metres(y)}) m is outside the map: {extent}")
+    i = np.clip(fi, -_FAR_CELL, _FAR_CELL).astype(np.int64)
+    j = np.clip(fj, -_FAR_CELL, _FAR_CELL).astype(np.int64)
+    cells = np.stack([h - 1 - j, i], axis=1)
     return (int(cells[0, 0]), int(cells[0, 1])) if single else cells
+
+
+# Cells of far points are clipped to this before the int64 cast: outside every map, never wrapping.
+_FAR_CELL = float(2**62)
+
+
+def _floats(pair: Any) -> bool:
+    try:
+        [float(v) for v in pair]
+    except OverflowError:
+        return False
+    return True
+
+
+def _metres(value: Any) -> str:
+    """A coordinate as given, shortest: ``20`` for 20.0, ``12345678.9``, ``1e+300``, an int's digits."""
+    if isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_)):
+        return str(int(value)) if abs(int(value)) < 10**30 else number_text(value)
+    text = repr(float(value))
+    return text[:-2] if text.endswith(".0") else text
 
 
 class WorldPlan(NamedTuple):
