@@ -12,7 +12,12 @@
 #include <rmb/reuse.hpp>
 
 #include <atomic>
+#include <chrono>
 #include <climits>
+#include <csignal>
+#ifndef _WIN32
+#include <dlfcn.h>
+#endif
 #include <memory>
 #include <cstring>
 #include <optional>
@@ -88,6 +93,103 @@ rmb::Options with_cancel(const rmb::Options& options, const CancelToken* token) 
     if (token != nullptr) copy.cancel = &token->flag;
     return copy;
 }
+
+// Ctrl-C during one search of the main thread (plan, Planner.plan; docs/design.md §3, "Status").
+// The search runs with the GIL released, so Python's SIGINT handler only runs once it ends. While
+// the main thread searches, a C handler chained before Python's (which it then calls) sets the
+// search's cancellation flag: its CancelToken's, or one of its own. The search stops at its next
+// checkpoint and, the GIL taken back, the pending KeyboardInterrupt is raised; a token the handler
+// set is cleared again. The handler goes in over Python's own C handler only (one that chains to
+// no other, so no chain loops back to it; never over SIG_DFL, SIG_IGN or another library's, which
+// may chain to it anyway): when the main thread first searches, and again if Python's signal.signal
+// replaced it, looked at with sigaction at most once a millisecond (a system call costs about a
+// microsecond here, a tenth of a short query's call).
+#ifndef _WIN32
+std::atomic<std::atomic<bool>*> sigint_target{nullptr};  // the flag of the main thread's search
+std::atomic<bool> sigint_fired{false};                    // the handler set it
+std::atomic<bool> sigint_own_flag{false};                 // the flag of a search given no token
+struct sigaction sigint_previous {};                      // Python's handler
+unsigned long main_thread_ident = 0;
+std::chrono::steady_clock::time_point sigint_looked{};   // the last sigaction look (main thread)
+bool sigint_ours = false;                                 // and what it saw
+
+void on_sigint(int sig, siginfo_t* info, void* context) {
+    if (std::atomic<bool>* flag = sigint_target.load()) {
+        if (!flag->exchange(true)) sigint_fired.store(true);
+    }
+    if (sigint_previous.sa_flags & SA_SIGINFO)
+        sigint_previous.sa_sigaction(sig, info, context);
+    else if (sigint_previous.sa_handler != SIG_DFL && sigint_previous.sa_handler != SIG_IGN)
+        sigint_previous.sa_handler(sig);
+}
+
+// Is `handler` code of the Python interpreter itself (its signal module's handler)?
+bool in_python(void* handler) {
+    Dl_info where{}, python{};
+    return dladdr(handler, &where) != 0 && dladdr(reinterpret_cast<void*>(&PyErr_CheckSignals), &python) != 0 &&
+           where.dli_fbase == python.dli_fbase;
+}
+
+bool sigint_handler_installed() {
+    const auto now = std::chrono::steady_clock::now();
+    if (now - sigint_looked < std::chrono::milliseconds(1)) return sigint_ours;
+    sigint_looked = now;
+    struct sigaction current {};
+    sigint_ours = false;
+    if (sigaction(SIGINT, nullptr, &current) != 0) return false;
+    if (current.sa_flags & SA_SIGINFO) {
+        if (current.sa_sigaction == &on_sigint) return sigint_ours = true;
+        return false;  // not Python's
+    }
+    if (current.sa_handler == SIG_DFL || current.sa_handler == SIG_IGN ||
+        !in_python(reinterpret_cast<void*>(current.sa_handler)))
+        return false;
+    sigint_previous = current;
+    struct sigaction ours = current;
+    ours.sa_sigaction = &on_sigint;
+    ours.sa_flags = current.sa_flags | SA_SIGINFO;
+    return sigint_ours = sigaction(SIGINT, &ours, nullptr) == 0;
+}
+
+// Points `options.cancel` at the flag SIGINT sets, for one search; the GIL held.
+class SigintCancels {
+  public:
+    SigintCancels(rmb::Options& options, const CancelToken* token) {
+        if (PyThread_get_thread_ident() != main_thread_ident || !sigint_handler_installed()) return;
+        flag_ = token != nullptr ? const_cast<std::atomic<bool>*>(&token->flag) : &sigint_own_flag;
+        if (token == nullptr) sigint_own_flag.store(false);
+        own_ = token == nullptr;
+        options.cancel = flag_;
+        sigint_fired.store(false);
+        sigint_target.store(flag_);
+    }
+    SigintCancels(const SigintCancels&) = delete;
+    SigintCancels& operator=(const SigintCancels&) = delete;
+    ~SigintCancels() {
+        if (flag_ != nullptr) sigint_target.store(nullptr);
+    }
+    // After the search, the GIL held: raises the KeyboardInterrupt of a SIGINT that cancelled it.
+    void raise_if_interrupted() {
+        if (flag_ == nullptr) return;
+        sigint_target.store(nullptr);
+        std::atomic<bool>* flag = flag_;
+        flag_ = nullptr;
+        if (!sigint_fired.exchange(false)) return;
+        if (!own_) flag->store(false);  // the caller's token as it was
+        if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+    }
+
+  private:
+    std::atomic<bool>* flag_ = nullptr;
+    bool own_ = false;
+};
+#else
+class SigintCancels {  // Windows: Ctrl-C is acted on when the search ends
+  public:
+    SigintCancels(rmb::Options&, const CancelToken*) {}
+    void raise_if_interrupted() {}
+};
+#endif
 
 rmb::Options make_options(const std::string& algorithm, int n, double alpha, const std::string& heuristic,
                           const std::string& diagonal, bool complete, double weight, bool record_expanded,
@@ -237,9 +339,15 @@ class PyPlanner {
 
     rmb::Result plan(std::pair<long long, long long> start, std::pair<long long, long long> goal,
                      const rmb::Options& options, const CancelToken* cancel) {
-        const rmb::Options bounded = with_cancel(options, cancel);
-        py::gil_scoped_release release;
-        return planner_->plan(to_cell(start), to_cell(goal), bounded);
+        rmb::Options bounded = with_cancel(options, cancel);
+        SigintCancels sigint(bounded, cancel);
+        rmb::Result result;
+        {
+            py::gil_scoped_release release;
+            result = planner_->plan(to_cell(start), to_cell(goal), bounded);
+        }
+        sigint.raise_if_interrupted();
+        return result;
     }
     void rebind(py::array grid, py::object costs) {
         const GridMap view = grid_view(grid);
@@ -269,11 +377,17 @@ rmb::Result plan_pooled(const py::array& grid, std::pair<long long, long long> s
                         const CancelToken* cancel) {
     const GridMap view = grid_view(grid);
     const std::optional<CostMap> cost = cost_view(costs);
-    const rmb::Options bounded = with_cancel(options, cancel);
-    py::gil_scoped_release release;
-    if (cost) return rmb::PlannerPool::plan(view, *cost, to_cell(start), to_cell(goal), bounded);
-    thread_local rmb::PlannerPool pool;
-    return pool.plan(view, to_cell(start), to_cell(goal), bounded);
+    rmb::Options bounded = with_cancel(options, cancel);
+    SigintCancels sigint(bounded, cancel);
+    rmb::Result result;
+    {
+        py::gil_scoped_release release;
+        thread_local rmb::PlannerPool pool;
+        result = cost ? rmb::PlannerPool::plan(view, *cost, to_cell(start), to_cell(goal), bounded)
+                      : pool.plan(view, to_cell(start), to_cell(goal), bounded);
+    }
+    sigint.raise_if_interrupted();
+    return result;
 }
 
 std::vector<rmb::Cell> cells_of(const py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>& a,
@@ -430,6 +544,9 @@ py::tuple traversal_from_codes(const py::array& codes, const ByteVector& blocked
 
 PYBIND11_MODULE(_core, m) {
     m.doc() = "rmbcore native core: RMB A*, A*, Dijkstra, BFS and DFS on occupancy grids";
+#ifndef _WIN32
+    main_thread_ident = py::module_::import("threading").attr("main_thread")().attr("ident").cast<unsigned long>();
+#endif
 
     static py::exception<rmb::OutOfGrid> out_of_grid(m, "OutOfGridError", PyExc_IndexError);
     static py::exception<rmb::BlockedCell> blocked_cell(m, "BlockedCellError", PyExc_ValueError);

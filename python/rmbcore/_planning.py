@@ -412,7 +412,10 @@ def plan(
     cancel : rmbcore.CancelToken, optional
         Stop the search when the token is cancelled (from another thread):
         it then returns within 1024 expansions with status ``"cancelled"``
-        and no path. Not a CancelToken: ``TypeError``.
+        and no path. Not a CancelToken: ``TypeError``. Ctrl-C (SIGINT) during
+        the search stops it the same way, then raises ``KeyboardInterrupt``
+        (on the main thread, with Python's SIGINT handler in place; the
+        token is left as it was).
     corridor : int
         RMB only (beyond the paper; docs/design.md §4): ``r >= 1`` follows
         RMB's search with an optimal search over the cells within ``r``
