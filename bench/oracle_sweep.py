@@ -294,6 +294,16 @@ def sweep_updates(rng, maps: int, updates: int, queries: int) -> dict:
 # Part 3: plans in threads while updates go in
 # ---------------------------------------------------------------------------------------------
 
+def _plan_until(k: int, stop: threading.Event, shared, pairs, options, expected, counts: list[int]) -> None:
+    """Random queries on the shared Planner until `stop`: counts[0] plans, counts[1] matching no version."""
+    local = random.Random(k)
+    while not stop.is_set():
+        q, o = local.randrange(len(pairs)), local.randrange(len(options))
+        r = shared.plan(*pairs[q], **options[o])
+        counts[0] += 1
+        counts[1] += (r.status, r.path.tobytes(), r.weighted_cost) not in expected[q][o]
+
+
 def sweep_threads(rng, seconds: float, threads: int = 3, versions: int = 4, queries: int = 40) -> dict:
     out = {"rounds": 0, "plans": 0, "updates": 0, "unmatched": 0}
     deadline = time.monotonic() + seconds
@@ -317,16 +327,8 @@ def sweep_threads(rng, seconds: float, threads: int = 3, versions: int = 4, quer
         shared = rmbcore.Planner.from_costmap(states[0])
         stop = threading.Event()
         counts = [[0, 0] for _ in range(threads)]
-
-        def work(k: int) -> None:
-            local = random.Random(k)
-            while not stop.is_set():
-                q, o = local.randrange(len(pairs)), local.randrange(len(options))
-                r = shared.plan(*pairs[q], **options[o])
-                counts[k][0] += 1
-                counts[k][1] += (r.status, r.path.tobytes(), r.weighted_cost) not in expected[q][o]
-
-        workers = [threading.Thread(target=work, args=(k,)) for k in range(threads)]
+        workers = [threading.Thread(target=_plan_until, args=(k, stop, shared, pairs, options, expected, counts[k]))
+                   for k in range(threads)]
         for t in workers:
             t.start()
         round_end = min(deadline, time.monotonic() + 5.0)
