@@ -357,7 +357,7 @@ def sweep_threads(rng, seconds: float, threads: int = 3, versions: int = 4, quer
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--maps", type=int, default=600, help="random maps of the oracle part, spread over the families")
+    parser.add_argument("--maps", type=int, default=600, help="maps of the oracle part, over the families")
     parser.add_argument("--goals", type=int, default=2, help="goals per map (each planned 3 x 3 ways per planner)")
     parser.add_argument("--big", type=int, default=1, help="maps above 2^22 cells")
     parser.add_argument("--update-maps", type=int, default=30)
