@@ -10,7 +10,8 @@ Three parts, each printing its counts (bench/results/reliability.md records a ru
   1000), ``integers``, ``large`` (log-uniform up to 1e6), ``buckets`` (largest cost around 2,895,
   where the cost search's keys stop fitting its 65,536 buckets and the radix heap plans), ``codes``
   (nav2 codes, multipliers 0 to 1e4, the three unknown policies, costs computed here from nav2's
-  rule) and ``big`` (maps above 2^22 cells, beyond the cost search's flat state). A plan is a
+  rule; each codes plan must also equal the plan over its float costs exactly: path, counters and
+  weighted_cost) and ``big`` (maps above 2^22 cells, beyond the cost search's flat state). A plan is a
   mismatch when its status disagrees with the oracle (found iff reachable), its path is not a chain
   of legal moves from start to goal, its ``weighted_cost`` differs from that path's cost summed here
   (relative 1e-12), or from the oracle's optimum by more than 1e-9 relative; the largest relative
@@ -25,7 +26,7 @@ Three parts, each printing its counts (bench/results/reliability.md records a ru
 
 Usage::
 
-    python bench/oracle_sweep.py --maps 3000 --update-maps 120 --thread-seconds 60 --big 2 --seed 1
+    python bench/oracle_sweep.py --maps 3000 --big 3 --update-maps 120 --thread-seconds 60 --seed 1
 """
 
 from __future__ import annotations
@@ -172,6 +173,7 @@ def costs_of_codes(codes: np.ndarray, multiplier: float, unknown) -> tuple[np.nd
 class Tally:
     def __init__(self) -> None:
         self.maps = self.plans = self.mismatches = 0
+        self.compared = self.unequal = 0  # codes against their float costs
         self.max_relative = 0.0
         self.examples: list[str] = []
 
@@ -229,12 +231,20 @@ def sweep_family(family: str, rng, tally: Tally, shape, goals: int, diagonals=DI
     for diagonal in diagonals:
         best = optimum(blocked, costs, diagonal, start)
         for goal in targets:
-            for name, planner in planners.items():
-                for algorithm, heuristic in SEARCHES:
-                    r = planner.plan(start, goal, algorithm=algorithm, heuristic=heuristic, diagonal=diagonal,
-                                     open_list="radix")
+            for algorithm, heuristic in SEARCHES:
+                results = {}
+                for name, planner in planners.items():
+                    r = results[name] = planner.plan(start, goal, algorithm=algorithm, heuristic=heuristic,
+                                                     diagonal=diagonal, open_list="radix")
                     where = f"{family} {shape} {name} {algorithm}/{heuristic} {diagonal} {start}->{goal}"
                     tally.check(r, blocked, costs, diagonal, start, goal, float(best[goal]), where)
+                if "codes" in results:  # the codes plan exactly as their float costs (path, counters, cost)
+                    tally.compared += 1
+                    a, b = results["codes"], results["floats"]
+                    if not (same(a, b) and a.checked == b.checked):
+                        tally.unequal += 1
+                        if len(tally.examples) < 10:
+                            tally.examples.append(f"{where}: codes and floats differ (multiplier {multiplier})")
 
 
 # ---------------------------------------------------------------------------------------------
@@ -390,7 +400,11 @@ def main(argv: list[str] | None = None) -> int:
         total.mismatches += t.mismatches
         total.max_relative = max(total.max_relative, t.max_relative)
         total.examples += t.examples
+        total.compared += t.compared
+        total.unequal += t.unequal
     print(f"| all | {total.maps} | {total.plans} | {total.mismatches} | {total.max_relative:.2g} |")
+    print(f"\ncodes against their float costs: {total.compared} pairs of plans, {total.unequal} not equal "
+          "(path, expanded, generated, checked, weighted_cost)")
     for line in total.examples[:10]:
         print("  mismatch:", line)
     print(f"({oracle_time:.0f} s)")
@@ -409,7 +423,7 @@ def main(argv: list[str] | None = None) -> int:
           f"({threaded['rounds']} maps), {threaded['unmatched']} results matching no costmap version "
           f"({time.monotonic() - t0:.0f} s)")
     print(f"\ntotal {time.monotonic() - started:.0f} s; load average {os.getloadavg()[0]:.2f}")
-    return 1 if total.mismatches or updates["mismatches"] or threaded["unmatched"] else 0
+    return 1 if total.mismatches or total.unequal or updates["mismatches"] or threaded["unmatched"] else 0
 
 
 if __name__ == "__main__":
