@@ -17,7 +17,7 @@ import pytest
 
 import rmbcore
 from rmbcore.errors import OutOfGridError
-from rmbcore.geometry import world_to_cell
+from rmbcore.planning.world import world_to_cell
 
 FAR = [2**31, 2**32 + 3, 2**40, 2**63 - 1, 2**63, 2**64 - 1, 2**64, 2**70, -(2**31) - 1, -(2**63) - 1, -(2**70),
        10**30, np.int64(2**62), np.uint64(2**64 - 1), 1e20, -1e20]
