@@ -97,26 +97,24 @@ rmb::Options with_cancel(const rmb::Options& options, const CancelToken* token) 
 // Ctrl-C during one search of the main thread (plan, Planner.plan; docs/design.md §3, "Status").
 // The search runs with the GIL released, so Python's SIGINT handler only runs once it ends. While
 // the main thread searches, a C handler chained before Python's (which it then calls) sets the
-// search's cancellation flag: its CancelToken's, or one of its own. The search stops at its next
-// checkpoint and, the GIL taken back, the pending KeyboardInterrupt is raised; a token the handler
-// set is cleared again. The handler goes in over Python's own C handler only (one that chains to
+// search's interrupt flag (Options::interrupt, its own: a CancelToken the caller gave is never
+// written, so a token shared with other threads' searches is neither set nor cleared by Ctrl-C).
+// The search stops at its next checkpoint and, the GIL taken back, the pending KeyboardInterrupt
+// is raised. The handler goes in over Python's own C handler only (one that chains to
 // no other, so no chain loops back to it; never over SIG_DFL, SIG_IGN or another library's, which
 // may chain to it anyway): when the main thread first searches, and again if Python's signal.signal
 // replaced it, looked at with sigaction at most once a millisecond (a system call costs about a
 // microsecond here, a tenth of a short query's call).
 #ifndef _WIN32
-std::atomic<std::atomic<bool>*> sigint_target{nullptr};  // the flag of the main thread's search
-std::atomic<bool> sigint_fired{false};                    // the handler set it
-std::atomic<bool> sigint_own_flag{false};                 // the flag of a search given no token
+std::atomic<bool> sigint_armed{false};                    // the main thread is searching
+std::atomic<bool> sigint_flag{false};                     // its search's interrupt flag
 struct sigaction sigint_previous {};                      // Python's handler
 unsigned long main_thread_ident = 0;
 std::chrono::steady_clock::time_point sigint_looked{};   // the last sigaction look (main thread)
 bool sigint_ours = false;                                 // and what it saw
 
 void on_sigint(int sig, siginfo_t* info, void* context) {
-    if (std::atomic<bool>* flag = sigint_target.load()) {
-        if (!flag->exchange(true)) sigint_fired.store(true);
-    }
+    if (sigint_armed.load()) sigint_flag.store(true);
     if (sigint_previous.sa_flags & SA_SIGINFO)
         sigint_previous.sa_sigaction(sig, info, context);
     else if (sigint_previous.sa_handler != SIG_DFL && sigint_previous.sa_handler != SIG_IGN)
@@ -154,34 +152,28 @@ bool sigint_handler_installed() {
 // Points `options.cancel` at the flag SIGINT sets, for one search; the GIL held.
 class SigintCancels {
   public:
-    SigintCancels(rmb::Options& options, const CancelToken* token) {
+    SigintCancels(rmb::Options& options, const CancelToken*) {
         if (PyThread_get_thread_ident() != main_thread_ident || !sigint_handler_installed()) return;
-        flag_ = token != nullptr ? const_cast<std::atomic<bool>*>(&token->flag) : &sigint_own_flag;
-        if (token == nullptr) sigint_own_flag.store(false);
-        own_ = token == nullptr;
-        options.cancel = flag_;
-        sigint_fired.store(false);
-        sigint_target.store(flag_);
+        sigint_flag.store(false);
+        options.interrupt = &sigint_flag;
+        armed_ = true;
+        sigint_armed.store(true);
     }
     SigintCancels(const SigintCancels&) = delete;
     SigintCancels& operator=(const SigintCancels&) = delete;
     ~SigintCancels() {
-        if (flag_ != nullptr) sigint_target.store(nullptr);
+        if (armed_) sigint_armed.store(false);
     }
-    // After the search, the GIL held: raises the KeyboardInterrupt of a SIGINT that cancelled it.
+    // After the search, the GIL held: raises the KeyboardInterrupt of a SIGINT that stopped it.
     void raise_if_interrupted() {
-        if (flag_ == nullptr) return;
-        sigint_target.store(nullptr);
-        std::atomic<bool>* flag = flag_;
-        flag_ = nullptr;
-        if (!sigint_fired.exchange(false)) return;
-        if (!own_) flag->store(false);  // the caller's token as it was
-        if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+        if (!armed_) return;
+        armed_ = false;
+        sigint_armed.store(false);
+        if (sigint_flag.exchange(false) && PyErr_CheckSignals() != 0) throw py::error_already_set();
     }
 
   private:
-    std::atomic<bool>* flag_ = nullptr;
-    bool own_ = false;
+    bool armed_ = false;
 };
 #else
 class SigintCancels {  // Windows: Ctrl-C is acted on when the search ends

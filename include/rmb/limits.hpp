@@ -1,6 +1,6 @@
 // rmb/limits.hpp — bounded and cancellable search: the one check every
 // search loop makes against Options::max_expansions, Options::time_limit_s
-// and Options::cancel.
+// and Options::cancel (or Options::interrupt).
 //
 //   SearchLimits limits(options);
 //   ... per expansion, before expanding a node:
@@ -32,7 +32,8 @@ class SearchLimits {
         : max_expansions_(options.max_expansions),
           time_limit_s_(options.time_limit_s),
           cancel_(options.cancel),
-          polled_(options.cancel != nullptr || options.time_limit_s > 0.0) {
+          interrupt_(options.interrupt),
+          polled_(options.cancel != nullptr || options.interrupt != nullptr || options.time_limit_s > 0.0) {
         if (time_limit_s_ > 0.0) start_ = std::chrono::steady_clock::now();
         next_ = polled_ ? 0 : (max_expansions_ > 0 ? max_expansions_ : never);
     }
@@ -52,7 +53,8 @@ class SearchLimits {
             status = Status::expansion_limit;
             return true;
         }
-        if (cancel_ != nullptr && cancel_->load(std::memory_order_relaxed)) {
+        if ((cancel_ != nullptr && cancel_->load(std::memory_order_relaxed)) ||
+            (interrupt_ != nullptr && interrupt_->load(std::memory_order_relaxed))) {
             status = Status::cancelled;
             return true;
         }
@@ -69,6 +71,7 @@ class SearchLimits {
     std::int64_t max_expansions_;
     double time_limit_s_;
     const std::atomic<bool>* cancel_;
+    const std::atomic<bool>* interrupt_;
     bool polled_;  // a clock or flag to read at checkpoints
     std::int64_t next_;
     std::chrono::steady_clock::time_point start_{};

@@ -194,7 +194,8 @@ class Planner {
         check(options, has_costs());
         grid_.require_free(start, "start");
         grid_.require_free(goal, "goal");
-        if (options.cancel != nullptr && options.cancel->load(std::memory_order_relaxed)) {
+        if ((options.cancel != nullptr && options.cancel->load(std::memory_order_relaxed)) ||
+            (options.interrupt != nullptr && options.interrupt->load(std::memory_order_relaxed))) {
             // Cancelled before it began: no per-grid table built, no search run (limits.hpp).
             Result cancelled;
             cancelled.status = Status::cancelled;

@@ -197,6 +197,10 @@ struct Options {
     // Set (from any thread) to stop the searches planning with these options;
     // read every few thousand expansions. Must outlive those searches.
     const std::atomic<bool>* cancel = nullptr;
+    // A second flag with cancel's effect, for a caller that must stop a search
+    // without touching the cancel flag it shares with others (the Python
+    // binding's Ctrl-C: cpp/_core.cpp). Must outlive the searches too.
+    const std::atomic<bool>* interrupt = nullptr;
 
     // Throws InvalidOption, naming the value, for an option out of its bounds.
     void validate() const {
