@@ -91,6 +91,17 @@ def test_non_integer_cell_names_the_query_index() -> None:
         rmbcore.plan_many(np.zeros((4, 4)), [(0, 0), (0.5, 1)], [(3, 3), (3, 3)])
 
 
+@pytest.mark.parametrize("cell", [(True, 3), (np.bool_(False), 3), (3.0, True)])
+def test_bool_coordinates_are_refused_as_plan_refuses_them(cell) -> None:
+    grid = np.zeros((10, 10), bool)
+    with pytest.raises(TypeError):
+        rmbcore.plan(grid, cell, (5, 5))
+    with pytest.raises(TypeError, match=r"query 1: start \("):
+        rmbcore.plan_many(grid, [(0, 0), cell], [(5, 5), (5, 5)])
+    with pytest.raises(TypeError, match=r"query 0: goal \("):
+        rmbcore.plan_many(grid, [(0, 0)], [cell])
+
+
 def test_bad_shapes_and_lengths() -> None:
     grid = np.zeros((5, 5))
     with pytest.raises(rmbcore.InvalidOptionError, match="differ in length: 2 and 1"):

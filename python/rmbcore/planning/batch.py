@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from .. import _core
+from .._checks import is_flag
 from .._grid import as_cell, as_costs, as_grid, number_text
 from ..costmaps.inflation import inflated_for_queries
 from ..errors import BlockedCellError, InvalidOptionError, OutOfGridError
@@ -67,6 +68,9 @@ def _as_cells(values: Any, what: str) -> tuple[np.ndarray, np.ndarray]:
         raise InvalidOptionError(f"{what} must be a (K, 2) array of (row, col) cells, got shape {array.shape}")
     if array.dtype == object:  # Python ints beyond int64 (or mixed types): each query checked as plan() does
         return _object_cells(array, what), array
+    if not isinstance(values, np.ndarray) and array.dtype != np.bool_ and _holds_flag(values):
+        # numpy reads [(True, 3)] as int64: such queries are checked one by one, as plan() checks them
+        return _object_cells(np.asarray(values, dtype=object), what), array
     if array.dtype == np.bool_ or not (
         np.issubdtype(array.dtype, np.integer) or np.issubdtype(array.dtype, np.floating)
     ):
@@ -80,6 +84,11 @@ def _as_cells(values: Any, what: str) -> tuple[np.ndarray, np.ndarray]:
     if array.dtype == np.uint64:
         return np.minimum(array, _FAR).astype(np.int64), given
     return array.astype(np.int64), given
+
+
+def _holds_flag(values: Any) -> bool:
+    """Whether a (K, 2) sequence of queries holds a bool (numpy's ``asarray`` turns ``True`` into 1)."""
+    return any(is_flag(v) for pair in values for v in pair)
 
 
 def _object_cells(array: np.ndarray, what: str) -> np.ndarray:
