@@ -1,10 +1,10 @@
 """Out-of-range coordinates in every entry point: a typed error naming the value as given.
 
 ``plan``, ``Planner.plan`` (over a grid and over a costmap), ``Planner.update_costmap``'s origin,
-``plan_many`` and the world coordinates of ``world_to_cell`` / ``plan_world``: a cell beyond the grid
-(beyond int32 and int64 included) is an ``OutOfGridError`` whose message holds the value the caller
-gave (never a clamped 2147483647 nor pybind's "incompatible function arguments"); a value that is not
-an integer is a ``TypeError``.
+``plan_many`` and the world coordinates of ``world_to_cell`` / ``plan_world``:
+a cell beyond the grid (beyond int32 and int64 included) is an ``OutOfGridError`` whose message holds
+the value the caller gave (never a clamped 2147483647 nor pybind's "incompatible function arguments");
+a value that is not an integer is a ``TypeError``.
 """
 
 from __future__ import annotations
@@ -116,6 +116,46 @@ def test_a_world_point_outside_the_map_is_named_as_given(x, text) -> None:
             return
         far = world_to_cell(gridmap, [(x, 0.1)], check=False)  # unchecked: a cell outside, not a wrapped one
         assert not (0 <= far[0, 1] < SHAPE[1])
+
+
+@pytest.mark.parametrize("value", ["7", True, np.bool_(False), None, 1j], ids=repr)
+def test_world_coordinates_that_are_not_numbers_are_a_type_error(value) -> None:
+    gridmap = rmbcore.GridMap(np.zeros(SHAPE, bool), resolution=0.5)
+    for call in (lambda: world_to_cell(gridmap, (value, 0.1)),
+                 lambda: world_to_cell(gridmap, [(0.1, 0.1), (0.1, value)], check=False),
+                 lambda: rmbcore.cell_to_world(gridmap, (1, value)),
+                 lambda: rmbcore.cell_to_world(gridmap, [(1, 1), (value, 1)]),
+                 lambda: rmbcore.plan_world(gridmap, (value, 0.1), (0.1, 0.1))):
+        with pytest.raises(TypeError) as info:
+            call()
+        _assert_names(info, repr(value))
+    with pytest.raises(TypeError, match="dtype bool"):
+        world_to_cell(gridmap, np.array([[True, False]]))
+
+
+@pytest.mark.parametrize("res", [0.05, 0.5, 4.0])
+@pytest.mark.parametrize("x, text", [(1e308, "1e+308"), (-1.7e308, "-1.7e+308"), (float("inf"), "inf"),
+                                     (-float("inf"), "-inf")], ids=repr)
+def test_a_huge_or_infinite_point_is_out_of_the_grid_without_a_warning(x, text, res) -> None:
+    gridmap = rmbcore.GridMap(np.zeros(SHAPE, bool), resolution=res, origin=(0.0, 0.0, 0.3))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no numpy "overflow encountered" on the way
+        for check in (True, False) if not np.isfinite(x) else (True,):
+            with pytest.raises(OutOfGridError) as info:
+                world_to_cell(gridmap, [(0.1, 0.1), (0.1, x)], check=check)
+            _assert_names(info, f"y {text}")
+        with pytest.raises(OutOfGridError) as info:
+            rmbcore.plan_world(gridmap, (x, 0.1), (0.1, 0.1))
+        _assert_names(info, f"x {text}")
+        if np.isfinite(x) and abs(x) * res < 1e308:  # a far cell whose centre is still a float
+            assert np.isfinite(rmbcore.cell_to_world(gridmap, [(1, 1), (1, x)])).all()
+        else:
+            with pytest.raises(OutOfGridError) as info:
+                rmbcore.cell_to_world(gridmap, [(1, 1), (1, x)])
+            _assert_names(info, text)
+        with pytest.raises(OutOfGridError) as info:
+            rmbcore.cell_to_world(gridmap, (10**400, 1))
+        _assert_names(info, "an integer of 400+ digits")
 
 
 @pytest.mark.parametrize("value", FAR, ids=repr)

@@ -27,6 +27,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from .._checks import is_number
 from .._grid import number_text
 from ..errors import InvalidOptionError, OutOfGridError
 from ..maps import GridMap
@@ -53,16 +54,55 @@ def cell_to_world(gridmap: GridMap, cells: Any) -> np.ndarray:
     [[12.75, 21.75], [12.75, 20.25]]
     """
     ox, oy, yaw, res, h = _frame(gridmap)
-    a = np.asarray(cells, dtype=np.float64)
+    _check_numbers(cells, "cells")
+    try:
+        a = np.asarray(cells, dtype=np.float64)
+    except OverflowError:  # an int beyond the float range: no world point
+        raise OutOfGridError(f"cell {_given_text(cells)} has no world point (beyond the float range)") from None
     single = a.ndim == 1
     a = a.reshape(-1, 2)
-    local_x = (a[:, 1] + 0.5) * res
-    local_y = (h - 1 - a[:, 0] + 0.5) * res
-    if yaw:
-        c, s = math.cos(yaw), math.sin(yaw)
-        local_x, local_y = c * local_x - s * local_y, s * local_x + c * local_y
-    xy = np.stack([ox + local_x, oy + local_y], axis=1)
+    with np.errstate(over="ignore", invalid="ignore"):
+        local_x = (a[:, 1] + 0.5) * res
+        local_y = (h - 1 - a[:, 0] + 0.5) * res
+        if yaw:
+            c, s = math.cos(yaw), math.sin(yaw)
+            local_x, local_y = c * local_x - s * local_y, s * local_x + c * local_y
+        xy = np.stack([ox + local_x, oy + local_y], axis=1)
+    bad = ~np.isfinite(xy).all(axis=1)
+    if bad.any():
+        k = int(np.argmax(bad))
+        raise OutOfGridError(f"cell {_given_text(cells if single else _item(cells, k, a))} "
+                             "has no world point (beyond the float range)")
     return xy[0] if single else xy
+
+
+def _check_numbers(values: Any, what: str) -> None:
+    """``TypeError`` naming the first value of ``values`` (a pair or pairs) that is not a number (bool is not)."""
+    if isinstance(values, np.ndarray) and values.dtype != object:
+        if values.dtype == np.bool_ or values.dtype.kind not in "iuf":
+            raise TypeError(f"{what} must hold numbers, got an array of dtype {values.dtype}")
+        return
+    if isinstance(values, (str, bytes)) or not hasattr(values, "__iter__"):
+        raise TypeError(f"{what} must be (x, y) pairs of numbers, got {values!r}")
+    for v in values:
+        for leaf in (v,) if np.ndim(v) == 0 else v:
+            if not is_number(leaf):
+                raise TypeError(f"{what} must hold numbers, got {leaf!r} in {values!r}")
+
+
+def _item(values: Any, k: int, a: np.ndarray) -> Any:
+    """Pair ``k`` of ``values`` as given, or of ``a`` when ``values`` cannot be indexed."""
+    try:
+        return tuple(values[k])
+    except (TypeError, ValueError, IndexError, KeyError):
+        return tuple(a[k].tolist())
+
+
+def _given_text(pair: Any) -> str:
+    try:
+        return "(" + ", ".join(_metres(v) for v in pair) + ")"
+    except (TypeError, ValueError, OverflowError):
+        return repr(pair)
 
 
 def world_to_cell(gridmap: GridMap, xy: Any, *, check: bool = True) -> Any:
@@ -89,6 +129,7 @@ def world_to_cell(gridmap: GridMap, xy: Any, *, check: bool = True) -> Any:
         if not yaw
         else f"{gridmap.width_m:g} m x {gridmap.height_m:g} m at origin {gridmap.origin}"
     )
+    _check_numbers(xy, "world points")
     try:
         a = np.asarray(xy, dtype=np.float64)
     except OverflowError:  # an int beyond the float range: outside every map
@@ -96,18 +137,24 @@ def world_to_cell(gridmap: GridMap, xy: Any, *, check: bool = True) -> Any:
         raise OutOfGridError(f"point (x {_metres(x)}, y {_metres(y)}) m is outside the map: {extent}") from None
     if a.shape[-1:] != (2,) or a.ndim > 2:
         raise TypeError(f"world points must be (x, y) or an (N, 2) array, got shape {a.shape}")
-    if not np.isfinite(a).all():
+    if np.isnan(a).any():
         raise InvalidOptionError(f"world point {a.tolist()} is not finite")
     single = a.ndim == 1
     a = a.reshape(-1, 2)
-    dx, dy = a[:, 0] - ox, a[:, 1] - oy
-    if yaw:
-        c, s = math.cos(yaw), math.sin(yaw)
-        dx, dy = c * dx + s * dy, -s * dx + c * dy
-    # Compared as floats and clipped before the cast: a far point stays outside, never wraps.
-    fi, fj = np.floor(dx / res), np.floor(dy / res)
-    if check:
-        outside = (fi < 0) | (fi >= gridmap.shape[1]) | (fj < 0) | (fj >= h)
+    with np.errstate(over="ignore", invalid="ignore"):  # 1e308 / 0.05 is inf: outside, no warning
+        dx, dy = a[:, 0] - ox, a[:, 1] - oy
+        if yaw:
+            c, s = math.cos(yaw), math.sin(yaw)
+            dx, dy = c * dx + s * dy, -s * dx + c * dy
+        # Compared as floats and clipped before the cast: a far point stays outside, never wraps.
+        fi, fj = np.floor(dx / res), np.floor(dy / res)
+    # An infinite point (or a huge one whose rotation is inf - inf) has no cell, checked or not.
+    no_cell = ~np.isfinite(a).all(axis=1) | np.isnan(fi) | np.isnan(fj)
+    if check or no_cell.any():
+        outside = no_cell
+        if check:
+            outside = outside | ~np.isfinite(fi) | ~np.isfinite(fj)
+            outside |= (fi < 0) | (fi >= gridmap.shape[1]) | (fj < 0) | (fj >= h)
         if outside.any():
             k = int(np.argmax(outside))
             try:
