@@ -1,7 +1,7 @@
 """Out-of-range coordinates in every entry point: a typed error naming the value as given.
 
 ``plan``, ``Planner.plan`` (over a grid and over a costmap), ``Planner.update_costmap``'s origin,
-``plan_many`` and the world coordinates of ``world_to_cell`` / ``plan_world``:
+``plan_many``, ``segment_free``'s ends and the world coordinates of ``world_to_cell`` / ``plan_world``:
 a cell beyond the grid (beyond int32 and int64 included) is an ``OutOfGridError`` whose message holds
 the value the caller gave (never a clamped 2147483647 nor pybind's "incompatible function arguments");
 a value that is not an integer is a ``TypeError``.
@@ -158,11 +158,17 @@ def test_a_huge_or_infinite_point_is_out_of_the_grid_without_a_warning(x, text, 
         _assert_names(info, "an integer of 400+ digits")
 
 
-@pytest.mark.parametrize("value", FAR, ids=repr)
-def test_segment_free_with_an_end_beyond_the_grid_is_false(value) -> None:
+@pytest.mark.parametrize("value", [*FAR, SHAPE[1], -1], ids=repr)
+def test_segment_free_with_an_end_off_the_grid_names_it(value) -> None:
     from rmbcore import segment_free
 
     grid = np.zeros(SHAPE, bool)
-    assert segment_free(grid, (value, 0), (0, 0)) is False
-    assert segment_free(grid, (0, 0), (0, value)) is False
+    with pytest.raises(OutOfGridError) as info:
+        segment_free(grid, (value, 0), (0, 0))
+    _assert_names(info, _given(value))
+    assert "segment end a" in str(info.value)
+    with pytest.raises(OutOfGridError) as info:
+        segment_free(grid, (0, 0), (0, value))
+    _assert_names(info, _given(value))
+    assert "segment end b" in str(info.value)
     assert segment_free(grid, (0, 0), (4, 5)) is True

@@ -528,18 +528,25 @@ def segment_free(grid: Any, a: Sequence[int], b: Sequence[int], diagonal: str = 
     The segment is walked cell by cell (supercover line); where it passes
     exactly through a cell corner, the diagonal rule decides.
 
+    An end outside the grid is an :class:`~rmbcore.errors.OutOfGridError`
+    naming it, as a start or goal outside the grid is in :func:`plan`.
+
     >>> import numpy as np
     >>> g = np.zeros((3, 3), bool); g[1, 1] = True
     >>> segment_free(g, (0, 0), (2, 2)), segment_free(g, (0, 0), (0, 2))
     (False, True)
+    >>> segment_free(g, (0, 0), (0, 2**70))
+    Traceback (most recent call last):
+    ...
+    rmbcore._core.OutOfGridError: segment end b (0, 1180591620717411303424) is outside the grid of shape (3, 3)
     """
     if diagonal not in DIAGONAL_RULES:
         raise InvalidOptionError(
             f"unknown diagonal rule {diagonal!r}; expected one of: {', '.join(DIAGONAL_RULES)}"
         )
     array, ca, cb = as_grid(grid), _as_cell(a, "a"), _as_cell(b, "b")
-    if not all(0 <= v < n for cell in (ca, cb) for v, n in zip(cell, array.shape)):
-        return False  # an end outside the grid is not free (any int, before the core narrows it)
+    for cell, what in ((ca, "a"), (cb, "b")):  # any int, checked before the core narrows it
+        _check_inside(array.shape, cell, f"segment end {what}")
     return bool(_core.segment_free(array, ca, cb, diagonal))
 
 
