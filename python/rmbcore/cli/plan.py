@@ -36,12 +36,12 @@ from typing import Any
 
 from .. import registry
 from ..costmaps.codes import COST_SCALING_FACTOR, COST_TRAVEL_MULTIPLIER, INFLATION_RADIUS, NAV2_DEFAULTS
-from ..errors import InvalidOptionError
+from ..errors import InvalidOptionError, OutOfGridError
 from ..registry import OPTIONS
 
 _UNSIGNED = r"(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?"
 _NUMBER = rf"[+-]?{_UNSIGNED}"
-_INT_PAIR = re.compile(r"\s*([+-]?\d{1,18})\s*,\s*([+-]?\d{1,18})\s*")
+_INT_PAIR = re.compile(r"\s*([+-]?\d+)\s*,\s*([+-]?\d+)\s*")  # any digits: the range check names them
 _REAL_PAIR = re.compile(rf"\s*({_NUMBER})\s*,\s*({_NUMBER})\s*")
 
 
@@ -63,7 +63,11 @@ def parse_cell(text: str, option: str = "--start") -> tuple[int, int]:
     m = _INT_PAIR.fullmatch(text)
     if not m:
         raise InvalidOptionError(f"{option}: expected R,C (two integers, row then column), got {text!r}")
-    return int(m.group(1)), int(m.group(2))
+    try:
+        return int(m.group(1)), int(m.group(2))
+    except ValueError:  # beyond Python's int-from-text limit (4300 digits): outside any grid
+        digits = max(len(m.group(1)), len(m.group(2)))
+        raise OutOfGridError(f"{option}: a coordinate of {digits} digits is outside any grid") from None
 
 
 def parse_point(text: str, option: str = "--start-world") -> tuple[float, float]:
@@ -190,8 +194,11 @@ def _endpoints(args: argparse.Namespace, gridmap: Any) -> tuple[tuple[int, int],
             xy = parse_point(world_text, f"--{name}-world")
             try:
                 cells.append(world_to_cell(gridmap, xy))
-            except IndexError as exc:
-                raise type(exc)(f"--{name}-world: {exc}") from None
+            except IndexError as exc:  # named as typed: 100000000000000000000000000, not 1e+26
+                message, m = str(exc), _REAL_PAIR.fullmatch(world_text)
+                if m is not None and " is outside the map" in message:
+                    message = f"point (x {m.group(1)}, y {m.group(2)}) m" + message[message.index(" is outside"):]
+                raise type(exc)(f"--{name}-world: {message}") from None
         else:
             raise InvalidOptionError(f"missing --{name} R,C (or --{name}-world X,Y)")
     return cells[0], cells[1]
