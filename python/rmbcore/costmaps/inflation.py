@@ -60,50 +60,6 @@ def nonnegative(value: Any, what: str) -> float:
     return v
 
 
-def _lower_envelope(f: np.ndarray) -> np.ndarray:
-    """``min_k (q - k)**2 + f[:, k]`` for every row and column ``q``: the 1-D squared transform of each row.
-
-    Felzenszwalb & Huttenlocher's lower envelope of parabolas, run on every
-    row at once: the loops go over columns and the arithmetic over rows, so
-    the Python work is linear in the number of columns.
-    """
-    h, w = f.shape
-    rows = np.arange(h)
-    # Flat arrays with per-row offsets: one gather per step instead of 2-D fancy indexing.
-    vb, zb = rows * w, rows * (w + 1)
-    v = np.zeros(h * w, np.int64)  # apex columns of each row's envelope parabolas
-    z = np.empty(h * (w + 1))  # their boundaries; parabola k owns [z[k], z[k + 1])
-    z[zb] = -np.inf
-    z[zb + 1] = np.inf
-    k = np.zeros(h, np.int64)
-    fq2 = (f + np.arange(w, dtype=np.float64) ** 2).ravel()  # f[q] + q**2, in every intersection
-    for q in range(1, w):
-        apex = v[vb + k]
-        s = (fq2[vb + q] - fq2[vb + apex]) / (2.0 * (q - apex))
-        sub = np.flatnonzero(s <= z[zb + k])
-        while len(sub):  # pop the parabolas the new one hides, in the rows that have such
-            k[sub] -= 1
-            apex = v[vb[sub] + k[sub]]
-            s_sub = (fq2[vb[sub] + q] - fq2[vb[sub] + apex]) / (2.0 * (q - apex))
-            s[sub] = s_sub
-            sub = sub[s_sub <= z[zb[sub] + k[sub]]]
-        k += 1
-        v[vb + k] = q
-        z[zb + k] = s
-        z[zb + k + 1] = np.inf
-    out = np.empty((h, w))
-    flat = f.ravel()
-    k[:] = 0
-    for q in range(w):
-        sub = np.flatnonzero(z[zb + k + 1] < q)
-        while len(sub):
-            k[sub] += 1
-            sub = sub[z[zb[sub] + k[sub] + 1] < q]
-        apex = v[vb + k]
-        out[:, q] = (q - apex) ** 2 + flat[vb + apex]
-    return out
-
-
 def squared_distance_transform(blocked: Any) -> np.ndarray:
     """Squared Euclidean distance (cells, centre to centre) from every cell to the nearest blocked cell.
 
