@@ -36,6 +36,7 @@ from .._grid import as_cell as _as_cell
 from .._grid import as_costs, as_grid, costmap_codes, unknown_code
 from .._grid import check_cell as _check_cell
 from .._grid import check_inside as _check_inside
+from ..costmaps.codes import COST_TRAVEL_MULTIPLIER
 from ..costmaps.inflation import inflated_for_queries, nonnegative
 from ..errors import BlockedCellError, InvalidOptionError, OutOfGridError
 from ..maps import GridMap
@@ -376,7 +377,7 @@ class Planner:
 
     @classmethod
     def from_costmap(
-        cls, costmap: Any, *, cost_travel_multiplier: float = 2.0, unknown: Any = "blocked"
+        cls, costmap: Any, *, cost_travel_multiplier: float = COST_TRAVEL_MULTIPLIER, unknown: Any = "blocked"
     ) -> Planner:
         """A Planner over nav2 costmap codes, as a ROS costmap (``nav2_costmap_2d``) hands them.
 
