@@ -15,6 +15,7 @@ import pytest
 
 import rmbcore
 from rmbcore.costmaps import static_layer_codes, static_layer_table
+from rmbcore.costmaps.codes import TRACK_UNKNOWN_SPACE, TRINARY_COSTMAP
 from rmbcore.errors import InvalidOptionError
 
 
@@ -51,10 +52,17 @@ def test_every_byte_as_nav2(trinary, track_unknown, lethal_threshold, unknown_co
 
 
 def test_the_values_of_the_defaults() -> None:
-    got = static_layer_codes(np.array([0, 1, 50, 98, 99, 100, -1], np.int8), trinary=False)
+    got = static_layer_codes(np.array([0, 1, 50, 98, 99, 100, -1], np.int8), trinary=False, track_unknown=True)
     assert got.tolist() == [0, 2, 127, 248, 253, 254, 255]  # 99 is inscribed, also untrinary
-    assert static_layer_codes([0, 64, 99, 100, -1]).tolist() == [0, 0, 253, 254, 255]
+    assert static_layer_codes([0, 64, 99, 100, -1], track_unknown=True).tolist() == [0, 0, 253, 254, 255]
     assert static_layer_codes([-1], track_unknown=False).tolist() == [0]
+
+
+def test_the_defaults_are_nav2s() -> None:
+    """Costmap2DROS declares track_unknown_space false and trinary_costmap true (costmap_2d_ros.cpp)."""
+    assert TRACK_UNKNOWN_SPACE is False and TRINARY_COSTMAP is True
+    assert static_layer_codes([0, 64, 99, 100, -1]).tolist() == [0, 0, 253, 254, 0]  # unknown read as free
+    assert static_layer_table().tolist() == static_layer_table(trinary=True, track_unknown=False).tolist()
     assert static_layer_codes(np.zeros((2, 3), np.int8)).shape == (2, 3)
 
 

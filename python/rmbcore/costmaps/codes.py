@@ -11,7 +11,8 @@ from __future__ import annotations
 __all__ = [
     "COST_SCALING_FACTOR", "COST_TRAVEL_MULTIPLIER", "FREE_SPACE", "INFLATION_RADIUS",
     "INSCRIBED_INFLATED_OBSTACLE", "INSCRIBED_OBSTACLE_COST_VALUE", "LETHAL_COST_THRESHOLD", "LETHAL_OBSTACLE",
-    "MAX_NON_OBSTACLE", "NAV2_DEFAULTS", "NO_INFORMATION", "UNKNOWN_COST_VALUE",
+    "MAX_NON_OBSTACLE", "NAV2_DEFAULTS", "NO_INFORMATION", "TRACK_UNKNOWN_SPACE", "TRINARY_COSTMAP",
+    "UNKNOWN_COST_VALUE",
 ]
 
 #: Free space, the highest inflated code, inscribed, lethal and unknown (``cost_values.hpp``).
@@ -32,6 +33,10 @@ LETHAL_COST_THRESHOLD = 100
 UNKNOWN_COST_VALUE = -1
 #: StaticLayer: the map value read as inscribed (253).
 INSCRIBED_OBSTACLE_COST_VALUE = 99
+#: Costmap2DROS ``track_unknown_space``: the unknown map value is 255 (unknown) if true, else 0 (free).
+TRACK_UNKNOWN_SPACE = False
+#: Costmap2DROS ``trinary_costmap``: map values are free, lethal or unknown only (no scaled codes).
+TRINARY_COSTMAP = True
 
 #: The defaults by nav2's parameter names.
 NAV2_DEFAULTS = {
@@ -41,4 +46,6 @@ NAV2_DEFAULTS = {
     "lethal_cost_threshold": LETHAL_COST_THRESHOLD,
     "unknown_cost_value": UNKNOWN_COST_VALUE,
     "inscribed_obstacle_cost_value": INSCRIBED_OBSTACLE_COST_VALUE,
+    "track_unknown_space": TRACK_UNKNOWN_SPACE,
+    "trinary_costmap": TRINARY_COSTMAP,
 }

@@ -20,6 +20,8 @@ from .codes import (
     LETHAL_COST_THRESHOLD,
     LETHAL_OBSTACLE,
     NO_INFORMATION,
+    TRACK_UNKNOWN_SPACE,
+    TRINARY_COSTMAP,
     UNKNOWN_COST_VALUE,
 )
 
@@ -27,8 +29,8 @@ __all__ = ["static_layer_codes", "static_layer_table"]
 
 
 def static_layer_table(
-    *, trinary: bool = True, lethal_threshold: int = LETHAL_COST_THRESHOLD,
-    unknown_cost_value: int = UNKNOWN_COST_VALUE, track_unknown: bool = True,
+    *, trinary: bool = TRINARY_COSTMAP, lethal_threshold: int = LETHAL_COST_THRESHOLD,
+    unknown_cost_value: int = UNKNOWN_COST_VALUE, track_unknown: bool = TRACK_UNKNOWN_SPACE,
 ) -> np.ndarray:
     """The static layer's code of every map byte 0..255 (a uint8 array of 256, indexed by the byte).
 
@@ -37,7 +39,9 @@ def static_layer_table(
     99 (``inscribed_obstacle_cost_value``) is 253; a byte ``>= lethal_threshold``
     (clamped to 0..100, as nav2 does) is 254; any other is 0 when ``trinary``,
     else ``byte / lethal_threshold * 254`` truncated. ``unknown_cost_value`` is
-    an int8 (-1) or a byte (255) value; both name the byte 255.
+    an int8 (-1) or a byte (255) value; both name the byte 255. The defaults
+    are nav2's (:data:`~rmbcore.costmaps.codes.TRINARY_COSTMAP` true,
+    :data:`~rmbcore.costmaps.codes.TRACK_UNKNOWN_SPACE` false: unknown reads as free).
     """
     for name, flag in (("trinary", trinary), ("track_unknown", track_unknown)):
         _checks.flag(flag, name)
@@ -59,19 +63,19 @@ def static_layer_table(
 
 
 def static_layer_codes(
-    values: Any, *, trinary: bool = True, lethal_threshold: int = LETHAL_COST_THRESHOLD,
-    unknown_cost_value: int = UNKNOWN_COST_VALUE, track_unknown: bool = True,
+    values: Any, *, trinary: bool = TRINARY_COSTMAP, lethal_threshold: int = LETHAL_COST_THRESHOLD,
+    unknown_cost_value: int = UNKNOWN_COST_VALUE, track_unknown: bool = TRACK_UNKNOWN_SPACE,
 ) -> np.ndarray:
     """The cost codes nav2's static layer makes of map values (``OccupancyGrid`` data).
 
     ``values``: integers, int8 (-1 unknown, 0..100) or their bytes (0..255); the
     result is uint8 of the same shape (see :func:`static_layer_table` for the rule).
 
-    >>> static_layer_codes([0, 1, 50, 98, 99, 100, -1], trinary=False).tolist()
+    >>> static_layer_codes([0, 1, 50, 98, 99, 100, -1], trinary=False, track_unknown=True).tolist()
     [0, 2, 127, 248, 253, 254, 255]
-    >>> static_layer_codes([0, 50, 99, 100, -1]).tolist()
+    >>> static_layer_codes([0, 50, 99, 100, -1], track_unknown=True).tolist()
     [0, 0, 253, 254, 255]
-    >>> static_layer_codes([-1, 99], track_unknown=False, lethal_threshold=65).tolist()
+    >>> static_layer_codes([-1, 99], lethal_threshold=65).tolist()   # nav2's default: unknown is free
     [0, 253]
     """
     v = np.asarray(values)
