@@ -51,6 +51,8 @@ from rmbcore.experiment import machine_description
 
 import rmbcore
 from rmbcore import movingai
+from rmbcore.costmaps.codes import FREE_SPACE
+from rmbcore.costmaps.codes import INSCRIBED_INFLATED_OBSTACLE as INSCRIBED
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import navfn  # noqa: E402
@@ -140,10 +142,10 @@ def big_costmap(path: Path, side: int) -> tuple[np.ndarray, list]:
     for s in sorted(scenarios, key=lambda s: -s.optimal_length):
         a = (int((s.start[0] + 0.5) * side / h), int((s.start[1] + 0.5) * side / w))
         b = (int((s.goal[0] + 0.5) * side / h), int((s.goal[1] + 0.5) * side / w))
-        if codes[a] < 253 and codes[b] < 253:
+        if codes[a] < INSCRIBED and codes[b] < INSCRIBED:
             queries.append((a, b))
     if not scenarios:
-        pairs = free_pairs(codes >= 253, 200, 1)
+        pairs = free_pairs(codes >= INSCRIBED, 200, 1)
         queries = [(a, b) for a, b in pairs if math.dist(a, b) >= side / 2]
     return codes, queries
 
@@ -301,10 +303,10 @@ def main(argv=None) -> int:
              f"{machine_description()}.", ""]
     for name, res in results.items():
         codes = res["codes"]
-        inflated = (codes > 0) & (codes < 253)
+        inflated = (codes > FREE_SPACE) & (codes < INSCRIBED)
         lines += [f"**{name}** scaled to {args.side}² at {RESOLUTION} m ({codes.size / 1e6:.1f} M cells): "
-                  f"{100 * (codes == 0).mean():.1f} % free (code 0), {100 * inflated.mean():.1f} % inflated "
-                  f"({len(np.unique(codes[inflated]))} distinct codes), {100 * (codes >= 253).mean():.1f} % "
+                  f"{100 * (codes == FREE_SPACE).mean():.1f} % free (code 0), {100 * inflated.mean():.1f} % inflated "
+                  f"({len(np.unique(codes[inflated]))} distinct codes), {100 * (codes >= INSCRIBED).mean():.1f} % "
                   f"inscribed or lethal; `Planner.from_costmap` {1e3 * res['prepare_s']:.0f} ms. Queries "
                   f"{', '.join(f'{a}->{b}' for a, b in res['queries'][:3])}, ...", ""]
         rows = res["rows"]

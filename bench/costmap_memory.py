@@ -20,6 +20,7 @@ import time
 import numpy as np
 
 import rmbcore
+from rmbcore.costmaps.codes import COST_TRAVEL_MULTIPLIER, LETHAL_OBSTACLE
 
 
 def peak_mb() -> float:
@@ -32,10 +33,10 @@ def main() -> None:
     side = parser.parse_args().side
     codes = np.zeros((side, side), np.uint8)
     codes[side // 2 - 6 : side // 2 + 6, : side - 10] = 120
-    codes[side // 2, : side - 10] = 254
+    codes[side // 2, : side - 10] = LETHAL_OBSTACLE
     before = peak_mb()
     t0 = time.perf_counter()
-    planner = rmbcore.Planner.from_costmap(codes, cost_travel_multiplier=2.0)
+    planner = rmbcore.Planner.from_costmap(codes, cost_travel_multiplier=COST_TRAVEL_MULTIPLIER)
     t1 = time.perf_counter()
     start, goal = (side // 2 - 20, 100), (side // 2 - 20, 160)
     first = planner.plan(start, goal, algorithm="astar", open_list="radix")

@@ -56,11 +56,12 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from peers import Query, move_graph, sample_parser, sample_queries, versions  # noqa: E402
 
 import rmbcore  # noqa: E402
+from rmbcore.costmaps.codes import COST_TRAVEL_MULTIPLIER  # noqa: E402
 from rmbcore.costmaps.inflation import distance_transform  # noqa: E402
 
 SQRT2 = math.sqrt(2.0)
 INFLATION = {"inscribed_radius": 0.0, "inflation_radius": 6.0, "cost_scaling_factor": 0.4}
-MULTIPLIER = 2.0
+MULTIPLIER = COST_TRAVEL_MULTIPLIER
 
 #: cost model -> (how a move of length L from cell u to v costs, diagonal rule)
 MODELS = {

@@ -28,6 +28,13 @@ import time
 import numpy as np
 
 import rmbcore
+from rmbcore.costmaps.codes import (
+    COST_TRAVEL_MULTIPLIER,
+    INSCRIBED_INFLATED_OBSTACLE,
+    LETHAL_OBSTACLE,
+    MAX_NON_OBSTACLE,
+    NO_INFORMATION,
+)
 from rmbcore.costmaps.inflation import distance_transform, squared_distance_transform
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests"))
@@ -61,11 +68,13 @@ def numpy_costmap(blocked: np.ndarray) -> np.ndarray:
     return codes
 
 
-def numpy_traversal_costs(codes: np.ndarray, multiplier: float = 2.0) -> tuple[np.ndarray, np.ndarray]:
+def numpy_traversal_costs(
+    codes: np.ndarray, multiplier: float = COST_TRAVEL_MULTIPLIER
+) -> tuple[np.ndarray, np.ndarray]:
     """The previous rmbcore.traversal_costs (unknown blocked): the rule on whole arrays."""
-    grid = (codes == 253) | (codes == 254) | (codes == 255)
-    effective = np.minimum(codes, 252).astype(np.float32)
-    return grid, (1.0 + (multiplier / 252) * effective.astype(np.float64)).astype(np.float32)
+    grid = (codes == INSCRIBED_INFLATED_OBSTACLE) | (codes == LETHAL_OBSTACLE) | (codes == NO_INFORMATION)
+    effective = np.minimum(codes, MAX_NON_OBSTACLE).astype(np.float32)
+    return grid, (1.0 + (multiplier / MAX_NON_OBSTACLE) * effective.astype(np.float64)).astype(np.float32)
 
 
 def alternate(old, new, repeat: int) -> tuple[float, float]:

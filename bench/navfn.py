@@ -63,6 +63,7 @@ from pathlib import Path
 import numpy as np
 
 import rmbcore
+from rmbcore.costmaps.codes import LETHAL_OBSTACLE
 from rmbcore.costmaps.inflation import distance_transform
 from rmbcore.maps import movingai
 from rmbcore.paper import datasets
@@ -251,7 +252,7 @@ RMBCORE = {"astar": ({"algorithm": "astar", "open_list": "radix"}, False),
 def run_map(lib, m: BenchMap, repeat: int, rmb_options: dict) -> tuple[dict, dict]:
     codes = rmbcore.costmap(m.occupancy, **INFLATION).values
     blocked, costs = rmbcore.traversal_costs(codes, cost_travel_multiplier=MULTIPLIER)
-    clearance = distance_transform(codes == 254)
+    clearance = distance_transform(codes == LETHAL_OBSTACLE)
     float_planner = rmbcore.Planner(blocked, costs)
     planner = rmbcore.Planner.from_costmap(codes, cost_travel_multiplier=MULTIPLIER)
     navfns = {"NavFn dijkstra": NavFn(lib, codes, False), "NavFn astar": NavFn(lib, codes, True)}

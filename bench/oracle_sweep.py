@@ -154,6 +154,7 @@ def random_codes(rng, shape) -> np.ndarray:
     return codes
 
 
+# The codes are written out here, not imported from rmbcore.costmaps.codes: the oracle stays independent.
 def costs_of_codes(codes: np.ndarray, multiplier: float, unknown) -> tuple[np.ndarray, np.ndarray]:
     """nav2's rule, computed here: code c <= 252 costs float32(1 + m c / 252); 253, 254 blocked; 255 by policy."""
     effective = codes.astype(np.int64)
