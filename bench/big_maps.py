@@ -47,12 +47,12 @@ import tracemalloc
 from pathlib import Path
 
 import numpy as np
-from rmbcore.experiment import machine_description
 
 import rmbcore
-from rmbcore import movingai
 from rmbcore.costmaps.codes import FREE_SPACE
 from rmbcore.costmaps.codes import INSCRIBED_INFLATED_OBSTACLE as INSCRIBED
+from rmbcore.maps import movingai
+from rmbcore.paper.runner import machine_description
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import navfn  # noqa: E402

@@ -72,9 +72,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from rmbcore.experiment import machine_description
 
 import rmbcore
+from rmbcore.paper.runner import machine_description
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import navfn  # noqa: E402

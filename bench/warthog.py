@@ -117,7 +117,7 @@ def sample_buckets(scen: Path, per_bucket: int) -> tuple[list[str], list[int]]:
 
 def trivial_queries(map_path: Path, count: int, seed: int) -> tuple[list[str], list[int]]:
     """``count`` queries whose goal is a free cardinal neighbour of the start."""
-    from rmbcore import movingai
+    from rmbcore.maps import movingai
 
     blocked = movingai.read_map(map_path)
     h, w = blocked.shape

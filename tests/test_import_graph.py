@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import ast
 import graphlib
+import importlib
+import types
 from pathlib import Path
 
 import pytest
@@ -109,3 +111,31 @@ def test_no_module_uses_an_old_path(name: str) -> None:
     text = FILES[name].read_text(encoding="utf-8")
     old |= {path for path in _compat.MOVED if f'"{path}"' in text and name != "rmbcore._compat"}
     assert not old, f"{name} uses 0.1.0's paths {sorted(old)}"
+
+
+BENCH = ROOT.parent.parent / "bench"
+
+
+def absolute_rmbcore_imports(path: Path) -> set[str]:
+    """The rmbcore modules a script imports by absolute path (``from rmbcore import x``: rmbcore.x)."""
+    found = set()
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.Import):
+            found |= {a.name for a in node.names if a.name.startswith("rmbcore")}
+        elif isinstance(node, ast.ImportFrom) and not node.level and (node.module or "").startswith("rmbcore"):
+            module = node.module
+            found |= {module} | {f"{module}.{a.name}" for a in node.names if _module_name(module, a.name)}
+    return found
+
+
+def _module_name(package: str, name: str) -> bool:
+    """Whether ``from package import name`` names a module (rmbcore.costmap the function is no module)."""
+    value = getattr(importlib.import_module(package), name, None)
+    return value is None or isinstance(value, types.ModuleType)
+
+
+@pytest.mark.skipif(not BENCH.is_dir(), reason="no bench/ beside the package (an installed rmbcore)")
+@pytest.mark.parametrize("script", sorted(p.name for p in BENCH.glob("*.py")) if BENCH.is_dir() else [])
+def test_no_bench_script_uses_an_old_path(script: str) -> None:
+    old = absolute_rmbcore_imports(BENCH / script) & set(_compat.MOVED)
+    assert not old, f"bench/{script} uses 0.1.0's paths {sorted(old)}"
