@@ -125,7 +125,7 @@ def test_strict_rmb_may_give_up(capsys, tmp_path: Path) -> None:
         (["--start", "9,8", "--goal", "29,80", "--corridor", "1000001"], "got 1000001"),
         (["--start", "9,8", "--goal", "29,80", "--open-list", "fifo"], "unknown open list 'fifo'"),
         (["--start", "9,8", "--goal", "29,80", "--open-list", "radix"],
-         "open_list='radix' is for astar and dijkstra, not 'rmb'"),
+         "open_list 'radix' is for astar and dijkstra, not rmb"),
     ],
 )
 def test_bad_input_exits_two_with_one_line(capsys, ros_map: Path, args: list[str], message: str) -> None:

@@ -185,5 +185,5 @@ def test_the_core_says_which_options_every_planner_reads_and_which_planners_take
         if name in registry.RADIX_ALGORITHMS:
             assert rmbcore.plan(grid, (0, 0), (2, 2), algorithm=name, open_list="radix", diagonal=diagonal).found
         else:
-            with pytest.raises(InvalidOptionError, match=f"open_list='radix' is for astar and dijkstra, not '{name}'"):
+            with pytest.raises(InvalidOptionError, match=f"open_list 'radix' is for astar and dijkstra, not {name}$"):
                 rmbcore.plan(grid, (0, 0), (2, 2), algorithm=name, open_list="radix", diagonal=diagonal)

@@ -96,8 +96,8 @@ def _validated_options(
     # The defaults and bounds are the registry's; this checks the values it was given. One rule for
     # every option (rmbcore._checks' types): a value of the wrong type is a TypeError (bool is not an
     # integer, "no" is not a bool), a value of the right type out of range an InvalidOptionError; both
-    # name the value. The rules between options are the registry's: the planners that take
-    # open_list 'radix' are the core's list; the rest (diagonal rules, costs) the core's Options checks.
+    # name the value. The rules between options (open_list 'radix' for astar and dijkstra only,
+    # diagonal rules, costs) are the registry's, which the core's Options checks.
     choices = (("algorithm", "algorithm", algorithm, tuple(ALGORITHMS)),
                ("heuristic", "heuristic", heuristic, HEURISTICS),
                ("diagonal", "diagonal rule", diagonal, DIAGONAL_RULES),
@@ -109,10 +109,6 @@ def _validated_options(
     for _, what, value, allowed in choices:
         if value not in allowed:
             raise InvalidOptionError(f"unknown {what} {value!r}; expected one of: {', '.join(allowed)}")
-    if open_list == "radix" and algorithm not in _core.RADIX_ALGORITHMS:  # the core's takes_radix
-        raise InvalidOptionError(
-            f"open_list='radix' is for {' and '.join(_core.RADIX_ALGORITHMS)}, not {algorithm!r}"
-        )
     if not _checks.is_integer(corridor):
         raise TypeError(f"corridor must be an integer >= 0 (0: off), got {number_text(corridor)}")
     c_low, c_high = _OPTIONS["corridor"]["min"], _OPTIONS["corridor"]["max"]
