@@ -11,6 +11,7 @@
 #include <rmb/distance.hpp>
 #include <rmb/reuse.hpp>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <climits>
@@ -32,6 +33,18 @@ namespace {
 using GridMap = Eigen::Map<const rmb::GridMatrix, 0, Eigen::OuterStride<>>;
 using CostMap = Eigen::Map<const rmb::CostMatrix, 0, Eigen::OuterStride<>>;
 
+// The row stride, in elements, of a 2-D array whose columns are adjacent in memory (row-major,
+// rows possibly padded); throws InvalidOption naming `what` otherwise. A dimension of length 1 has
+// no stride to check (numpy calls a 1-row array contiguous whatever its row stride).
+py::ssize_t row_stride(const py::array& array, py::ssize_t itemsize, const std::string& what) {
+    const bool columns_adjacent = array.shape(1) <= 1 || array.strides(1) == itemsize;
+    const bool rows_apart = array.shape(0) <= 1 ||
+                            (array.strides(0) % itemsize == 0 && array.strides(0) >= array.shape(1) * itemsize);
+    if (!columns_adjacent || !rows_apart)
+        throw rmb::InvalidOption("the native " + what + " must be row-major with unit column stride");
+    return array.shape(0) <= 1 ? std::max<py::ssize_t>(array.shape(1), 1) : array.strides(0) / itemsize;
+}
+
 // Checks a numpy array is a 2-D one-byte grid with unit column stride and
 // returns a view over its memory.
 GridMap grid_view(const py::array& array) {
@@ -41,10 +54,8 @@ GridMap grid_view(const py::array& array) {
                                   array.dtype().kind() != 'i'))
         throw rmb::InvalidOption("the native grid must be bool, uint8 or int8, got dtype " +
                                  std::string(py::str(array.dtype())));
-    if (array.strides(1) != 1 || array.strides(0) < array.shape(1))
-        throw rmb::InvalidOption("the native grid must be row-major with unit column stride");
     return GridMap(static_cast<const std::uint8_t*>(array.data()), array.shape(0), array.shape(1),
-                   Eigen::OuterStride<>(array.strides(0)));
+                   Eigen::OuterStride<>(row_stride(array, 1, "grid")));
 }
 
 // Checks a numpy array is a 2-D uint8 array of costmap codes with unit
@@ -56,10 +67,8 @@ GridMap code_view(const py::array& array, const char* what) {
     if (!array.dtype().is(py::dtype::of<std::uint8_t>()))
         throw rmb::InvalidOption(std::string("the native ") + what + " must be uint8 codes, got dtype " +
                                  std::string(py::str(array.dtype())));
-    if (array.strides(1) != 1 || array.strides(0) < array.shape(1))
-        throw rmb::InvalidOption(std::string("the native ") + what + " must be row-major with unit column stride");
     return GridMap(static_cast<const std::uint8_t*>(array.data()), array.shape(0), array.shape(1),
-                   Eigen::OuterStride<>(array.strides(0)));
+                   Eigen::OuterStride<>(row_stride(array, 1, what)));
 }
 
 // Checks `costs` is None or a 2-D float32 array with unit column stride and
@@ -74,11 +83,8 @@ std::optional<CostMap> cost_view(const py::object& costs) {
         throw rmb::InvalidOption("the costs must be 2-D, got " + std::to_string(array.ndim()) + " dimensions");
     if (!array.dtype().is(py::dtype::of<float>()))
         throw rmb::InvalidOption("the native costs must be float32, got dtype " + std::string(py::str(array.dtype())));
-    if (array.strides(1) != static_cast<py::ssize_t>(sizeof(float)) || array.strides(0) % sizeof(float) != 0 ||
-        array.strides(0) < array.shape(1) * static_cast<py::ssize_t>(sizeof(float)))
-        throw rmb::InvalidOption("the native costs must be row-major with unit column stride");
     return CostMap(static_cast<const float*>(array.data()), array.shape(0), array.shape(1),
-                   Eigen::OuterStride<>(array.strides(0) / static_cast<py::ssize_t>(sizeof(float))));
+                   Eigen::OuterStride<>(row_stride(array, sizeof(float), "costs")));
 }
 
 // A cancellation flag Python holds and sets from any thread (rmbcore.CancelToken):
@@ -102,16 +108,18 @@ rmb::Options with_cancel(const rmb::Options& options, const CancelToken* token) 
 // The search stops at its next checkpoint and, the GIL taken back, the pending KeyboardInterrupt
 // is raised. The handler goes in over Python's own C handler only (one that chains to
 // no other, so no chain loops back to it; never over SIG_DFL, SIG_IGN or another library's, which
-// may chain to it anyway): when the main thread first searches, and again if Python's signal.signal
-// replaced it, looked at with sigaction at most once a millisecond (a system call costs about a
-// microsecond here, a tenth of a short query's call).
+// may chain to it anyway): when the main thread searches, looked at with sigaction before each
+// search (a system call, about a microsecond), since Python's signal.signal puts its own back at
+// any time. It is armed only while Python's SIGINT handler is signal.default_int_handler, the one
+// that raises KeyboardInterrupt: a handler of the program's own (one that logs and goes on) is left
+// to run after the search, which is not cut short.
 #ifndef _WIN32
 std::atomic<bool> sigint_armed{false};                    // the main thread is searching
 std::atomic<bool> sigint_flag{false};                     // its search's interrupt flag
 struct sigaction sigint_previous {};                      // Python's handler
 unsigned long main_thread_ident = 0;
-std::chrono::steady_clock::time_point sigint_looked{};   // the last sigaction look (main thread)
-bool sigint_ours = false;                                 // and what it saw
+py::object* python_getsignal = nullptr;                   // signal.getsignal (kept for the process)
+py::object* python_default_int_handler = nullptr;         // signal.default_int_handler
 
 void on_sigint(int sig, siginfo_t* info, void* context) {
     if (sigint_armed.load()) sigint_flag.store(true);
@@ -128,15 +136,12 @@ bool in_python(void* handler) {
            where.dli_fbase == python.dli_fbase;
 }
 
-bool sigint_handler_installed() {
-    const auto now = std::chrono::steady_clock::now();
-    if (now - sigint_looked < std::chrono::milliseconds(1)) return sigint_ours;
-    sigint_looked = now;
+bool sigint_handler_installed() {  // the GIL held
+    if (!(*python_getsignal)(SIGINT).is(*python_default_int_handler)) return false;
     struct sigaction current {};
-    sigint_ours = false;
     if (sigaction(SIGINT, nullptr, &current) != 0) return false;
     if (current.sa_flags & SA_SIGINFO) {
-        if (current.sa_sigaction == &on_sigint) return sigint_ours = true;
+        if (current.sa_sigaction == &on_sigint) return true;
         return false;  // not Python's
     }
     if (current.sa_handler == SIG_DFL || current.sa_handler == SIG_IGN ||
@@ -146,10 +151,10 @@ bool sigint_handler_installed() {
     struct sigaction ours = current;
     ours.sa_sigaction = &on_sigint;
     ours.sa_flags = current.sa_flags | SA_SIGINFO;
-    return sigint_ours = sigaction(SIGINT, &ours, nullptr) == 0;
+    return sigaction(SIGINT, &ours, nullptr) == 0;
 }
 
-// Points `options.cancel` at the flag SIGINT sets, for one search; the GIL held.
+// Points `options.interrupt` at the flag SIGINT sets, for one search; the GIL held.
 class SigintCancels {
   public:
     SigintCancels(rmb::Options& options, const CancelToken*) {
@@ -435,9 +440,7 @@ rmb::ByteRows byte_rows(const py::array& array, const std::string& what) {
                                   array.dtype().kind() != 'i'))
         throw rmb::InvalidOption("the native " + what + " must be bool, uint8 or int8, got dtype " +
                                  std::string(py::str(array.dtype())));
-    if (array.strides(1) != 1 || array.strides(0) < array.shape(1))
-        throw rmb::InvalidOption("the native " + what + " must be row-major with unit column stride");
-    return {static_cast<const std::uint8_t*>(array.data()), array.strides(0)};
+    return {static_cast<const std::uint8_t*>(array.data()), row_stride(array, 1, what)};
 }
 
 // byte_rows of an optional array of the grid's shape.
@@ -538,6 +541,9 @@ PYBIND11_MODULE(_core, m) {
     m.doc() = "rmbcore native core: RMB A*, A*, Dijkstra, BFS and DFS on occupancy grids";
 #ifndef _WIN32
     main_thread_ident = py::module_::import("threading").attr("main_thread")().attr("ident").cast<unsigned long>();
+    const py::module_ signal_module = py::module_::import("signal");
+    python_getsignal = new py::object(signal_module.attr("getsignal"));  // never freed: lives as the process
+    python_default_int_handler = new py::object(signal_module.attr("default_int_handler"));
 #endif
 
     static py::exception<rmb::OutOfGrid> out_of_grid(m, "OutOfGridError", PyExc_IndexError);
