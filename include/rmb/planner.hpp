@@ -37,6 +37,7 @@
 #include "corridor.hpp"
 #include "grid.hpp"
 #include "jps.hpp"
+#include "jps_cost.hpp"
 #include "jps_plus.hpp"
 #include "motion_block.hpp"
 #include "registry.hpp"
@@ -118,6 +119,7 @@ class Planner {
                                 std::to_string(codes.cols()) + "), the planner's (" + std::to_string(grid_.rows()) +
                                 ", " + std::to_string(grid_.cols()) + ")");
         copy_codes(codes, 0, 0);
+        refresh_cost_jumps(0, 0, grid_.rows(), grid_.cols());
     }
     // A changed window of the costmap (what nav2's costmap_updates carries):
     // `window` replaces the cells from (row, col) on.
@@ -129,6 +131,7 @@ class Planner {
                                 " does not fit the costmap of shape (" + std::to_string(grid_.rows()) + ", " +
                                 std::to_string(grid_.cols()) + ")");
         copy_codes(window, row, col);
+        refresh_cost_jumps(row, col, row + static_cast<int>(window.rows()), col + static_cast<int>(window.cols()));
     }
     // The costmap as the Planner holds it: codes 0..252 free (their cost),
     // 254 blocked (inscribed, lethal, and unknown when the model blocks it).
@@ -174,6 +177,13 @@ class Planner {
     const JumpTable& jump_table() const {
         std::call_once(tables_->jumps_built, [&] { tables_->jumps = std::make_unique<const JumpTable>(grid_); });
         return *tables_->jumps;
+    }
+
+    // The pass-through flags of jps_cost, built on first use.
+    const CostJumpGrid& cost_jumps() const {
+        std::call_once(tables_->cost_jumps_built,
+                       [&] { tables_->cost_jumps = std::make_unique<CostJumpGrid>(grid_, costs_); });
+        return *tables_->cost_jumps;
     }
 
     const Grid& grid() const { return grid_; }
@@ -233,6 +243,10 @@ class Planner {
                             static_cast<std::size_t>(from.cols()));
         }
     }
+    // jps_cost's flags over a changed window, if they were built (the others are built afresh when asked).
+    void refresh_cost_jumps(int r0, int c0, int r1, int c1) {
+        if (tables_->cost_jumps) tables_->cost_jumps->refresh(grid_, costs_, r0, c0, r1, c1);
+    }
     void bind_costmap() {
         grid_ = Grid(GridView(costmap_->codes), costmap_blocked_from);
         costs_ = CodeCosts{costmap_->codes.data(), static_cast<std::ptrdiff_t>(costmap_->codes.cols()),
@@ -290,6 +304,7 @@ class Planner {
             case Algorithm::jps_plus: return jps_plus_search(grid_, ws, jump_table(), start, goal, options);
             case Algorithm::jps2: return jps2_search(grid_, ws, bit_grids(), start, goal, options);
             case Algorithm::jps2_plus: return jps2_plus_search(grid_, ws, jump_table(), start, goal, options);
+            case Algorithm::jps_cost: return jps_cost_search(grid_, costs_, cost_jumps(), ws, start, goal, options);
         }
         throw InvalidOption("unknown algorithm");
     }
@@ -332,7 +347,8 @@ class Planner {
     Workspace workspace_;
     // Built at most once per grid; a new set on rebind.
     struct GridTables {
-        std::once_flag bits_built, jumps_built;
+        std::once_flag bits_built, jumps_built, cost_jumps_built;
+        std::unique_ptr<CostJumpGrid> cost_jumps;  // jps_cost's flags; update_costmap refreshes a window
         std::unique_ptr<const BitGrids> bits;
         std::unique_ptr<const JumpTable> jumps;
     };

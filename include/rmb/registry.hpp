@@ -25,7 +25,7 @@
 namespace rmb {
 
 // The planners, in the order of `planner_specs` (checked below).
-enum class Algorithm { astar, dijkstra, bfs, dfs, rmb, jps, jps_plus, jps2, jps2_plus };
+enum class Algorithm { astar, dijkstra, bfs, dfs, rmb, jps, jps_plus, jps2, jps2_plus, jps_cost };
 
 // The options of Options, in declaration order; a planner's row says which it reads.
 enum class Option {
@@ -80,7 +80,7 @@ inline constexpr unsigned rmb_options = option_bit(Option::n) | option_bit(Optio
 }  // namespace detail
 
 // The planner registry.
-inline constexpr std::array<PlannerSpec, 9> planner_specs{{
+inline constexpr std::array<PlannerSpec, 10> planner_specs{{
     {Algorithm::astar, "astar",
      "conventional A*: 8-neighbour moves, Euclidean (or octile) heuristic; optimal", true,
      detail::every_diagonal_rule, CostSupport::minimised, false,
@@ -111,6 +111,10 @@ inline constexpr std::array<PlannerSpec, 9> planner_specs{{
      "jps_plus with intermediate pruning (jps2 from the jump table, 16 bytes per cell); the same costs, fewer "
      "expansions; optimal, diagonal='no_corner_cut' only",
      true, diagonal_bit(DiagonalRule::no_corner_cut), CostSupport::refused, true, option_bit(Option::heuristic)},
+    {Algorithm::jps_cost, "jps_cost",
+     "jump point search over cell costs (jps_cost.hpp): jumps through regions of one cost, expands where the "
+     "cost or the free space changes; optimal over costs and costmaps",
+     true, detail::every_diagonal_rule, CostSupport::minimised, true, option_bit(Option::heuristic)},
 }};
 
 namespace detail {

@@ -1,0 +1,329 @@
+// rmb/jps_cost.hpp — jps_cost: exact jump point search over cell costs
+// (docs/design.md §6, "Jump point search over costs"), in the spirit of JPSW
+// (Carlson, Moghadam, Harabor, Stuckey and Ebrahimi, "Optimal Pathfinding on
+// Weighted Grid Maps", AAAI 2023), for this project's cost model: a move costs
+// its length times the cost of the cell it enters.
+//
+//  * A free cell is *pass-through* when its 3 x 3 neighbourhood lies in the
+//    grid, is free and has one cost; every other free cell is a *stop* cell
+//    (an obstacle edge, the grid edge or a cost change is within one cell).
+//    The flags are a bit grid and its transpose (CostJumpGrid), built once per
+//    costmap; update_costmap recomputes them over the changed window plus a
+//    margin of one cell.
+//  * The search is A* over stop cells, the start and the goal. A node is
+//    expanded in every direction its diagonal rule allows, whatever way it
+//    was reached, so the search state is one g and one parent per cell. From
+//    a node a, a cardinal ray runs through pass-through cells to the first
+//    stop cell (or the goal); a diagonal ray steps diagonally through
+//    pass-through cells and, at each of them, runs the two cardinal rays of
+//    its components; the ray ends at its first stop cell (or the goal). Over
+//    4-connected grids vertical rays take the part of diagonal ones and run
+//    the two horizontal rays. Every cell a ray ends at is relaxed with a as
+//    its parent; the cell between (the elbow) is implied: diagonal (vertical)
+//    steps first.
+//  * Along a ray every cell entered has the cost of the first one (each is in
+//    the uniform 3 x 3 block of a pass-through cell before it), so a ray of i
+//    diagonal and j cardinal steps costs (i sqrt 2 + j) c. Edge costs are >= 1
+//    per unit of length, so the Euclidean and octile heuristics stay
+//    consistent over this graph of jumps.
+//  * Rays read 64 flags a word (a horizontal ray reads the bit grid, a
+//    vertical one its transpose); the search state is the tiled SearchState
+//    of search_state.hpp, so memory grows with the cells the search writes
+//    (the nodes), not with the map.
+//
+// Steps cost their exact length (1 or sqrt 2), so the weighted cost is the
+// optimum's up to the rounding of sums of doubles. Metrics: expanded = nodes
+// expanded; generated = pushes onto OPEN; checked = cells stepped over by rays.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <vector>
+
+#include "best_first.hpp"
+#include "bits.hpp"
+#include "grid.hpp"
+#include "limits.hpp"
+#include "types.hpp"
+#include "workspace.hpp"
+
+namespace rmb {
+
+// One bit per cell (1 = pass-through), each row padded by a word of zeros on
+// both sides and rows -1 and rows() stored as zeros, so every scan ends at a
+// stop bit inside the padding at the latest; with its transpose.
+class CostJumpGrid {
+  public:
+    CostJumpGrid(const Grid& grid, const CellCosts& costs)
+        : rows_(grid.rows()), cols_(grid.cols()), row_words_(static_cast<std::size_t>(cols_ + 63) / 64 + 2),
+          col_words_(static_cast<std::size_t>(rows_ + 63) / 64 + 2),
+          rows_bits_(row_words_ * static_cast<std::size_t>(rows_ + 2), 0u),
+          cols_bits_(col_words_ * static_cast<std::size_t>(cols_ + 2), 0u) {
+        refresh(grid, costs, 0, 0, rows_, cols_);
+    }
+
+    // Recomputes the flags of the cells within one cell of the window of
+    // rows [r0, r1) and columns [c0, c1), whose cells (or costs) changed.
+    void refresh(const Grid& grid, const CellCosts& costs, int r0, int c0, int r1, int c1) {
+        r0 = std::max(r0 - 1, 0);
+        c0 = std::max(c0 - 1, 0);
+        r1 = std::min(r1 + 1, rows_);
+        c1 = std::min(c1 + 1, cols_);
+        for (int r = r0; r < r1; ++r)
+            for (int c = c0; c < c1; ++c) assign(r, c, pass_through(grid, costs, r, c));
+    }
+
+    bool pass(int r, int c) const { return bit(row(r), c); }
+    const std::uint64_t* row(int r) const { return rows_bits_.data() + static_cast<std::ptrdiff_t>(r + 1) * row_words_; }
+    const std::uint64_t* column(int c) const {
+        return cols_bits_.data() + static_cast<std::ptrdiff_t>(c + 1) * col_words_;
+    }
+    std::size_t bytes() const { return (rows_bits_.size() + cols_bits_.size()) * sizeof(std::uint64_t); }
+
+    // The first position after x (towards +1 when forward, else -1) on `line`
+    // whose flag is 0; `line` is a row (positions = columns) or a column.
+    template <bool forward>
+    static int next_stop(const std::uint64_t* line, int x) {
+        if (forward) {
+            std::size_t bit = static_cast<std::size_t>(x + 65);
+            std::size_t w = bit / 64;
+            std::uint64_t m = ~line[w] & (~std::uint64_t{0} << (bit % 64));
+            while (m == 0) m = ~line[++w];
+            return static_cast<int>(w * 64 + static_cast<std::size_t>(count_trailing_zeros(m))) - 64;
+        }
+        std::size_t bit = static_cast<std::size_t>(x + 63);
+        std::size_t w = bit / 64;
+        std::uint64_t m = ~line[w] & (~std::uint64_t{0} >> (63 - bit % 64));
+        while (m == 0) m = ~line[--w];
+        return static_cast<int>(w * 64 + 63 - static_cast<std::size_t>(count_leading_zeros(m))) - 64;
+    }
+
+  private:
+    static bool bit(const std::uint64_t* line, int x) {
+        const std::size_t b = static_cast<std::size_t>(x + 64);
+        return (line[b / 64] >> (b % 64)) & 1u;
+    }
+    static void put(std::uint64_t* line, int x, bool on) {
+        const std::size_t b = static_cast<std::size_t>(x + 64);
+        const std::uint64_t m = std::uint64_t{1} << (b % 64);
+        line[b / 64] = on ? (line[b / 64] | m) : (line[b / 64] & ~m);
+    }
+    void assign(int r, int c, bool on) {
+        put(rows_bits_.data() + static_cast<std::ptrdiff_t>(r + 1) * row_words_, c, on);
+        put(cols_bits_.data() + static_cast<std::ptrdiff_t>(c + 1) * col_words_, r, on);
+    }
+    // Free, inside, and its 3 x 3 block inside, free and of one cost.
+    static bool pass_through(const Grid& grid, const CellCosts& costs, int r, int c) {
+        if (r < 1 || c < 1 || r >= grid.rows() - 1 || c >= grid.cols() - 1) return false;
+        if (costs.codes.data != nullptr) {
+            // Equal codes, none blocked: one cost (equal costs of other codes stop, which is only cautious).
+            const std::uint8_t* p = costs.codes.data + r * costs.codes.stride + c;
+            const std::uint8_t v = *p;
+            if (grid.blocked(r, c)) return false;
+            for (int dr = -1; dr <= 1; ++dr) {
+                const std::uint8_t* q = p + dr * costs.codes.stride;
+                if (q[-1] != v || q[0] != v || q[1] != v) return false;
+            }
+            return true;
+        }
+        if (grid.blocked(r, c)) return false;
+        const double v = costs.at(r, c);
+        for (int dr = -1; dr <= 1; ++dr)
+            for (int dc = -1; dc <= 1; ++dc)
+                if (grid.blocked(r + dr, c + dc) || costs.at(r + dr, c + dc) != v) return false;
+        return true;
+    }
+
+    int rows_, cols_;
+    std::size_t row_words_, col_words_;
+    std::vector<std::uint64_t> rows_bits_, cols_bits_;
+};
+
+namespace jps_cost_detail {
+
+template <class H>
+class Search {
+  public:
+    Search(const Grid& grid, const CellCosts& costs, const CostJumpGrid& jumps, Workspace& ws, Cell goal,
+           const Options& options, const H& h, Result& result)
+        : grid_(grid), costs_(costs), jumps_(jumps), state_(ws.state), open_(ws.open), goal_(goal),
+          goal_index_(grid.index(goal)), rule_(options.diagonal), h_(h), result_(result) {}
+
+    Result run(Cell start, const Options& options) {
+        SearchLimits limits(options);
+        state_.begin();
+        open_.clear();
+        const std::int32_t s = grid_.index(start);
+        state_.set(s, 0.0, SearchState::no_parent);
+        open_.push(h_(start), 0.0, s);
+        ++result_.generated;
+        const int directions = direction_count(rule_);
+        while (!open_.empty()) {
+            const OpenEntry e = open_.pop();
+            const std::int32_t i = e.index;
+            if (state_.closed(i)) continue;
+            if (i == goal_index_) {
+                mark_end();
+                result_.status = Status::found;
+                result_.waypoints = path(i);
+                return std::move(result_);
+            }
+            if (limits.reached(result_.expanded, result_.status)) {
+                mark_end();
+                return std::move(result_);
+            }
+            state_.close(i);
+            ++result_.expanded;
+            const Cell a = grid_.cell(i);
+            if (options.record_expanded) result_.expanded_cells.push_back(a);
+            const double ga = state_.g(i);
+            for (int d = 0; d < directions; ++d) {
+                const auto [dr, dc] = motion_model[d];
+                if (!grid_.step_allowed(a.row, a.col, dr, dc, rule_)) continue;
+                if (dr != 0 && dc != 0)
+                    sweep(i, a, ga, dr, dc);
+                else if (rule_ == DiagonalRule::never && dr != 0)
+                    sweep(i, a, ga, dr, 0);
+                else
+                    ray(i, a, ga, dr, dc);
+            }
+        }
+        mark_end();
+        result_.status = Status::no_path;
+        return std::move(result_);
+    }
+
+  private:
+    void mark_end() { searched = std::chrono::steady_clock::now(); }
+
+    void relax(Cell q, double g, std::int32_t parent) {
+        const std::int32_t qi = grid_.index(q);
+        if (!state_.improves(qi, g)) return;
+        state_.set(qi, g, parent);
+        open_.push(g + h_(q), g, qi);
+        ++result_.generated;
+    }
+
+    // The first stop cell (or the goal) on the cardinal ray from the
+    // pass-through cell y in direction (dr, dc); its distance from y in `k`.
+    Cell scan(Cell y, int dr, int dc, int& k) const {
+        int to;
+        if (dr == 0) {
+            const std::uint64_t* line = jumps_.row(y.row);
+            to = dc > 0 ? CostJumpGrid::next_stop<true>(line, y.col) : CostJumpGrid::next_stop<false>(line, y.col);
+            if (goal_.row == y.row && (dc > 0 ? goal_.col > y.col && goal_.col < to : goal_.col < y.col && goal_.col > to))
+                to = goal_.col;
+            k = std::abs(to - y.col);
+            return {y.row, to};
+        }
+        const std::uint64_t* line = jumps_.column(y.col);
+        to = dr > 0 ? CostJumpGrid::next_stop<true>(line, y.row) : CostJumpGrid::next_stop<false>(line, y.row);
+        if (goal_.col == y.col && (dr > 0 ? goal_.row > y.row && goal_.row < to : goal_.row < y.row && goal_.row > to))
+            to = goal_.row;
+        k = std::abs(to - y.row);
+        return {to, y.col};
+    }
+
+    bool stops(Cell y) const { return y == goal_ || !jumps_.pass(y.row, y.col); }
+
+    // A cardinal ray from the node a (index ai, g ga).
+    void ray(std::int32_t ai, Cell a, double ga, int dr, int dc) {
+        const Cell n{a.row + dr, a.col + dc};
+        const double c = costs_.at(n.row, n.col);
+        ++result_.checked;
+        if (stops(n)) return relax(n, ga + c, ai);
+        int k;
+        const Cell j = scan(n, dr, dc, k);
+        result_.checked += k;
+        relax(j, ga + (k + 1) * c, ai);
+    }
+
+    // A diagonal ray (or, 4-connected, a vertical one: dc == 0) from a, with
+    // the cardinal rays of its components (the horizontal ones) at each cell.
+    void sweep(std::int32_t ai, Cell a, double ga, int dr, int dc) {
+        Cell y{a.row + dr, a.col + dc};
+        const double c = costs_.at(y.row, y.col);
+        const double step = dc != 0 ? sqrt2 * c : c;
+        for (int i = 1;; ++i) {
+            ++result_.checked;
+            const double gy = ga + i * step;
+            if (stops(y)) return relax(y, gy, ai);
+            int k;
+            if (dc != 0) {
+                const Cell v = scan(y, dr, 0, k);
+                result_.checked += k;
+                relax(v, gy + k * c, ai);
+                const Cell w = scan(y, 0, dc, k);
+                result_.checked += k;
+                relax(w, gy + k * c, ai);
+            } else {
+                const Cell v = scan(y, 0, 1, k);
+                result_.checked += k;
+                relax(v, gy + k * c, ai);
+                const Cell w = scan(y, 0, -1, k);
+                result_.checked += k;
+                relax(w, gy + k * c, ai);
+            }
+            y.row += dr;
+            y.col += dc;
+        }
+    }
+
+    // The waypoints: the nodes from the start, each jump's elbow between.
+    std::vector<Cell> path(std::int32_t goal_index) const {
+        std::vector<Cell> back;
+        for (std::int32_t i = goal_index; i != SearchState::no_parent; i = state_.parent(i)) {
+            const Cell q = grid_.cell(i);
+            back.push_back(q);
+            const std::int32_t p = state_.parent(i);
+            if (p == SearchState::no_parent) break;
+            const Cell a = grid_.cell(p);
+            const int drow = q.row - a.row, dcol = q.col - a.col;
+            const int sr = (drow > 0) - (drow < 0), sc = (dcol > 0) - (dcol < 0);
+            Cell elbow;
+            if (rule_ == DiagonalRule::never) {
+                elbow = {q.row, a.col};  // vertical first
+            } else {
+                const int diagonal = std::min(std::abs(drow), std::abs(dcol));
+                elbow = {a.row + sr * diagonal, a.col + sc * diagonal};
+            }
+            if (elbow != a && elbow != q) back.push_back(elbow);
+        }
+        return {back.rbegin(), back.rend()};
+    }
+
+    const Grid& grid_;
+    const CellCosts& costs_;
+    const CostJumpGrid& jumps_;
+    SearchState& state_;
+    OpenList& open_;
+    Cell goal_;
+    std::int32_t goal_index_;
+    DiagonalRule rule_;
+    const H& h_;
+    Result& result_;
+
+  public:
+    std::chrono::steady_clock::time_point searched{};
+};
+
+}  // namespace jps_cost_detail
+
+// jps_cost over `grid` with `costs` (none: every cell costs 1) and their
+// jump flags `jumps` (CostJumpGrid(grid, costs)).
+inline Result jps_cost_search(const Grid& grid, const CellCosts& costs, const CostJumpGrid& jumps, Workspace& ws,
+                              Cell start, Cell goal, const Options& options) {
+    return with_heuristic(options, goal, 1.0, [&](auto heuristic) {
+        Result result;
+        jps_cost_detail::Search<decltype(heuristic)> search(grid, costs, jumps, ws, goal, options, heuristic, result);
+        Result out = search.run(start, options);
+        ws.searched = search.searched;
+        return out;
+    });
+}
+
+}  // namespace rmb
