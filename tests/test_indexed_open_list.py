@@ -30,9 +30,10 @@ def same_search(a, b, where) -> None:
     assert a.cost == b.cost and a.weighted_cost == b.weighted_cost, where
 
 
-def test_indexed_is_the_default_and_reproduce_pins_the_heap() -> None:
-    assert rmbcore.OPEN_LISTS == ("heap", "radix", "indexed")
-    assert rmbcore.plan(np.zeros((3, 3)), (0, 0), (2, 2), algorithm="astar").options["open_list"] == "indexed"
+def test_auto_is_the_default_and_reproduce_pins_the_heap() -> None:
+    # auto runs indexed without costs (tests/test_jps_cost.py: what it runs over costs).
+    assert rmbcore.OPEN_LISTS == ("heap", "radix", "indexed", "auto")
+    assert rmbcore.plan(np.zeros((3, 3)), (0, 0), (2, 2), algorithm="astar").options["open_list"] == "auto"
     for config in CONFIGS:
         assert config.options("no_corner_cut")["open_list"] == "heap", config
 

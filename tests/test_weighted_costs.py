@@ -143,8 +143,10 @@ def test_uniform_costs_of_one_give_exactly_the_unweighted_results() -> None:
         for algorithm, n in (("astar", 1), ("dijkstra", 1), ("rmb", 1), ("rmb", 3), ("rmb", 5), ("bfs", 1),
                              ("dfs", 1)):
             for diagonal in DIAGONALS:
-                a = rmbcore.plan(grid, start, goal, algorithm=algorithm, n=n, diagonal=diagonal)
-                b = rmbcore.plan(grid, start, goal, algorithm=algorithm, n=n, diagonal=diagonal, costs=ones)
+                # The indexed OPEN list: the default (auto) runs another exact search over costs.
+                a = rmbcore.plan(grid, start, goal, algorithm=algorithm, n=n, diagonal=diagonal, open_list="indexed")
+                b = rmbcore.plan(grid, start, goal, algorithm=algorithm, n=n, diagonal=diagonal, costs=ones,
+                                 open_list="indexed")
                 where = (algorithm, n, diagonal, start, goal)
                 assert a.status == b.status, where
                 assert np.array_equal(a.path, b.path), where

@@ -42,6 +42,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <type_traits>
 #include <vector>
 
 #include "best_first.hpp"
@@ -52,6 +53,10 @@
 #include "workspace.hpp"
 
 namespace rmb {
+
+// The share of pass-through cells from which open_list = auto prefers
+// jps_cost to the cost search (planner.hpp; bench/results/jps_cost.md).
+inline constexpr double jps_cost_min_pass_share = 0.5;
 
 // One bit per cell (1 = pass-through), each row padded by a word of zeros on
 // both sides and rows -1 and rows() stored as zeros, so every scan ends at a
@@ -78,6 +83,10 @@ class CostJumpGrid {
     }
 
     bool pass(int r, int c) const { return bit(row(r), c); }
+    // The share of the cells that are pass-through.
+    double pass_share() const {
+        return static_cast<double>(passing_) / (static_cast<double>(rows_) * static_cast<double>(cols_));
+    }
     const std::uint64_t* row(int r) const { return rows_bits_.data() + static_cast<std::ptrdiff_t>(r + 1) * row_words_; }
     const std::uint64_t* column(int c) const {
         return cols_bits_.data() + static_cast<std::ptrdiff_t>(c + 1) * col_words_;
@@ -113,6 +122,7 @@ class CostJumpGrid {
         line[b / 64] = on ? (line[b / 64] | m) : (line[b / 64] & ~m);
     }
     void assign(int r, int c, bool on) {
+        if (bit(row(r), c) != on) passing_ += on ? 1 : -1;
         put(rows_bits_.data() + static_cast<std::ptrdiff_t>(r + 1) * row_words_, c, on);
         put(cols_bits_.data() + static_cast<std::ptrdiff_t>(c + 1) * col_words_, r, on);
     }
@@ -141,17 +151,70 @@ class CostJumpGrid {
     int rows_, cols_;
     std::size_t row_words_, col_words_;
     std::vector<std::uint64_t> rows_bits_, cols_bits_;
+    std::int64_t passing_ = 0;  // pass-through cells
 };
 
 namespace jps_cost_detail {
 
-template <class H>
+// For a node a entered by the move `in` from p = a - in, and a move `out`
+// from a to n = a + out: the paths from p to n that avoid a and may be
+// cheaper than p -> a -> n (docs/design.md §6, "Jump point search over
+// costs"): n == p, the single move p -> n, and the two moves p -> y -> n.
+struct Detour {
+    bool back = false;    // n == p
+    bool direct = false;  // p -> n is one move
+    int vias = 0;
+    std::array<Direction, 2> via{};  // y - a
+};
+struct DetourTable {
+    std::array<std::array<Detour, 8>, 8> at{};  // [in][out], motion-model indices
+};
+inline DetourTable make_detours(DiagonalRule rule) {
+    DetourTable t;
+    const bool four = rule == DiagonalRule::never;
+    const auto adjacent = [&](int dr, int dc) {
+        const int ar = std::abs(dr), ac = std::abs(dc);
+        return four ? ar + ac == 1 : std::max(ar, ac) == 1;
+    };
+    for (int in = 0; in < 8; ++in)
+        for (int out = 0; out < 8; ++out) {
+            Detour& d = t.at[in][out];
+            const int pr = -motion_model[in].dr, pc = -motion_model[in].dc;
+            const int nr = motion_model[out].dr, nc = motion_model[out].dc;
+            if (nr == pr && nc == pc) {
+                d.back = true;
+                continue;
+            }
+            d.direct = adjacent(nr - pr, nc - pc);
+            for (int yr = -2; yr <= 2; ++yr)
+                for (int yc = -2; yc <= 2; ++yc) {
+                    if ((yr == 0 && yc == 0) || (yr == pr && yc == pc) || (yr == nr && yc == nc)) continue;
+                    if (adjacent(yr - pr, yc - pc) && adjacent(nr - yr, nc - yc) && d.vias < 2)
+                        d.via[static_cast<std::size_t>(d.vias++)] = Direction{yr, yc};
+                }
+        }
+    return t;
+}
+inline const DetourTable& detours(DiagonalRule rule) {
+    static const DetourTable tables[3] = {make_detours(DiagonalRule::no_corner_cut), make_detours(DiagonalRule::allow),
+                                          make_detours(DiagonalRule::never)};
+    return tables[static_cast<int>(rule)];
+}
+// The motion-model index of the unit move (dr, dc).
+inline int direction_index(int dr, int dc) {
+    for (int d = 0; d < 8; ++d)
+        if (motion_model[d].dr == dr && motion_model[d].dc == dc) return d;
+    return -1;
+}
+
+template <class H, class Costs>
 class Search {
   public:
-    Search(const Grid& grid, const CellCosts& costs, const CostJumpGrid& jumps, Workspace& ws, Cell goal,
+    Search(const Grid& grid, const Costs& costs, const CostJumpGrid& jumps, Workspace& ws, Cell goal,
            const Options& options, const H& h, Result& result)
-        : grid_(grid), costs_(costs), jumps_(jumps), state_(ws.state), open_(ws.open), goal_(goal),
-          goal_index_(grid.index(goal)), rule_(options.diagonal), h_(h), result_(result) {}
+        : grid_(grid), costs_(costs), jumps_(jumps), state_(ws.state), open_(ws.radix_open), goal_(goal),
+          goal_index_(grid.index(goal)), rule_(options.diagonal), detours_(detours(options.diagonal)), h_(h),
+          result_(result) {}
 
     Result run(Cell start, const Options& options) {
         SearchLimits limits(options);
@@ -181,9 +244,12 @@ class Search {
             const Cell a = grid_.cell(i);
             if (options.record_expanded) result_.expanded_cells.push_back(a);
             const double ga = state_.g(i);
+            const int in = last_move(i, a);
+            const double ca = in >= 0 ? costs_.at(a.row, a.col) : 0.0;
             for (int d = 0; d < directions; ++d) {
                 const auto [dr, dc] = motion_model[d];
                 if (!grid_.step_allowed(a.row, a.col, dr, dc, rule_)) continue;
+                if (in >= 0 && pruned(a, ca, in, d)) continue;
                 if (dr != 0 && dc != 0)
                     sweep(i, a, ga, dr, dc);
                 else if (rule_ == DiagonalRule::never && dr != 0)
@@ -198,6 +264,52 @@ class Search {
     }
 
   private:
+    // The motion-model index of the move that entered node i (-1: the start).
+    int last_move(std::int32_t i, Cell a) const {
+        const std::int32_t p = state_.parent(i);
+        if (p == SearchState::no_parent) return -1;
+        const Cell parent = grid_.cell(p);
+        Cell from = elbow(parent, a);
+        if (from == a) from = parent;  // a straight jump
+        const int dr = a.row - from.row, dc = a.col - from.col;
+        return direction_index((dr > 0) - (dr < 0), (dc > 0) - (dc < 0));
+    }
+    // The cell where the jump from node a to q turns (a itself for a straight one).
+    Cell elbow(Cell a, Cell q) const {
+        const int drow = q.row - a.row, dcol = q.col - a.col;
+        if (rule_ == DiagonalRule::never) return drow == 0 ? a : Cell{q.row, a.col};  // vertical first
+        const int sr = (drow > 0) - (drow < 0), sc = (dcol > 0) - (dcol < 0);
+        const int diagonal = std::min(std::abs(drow), std::abs(dcol));
+        return {a.row + sr * diagonal, a.col + sc * diagonal};
+    }
+    static double length(int dr, int dc) { return dr != 0 && dc != 0 ? sqrt2 : 1.0; }
+    bool legal(Cell from, int dr, int dc) const { return grid_.step_allowed(from.row, from.col, dr, dc, rule_); }
+    // Is the move `out` from node a (cost ca), entered by the move `in`, on
+    // no least-cost path? So when a path from p = a - in to n = a + out that
+    // avoids a costs strictly less than p -> a -> n (docs/design.md §6).
+    bool pruned(Cell a, double ca, int in, int out) const {
+        const Detour& detour = detours_.at[in][out];
+        if (detour.back) return true;
+        const Direction i = motion_model[in], o = motion_model[out];
+        const Cell p{a.row - i.dr, a.col - i.dc}, n{a.row + o.dr, a.col + o.dc};
+        const double cn = costs_.at(n.row, n.col);
+        // A relative margin far above the rounding of these sums: a tie is never pruned.
+        const double bound = (length(i.dr, i.dc) * ca + length(o.dr, o.dc) * cn) * (1.0 - 1e-12);
+        if (detour.direct && legal(p, n.row - p.row, n.col - p.col) &&
+            length(n.row - p.row, n.col - p.col) * cn < bound)
+            return true;
+        for (int k = 0; k < detour.vias; ++k) {
+            const Cell y{a.row + detour.via[static_cast<std::size_t>(k)].dr,
+                         a.col + detour.via[static_cast<std::size_t>(k)].dc};
+            if (!legal(p, y.row - p.row, y.col - p.col) || !legal(y, n.row - y.row, n.col - y.col)) continue;
+            if (length(y.row - p.row, y.col - p.col) * costs_.at(y.row, y.col) +
+                    length(n.row - y.row, n.col - y.col) * cn <
+                bound)
+                return true;
+        }
+        return false;
+    }
+
     void mark_end() { searched = std::chrono::steady_clock::now(); }
 
     void relax(Cell q, double g, std::int32_t parent) {
@@ -282,28 +394,21 @@ class Search {
             const std::int32_t p = state_.parent(i);
             if (p == SearchState::no_parent) break;
             const Cell a = grid_.cell(p);
-            const int drow = q.row - a.row, dcol = q.col - a.col;
-            const int sr = (drow > 0) - (drow < 0), sc = (dcol > 0) - (dcol < 0);
-            Cell elbow;
-            if (rule_ == DiagonalRule::never) {
-                elbow = {q.row, a.col};  // vertical first
-            } else {
-                const int diagonal = std::min(std::abs(drow), std::abs(dcol));
-                elbow = {a.row + sr * diagonal, a.col + sc * diagonal};
-            }
-            if (elbow != a && elbow != q) back.push_back(elbow);
+            const Cell turn = elbow(a, q);
+            if (turn != a && turn != q) back.push_back(turn);
         }
         return {back.rbegin(), back.rend()};
     }
 
     const Grid& grid_;
-    const CellCosts& costs_;
+    const Costs& costs_;
     const CostJumpGrid& jumps_;
     SearchState& state_;
-    OpenList& open_;
+    RadixOpenList& open_;
     Cell goal_;
     std::int32_t goal_index_;
     DiagonalRule rule_;
+    const DetourTable& detours_;
     const H& h_;
     Result& result_;
 
@@ -318,11 +423,17 @@ class Search {
 inline Result jps_cost_search(const Grid& grid, const CellCosts& costs, const CostJumpGrid& jumps, Workspace& ws,
                               Cell start, Cell goal, const Options& options) {
     return with_heuristic(options, goal, 1.0, [&](auto heuristic) {
-        Result result;
-        jps_cost_detail::Search<decltype(heuristic)> search(grid, costs, jumps, ws, goal, options, heuristic, result);
-        Result out = search.run(start, options);
-        ws.searched = search.searched;
-        return out;
+        const auto run = [&](const auto& cell_costs) {
+            Result result;
+            jps_cost_detail::Search<decltype(heuristic), std::decay_t<decltype(cell_costs)>> search(
+                grid, cell_costs, jumps, ws, goal, options, heuristic, result);
+            Result out = search.run(start, options);
+            ws.searched = search.searched;
+            return out;
+        };
+        if (costs.codes.data != nullptr) return run(costs.codes);
+        if (costs.floats.data != nullptr) return run(costs.floats);
+        return run(UniformCosts{});
     });
 }
 

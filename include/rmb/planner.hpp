@@ -286,6 +286,9 @@ class Planner {
     }
 
     Result dispatch(Cell start, Cell goal, const Options& options, Workspace& ws) const {
+        if (options.open_list == OpenListKind::automatic &&
+            (options.algorithm == Algorithm::astar || options.algorithm == Algorithm::dijkstra))
+            return dispatch_automatic(start, goal, options, ws);
         switch (options.algorithm) {
             case Algorithm::astar:
                 if (cost_search_applies(options))
@@ -307,6 +310,30 @@ class Planner {
             case Algorithm::jps_cost: return jps_cost_search(grid_, costs_, cost_jumps(), ws, start, goal, options);
         }
         throw InvalidOption("unknown algorithm");
+    }
+
+    // open_list = auto (the default) for astar and dijkstra. Over costs, the
+    // fastest exact search: astar (weight 1) runs jps_cost where at least
+    // jps_cost_min_pass_share of the cells are pass-through or the cost search
+    // does not fit, else the cost search; dijkstra the cost search (or the
+    // radix heap). Otherwise the indexed OPEN list (docs/design.md §6).
+    Result dispatch_automatic(Cell start, Cell goal, const Options& given, Workspace& ws) const {
+        Options options = given;
+        options.open_list = OpenListKind::indexed;
+        if (has_costs() && (options.algorithm == Algorithm::dijkstra || options.weight == 1.0)) {
+            options.open_list = OpenListKind::radix;
+            const bool fits = cost_search_applies(options);
+            if (options.algorithm == Algorithm::astar) {
+                if (!fits || cost_jumps().pass_share() >= jps_cost_min_pass_share)
+                    return jps_cost_search(grid_, costs_, cost_jumps(), ws, start, goal, options);
+                return with_heuristic(options, goal, 1.0, [&](auto heuristic) {
+                    return run_cost_search<true>(ws, start, goal, options, heuristic);
+                });
+            }
+            if (fits) return run_cost_search<false>(ws, start, goal, options, ZeroHeuristic{});
+        }
+        if (options.algorithm == Algorithm::astar) return astar_search(grid_, ws, start, goal, options, costs_);
+        return dijkstra_search(grid_, ws, start, goal, options, costs_);
     }
 
     // astar and dijkstra over costs with the radix OPEN list run the cost

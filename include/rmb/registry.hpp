@@ -180,9 +180,10 @@ struct Options {
     SuccessorRule successors = SuccessorRule::openings;  // rmb: which swept cells are successors
     double weight = 1.0;         // weighted A*: f = g + weight * h (astar, rmb); cost <= weight * optimal for astar
     bool record_expanded = false;  // fill Result::expanded_cells (for plots)
-    // astar, dijkstra: the OPEN list (types.hpp, OpenListKind); indexed pops in
-    // the heap's order (the same results), `rmbcore reproduce` pins heap.
-    OpenListKind open_list = OpenListKind::indexed;
+    // astar, dijkstra: the OPEN list (types.hpp, OpenListKind); auto runs the
+    // fastest exact search over costs, else indexed, which pops in the heap's
+    // order (the same results); `rmbcore reproduce` pins heap.
+    OpenListKind open_list = OpenListKind::automatic;
     // rmb (corridor.hpp): r >= 1 follows RMB's search with an optimal one over
     // the cells within r of its path; 0 = RMB alone (the paper's search).
     int corridor = 0;
@@ -298,7 +299,8 @@ inline constexpr std::array<OptionSpec, 13> option_specs{{
                           std::numeric_limits<double>::infinity(), "most seconds one search runs; 0: no bound"),
     detail::choice_option(Option::open_list, "open_list",
                           detail::open_list_names.name_of(detail::default_options.open_list),
-                          "astar, dijkstra: the OPEN list (heap: the binary heap the paper's configurations run; "
+                          "astar, dijkstra: the OPEN list (auto: over costs the fastest exact search, jps_cost or the cost search, "
+                          "otherwise indexed; heap: the binary heap the paper's configurations run; "
                           "radix: a radix heap, over costs an exact bucket queue, much faster, paths of equal cost "
                           "may differ; indexed: a binary heap with decrease-key, the heap's order without stale entries, "
                           "on grids of up to 2^19 cells; beyond, the heap, the same results)"),

@@ -61,15 +61,19 @@ enum class SuccessorRule { paper, openings };
 //  radix — beyond the paper: a radix heap over f, for astar (weight 1) and
 //          dijkstra; the same optimal costs, paths of equal cost may differ;
 //          over costs, the cost search of cost_search.hpp (docs/design.md §6);
-//  indexed — beyond the paper: a binary heap with decrease-key, the
-//          default; the heap's order exactly (the same expansions and
+//  indexed — beyond the paper: a binary heap with decrease-key, what
+//          auto runs without costs; the heap's order exactly (the same expansions and
 //          paths), without its stale entries (docs/design.md §6). On grids
 //          of more than indexed_open_list_max_cells cells the search runs
 //          the heap instead (the same order, so the same results): there
 //          the position look-ups, a cache miss at each sift step, cost more
 //          than the stale entries they save (bench/README.md, "The OPEN list
 //          on large maps").
-enum class OpenListKind { heap, radix, indexed };
+//  auto  — the default: over cell costs, astar (weight 1) and dijkstra run
+//          the fastest exact search the Planner has (planner.hpp: jps_cost
+//          or the cost search, both optimal; paths of equal cost may differ
+//          from the heap's); otherwise, and for the other planners, indexed.
+enum class OpenListKind { heap, radix, indexed, automatic };
 inline constexpr std::size_t indexed_open_list_max_cells = std::size_t{1} << 19;
 
 // Thrown for a start or goal outside the grid.
@@ -135,8 +139,9 @@ inline constexpr NameTable<DiagonalRule, 3> diagonal_names{
     "diagonal rule"};
 inline constexpr NameTable<SuccessorRule, 2> successor_names{
     {{{SuccessorRule::paper, "paper"}, {SuccessorRule::openings, "openings"}}}, "successor rule"};
-inline constexpr NameTable<OpenListKind, 3> open_list_names{
-    {{{OpenListKind::heap, "heap"}, {OpenListKind::radix, "radix"}, {OpenListKind::indexed, "indexed"}}},
+inline constexpr NameTable<OpenListKind, 4> open_list_names{
+    {{{OpenListKind::heap, "heap"}, {OpenListKind::radix, "radix"}, {OpenListKind::indexed, "indexed"},
+      {OpenListKind::automatic, "auto"}}},
     "open list"};
 inline constexpr NameTable<Status, 6> status_names{
     {{{Status::found, "found"},

@@ -58,8 +58,9 @@ DIAGONAL_RULES: tuple[str, ...] = _OPTIONS["diagonal"]["choices"]
 #: ``"openings"`` (beyond the paper: doors and corridors without the global fallback).
 SUCCESSOR_RULES: tuple[str, ...] = _OPTIONS["successors"]["choices"]
 #: The OPEN lists of astar and dijkstra: ``"heap"`` (the binary heap the paper's configurations
-#: run), ``"radix"`` (beyond the paper: a radix heap, faster over costmaps) and ``"indexed"``
-#: (beyond the paper, the default: a binary heap with decrease-key, the heap's results).
+#: run), ``"radix"`` (beyond the paper: a radix heap, faster over costmaps), ``"indexed"``
+#: (beyond the paper: a binary heap with decrease-key, the heap's results) and ``"auto"`` (the
+#: default: over costs the fastest exact search, jps_cost or the cost search; else indexed).
 
 OPEN_LISTS: tuple[str, ...] = _OPTIONS["open_list"]["choices"]
 
@@ -396,10 +397,14 @@ def plan(
         expansions, so the search overruns the limit by at most that many.
         The time is the search's own (a ``jps_plus`` table this call builds
         first is not counted). ``None`` (default): no bound.
-    open_list : {"indexed", "heap", "radix"}
-        The OPEN list of astar and dijkstra. ``"heap"`` is the binary heap
+    open_list : {"auto", "indexed", "heap", "radix"}
+        The OPEN list of astar and dijkstra. ``"auto"`` (default): over costs
+        the fastest exact search (astar with ``weight=1``: jump point search
+        over costs, ``jps_cost``, or the cost search; dijkstra: the cost
+        search), optimal, paths of equal cost may differ from the heap's;
+        otherwise ``"indexed"``. ``"heap"`` is the binary heap
         (``std::priority_queue``, lazy deletion) the paper's configurations
-        run; ``"indexed"`` (default, beyond the paper) a binary heap with
+        run; ``"indexed"`` (beyond the paper) a binary heap with
         decrease-key that takes the nodes in the heap's order (the same
         paths and counters) without its stale entries; ``"radix"`` (beyond
         the paper) a radix heap over f: the same optimal costs, paths of
