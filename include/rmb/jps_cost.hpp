@@ -46,6 +46,7 @@
 #include <vector>
 
 #include "best_first.hpp"
+#include "cost_search.hpp"
 #include "bits.hpp"
 #include "grid.hpp"
 #include "limits.hpp"
@@ -56,7 +57,7 @@ namespace rmb {
 
 // The share of pass-through cells from which open_list = auto prefers
 // jps_cost to the cost search (planner.hpp; bench/results/jps_cost.md).
-inline constexpr double jps_cost_min_pass_share = 0.5;
+inline constexpr double jps_cost_min_pass_share = 0.3;
 
 // One bit per cell (1 = pass-through), each row padded by a word of zeros on
 // both sides and rows -1 and rows() stored as zeros, so every scan ends at a
@@ -159,16 +160,25 @@ namespace jps_cost_detail {
 // For a node a entered by the move `in` from p = a - in, and a move `out`
 // from a to n = a + out: the paths from p to n that avoid a and may be
 // cheaper than p -> a -> n (docs/design.md §6, "Jump point search over
-// costs"): n == p, the single move p -> n, and the two moves p -> y -> n.
+// costs"): the single move p -> n, or two moves p -> y -> n. Every cell
+// involved, corners included, lies in a's 3 x 3 block (bit (dr + 1) * 3 +
+// (dc + 1)), so a detour is the free cells it needs and the cells it enters
+// with their step lengths.
 struct Detour {
-    bool back = false;    // n == p
-    bool direct = false;  // p -> n is one move
-    int vias = 0;
-    std::array<Direction, 2> via{};  // y - a
+    unsigned need = 0;               // the block's cells that must be free
+    int steps = 0;                   // 1 or 2
+    std::array<int, 2> entered{};    // block bits of the cells entered
+    std::array<double, 2> length{};  // each step's length
+};
+struct DetourSet {
+    bool back = false;  // n == p
+    int count = 0;
+    std::array<Detour, 3> detours{};
 };
 struct DetourTable {
-    std::array<std::array<Detour, 8>, 8> at{};  // [in][out], motion-model indices
+    std::array<std::array<DetourSet, 8>, 8> at{};  // [in][out], motion-model indices
 };
+inline int block_bit(int dr, int dc) { return (dr + 1) * 3 + (dc + 1); }
 inline DetourTable make_detours(DiagonalRule rule) {
     DetourTable t;
     const bool four = rule == DiagonalRule::never;
@@ -176,21 +186,38 @@ inline DetourTable make_detours(DiagonalRule rule) {
         const int ar = std::abs(dr), ac = std::abs(dc);
         return four ? ar + ac == 1 : std::max(ar, ac) == 1;
     };
+    // The cells the move u -> v needs free (v, and its corners without corner cutting).
+    const auto needs = [&](int ur, int uc, int vr, int vc) {
+        unsigned m = 1u << block_bit(vr, vc);
+        if (rule == DiagonalRule::no_corner_cut && ur != vr && uc != vc)
+            m |= (1u << block_bit(vr, uc)) | (1u << block_bit(ur, vc));
+        return m;
+    };
     for (int in = 0; in < 8; ++in)
         for (int out = 0; out < 8; ++out) {
-            Detour& d = t.at[in][out];
+            DetourSet& set = t.at[in][out];
             const int pr = -motion_model[in].dr, pc = -motion_model[in].dc;
             const int nr = motion_model[out].dr, nc = motion_model[out].dc;
             if (nr == pr && nc == pc) {
-                d.back = true;
+                set.back = true;
                 continue;
             }
-            d.direct = adjacent(nr - pr, nc - pc);
-            for (int yr = -2; yr <= 2; ++yr)
-                for (int yc = -2; yc <= 2; ++yc) {
+            if (adjacent(nr - pr, nc - pc)) {
+                Detour& d = set.detours[static_cast<std::size_t>(set.count++)];
+                d.need = needs(pr, pc, nr, nc);
+                d.steps = 1;
+                d.entered[0] = block_bit(nr, nc);
+                d.length[0] = nr != pr && nc != pc ? sqrt2 : 1.0;
+            }
+            for (int yr = -1; yr <= 1; ++yr)
+                for (int yc = -1; yc <= 1; ++yc) {
                     if ((yr == 0 && yc == 0) || (yr == pr && yc == pc) || (yr == nr && yc == nc)) continue;
-                    if (adjacent(yr - pr, yc - pc) && adjacent(nr - yr, nc - yc) && d.vias < 2)
-                        d.via[static_cast<std::size_t>(d.vias++)] = Direction{yr, yc};
+                    if (!adjacent(yr - pr, yc - pc) || !adjacent(nr - yr, nc - yc) || set.count == 3) continue;
+                    Detour& d = set.detours[static_cast<std::size_t>(set.count++)];
+                    d.need = needs(pr, pc, yr, yc) | needs(yr, yc, nr, nc);
+                    d.steps = 2;
+                    d.entered = {block_bit(yr, yc), block_bit(nr, nc)};
+                    d.length = {yr != pr && yc != pc ? sqrt2 : 1.0, nr != yr && nc != yc ? sqrt2 : 1.0};
                 }
         }
     return t;
@@ -213,7 +240,8 @@ class Search {
     Search(const Grid& grid, const Costs& costs, const CostJumpGrid& jumps, Workspace& ws, Cell goal,
            const Options& options, const H& h, Result& result)
         : grid_(grid), costs_(costs), jumps_(jumps), state_(ws.state), open_(ws.radix_open), goal_(goal),
-          goal_index_(grid.index(goal)), rule_(options.diagonal), detours_(detours(options.diagonal)), h_(h),
+          goal_index_(grid.index(goal)), rule_(options.diagonal), detours_(detours(options.diagonal)),
+          moves_(detail::move_table(options.diagonal)), h_(h),
           result_(result) {}
 
     Result run(Cell start, const Options& options) {
@@ -224,7 +252,6 @@ class Search {
         state_.set(s, 0.0, SearchState::no_parent);
         open_.push(h_(start), 0.0, s);
         ++result_.generated;
-        const int directions = direction_count(rule_);
         while (!open_.empty()) {
             const OpenEntry e = open_.pop();
             const std::int32_t i = e.index;
@@ -245,17 +272,28 @@ class Search {
             if (options.record_expanded) result_.expanded_cells.push_back(a);
             const double ga = state_.g(i);
             const int in = last_move(i, a);
-            const double ca = in >= 0 ? costs_.at(a.row, a.col) : 0.0;
-            for (int d = 0; d < directions; ++d) {
+            // a's 3 x 3 block: its free cells and their costs.
+            unsigned free = 0;
+            std::array<double, 9> cost{};
+            for (int dr = -1, k = 0; dr <= 1; ++dr)
+                for (int dc = -1; dc <= 1; ++dc, ++k)
+                    if (grid_.free(a.row + dr, a.col + dc)) {
+                        free |= 1u << k;
+                        cost[static_cast<std::size_t>(k)] = costs_.at(a.row + dr, a.col + dc);
+                    }
+            unsigned allowed = moves_.allowed[free];
+            while (allowed) {
+                const int d = count_trailing_zeros(allowed);
+                allowed &= allowed - 1;
                 const auto [dr, dc] = motion_model[d];
-                if (!grid_.step_allowed(a.row, a.col, dr, dc, rule_)) continue;
-                if (in >= 0 && pruned(a, ca, in, d)) continue;
+                if (in >= 0 && pruned(free, cost, in, d)) continue;
+                const double c = cost[static_cast<std::size_t>(block_bit(dr, dc))];
                 if (dr != 0 && dc != 0)
-                    sweep(i, a, ga, dr, dc);
+                    sweep(i, a, ga, dr, dc, c);
                 else if (rule_ == DiagonalRule::never && dr != 0)
-                    sweep(i, a, ga, dr, 0);
+                    sweep(i, a, ga, dr, 0, c);
                 else
-                    ray(i, a, ga, dr, dc);
+                    ray(i, a, ga, dr, dc, c);
             }
         }
         mark_end();
@@ -283,33 +321,30 @@ class Search {
         return {a.row + sr * diagonal, a.col + sc * diagonal};
     }
     static double length(int dr, int dc) { return dr != 0 && dc != 0 ? sqrt2 : 1.0; }
-    bool legal(Cell from, int dr, int dc) const { return grid_.step_allowed(from.row, from.col, dr, dc, rule_); }
-    // Is the move `out` from node a (cost ca), entered by the move `in`, on
-    // no least-cost path? So when a path from p = a - in to n = a + out that
-    // avoids a costs strictly less than p -> a -> n (docs/design.md §6).
-    bool pruned(Cell a, double ca, int in, int out) const {
-        const Detour& detour = detours_.at[in][out];
-        if (detour.back) return true;
+    // Is the move `out` from node a, entered by the move `in`, on no least-cost
+    // path? So when a path from p = a - in to n = a + out that avoids a costs
+    // strictly less than p -> a -> n (docs/design.md §6). `free` and `cost`:
+    // a's 3 x 3 block.
+    bool pruned(unsigned free, const std::array<double, 9>& cost, int in, int out) const {
+        const DetourSet& set = detours_.at[in][out];
+        if (set.back) return true;
         const Direction i = motion_model[in], o = motion_model[out];
-        const Cell p{a.row - i.dr, a.col - i.dc}, n{a.row + o.dr, a.col + o.dc};
-        const double cn = costs_.at(n.row, n.col);
+        const double cn = cost[static_cast<std::size_t>(block_bit(o.dr, o.dc))];
         // A relative margin far above the rounding of these sums: a tie is never pruned.
-        const double bound = (length(i.dr, i.dc) * ca + length(o.dr, o.dc) * cn) * (1.0 - 1e-12);
-        if (detour.direct && legal(p, n.row - p.row, n.col - p.col) &&
-            length(n.row - p.row, n.col - p.col) * cn < bound)
-            return true;
-        for (int k = 0; k < detour.vias; ++k) {
-            const Cell y{a.row + detour.via[static_cast<std::size_t>(k)].dr,
-                         a.col + detour.via[static_cast<std::size_t>(k)].dc};
-            if (!legal(p, y.row - p.row, y.col - p.col) || !legal(y, n.row - y.row, n.col - y.col)) continue;
-            if (length(y.row - p.row, y.col - p.col) * costs_.at(y.row, y.col) +
-                    length(n.row - y.row, n.col - y.col) * cn <
-                bound)
-                return true;
+        const double bound = (length(i.dr, i.dc) * cost[4] + length(o.dr, o.dc) * cn) * (1.0 - 1e-12);
+        for (int k = 0; k < set.count; ++k) {
+            const Detour& d = set.detours[static_cast<std::size_t>(k)];
+            if ((free & d.need) != d.need) continue;
+            double c = d.length[0] * cost[static_cast<std::size_t>(d.entered[0])];
+            if (d.steps == 2) c += d.length[1] * cost[static_cast<std::size_t>(d.entered[1])];
+            if (c < bound) return true;
         }
         return false;
     }
 
+    // Is the move `out` from node a (cost ca), entered by the move `in`, on
+    // no least-cost path? So when a path from p = a - in to n = a + out that
+    // avoids a costs strictly less than p -> a -> n (docs/design.md §6).
     void mark_end() { searched = std::chrono::steady_clock::now(); }
 
     void relax(Cell q, double g, std::int32_t parent) {
@@ -342,10 +377,9 @@ class Search {
 
     bool stops(Cell y) const { return y == goal_ || !jumps_.pass(y.row, y.col); }
 
-    // A cardinal ray from the node a (index ai, g ga).
-    void ray(std::int32_t ai, Cell a, double ga, int dr, int dc) {
+    // A cardinal ray from the node a (index ai, g ga) whose first cell costs c.
+    void ray(std::int32_t ai, Cell a, double ga, int dr, int dc, double c) {
         const Cell n{a.row + dr, a.col + dc};
-        const double c = costs_.at(n.row, n.col);
         ++result_.checked;
         if (stops(n)) return relax(n, ga + c, ai);
         int k;
@@ -356,9 +390,8 @@ class Search {
 
     // A diagonal ray (or, 4-connected, a vertical one: dc == 0) from a, with
     // the cardinal rays of its components (the horizontal ones) at each cell.
-    void sweep(std::int32_t ai, Cell a, double ga, int dr, int dc) {
+    void sweep(std::int32_t ai, Cell a, double ga, int dr, int dc, double c) {
         Cell y{a.row + dr, a.col + dc};
-        const double c = costs_.at(y.row, y.col);
         const double step = dc != 0 ? sqrt2 * c : c;
         for (int i = 1;; ++i) {
             ++result_.checked;
@@ -409,6 +442,7 @@ class Search {
     std::int32_t goal_index_;
     DiagonalRule rule_;
     const DetourTable& detours_;
+    const detail::MoveTable& moves_;
     const H& h_;
     Result& result_;
 
