@@ -147,6 +147,10 @@ def pass_through_share(codes: np.ndarray) -> float:
     return float(ok.sum() / c.size)
 
 
+def peak_mib() -> float:
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+
 def fmt_ms(seconds: float) -> str:
     return f"{seconds * 1e3:.3g}" if seconds < 1 else f"{seconds * 1e3:.0f}"
 
@@ -170,12 +174,17 @@ def report(rows, names, title) -> list[str]:
     if len(rows) > 1 and all(math.isfinite(v) for v in ratios_j + ratios_d):
         gj = math.exp(sum(map(math.log, ratios_j)) / len(ratios_j))
         gd = math.exp(sum(map(math.log, ratios_d)) / len(ratios_d))
-        out.append(f"| geomean | | | | " + " | ".join("" for _ in names) + f" | {gj:.2f} | {gd:.2f} | |")
+        out.append("| geomean | | | | " + " | ".join("" for _ in names) + f" | {gj:.2f} | {gd:.2f} | |")
     out.append("")
-    out.append("Per expansion (total time / total expansions, ns): " + ", ".join(
-        f"{n} {1e9 * sum(sum(r['times'][n]) for r in rows) / max(1, sum(r['stats'][n]['expanded'] for r in rows)):.0f}"
-        for n in names) + "; jps_cost's cells stepped over by rays per expansion: "
-        + f"{sum(r['stats']['jps_cost']['checked'] for r in rows) / max(1, sum(r['stats']['jps_cost']['expanded'] for r in rows)):.0f}.")
+    def per_expansion(n):
+        seconds = sum(sum(r["times"][n]) for r in rows)
+        return 1e9 * seconds / max(1, sum(r["stats"][n]["expanded"] for r in rows))
+
+    stepped = sum(r["stats"]["jps_cost"]["checked"] for r in rows) / max(
+        1, sum(r["stats"]["jps_cost"]["expanded"] for r in rows)) if "jps_cost" in names else math.nan
+    out.append("Per expansion (total time / total expansions, ns): "
+               + ", ".join(f"{n} {per_expansion(n):.0f}" for n in names)
+               + f"; jps_cost's cells stepped over by rays per expansion: {stepped:.0f}.")
     out.append("")
     return out
 
@@ -214,7 +223,7 @@ def main(argv=None) -> int:
         row = run_map(f"Berlin_0_256 x{factor}", f"{side}^2, 0.05 m", codes, queries, big_args, searches)
         lines += report([row], list(searches), f"{side} x {side} city costmap (nav2 bringup inflation)")
         lines.append(f"Search state allocated after the queries: {row['state_bytes'] / 2**20:.0f} MiB; "
-                     f"peak RSS of the process so far {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MiB "
+                     f"peak RSS of the process so far {peak_mib():.0f} MiB "
                      f"(the costmap's codes alone: {codes.nbytes / 2**20:.0f} MiB, kept twice: caller's and Planner's).")
         lines.append("")
         print(f"  {side}^2", file=sys.stderr, flush=True)
