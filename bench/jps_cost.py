@@ -224,7 +224,7 @@ def main(argv=None) -> int:
         lines += report([row], list(searches), f"{side} x {side} city costmap (nav2 bringup inflation)")
         lines.append(f"Search state allocated after the queries: {row['state_bytes'] / 2**20:.0f} MiB; "
                      f"peak RSS of the process so far {peak_mib():.0f} MiB "
-                     f"(the costmap's codes alone: {codes.nbytes / 2**20:.0f} MiB, kept twice: caller's and Planner's).")
+                     f"(the codes: {codes.nbytes / 2**20:.0f} MiB, the caller's and the Planner's copy).")
         lines.append("")
         print(f"  {side}^2", file=sys.stderr, flush=True)
     print("\n".join(lines))
