@@ -12,7 +12,7 @@ refuses options a planner cannot plan with, with the same typed errors as
 >>> jps.optimal, jps.diagonal, jps.costs, jps.per_grid_table, jps.options
 (True, ('no_corner_cut',), 'refused', True, ('heuristic',))
 >>> [name for name, spec in rmbcore.planners().items() if spec.optimal]
-['astar', 'dijkstra', 'jps', 'jps_plus', 'jps2', 'jps2_plus']
+['astar', 'dijkstra', 'jps', 'jps_plus', 'jps2', 'jps2_plus', 'jps_cost']
 >>> rmbcore.planners()["rmb"].uses("n"), rmbcore.planners()["astar"].uses("n")
 (True, False)
 >>> n = OPTIONS["n"]
@@ -30,7 +30,7 @@ rmbcore._core.InvalidOptionError: jps supports diagonal='no_corner_cut' only, go
 >>> check(algorithm="jps_plus", has_costs=True)
 Traceback (most recent call last):
     ...
-rmbcore._core.InvalidOptionError: jps_plus requires uniform costs; plan with astar, dijkstra or rmb over a cost grid
+rmbcore._core.InvalidOptionError: jps_plus requires uniform costs; plan with astar, dijkstra, rmb or jps_cost over a cost grid
 """
 
 from __future__ import annotations
