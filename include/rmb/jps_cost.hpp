@@ -27,9 +27,10 @@
 //    per unit of length, so the Euclidean and octile heuristics stay
 //    consistent over this graph of jumps.
 //  * Rays read 64 flags a word (a horizontal ray reads the bit grid, a
-//    vertical one its transpose); the search state is the tiled SearchState
-//    of search_state.hpp, so memory grows with the cells the search writes
-//    (the nodes), not with the map.
+//    vertical one its transpose); the search state is a hash table of the
+//    cells the search relaxed (NodeTable, one per thread), so memory grows
+//    with the nodes, not with the map (a tiled state would allocate a tile
+//    for each of the scattered cells rays end at).
 //
 // Steps cost their exact length (1 or sqrt 2), so the weighted cost is the
 // optimum's up to the rounding of sums of doubles. Metrics: expanded = nodes
@@ -42,6 +43,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <type_traits>
 #include <vector>
 
@@ -157,6 +159,96 @@ class CostJumpGrid {
 
 namespace jps_cost_detail {
 
+// The search state of jps_cost's nodes: g, parent and closed per cell the
+// search relaxed, in an open-addressing hash table (linear probing, at most
+// half full), so memory follows the nodes, not the map: rays relax cells
+// scattered over it, one or two per tile of a tiled state.
+class NodeTable {
+  public:
+    static constexpr std::int32_t no_parent = SearchState::no_parent;
+    void begin() {
+        if (slots_.empty()) grow(1u << 12);
+        for (const std::uint32_t k : used_) slots_[k].key = empty;
+        used_.clear();
+    }
+    bool closed(std::int32_t i) const {
+        const Slot* s = find(i);
+        return s != nullptr && s->closed;
+    }
+    double g(std::int32_t i) const {
+        const Slot* s = find(i);
+        return s != nullptr ? s->g : std::numeric_limits<double>::infinity();
+    }
+    std::int32_t parent(std::int32_t i) const { return find(i)->parent; }
+    // Sets g and parent of cell i if g improves on it and i is not closed.
+    bool improve(std::int32_t i, double g, std::int32_t parent) {
+        Slot& s = slot(i);
+        if (s.closed || !(g < s.g)) return false;
+        s.g = g;
+        s.parent = parent;
+        return true;
+    }
+    void close(std::int32_t i) { slot(i).closed = true; }
+
+  private:
+    static constexpr std::int32_t empty = -1;
+    struct Slot {
+        std::int32_t key = empty;
+        std::int32_t parent = no_parent;
+        double g = 0.0;
+        bool closed = false;
+    };
+    std::uint32_t home(std::int32_t i) const {
+        return (static_cast<std::uint32_t>(i) * 2654435761u) >> shift_;
+    }
+    const Slot* find(std::int32_t i) const {
+        for (std::uint32_t k = home(i);; k = (k + 1) & mask_) {
+            const Slot& s = slots_[k];
+            if (s.key == i) return &s;
+            if (s.key == empty) return nullptr;
+        }
+    }
+    Slot& slot(std::int32_t i) {
+        if (2 * (used_.size() + 1) > slots_.size()) grow(2 * slots_.size());
+        for (std::uint32_t k = home(i);; k = (k + 1) & mask_) {
+            Slot& s = slots_[k];
+            if (s.key == i) return s;
+            if (s.key == empty) {
+                s = Slot{i, no_parent, std::numeric_limits<double>::infinity(), false};
+                used_.push_back(k);
+                return s;
+            }
+        }
+    }
+    void grow(std::size_t size) {
+        std::vector<Slot> old;
+        old.swap(slots_);
+        std::vector<std::uint32_t> was;
+        was.swap(used_);
+        slots_.assign(size, Slot{});
+        mask_ = static_cast<std::uint32_t>(size - 1);
+        shift_ = 32;
+        for (std::size_t n = size; n > 1; n >>= 1) --shift_;
+        for (const std::uint32_t k : was) {
+            const Slot& s = old[k];
+            std::uint32_t j = home(s.key);
+            while (slots_[j].key != empty) j = (j + 1) & mask_;
+            slots_[j] = s;
+            used_.push_back(j);
+        }
+    }
+    std::vector<Slot> slots_;
+    std::vector<std::uint32_t> used_;
+    std::uint32_t mask_ = 0;
+    int shift_ = 32;
+};
+
+// One table per thread, kept between searches (a thread plans one search at a time).
+inline NodeTable& node_table() {
+    static thread_local NodeTable table;
+    return table;
+}
+
 // For a node a entered by the move `in` from p = a - in, and a move `out`
 // from a to n = a + out: the paths from p to n that avoid a and may be
 // cheaper than p -> a -> n (docs/design.md §6, "Jump point search over
@@ -239,7 +331,7 @@ class Search {
   public:
     Search(const Grid& grid, const Costs& costs, const CostJumpGrid& jumps, Workspace& ws, Cell goal,
            const Options& options, const H& h, Result& result)
-        : grid_(grid), costs_(costs), jumps_(jumps), state_(ws.state), open_(ws.radix_open), goal_(goal),
+        : grid_(grid), costs_(costs), jumps_(jumps), state_(node_table()), open_(ws.radix_open), goal_(goal),
           goal_index_(grid.index(goal)), rule_(options.diagonal), detours_(detours(options.diagonal)),
           moves_(detail::move_table(options.diagonal)), h_(h),
           result_(result) {}
@@ -249,7 +341,7 @@ class Search {
         state_.begin();
         open_.clear();
         const std::int32_t s = grid_.index(start);
-        state_.set(s, 0.0, SearchState::no_parent);
+        state_.improve(s, 0.0, SearchState::no_parent);
         open_.push(h_(start), 0.0, s);
         ++result_.generated;
         while (!open_.empty()) {
@@ -349,8 +441,7 @@ class Search {
 
     void relax(Cell q, double g, std::int32_t parent) {
         const std::int32_t qi = grid_.index(q);
-        if (!state_.improves(qi, g)) return;
-        state_.set(qi, g, parent);
+        if (!state_.improve(qi, g, parent)) return;
         open_.push(g + h_(q), g, qi);
         ++result_.generated;
     }
@@ -436,7 +527,7 @@ class Search {
     const Grid& grid_;
     const Costs& costs_;
     const CostJumpGrid& jumps_;
-    SearchState& state_;
+    NodeTable& state_;
     RadixOpenList& open_;
     Cell goal_;
     std::int32_t goal_index_;
