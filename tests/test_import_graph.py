@@ -14,8 +14,8 @@ import rmbcore
 from rmbcore import _compat
 
 ROOT = Path(rmbcore.__file__).resolve().parent
-#: The ROS node imports 0.1.0's paths until it becomes a package of its own; it is the top layer.
-OLD_PATHS_ALLOWED = {"rmbcore.ros"}
+#: Modules allowed to import a path only rmbcore._compat keeps (none: the ROS package uses the new ones).
+OLD_PATHS_ALLOWED: set[str] = set()
 
 
 def module_files() -> dict[str, Path]:

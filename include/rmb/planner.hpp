@@ -100,8 +100,8 @@ class Planner {
         }
         costmap_->model = model;
         costmap_->codes.resize(codes.rows(), codes.cols());
-        for (int c = 0; c <= 252; ++c) max_cost_ = std::max(max_cost_, costmap_->table[c]);
-        if (static_cast<std::size_t>(codes.rows() + 2) * static_cast<std::size_t>(codes.cols() + 2) <=
+        // The flat state's limit counts the map's cells, as for float costs (cost_search_applies).
+        if (static_cast<std::size_t>(codes.rows()) * static_cast<std::size_t>(codes.cols()) <=
             cost_search_flat_max_cells)
             costmap_->padded.build(static_cast<int>(codes.rows()), static_cast<int>(codes.cols()));
         copy_codes(codes, 0, 0);
@@ -204,7 +204,8 @@ class Planner {
         check(options, has_costs());
         grid_.require_free(start, "start");
         grid_.require_free(goal, "goal");
-        if (options.cancel != nullptr && options.cancel->load(std::memory_order_relaxed)) {
+        if ((options.cancel != nullptr && options.cancel->load(std::memory_order_relaxed)) ||
+            (options.interrupt != nullptr && options.interrupt->load(std::memory_order_relaxed))) {
             // Cancelled before it began: no per-grid table built, no search run (limits.hpp).
             Result cancelled;
             cancelled.status = Status::cancelled;
@@ -221,7 +222,7 @@ class Planner {
         result.search_time_s = std::chrono::duration<double>(searched - t0).count();
         if (result.found()) {
             result.cost = polyline_cost(result.waypoints);
-            result.weighted_cost = has_costs() ? path_cost_over(result.waypoints) : result.cost;
+            result.weighted_cost = has_costs() ? reported_weighted_cost(result.waypoints, costs_) : result.cost;
         } else {
             result.cost = result.weighted_cost = std::numeric_limits<double>::infinity();
         }
@@ -234,14 +235,37 @@ class Planner {
     }
     void copy_codes(const GridView& from, int row, int col) {
         const auto& stored = costmap_->stored;
+        const bool whole = from.rows() == costmap_->codes.rows() && from.cols() == costmap_->codes.cols();
+        const bool tracked = !costmap_->padded.empty();  // the cost search reads max_cost_
+        const int before = tracked && !whole ? top_free_code(row, col, from.rows(), from.cols()) : -1;
         for (Eigen::Index r = 0; r < from.rows(); ++r) {
             const std::uint8_t* in = from.data() + r * from.outerStride();
             std::uint8_t* out = costmap_->codes.data() + (row + r) * costmap_->codes.cols() + col;
             for (Eigen::Index c = 0; c < from.cols(); ++c) out[c] = stored[in[c]];
-            if (!costmap_->padded.empty())
+            if (tracked)
                 std::memcpy(costmap_->padded.row(static_cast<int>(row + r)) + col, out,
                             static_cast<std::size_t>(from.cols()));
         }
+        if (!tracked) return;
+        // max_cost_ is the cost of the largest code of a free cell, as checked_costs takes the largest
+        // cost of a free cell (the same bucket-fit rule). A window that held the largest code and no
+        // longer does makes the whole map read again.
+        const int after = top_free_code(row, col, from.rows(), from.cols());
+        if (whole || after >= costmap_->top)
+            costmap_->top = after;
+        else if (before == costmap_->top)
+            costmap_->top = top_free_code(0, 0, costmap_->codes.rows(), costmap_->codes.cols());
+        max_cost_ = costmap_->top < 0 ? 0.0 : costmap_->table[static_cast<std::size_t>(costmap_->top)];
+    }
+    // The largest code below costmap_blocked_from in a window of the codes, -1 when none is.
+    int top_free_code(Eigen::Index row, Eigen::Index col, Eigen::Index rows, Eigen::Index cols) const {
+        std::uint8_t top = 0;  // the code + 1
+        for (Eigen::Index r = row; r < row + rows; ++r) {
+            const std::uint8_t* in = costmap_->codes.data() + r * costmap_->codes.cols() + col;
+            for (Eigen::Index c = 0; c < cols; ++c)
+                top = std::max(top, static_cast<std::uint8_t>(in[c] < costmap_blocked_from ? in[c] + 1 : 0));
+        }
+        return static_cast<int>(top) - 1;
     }
     // jps_cost's flags over a changed window, if they were built (the others are built afresh when asked).
     void refresh_cost_jumps(int r0, int c0, int r1, int c1) {
@@ -272,17 +296,6 @@ class Planner {
                 if (!grid.blocked(r, c) && v > max_cost) max_cost = v;
             }
         return GridCosts{costs.data(), static_cast<std::ptrdiff_t>(costs.outerStride())};
-    }
-
-    // Sum over the path's single moves of length x the cost of the cell entered.
-    double path_cost_over(const std::vector<Cell>& waypoints) const {
-        double total = 0.0;
-        for (std::size_t i = 1; i < waypoints.size(); ++i)
-            walk_segment(waypoints[i - 1], waypoints[i], [&](Cell, Cell next, int dr, int dc) {
-                total += (dr != 0 && dc != 0 ? sqrt2 : 1.0) * costs_.at(next.row, next.col);
-                return true;
-            });
-        return total;
     }
 
     Result dispatch(Cell start, Cell goal, const Options& options, Workspace& ws) const {
@@ -340,9 +353,7 @@ class Planner {
     // search (cost_search.hpp) on maps of up to cost_search_flat_max_cells.
     bool cost_search_applies(const Options& options) const {
         if (options.open_list != OpenListKind::radix || !has_costs()) return false;
-        const std::size_t cells = costmap_ != nullptr ? static_cast<std::size_t>(grid_.rows() + 2) *
-                                                            static_cast<std::size_t>(grid_.cols() + 2)
-                                                      : grid_.size();
+        const std::size_t cells = grid_.size();  // the map's cells, for codes and float costs alike
         if (cells > cost_search_flat_max_cells) return false;
         if (costmap_ != nullptr && costmap_->padded.empty()) return false;
         return cost_search_keys_fit(cells, grid_.rows(), grid_.cols(), max_cost_);
@@ -369,6 +380,7 @@ class Planner {
         std::array<std::uint8_t, 256> stored{};
         CostmapModel model;
         PaddedCodes padded;  // the codes with an outside border, for the cost search (small maps)
+        int top = -1;        // the largest code of a free cell (-1: none), kept while `padded` is
     };
     std::unique_ptr<Costmap> costmap_;
     Workspace workspace_;
