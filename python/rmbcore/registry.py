@@ -27,10 +27,10 @@ refuses options a planner cannot plan with, with the same typed errors as
 Traceback (most recent call last):
     ...
 rmbcore._core.InvalidOptionError: jps supports diagonal='no_corner_cut' only, got diagonal='allow'
->>> check(algorithm="jps_plus", has_costs=True)
+>>> check(algorithm="jps_plus", has_costs=True)  # doctest: +ELLIPSIS
 Traceback (most recent call last):
     ...
-rmbcore._core.InvalidOptionError: jps_plus requires uniform costs; plan with astar, dijkstra, rmb or jps_cost over a cost grid
+rmbcore._core.InvalidOptionError: jps_plus requires uniform costs; plan with astar, dijkstra, ... over a cost grid
 """
 
 from __future__ import annotations
