@@ -250,10 +250,14 @@ def plan(
         expansions, so the search overruns the limit by at most that many.
         The time is the search's own (a ``jps_plus`` table this call builds
         first is not counted). ``None`` (default): no bound.
-    open_list : {"indexed", "heap", "radix"}
-        The OPEN list of astar and dijkstra. ``"heap"`` is the binary heap
+    open_list : {"auto", "indexed", "heap", "radix"}
+        The OPEN list of astar and dijkstra. ``"auto"`` (default): over costs
+        the fastest exact search (astar with ``weight=1``: jump point search
+        over costs, ``jps_cost``, or the cost search; dijkstra: the cost
+        search), optimal, paths of equal cost may differ from the heap's;
+        otherwise ``"indexed"``. ``"heap"`` is the binary heap
         (``std::priority_queue``, lazy deletion) the paper's configurations
-        run; ``"indexed"`` (default, beyond the paper) a binary heap with
+        run; ``"indexed"`` (beyond the paper) a binary heap with
         decrease-key that takes the nodes in the heap's order (the same
         paths and counters) without its stale entries; ``"radix"`` (beyond
         the paper) a radix heap over f: the same optimal costs, paths of

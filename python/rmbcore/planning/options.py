@@ -30,8 +30,9 @@ DIAGONAL_RULES: tuple[str, ...] = _OPTIONS["diagonal"]["choices"]
 #: ``"openings"`` (beyond the paper: doors and corridors without the global fallback).
 SUCCESSOR_RULES: tuple[str, ...] = _OPTIONS["successors"]["choices"]
 #: The OPEN lists of astar and dijkstra: ``"heap"`` (the binary heap the paper's configurations
-#: run), ``"radix"`` (beyond the paper: a radix heap, faster over costmaps) and ``"indexed"``
-#: (beyond the paper, the default: a binary heap with decrease-key, the heap's results).
+#: run), ``"radix"`` (beyond the paper: a radix heap, faster over costmaps), ``"indexed"``
+#: (beyond the paper: a binary heap with decrease-key, the heap's results) and ``"auto"`` (the
+#: default: over costs the fastest exact search, jps_cost or the cost search; else indexed).
 
 OPEN_LISTS: tuple[str, ...] = _OPTIONS["open_list"]["choices"]
 
