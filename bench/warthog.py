@@ -11,12 +11,13 @@ Queries, as a user would pick them: for every map of each ``--maps`` folder
 ../shared/datasets/movingai), ``--per-bucket`` scenarios from *every* bucket
 of its scenario file (spread evenly over the bucket), so short and long
 queries weigh alike, in a seeded shuffled order (the same for both
-programs). ``--trivial`` instead asks ``--trivial-queries`` queries per map
-whose goal is a free cardinal neighbour of the start (seeded), which
-measures what a query pays besides its search.
+programs). Then, as its own measurement, the per-query floor:
+``--floor-queries`` queries per map (default 1000; 0: none) whose goal is a
+free cardinal neighbour of the start (seeded), which measures what a query
+pays besides its search. ``--trivial`` measures the floor alone.
 
 The same scenario file goes to ``bench_rmb`` (rmbcore astar with the octile
-heuristic, jps, jps_plus and any ``--ours`` planners; per-grid tables built
+heuristic, jps, jps_plus, jps2, jps2_plus and any ``--ours`` planners; per-grid tables built
 before the queries, untimed) and to warthog's astar, jps, jps2, jps+ and jps2+
 (octile heuristic; its tables are built when the program loads the map,
 untimed), one process per planner, so a planner's queries run back to back on
@@ -29,15 +30,17 @@ settled, as warthog's; path reconstruction and result building excluded) and
 warthog's search timer (the ``nanos`` column). ``--timer plan`` times rmbcore's
 whole ``Planner::plan`` instead.
 
-The report: per-map medians over the queries, per map class (MovingAI naming:
-room, game, street, maze, random) and per bucket band, the ratios of rmbcore
-to warthog and their geometric means. Every query is checked: bench_rmb
-``--check`` and warthog ``--checkopt`` against the .scen optimal lengths, and
-rmbcore's costs against warthog A*'s.
+The report: per-map medians over the queries, of the scenarios and of the
+floor; the ratios of rmbcore to warthog per map and their geometric means;
+per map class (MovingAI sets, from the name: room, game, street = the city
+maps, maze, random), the scenarios and the floor each as a row; per bucket
+band. Every query is checked: bench_rmb ``--check`` and warthog
+``--checkopt`` against the .scen optimal lengths (the floor's optimal length
+is 1), and rmbcore's costs against warthog jps's.
 
     python bench/warthog.py --warthog /work/peers/warthog/build
     python bench/warthog.py --warthog DIR --maps DIR1 --maps DIR2 --per-bucket 1 --runs 1   # quicker
-    python bench/warthog.py --warthog DIR --trivial
+    python bench/warthog.py --warthog DIR --trivial                # the floor alone
 """
 
 from __future__ import annotations
@@ -59,11 +62,11 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 SHARED = Path(os.environ.get("RMBCORE_SHARED_DATASETS", ROOT.parent / "shared" / "datasets"))
 
-OURS = ("astar", "jps", "jps_plus")
+OURS = ("astar", "jps", "jps_plus", "jps2", "jps2_plus")
 THEIRS = ("astar", "jps", "jps2", "jps+", "jps2+")
-#: (rmbcore, warthog) pairs whose time ratio is reported, the issue's targets first.
-RATIOS = [("astar", "astar"), ("jps", "jps"), ("jps_plus", "jps+"), ("jps_plus", "jps2+"),
-          ("jps", "jps2"), ("jps", "jps+"), ("jps", "jps2+")]
+#: (rmbcore, warthog) pairs whose time ratio is reported: each planner against its counterpart first.
+RATIOS = [("astar", "astar"), ("jps", "jps"), ("jps_plus", "jps+"), ("jps2_plus", "jps2+"), ("jps2", "jps2"),
+          ("jps_plus", "jps2+")]
 #: Bucket bands of the per-bucket table (MovingAI: bucket = floor(optimal length / 4)).
 BANDS = [(0, 3), (4, 15), (16, 63), (64, 255), (256, 1 << 30)]
 
@@ -170,25 +173,64 @@ def load_average() -> str:
         return "unknown"
 
 
+def measure(pin: list[str], bench_rmb: Path, programs: tuple[Path, Path], ours: list[str], warthogs: list[str],
+            map_path: Path, lines: list[str], folder: Path, args: argparse.Namespace, tables: dict) -> dict:
+    """Runs every planner on the queries `lines` of one map: planner -> [fastest ns by query], and more."""
+    core_program, jps_program = programs
+    folder.mkdir()
+    map_file = folder / map_path.name
+    map_file.symlink_to(map_path.resolve())
+    scen = folder / f"{map_path.name}.scen"
+    scen.write_text("\n".join(lines) + "\n")
+    # rmbcore and warthog alternate; the order reverses from run to run.
+    jobs = [j for pair in zip([f"rmbcore {a}" for a in ours], [f"warthog {a}" for a in warthogs]) for j in pair]
+    jobs += [f"rmbcore {a}" for a in ours[len(warthogs):]] + [f"warthog {a}" for a in warthogs[len(ours):]]
+    results: dict[str, list] = defaultdict(list)  # planner -> per run -> rows
+    for run_index in range(args.runs):
+        for job in jobs if run_index % 2 == 0 else jobs[::-1]:
+            who, alg = job.split()
+            if who == "rmbcore":
+                results[job].append(run_ours(pin, bench_rmb, alg, folder, args.timer, tables))
+            else:
+                program = core_program if alg == "astar" else jps_program
+                results[job].append(run_theirs(pin, program, alg, scen, map_file))
+    n = len(lines) - 1
+    times, expansions = {}, {}
+    for planner, runs in results.items():
+        assert all(len(r) == n for r in runs), (map_path, planner, n, [len(r) for r in runs])
+        times[planner] = [min(r[i][0] for r in runs) for i in range(n)]
+        expansions[planner] = sum(row[1] for row in runs[0])
+    reference = results["warthog jps"][0]
+    disagreements = 0
+    for planner in (f"rmbcore {a}" for a in ours):
+        for mine, theirs in zip(results[planner][0], reference):
+            disagreements += abs(mine[2] - theirs[2]) > 1e-5 * max(1.0, theirs[2])  # it prints 6 digits
+    return {"times": times, "expansions": expansions, "disagreements": disagreements}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--warthog", required=True, type=Path, help="warthog's build folder")
     parser.add_argument("--maps", type=Path, action="append",
                         help="a MovingAI map folder, .map with .scen (repeatable; default ../shared/datasets/movingai)")
     parser.add_argument("--per-bucket", type=int, default=1, help="scenarios per bucket (default 1)")
-    parser.add_argument("--trivial", action="store_true", help="queries whose goal is next to the start")
-    parser.add_argument("--trivial-queries", type=int, default=2000, help="queries per map with --trivial")
+    parser.add_argument("--floor-queries", type=int, default=1000,
+                        help="per map, queries whose goal is next to the start: the per-query floor (0: none)")
+    parser.add_argument("--trivial", action="store_true", help="only the per-query floor, no scenarios")
+    parser.add_argument("--trivial-queries", type=int, help="the same as --floor-queries (older name)")
     parser.add_argument("--runs", type=int, default=2, help="runs per program and map, order alternating")
     parser.add_argument("--cpu", type=int, default=1, help="the core every process is pinned to (-1: not pinned)")
     parser.add_argument("--timer", choices=("search", "plan"), default="search", help="bench_rmb's timed span")
-    parser.add_argument("--ours", default="", help="more rmbcore planners beside astar,jps,jps_plus (comma-separated)")
+    parser.add_argument("--ours", default="", help=f"more rmbcore planners beside {','.join(OURS)} (comma-separated)")
     parser.add_argument("--no-astar", action="store_true", help="leave out both A*s (the slowest part of a run)")
     parser.add_argument("--bench-rmb", help="the bench_rmb program (default: next to this python)")
     parser.add_argument("--out", type=Path, help="also write the report there (markdown)")
     parser.add_argument("--csv", type=Path, help="write every query's times there")
     args = parser.parse_args()
-    if args.per_bucket < 1 or args.runs < 1 or args.trivial_queries < 1:
-        parser.error("--per-bucket, --trivial-queries and --runs must be >= 1")
+    if args.trivial_queries is not None:
+        args.floor_queries = args.trivial_queries
+    if args.per_bucket < 1 or args.runs < 1 or args.floor_queries < 0 or (args.trivial and args.floor_queries < 1):
+        parser.error("--per-bucket and --runs must be >= 1, --floor-queries >= 0 (>= 1 with --trivial)")
     folders = args.maps or [SHARED / "movingai"]
     ours = list(OURS) + [a for a in args.ours.split(",") if a and a not in OURS]
     warthogs = list(THEIRS)
@@ -197,8 +239,7 @@ def main() -> None:
         ours.remove("astar")
         warthogs.remove("astar")
         ratios = [(a, b) for a, b in ratios if a != "astar"]
-    jps_program = find_program(args.warthog, "warthog-jps")
-    core_program = find_program(args.warthog, "warthog")
+    programs = (find_program(args.warthog, "warthog"), find_program(args.warthog, "warthog-jps"))
     bench_rmb = find_bench_rmb(args.bench_rmb)
     pin = ["taskset", "-c", str(args.cpu)] if args.cpu >= 0 and shutil.which("taskset") else []
     maps = []
@@ -209,139 +250,138 @@ def main() -> None:
         maps += found
     loads = [load_average()]
 
-    # per map: planner -> [fastest ns by query]; buckets by query
-    times: dict[str, dict[str, list[int]]] = {}
+    # per kind ("scen": the scenarios, "floor": start next to goal), per map:
+    # planner -> [fastest ns by query]; buckets by query
+    kinds = ([] if args.trivial else ["scen"]) + (["floor"] if args.floor_queries else [])
+    times: dict[str, dict[str, dict[str, list[int]]]] = {k: {} for k in kinds}
     buckets_of: dict[str, list[int]] = {}
     rates: dict[str, tuple[float, float]] = {}  # map -> astar expansions per second (ours, warthog)
-    expansions: dict[str, dict[str, int]] = {}
     tables: dict[str, dict] = {}
     disagreements = 0
     planners = [f"rmbcore {a}" for a in ours] + [f"warthog {a}" for a in warthogs]
+    keys: list[str] = []
     with tempfile.TemporaryDirectory() as scratch:
         for map_path in maps:
             key = map_path.name
-            if key in times:
+            if key in keys:
                 key = f"{map_path.parent.name}/{map_path.name}"
-            folder = Path(scratch) / key.replace("/", "_")
-            folder.mkdir()
-            map_file = folder / map_path.name
-            map_file.symlink_to(map_path.resolve())
-            scen = folder / f"{map_path.name}.scen"
-            if args.trivial:
-                lines, buckets = trivial_queries(map_path, args.trivial_queries, 18)
-            else:
-                lines, buckets = sample_buckets(Path(f"{map_path}.scen"), args.per_bucket)
-            scen.write_text("\n".join(lines) + "\n")
-            # rmbcore and warthog alternate; the order reverses from run to run.
-            jobs = [j for pair in zip([f"rmbcore {a}" for a in ours], [f"warthog {a}" for a in warthogs]) for j in pair]
-            jobs += [f"rmbcore {a}" for a in ours[len(warthogs):]] + [f"warthog {a}" for a in warthogs[len(ours):]]
-            results: dict[str, list] = defaultdict(list)  # planner -> per run -> rows
+            keys.append(key)
             tables[key] = {}
-            for run_index in range(args.runs):
-                for job in jobs if run_index % 2 == 0 else jobs[::-1]:
-                    who, alg = job.split()
-                    if who == "rmbcore":
-                        results[job].append(run_ours(pin, bench_rmb, alg, folder, args.timer, tables[key]))
-                    else:
-                        program = core_program if alg == "astar" else jps_program
-                        results[job].append(run_theirs(pin, program, alg, scen, map_file))
-            n = len(buckets)
-            times[key] = {}
-            expansions[key] = {}
-            for planner, runs in results.items():
-                assert all(len(r) == n for r in runs), (key, planner, n, [len(r) for r in runs])
-                times[key][planner] = [min(r[i][0] for r in runs) for i in range(n)]
-                expansions[key][planner] = sum(row[1] for row in runs[0])
-            buckets_of[key] = buckets
-            reference = results["warthog jps"][0]
-            for planner in (f"rmbcore {a}" for a in ours):
-                for mine, theirs in zip(results[planner][0], reference):
-                    disagreements += abs(mine[2] - theirs[2]) > 1e-5 * max(1.0, theirs[2])  # it prints 6 digits
-            if not args.no_astar:
-                rate = []
-                for planner in ("rmbcore astar", "warthog astar"):
-                    seconds = max(sum(times[key][planner]) / 1e9, 1e-12)
-                    rate.append(expansions[key][planner] / seconds)
-                rates[key] = (rate[0], rate[1])
-            loads.append(load_average())
-            print(f"{key}: {n} queries done (load {loads[-1]})", file=sys.stderr)
+            for kind in kinds:
+                if kind == "floor":
+                    lines, buckets = trivial_queries(map_path, args.floor_queries, 18)
+                else:
+                    lines, buckets = sample_buckets(Path(f"{map_path}.scen"), args.per_bucket)
+                    buckets_of[key] = buckets
+                folder = Path(scratch) / f"{kind}_{key.replace('/', '_')}"
+                done = measure(pin, bench_rmb, programs, ours, warthogs, map_path, lines, folder, args, tables[key])
+                times[kind][key] = done["times"]
+                disagreements += done["disagreements"]
+                if kind == "scen" and not args.no_astar:
+                    rate = []
+                    for planner in ("rmbcore astar", "warthog astar"):
+                        seconds = max(sum(done["times"][planner]) / 1e9, 1e-12)
+                        rate.append(done["expansions"][planner] / seconds)
+                    rates[key] = (rate[0], rate[1])
+                loads.append(load_average())
+                print(f"{key}: {len(buckets)} {kind} queries done (load {loads[-1]})", file=sys.stderr)
 
     if args.csv:
         with args.csv.open("w", newline="") as f:
             out = csv.writer(f)
-            out.writerow(["map", "class", "query", "bucket"] + planners)
-            for key, per_map in times.items():
-                for i, bucket in enumerate(buckets_of[key]):
-                    out.writerow([key, map_class(Path(key).stem), i, bucket] + [per_map[p][i] for p in planners])
+            out.writerow(["map", "class", "kind", "query", "bucket"] + planners)
+            for kind, per_kind in times.items():
+                for key, per_map in per_kind.items():
+                    n = len(per_map[planners[0]])
+                    for i in range(n):
+                        bucket = buckets_of[key][i] if kind == "scen" else 0
+                        out.writerow([key, map_class(Path(key).stem), kind, i, bucket]
+                                     + [per_map[p][i] for p in planners])
 
-    def median_us(key: str, planner: str, band: tuple[int, int] | None = None) -> float | None:
-        values = [t for t, b in zip(times[key][planner], buckets_of[key]) if band is None or band[0] <= b <= band[1]]
+    def median_us(kind: str, key: str, planner: str, band: tuple[int, int] | None = None) -> float | None:
+        per_map = times[kind][key][planner]
+        values = [t for i, t in enumerate(per_map) if band is None or band[0] <= buckets_of[key][i] <= band[1]]
         return statistics.median(values) / 1e3 if values else None
 
-    def ratio_row(keys: list[str], band: tuple[int, int] | None = None) -> list[float]:
+    def ratio_row(kind: str, keys: list[str], band: tuple[int, int] | None = None) -> list[float]:
         row = []
         for a, b in ratios:
             values = []
             for key in keys:
-                mine, theirs = median_us(key, f"rmbcore {a}", band), median_us(key, f"warthog {b}", band)
+                mine, theirs = median_us(kind, key, f"rmbcore {a}", band), median_us(kind, key, f"warthog {b}", band)
                 if mine is not None and theirs:
                     values.append(mine / theirs)
             row.append(geomean(values))
         return row
 
-    what = (f"{args.trivial_queries} trivial queries (goal a free cardinal neighbour of the start)" if args.trivial
-            else f"{args.per_bucket} scenario(s) of every bucket")
-    lines = [f"warthog.py: {len(maps)} maps of {', '.join(str(f) for f in folders)}; {what}; {args.runs} runs, "
-             f"rmbcore and warthog alternating, order reversed run to run; pinned to cpu {args.cpu}; "
+    classes: dict[str, list[str]] = defaultdict(list)
+    for key in keys:
+        classes[map_class(Path(key).stem)].append(key)
+    labels = [f"{a} / w.{b}" for a, b in ratios]
+    what = []
+    if "scen" in kinds:
+        what.append(f"{args.per_bucket} scenario(s) of every bucket")
+    if "floor" in kinds:
+        what.append(f"{args.floor_queries} floor queries (goal a free cardinal neighbour of the start)")
+    lines = [f"warthog.py: {len(maps)} maps of {', '.join(str(f) for f in folders)}; per map {' and '.join(what)}; "
+             f"{args.runs} runs, rmbcore and warthog alternating, order reversed run to run; pinned to cpu {args.cpu}; "
              f"bench_rmb --timer {args.timer}; load average (1, 5, 15 min) {loads[0]} at the start, "
              f"{loads[-1]} at the end", ""]
-    lines.append("Per-map median time per query, microseconds (fastest of the runs per query):")
+    titles = {"scen": "scenarios of every bucket", "floor": "the per-query floor (goal next to the start)"}
+    for kind in kinds:
+        lines.append(f"Per-map median time per query, microseconds, {titles[kind]} (fastest of the runs per query):")
+        lines.append("")
+        lines.append("| map | class | queries | " + " | ".join(planners) + " |")
+        lines.append("|---|---|---:|" + "---:|" * len(planners))
+        for key in keys:
+            lines.append(f"| {key} | {map_class(Path(key).stem)} | {len(times[kind][key][planners[0]])} | "
+                         + " | ".join(f"{median_us(kind, key, p):.2f}" for p in planners) + " |")
+        lines.append("")
+    for kind in kinds:
+        rated = kind == "scen" and bool(rates)
+        lines.append(f"Ratios rmbcore / warthog of the per-map medians, {titles[kind]} (below 1: rmbcore faster)"
+                     + ("; last column: A* expansions per second, rmbcore / warthog (above 1: rmbcore faster):"
+                        if rated else ":"))
+        lines.append("")
+        lines.append("| map | class | " + " | ".join(labels) + " |" + (" astar exp/s |" if rated else ""))
+        lines.append("|---|---|" + "---:|" * (len(labels) + rated))
+        for key in keys:
+            rate = f" {rates[key][0] / rates[key][1]:.2f} |" if rated else ""
+            lines.append(f"| {key} | {map_class(Path(key).stem)} | "
+                         + " | ".join(f"{v:.2f}" for v in ratio_row(kind, [key])) + " |" + rate)
+        rate = f" **{geomean([a / b for a, b in rates.values()]):.2f}** |" if rated else ""
+        lines.append("| **geometric mean** | | " + " | ".join(f"**{v:.2f}**" for v in ratio_row(kind, keys)) + " |"
+                     + rate)
+        lines.append("")
+    lines.append("By map class (MovingAI sets; street = the city maps): geometric mean of the per-map ratios, "
+                 "each class with the scenarios of every bucket and, as its own row, the per-query floor:")
     lines.append("")
-    lines.append("| map | class | queries | " + " | ".join(planners) + " |")
-    lines.append("|---|---|---:|" + "---:|" * len(planners))
-    for key in times:
-        lines.append(f"| {key} | {map_class(Path(key).stem)} | {len(buckets_of[key])} | "
-                     + " | ".join(f"{median_us(key, p):.2f}" for p in planners) + " |")
-    lines.append("")
-    labels = [f"{a} / w.{b}" for a, b in ratios]
-    lines.append("Ratios rmbcore / warthog of the per-map medians (below 1: rmbcore faster); "
-                 "last column: A* expansions per second, rmbcore / warthog (above 1: rmbcore faster):")
-    lines.append("")
-    rate_label = " astar exp/s |" if rates else ""
-    lines.append("| map | " + " | ".join(labels) + " |" + rate_label)
-    lines.append("|---|" + "---:|" * (len(labels) + bool(rates)))
-    for key in times:
-        values = ratio_row([key])
-        rate = f" {rates[key][0] / rates[key][1]:.2f} |" if rates else ""
-        lines.append(f"| {key} | " + " | ".join(f"{v:.2f}" for v in values) + " |" + rate)
-    rate = f" **{geomean([a / b for a, b in rates.values()]):.2f}** |" if rates else ""
-    lines.append("| **geometric mean** | " + " | ".join(f"**{v:.2f}**" for v in ratio_row(list(times))) + " |" + rate)
-    lines.append("")
-    classes: dict[str, list[str]] = defaultdict(list)
-    for key in times:
-        classes[map_class(Path(key).stem)].append(key)
-    lines.append("By map class (geometric mean of the per-map ratios):")
-    lines.append("")
-    lines.append("| class | maps | " + " | ".join(labels) + " |")
-    lines.append("|---|---:|" + "---:|" * len(labels))
+    lines.append("| class | queries | maps | " + " | ".join(labels) + " |")
+    lines.append("|---|---|---:|" + "---:|" * len(labels))
     for name in sorted(classes):
-        lines.append(f"| {name} | {len(classes[name])} | " + " | ".join(f"{v:.2f}" for v in ratio_row(classes[name]))
-                     + " |")
+        for kind in kinds:
+            label = "scenarios" if kind == "scen" else "floor"
+            lines.append(f"| {name} | {label} | {len(classes[name])} | "
+                         + " | ".join(f"{v:.2f}" for v in ratio_row(kind, classes[name])) + " |")
+    for kind in kinds:
+        label = "scenarios" if kind == "scen" else "floor"
+        lines.append(f"| **all** | {label} | {len(keys)} | "
+                     + " | ".join(f"**{v:.2f}**" for v in ratio_row(kind, keys)) + " |")
     lines.append("")
-    if not args.trivial:
+    if "scen" in kinds:
         lines.append("By bucket band (MovingAI bucket = optimal length // 4; geometric mean over the maps "
                      "of the per-map, per-band median ratios):")
         lines.append("")
         lines.append("| buckets | maps | queries | " + " | ".join(labels) + " |")
         lines.append("|---|---:|---:|" + "---:|" * len(labels))
         for band in BANDS:
-            keys = [k for k in times if any(band[0] <= b <= band[1] for b in buckets_of[k])]
-            if not keys:
+            in_band = [k for k in keys if any(band[0] <= b <= band[1] for b in buckets_of[k])]
+            if not in_band:
                 continue
-            count = sum(band[0] <= b <= band[1] for k in keys for b in buckets_of[k])
+            count = sum(band[0] <= b <= band[1] for k in in_band for b in buckets_of[k])
             label = f"{band[0]}-{band[1]}" if band[1] < 1 << 29 else f">= {band[0]}"
-            lines.append(f"| {label} | {len(keys)} | {count} | " + " | ".join(f"{v:.2f}" for v in ratio_row(keys, band))
-                         + " |")
+            lines.append(f"| {label} | {len(in_band)} | {count} | "
+                         + " | ".join(f"{v:.2f}" for v in ratio_row("scen", in_band, band)) + " |")
         lines.append("")
     if tables and all("jps" in t and "jps_plus" in t for t in tables.values()):
         lines.append("rmbcore per-grid tables (built once per map, untimed above):")

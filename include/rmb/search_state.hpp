@@ -11,12 +11,19 @@
 //
 // Tiles are kept between queries: a generation counter marks which cells the
 // current search has touched, so starting a new search is O(1), not a clear.
+//
+// A new tile is neither allocated nor cleared one by one: tiles are cut from
+// chunks of 64 that the kernel maps zeroed on demand (TilePool), so the first
+// write into a tile costs the page faults of the pages written, not a malloc
+// and a 16 KiB clear (what the first queries on a fresh Planner used to pay).
 #pragma once
 
 #include <algorithm>
 #include <array>
+#include <cstdlib>
 #include <cstring>
 #include <cstdint>
+#include <new>
 #include <limits>
 #include <memory>
 #include <queue>
@@ -25,7 +32,96 @@
 
 #include "types.hpp"
 
+#if defined(__unix__) || defined(__APPLE__)
+#include <sys/mman.h>
+#endif
+
 namespace rmb {
+
+// Zeroed tiles of `tile_cells` values of T (trivially copyable, all-zero
+// bytes a valid value), cut from chunks of `chunk_tiles` tiles. On POSIX a
+// chunk is an anonymous mapping: its pages are the kernel's zero pages until
+// written, so handing out a tile costs a pointer bump, and only the pages a
+// search writes become memory. Elsewhere a chunk is calloc'ed.
+template <class T, std::size_t tile_cells, std::size_t chunk_tiles = 64>
+class TilePool {
+  public:
+    TilePool() = default;
+    TilePool(const TilePool&) = delete;
+    TilePool& operator=(const TilePool&) = delete;
+    TilePool(TilePool&& other) noexcept { swap(other); }
+    TilePool& operator=(TilePool&& other) noexcept {
+        if (this != &other) {
+            release();
+            swap(other);
+        }
+        return *this;
+    }
+    ~TilePool() { release(); }
+
+    // A zeroed tile.
+    T* take() {
+        if (left_ == 0) {
+            chunks_.push_back(nullptr);  // may throw before anything is mapped
+            T* chunk = map_chunk();
+            chunks_.back() = chunk;
+            next_ = chunk;
+            left_ = chunk_tiles;
+        }
+        T* tile = next_;
+        next_ += tile_cells;
+        --left_;
+        ++taken_;
+        return tile;
+    }
+    // Tiles handed out since the last release.
+    std::size_t taken() const { return taken_; }
+    // Unmaps every chunk (the tiles handed out become invalid).
+    void release() {
+        for (T* chunk : chunks_) unmap_chunk(chunk);
+        chunks_.clear();
+        next_ = nullptr;
+        left_ = 0;
+        taken_ = 0;
+    }
+
+  private:
+    static constexpr std::size_t chunk_bytes = sizeof(T) * tile_cells * chunk_tiles;
+    static T* map_chunk() {
+#if defined(__unix__) || defined(__APPLE__)
+#if defined(MAP_POPULATE)
+        constexpr int populate = MAP_POPULATE;  // the chunk's pages faulted in by one call, not one trap each
+#else
+        constexpr int populate = 0;
+#endif
+        void* p = mmap(nullptr, chunk_bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANON | populate, -1, 0);
+        if (p == MAP_FAILED) throw std::bad_alloc();
+#else
+        void* p = std::calloc(1, chunk_bytes);
+        if (p == nullptr) throw std::bad_alloc();
+#endif
+        return static_cast<T*>(p);
+    }
+    static void unmap_chunk(T* chunk) {
+        if (chunk == nullptr) return;
+#if defined(__unix__) || defined(__APPLE__)
+        munmap(chunk, chunk_bytes);
+#else
+        std::free(chunk);
+#endif
+    }
+    void swap(TilePool& other) noexcept {
+        std::swap(chunks_, other.chunks_);
+        std::swap(next_, other.next_);
+        std::swap(left_, other.left_);
+        std::swap(taken_, other.taken_);
+    }
+
+    std::vector<T*> chunks_;
+    T* next_ = nullptr;
+    std::size_t left_ = 0;
+    std::size_t taken_ = 0;
+};
 
 class SearchState {
   public:
@@ -53,8 +149,9 @@ class SearchState {
     // Starts a new search: every cell becomes unseen.
     void begin() {
         if (generation_ >= max_generation) {
-            for (auto& tile : owned_)
-                for (std::size_t k = 0; k < tile_cells; ++k) tile[k].stamp = 0u;
+            for (Node* tile : tiles_)
+                if (tile != blank_.get())
+                    for (std::size_t k = 0; k < tile_cells; ++k) tile[k].stamp = 0u;
             generation_ = 0;
         }
         ++generation_;
@@ -99,11 +196,11 @@ class SearchState {
     }
     // Bytes held now: the tiles allocated so far and the tile table.
     std::size_t allocated_bytes() const {
-        return owned_.size() * tile_cells * sizeof(Node) + tiles_.size() * sizeof(Node*);
+        return pool_.taken() * tile_cells * sizeof(Node) + tiles_.size() * sizeof(Node*);
     }
     // Frees every tile (a Planner can shed the memory of a long query).
     void release() {
-        owned_.clear();
+        pool_.release();
         std::fill(tiles_.begin(), tiles_.end(), blank_.get());
     }
 
@@ -123,14 +220,11 @@ class SearchState {
     Node& mutable_node(std::int32_t i) { return const_cast<Node&>(node(i)); }
     // Was the node written in the current search?
     bool current(const Node& n) const { return (n.stamp >> 2) == generation_; }
-    Node* allocate_tile() {
-        // Zero stamps: every cell of a new tile is unseen in every generation >= 1.
-        owned_.push_back(std::make_unique<Node[]>(tile_cells));
-        return owned_.back().get();
-    }
+    // Zero stamps: every cell of a new tile is unseen in every generation >= 1.
+    Node* allocate_tile() { return pool_.take(); }
 
-    std::vector<Node*> tiles_;                  // blank_ until first written
-    std::vector<std::unique_ptr<Node[]>> owned_;
+    std::vector<Node*> tiles_;  // blank_ until first written
+    TilePool<Node, tile_cells> pool_;
     std::unique_ptr<Node[]> blank_;
     std::uint32_t generation_ = 0;
 };
@@ -215,8 +309,9 @@ class OpenList {
 // order is OpenEntryLater's, a total order, so the nodes come out in the
 // binary heap's order exactly: the same expansions and paths as OpenList.
 // Each cell's position in the heap is kept in tiles of 1,024 cells (4 bytes
-// a cell) allocated when a cell of the tile is first pushed; a position is
-// read only for a cell in the heap (seen and not closed in the search state).
+// a cell, from a TilePool) taken when a cell of the tile is first pushed; a
+// position is read only for a cell in the heap (seen and not closed in the
+// search state).
 class IndexedOpenList {
   public:
     static constexpr int tile_shift = SearchState::tile_shift;
@@ -227,8 +322,8 @@ class IndexedOpenList {
     void resize(std::size_t cells) {
         const std::size_t tiles = (cells + tile_cells - 1) / tile_cells;
         if (tiles == tiles_.size()) return;
-        tiles_.clear();
-        tiles_.resize(tiles);
+        pool_.release();
+        tiles_.assign(tiles, nullptr);
         heap_.clear();
     }
     void clear() { heap_.clear(); }
@@ -237,8 +332,8 @@ class IndexedOpenList {
     const OpenEntry& top() const { return heap_.front(); }
     // A cell not in the heap.
     void push(const OpenEntry& e) {
-        std::unique_ptr<std::int32_t[]>& tile = tiles_[static_cast<std::uint32_t>(e.index) >> tile_shift];
-        if (!tile) tile = std::make_unique<std::int32_t[]>(tile_cells);
+        std::int32_t*& tile = tiles_[static_cast<std::uint32_t>(e.index) >> tile_shift];
+        if (tile == nullptr) tile = pool_.take();
         heap_.push_back(e);
         sift_up(heap_.size() - 1, e);
     }
@@ -266,12 +361,11 @@ class IndexedOpenList {
     // Frees the heap's storage and the position tiles (between searches).
     void release() {
         heap_ = {};
-        for (auto& t : tiles_) t.reset();
+        pool_.release();
+        std::fill(tiles_.begin(), tiles_.end(), nullptr);
     }
     std::size_t allocated_bytes() const {
-        std::size_t tiles = 0;
-        for (const auto& t : tiles_) tiles += t != nullptr;
-        return tiles * tile_cells * sizeof(std::int32_t) + tiles_.size() * sizeof(tiles_[0]) +
+        return pool_.taken() * tile_cells * sizeof(std::int32_t) + tiles_.size() * sizeof(tiles_[0]) +
                heap_.capacity() * sizeof(OpenEntry);
     }
 
@@ -295,7 +389,8 @@ class IndexedOpenList {
     }
 
     std::vector<OpenEntry> heap_;
-    std::vector<std::unique_ptr<std::int32_t[]>> tiles_;
+    std::vector<std::int32_t*> tiles_;  // nullptr until a cell of the tile is pushed
+    TilePool<std::int32_t, tile_cells> pool_;
 };
 
 // A radix heap (Ahuja, Mehlhorn, Orlin and Tarjan, "Faster algorithms for
