@@ -137,6 +137,8 @@ Result best_first_search(const Grid& grid, Workspace& ws, Cell start, Cell goal,
     ws.expanded_nodes.clear();
 
     const std::int32_t goal_index = grid.index(goal);
+    if (ws.cell_of.cols() != static_cast<std::uint32_t>(grid.cols())) ws.cell_of = CellOfIndex(grid);
+    const CellOfIndex& cell_of = ws.cell_of;
     std::int32_t current = grid.index(start);
     // The successor that would be OPEN's next top, kept beside OPEN instead of
     // pushed and popped at once. An entry no later than the node being
@@ -215,7 +217,7 @@ Result best_first_search(const Grid& grid, Workspace& ws, Cell start, Cell goal,
         state.close(current);
         if constexpr (Successors::keeps_closed_list) ws.expanded_nodes.push_back(current);
         ++result.expanded;
-        Expansion node{current, grid.cell(current), g, entry.f, state.tag(current), state.parent(current)};
+        Expansion node{current, cell_of(current), g, entry.f, state.tag(current), state.parent(current)};
         if (options.record_expanded) result.expanded_cells.push_back(node.cell);
         if (successors.expand(node, relax, result)) return found();
     }

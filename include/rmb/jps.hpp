@@ -283,8 +283,8 @@ class JumpPointSuccessors {
     static constexpr bool keeps_closed_list = false;
 
     JumpPointSuccessors(const Grid& grid, const SearchState& state, const Jumps& jumps, Cell goal,
-                        H heuristic)
-        : grid_(grid), state_(state), jumps_(jumps), goal_(goal), heuristic_(heuristic) {}
+                        H heuristic, const CellOfIndex& cell_of)
+        : grid_(grid), cell_of_(cell_of), state_(state), jumps_(jumps), goal_(goal), heuristic_(heuristic) {}
 
     double h(Cell q) const { return heuristic_(q); }
 
@@ -305,13 +305,38 @@ class JumpPointSuccessors {
             return g <= node.f;
         };
 
+        // The successor directions in the order they are relaxed (the
+        // motion model's for the start; else the natural ones, then the
+        // forced ones side by side). jps2 keeps the cardinal and the diagonal
+        // ones apart, each in that order, so that its two passes test no
+        // direction's kind; `mask` has bit bit_of(dr, dc) of each direction,
+        // so one test says whether the goal lies in one of them.
         const auto jumps_free = [this](int r, int c) { return jumps_.free(r, c); };
-        Direction directions[8];
-        int count = 0;
+        Direction straight[4], diagonal[4];  // jps2
+        Direction directions[8];             // jps
+        int straights = 0, diagonals = 0, count = 0;
+        unsigned mask = 0;
+        const auto add_straight = [&](int dr, int dc) {
+            if constexpr (Pruned) {
+                straight[straights++] = {dr, dc};
+            } else {
+                directions[count++] = {dr, dc};
+            }
+            mask |= bit_of(dr, dc);
+        };
+        const auto add_diagonal = [&](int dr, int dc) {
+            if constexpr (Pruned) {
+                diagonal[diagonals++] = {dr, dc};
+            } else {
+                directions[count++] = {dr, dc};
+            }
+            mask |= bit_of(dr, dc);
+        };
         if (node.parent == SearchState::no_parent) {
-            for (const Direction d : motion_model) directions[count++] = d;
+            for (int d = 0; d < 4; ++d) add_straight(motion_model[d].dr, motion_model[d].dc);  // S, E, N, W
+            for (int d = 4; d < 8; ++d) add_diagonal(motion_model[d].dr, motion_model[d].dc);  // the diagonals
         } else {
-            const Cell p = grid_.cell(node.parent);
+            const Cell p = cell_of_(node.parent);
             int dr = sign(cn.row - p.row), dc = sign(cn.col - p.col);
             if constexpr (Pruned) {
                 const int lr = std::abs(cn.row - p.row), lc = std::abs(cn.col - p.col);
@@ -319,44 +344,45 @@ class JumpPointSuccessors {
                 if (lc > lr) dr = 0;
             }
             if (dr != 0 && dc != 0) {
-                directions[count++] = {dr, 0};
-                directions[count++] = {0, dc};
-                directions[count++] = {dr, dc};
+                add_straight(dr, 0);
+                add_straight(0, dc);
+                add_diagonal(dr, dc);
             } else {
-                directions[count++] = {dr, dc};
+                add_straight(dr, dc);
                 const int sr = dc != 0 ? 1 : 0, sc = dr != 0 ? 1 : 0;
                 for (const int side : {+1, -1}) {
                     const int ar = side * sr, ac = side * sc;
                     // Forced: the diagonal from the cell behind to cn + side would cut a corner.
                     if (side_opens(jumps_free, cn.row, cn.col, dr, dc, ar, ac)) {
-                        directions[count++] = {ar, ac};
-                        directions[count++] = {dr + ar, dc + ac};
+                        add_straight(ar, ac);
+                        add_diagonal(dr + ar, dc + ac);
                     }
                 }
             }
         }
         const int tr = sign(goal_.row - cn.row), tc = sign(goal_.col - cn.col);
-        for (int i = 0; i < count; ++i)
-            if (directions[i].dr == tr && directions[i].dc == tc) {
-                Cell elbow;
-                if (jumps_.goal_in_view(cn.row, cn.col, elbow, result.checked)) {
-                    return relax_jump_point(goal_, elbow == cn || elbow == goal_ ? no_cell : elbow);
-                }
-                break;
+        if (mask & bit_of(tr, tc)) {
+            Cell elbow;
+            if (jumps_.goal_in_view(cn.row, cn.col, elbow, result.checked)) {
+                return relax_jump_point(goal_, elbow == cn || elbow == goal_ ? no_cell : elbow);
             }
-        if constexpr (Pruned) return expand_pruned(node, directions, count, relax_jump_point, result);
-        // All jumps first, then the relaxations: the successors' states,
-        // prefetched, arrive from memory together rather than one by one.
-        Cell found[8];
-        for (int i = 0; i < count; ++i) {
-            const auto [dr, dc] = directions[i];
-            found[i] = dr != 0 && dc != 0 ? jumps_.diagonal(cn.row, cn.col, dr, dc, result.checked)
-                                          : jumps_.cardinal(cn.row, cn.col, dr, dc, result.checked);
-            if (found[i].row >= 0) state_.prefetch(grid_.index(found[i]));
         }
-        for (int i = 0; i < count; ++i)
-            if (found[i].row >= 0 && relax_jump_point(found[i], no_cell)) return true;
-        return false;
+        if constexpr (Pruned) {
+            return expand_pruned(node, straight, straights, diagonal, diagonals, relax_jump_point, result);
+        } else {
+            // All jumps first, then the relaxations in order: the successors'
+            // states, prefetched, arrive from memory together rather than one by one.
+            Cell found[8];
+            for (int i = 0; i < count; ++i) {
+                const auto [dr, dc] = directions[i];
+                found[i] = dr != 0 && dc != 0 ? jumps_.diagonal(cn.row, cn.col, dr, dc, result.checked)
+                                              : jumps_.cardinal(cn.row, cn.col, dr, dc, result.checked);
+                if (found[i].row >= 0) state_.prefetch(grid_.index(found[i]));
+            }
+            for (int i = 0; i < count; ++i)
+                if (found[i].row >= 0 && relax_jump_point(found[i], no_cell)) return true;
+            return false;
+        }
     }
 
     template <class Refill>
@@ -372,12 +398,15 @@ class JumpPointSuccessors {
     Status unreached(Workspace&) const { return Status::no_path; }
 
   private:
+    // One bit per direction (dr, dc in {-1, 0, 1}).
+    static constexpr unsigned bit_of(int dr, int dc) { return 1u << ((dr + 1) * 3 + (dc + 1)); }
+
     // The successors of jps2: the cardinal jumps, then every jump point the
     // diagonal runs find, gathered (their states prefetched) and relaxed a
     // batch at a time.
     template <class RelaxJumpPoint>
-    bool expand_pruned(const Expansion& node, const Direction* directions, int count, RelaxJumpPoint& relax_jump_point,
-                       Result& result) {
+    bool expand_pruned(const Expansion& node, const Direction* straight, int straights, const Direction* diagonal,
+                       int diagonals, RelaxJumpPoint& relax_jump_point, Result& result) {
         const Cell cn = node.cell;
         constexpr int capacity = 32;
         struct Hit {
@@ -399,16 +428,12 @@ class JumpPointSuccessors {
             if (++pending == capacity) settled = flush();
             return settled;
         };
-        for (int i = 0; i < count; ++i) {
-            const auto [dr, dc] = directions[i];
-            if (dr != 0 && dc != 0) continue;
-            const Cell q = jumps_.cardinal(cn.row, cn.col, dr, dc, result.checked);
+        for (int i = 0; i < straights; ++i) {
+            const Cell q = jumps_.cardinal(cn.row, cn.col, straight[i].dr, straight[i].dc, result.checked);
             if (q.row >= 0) visit(q, cn);
         }
-        for (int i = 0; i < count && !settled; ++i) {
-            const auto [dr, dc] = directions[i];
-            if (dr != 0 && dc != 0) jumps_.diagonal_pruned(cn.row, cn.col, dr, dc, result.checked, visit);
-        }
+        for (int i = 0; i < diagonals && !settled; ++i)
+            jumps_.diagonal_pruned(cn.row, cn.col, diagonal[i].dr, diagonal[i].dc, result.checked, visit);
         return settled || flush();
     }
 
@@ -436,6 +461,7 @@ class JumpPointSuccessors {
     }
 
     const Grid& grid_;
+    const CellOfIndex& cell_of_;  // the workspace's, for this grid
     const SearchState& state_;
     const Jumps& jumps_;
     Cell goal_;
@@ -449,7 +475,8 @@ template <bool Pruned = false, class Jumps>
 Result jump_point_search(const Grid& grid, Workspace& ws, const Jumps& jumps, Cell start, Cell goal,
                          const Options& options) {
     return with_heuristic(options, goal, 1.0, [&](auto heuristic) {
-        JumpPointSuccessors<Jumps, decltype(heuristic), Pruned> successors(grid, ws.state, jumps, goal, heuristic);
+        JumpPointSuccessors<Jumps, decltype(heuristic), Pruned> successors(grid, ws.state, jumps, goal, heuristic,
+                                                                           ws.cell_of);
         return best_first_search(grid, ws, start, goal, options, successors);
     });
 }

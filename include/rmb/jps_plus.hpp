@@ -140,8 +140,12 @@ class TableJumps {
     bool free(int r, int c) const { return grid_.free(r, c); }
 
     Cell cardinal(int r, int c, int dr, int dc, std::int64_t& checked) const {
+        return cardinal(r, c, dr, dc, JumpTable::direction_index(dr, dc), checked);
+    }
+    // The same with d = JumpTable::direction_index(dr, dc).
+    Cell cardinal(int r, int c, int dr, int dc, int d, std::int64_t& checked) const {
         ++checked;
-        const int value = table_.distance(grid_.index(r, c), JumpTable::direction_index(dr, dc));
+        const int value = table_.distance(grid_.index(r, c), d);
         // The goal on this ray, ahead: its distance, else 0.
         const int to_goal = dr == 0 ? (goal_.row == r ? (goal_.col - c) * dc : 0)
                                     : (goal_.col == c ? (goal_.row - r) * dr : 0);
@@ -150,8 +154,12 @@ class TableJumps {
     }
 
     Cell diagonal(int r, int c, int dr, int dc, std::int64_t& checked) const {
+        return diagonal(r, c, dr, dc, JumpTable::direction_index(dr, dc), checked);
+    }
+    // The same with d = JumpTable::direction_index(dr, dc).
+    Cell diagonal(int r, int c, int dr, int dc, int d, std::int64_t& checked) const {
         ++checked;
-        const int value = table_.distance(grid_.index(r, c), JumpTable::direction_index(dr, dc));
+        const int value = table_.distance(grid_.index(r, c), d);
         const int reach = value > 0 ? value : -value;
         // The first stop: the table's jump point, or where the goal comes into view.
         int stop = value > 0 ? value : reach + 1;
@@ -166,18 +174,21 @@ class TableJumps {
     // The diagonal of jps2 (OnlineJumps::diagonal_pruned) from the table: on
     // from stop to stop (the table's intermediate jump points and the goal's
     // row or column), the two cardinal jumps from each.
+    // (The three table directions are looked up once per ray.)
     template <class Visit>
     void diagonal_pruned(int r, int c, int dr, int dc, std::int64_t& checked, Visit&& visit) const {
+        const int along = JumpTable::direction_index(dr, dc), vertical = JumpTable::direction_index(dr, 0),
+                  horizontal = JumpTable::direction_index(0, dc);
         for (;;) {
-            const Cell x = diagonal(r, c, dr, dc, checked);
+            const Cell x = diagonal(r, c, dr, dc, along, checked);
             if (x.row < 0) return;
             if (x == goal_) {
                 visit(x, x);
                 return;
             }
-            Cell q = cardinal(x.row, x.col, dr, 0, checked);
+            Cell q = cardinal(x.row, x.col, dr, 0, vertical, checked);
             if (q.row >= 0 && visit(q, x)) return;
-            q = cardinal(x.row, x.col, 0, dc, checked);
+            q = cardinal(x.row, x.col, 0, dc, horizontal, checked);
             if (q.row >= 0 && visit(q, x)) return;
             r = x.row;
             c = x.col;

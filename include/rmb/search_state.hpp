@@ -39,10 +39,12 @@
 namespace rmb {
 
 // Zeroed tiles of `tile_cells` values of T (trivially copyable, all-zero
-// bytes a valid value), cut from chunks of `chunk_tiles` tiles. On POSIX a
-// chunk is an anonymous mapping: its pages are the kernel's zero pages until
-// written, so handing out a tile costs a pointer bump, and only the pages a
-// search writes become memory. Elsewhere a chunk is calloc'ed.
+// bytes a valid value), cut from chunks of up to `chunk_tiles` tiles, never
+// more than the `limit` tiles a table can ask for (a small grid maps no more
+// than its own tiles). On POSIX a chunk is an anonymous mapping, its pages
+// faulted in at once (MAP_POPULATE, where there is one): handing out a tile
+// is a pointer bump, with no clear and no allocation. Elsewhere a chunk is
+// calloc'ed.
 template <class T, std::size_t tile_cells, std::size_t chunk_tiles = 64>
 class TilePool {
   public:
@@ -59,14 +61,17 @@ class TilePool {
     }
     ~TilePool() { release(); }
 
+    // The most tiles the pool will be asked for until the next release.
+    void limit(std::size_t tiles) { limit_ = tiles; }
     // A zeroed tile.
     T* take() {
         if (left_ == 0) {
-            chunks_.push_back(nullptr);  // may throw before anything is mapped
-            T* chunk = map_chunk();
-            chunks_.back() = chunk;
+            const std::size_t tiles = std::max<std::size_t>(1, std::min(chunk_tiles, limit_ - std::min(limit_, taken_)));
+            chunks_.push_back({nullptr, 0});  // may throw before anything is mapped
+            T* chunk = map_chunk(tiles);
+            chunks_.back() = {chunk, tiles};
             next_ = chunk;
-            left_ = chunk_tiles;
+            left_ = tiles;
         }
         T* tile = next_;
         next_ += tile_cells;
@@ -78,7 +83,7 @@ class TilePool {
     std::size_t taken() const { return taken_; }
     // Unmaps every chunk (the tiles handed out become invalid).
     void release() {
-        for (T* chunk : chunks_) unmap_chunk(chunk);
+        for (const auto& [chunk, tiles] : chunks_) unmap_chunk(chunk, tiles);
         chunks_.clear();
         next_ = nullptr;
         left_ = 0;
@@ -86,26 +91,27 @@ class TilePool {
     }
 
   private:
-    static constexpr std::size_t chunk_bytes = sizeof(T) * tile_cells * chunk_tiles;
-    static T* map_chunk() {
+    static constexpr std::size_t tile_bytes = sizeof(T) * tile_cells;
+    static T* map_chunk(std::size_t tiles) {
+        const std::size_t bytes = tile_bytes * tiles;
 #if defined(__unix__) || defined(__APPLE__)
 #if defined(MAP_POPULATE)
         constexpr int populate = MAP_POPULATE;  // the chunk's pages faulted in by one call, not one trap each
 #else
         constexpr int populate = 0;
 #endif
-        void* p = mmap(nullptr, chunk_bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANON | populate, -1, 0);
+        void* p = mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANON | populate, -1, 0);
         if (p == MAP_FAILED) throw std::bad_alloc();
 #else
-        void* p = std::calloc(1, chunk_bytes);
+        void* p = std::calloc(1, bytes);
         if (p == nullptr) throw std::bad_alloc();
 #endif
         return static_cast<T*>(p);
     }
-    static void unmap_chunk(T* chunk) {
+    static void unmap_chunk(T* chunk, std::size_t tiles) {
         if (chunk == nullptr) return;
 #if defined(__unix__) || defined(__APPLE__)
-        munmap(chunk, chunk_bytes);
+        munmap(chunk, tile_bytes * tiles);
 #else
         std::free(chunk);
 #endif
@@ -115,12 +121,14 @@ class TilePool {
         std::swap(next_, other.next_);
         std::swap(left_, other.left_);
         std::swap(taken_, other.taken_);
+        std::swap(limit_, other.limit_);
     }
 
-    std::vector<T*> chunks_;
+    std::vector<std::pair<T*, std::size_t>> chunks_;  // (chunk, its tiles)
     T* next_ = nullptr;
     std::size_t left_ = 0;
     std::size_t taken_ = 0;
+    std::size_t limit_ = chunk_tiles;
 };
 
 class SearchState {
@@ -143,6 +151,7 @@ class SearchState {
         release();
         if (!blank_) blank_ = std::make_unique<Node[]>(tile_cells);  // zero stamps: never seen
         tiles_.assign(tiles, blank_.get());
+        pool_.limit(tiles);
         generation_ = 0;
     }
 
@@ -323,6 +332,7 @@ class IndexedOpenList {
         const std::size_t tiles = (cells + tile_cells - 1) / tile_cells;
         if (tiles == tiles_.size()) return;
         pool_.release();
+        pool_.limit(tiles);
         tiles_.assign(tiles, nullptr);
         heap_.clear();
     }

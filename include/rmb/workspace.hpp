@@ -14,6 +14,37 @@
 
 namespace rmb {
 
+// A cell index's (row, column), as Grid::cell, by a multiply instead of a
+// division (Lemire, Kaser and Kurz, "Faster remainder by direct computation",
+// 2019: exact for every 32-bit index and divisor): the search engine asks it
+// once per expansion, and a division is tens of cycles. A Workspace keeps one
+// for the width of its searches' grid (one division when the width changes).
+class CellOfIndex {
+  public:
+    CellOfIndex() = default;
+    explicit CellOfIndex(const Grid& grid) : cols_(static_cast<std::uint32_t>(grid.cols())) {
+#if defined(__SIZEOF_INT128__)
+        magic_ = cols_ > 1 ? ~std::uint64_t{0} / cols_ + 1 : 0;  // 0: one column, the row is the index
+#endif
+    }
+    Cell operator()(std::int32_t i) const {
+        const auto n = static_cast<std::uint32_t>(i);
+#if defined(__SIZEOF_INT128__)
+        __extension__ typedef unsigned __int128 Wide;
+        const auto q = magic_ ? static_cast<std::uint32_t>((static_cast<Wide>(magic_) * n) >> 64) : n;
+#else
+        const std::uint32_t q = n / cols_;
+#endif
+        return {static_cast<int>(q), static_cast<int>(n - q * cols_)};
+    }
+
+    std::uint32_t cols() const { return cols_; }
+
+  private:
+    std::uint32_t cols_ = 1;
+    std::uint64_t magic_ = 0;
+};
+
 struct Workspace {
     SearchState state;
     OpenList open;
@@ -30,6 +61,7 @@ struct Workspace {
     // When the last search itself ended (the goal settled or the frontier
     // dry), before its path was reconstructed: the end of Result::search_time_s.
     std::chrono::steady_clock::time_point searched{};
+    CellOfIndex cell_of;  // for the width of the last search's grid (best_first_search)
 
     void mark_searched() { searched = std::chrono::steady_clock::now(); }
 
