@@ -178,8 +178,11 @@ Result best_first_search(const Grid& grid, Workspace& ws, Cell start, Cell goal,
         return std::move(result);  // `result` is captured by reference: moved, not copied
     };
 
+    // The start waits beside OPEN, as the next node to expand (OPEN is empty):
+    // no push and pop for it.
     state.set(current, 0.0, SearchState::no_parent);
-    open.push(Open::entry(successors.h(start), 0.0, current));
+    next = Open::entry(successors.h(start), 0.0, current);
+    has_next = true;
     ++result.generated;
 
     for (;;) {
