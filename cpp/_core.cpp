@@ -12,7 +12,12 @@
 #include <rmb/reuse.hpp>
 
 #include <atomic>
+#include <chrono>
 #include <climits>
+#include <csignal>
+#ifndef _WIN32
+#include <dlfcn.h>
+#endif
 #include <memory>
 #include <cstring>
 #include <optional>
@@ -88,6 +93,95 @@ rmb::Options with_cancel(const rmb::Options& options, const CancelToken* token) 
     if (token != nullptr) copy.cancel = &token->flag;
     return copy;
 }
+
+// Ctrl-C during one search of the main thread (plan, Planner.plan; docs/design.md §3, "Status").
+// The search runs with the GIL released, so Python's SIGINT handler only runs once it ends. While
+// the main thread searches, a C handler chained before Python's (which it then calls) sets the
+// search's interrupt flag (Options::interrupt, its own: a CancelToken the caller gave is never
+// written, so a token shared with other threads' searches is neither set nor cleared by Ctrl-C).
+// The search stops at its next checkpoint and, the GIL taken back, the pending KeyboardInterrupt
+// is raised. The handler goes in over Python's own C handler only (one that chains to
+// no other, so no chain loops back to it; never over SIG_DFL, SIG_IGN or another library's, which
+// may chain to it anyway): when the main thread first searches, and again if Python's signal.signal
+// replaced it, looked at with sigaction at most once a millisecond (a system call costs about a
+// microsecond here, a tenth of a short query's call).
+#ifndef _WIN32
+std::atomic<bool> sigint_armed{false};                    // the main thread is searching
+std::atomic<bool> sigint_flag{false};                     // its search's interrupt flag
+struct sigaction sigint_previous {};                      // Python's handler
+unsigned long main_thread_ident = 0;
+std::chrono::steady_clock::time_point sigint_looked{};   // the last sigaction look (main thread)
+bool sigint_ours = false;                                 // and what it saw
+
+void on_sigint(int sig, siginfo_t* info, void* context) {
+    if (sigint_armed.load()) sigint_flag.store(true);
+    if (sigint_previous.sa_flags & SA_SIGINFO)
+        sigint_previous.sa_sigaction(sig, info, context);
+    else if (sigint_previous.sa_handler != SIG_DFL && sigint_previous.sa_handler != SIG_IGN)
+        sigint_previous.sa_handler(sig);
+}
+
+// Is `handler` code of the Python interpreter itself (its signal module's handler)?
+bool in_python(void* handler) {
+    Dl_info where{}, python{};
+    return dladdr(handler, &where) != 0 && dladdr(reinterpret_cast<void*>(&PyErr_CheckSignals), &python) != 0 &&
+           where.dli_fbase == python.dli_fbase;
+}
+
+bool sigint_handler_installed() {
+    const auto now = std::chrono::steady_clock::now();
+    if (now - sigint_looked < std::chrono::milliseconds(1)) return sigint_ours;
+    sigint_looked = now;
+    struct sigaction current {};
+    sigint_ours = false;
+    if (sigaction(SIGINT, nullptr, &current) != 0) return false;
+    if (current.sa_flags & SA_SIGINFO) {
+        if (current.sa_sigaction == &on_sigint) return sigint_ours = true;
+        return false;  // not Python's
+    }
+    if (current.sa_handler == SIG_DFL || current.sa_handler == SIG_IGN ||
+        !in_python(reinterpret_cast<void*>(current.sa_handler)))
+        return false;
+    sigint_previous = current;
+    struct sigaction ours = current;
+    ours.sa_sigaction = &on_sigint;
+    ours.sa_flags = current.sa_flags | SA_SIGINFO;
+    return sigint_ours = sigaction(SIGINT, &ours, nullptr) == 0;
+}
+
+// Points `options.cancel` at the flag SIGINT sets, for one search; the GIL held.
+class SigintCancels {
+  public:
+    SigintCancels(rmb::Options& options, const CancelToken*) {
+        if (PyThread_get_thread_ident() != main_thread_ident || !sigint_handler_installed()) return;
+        sigint_flag.store(false);
+        options.interrupt = &sigint_flag;
+        armed_ = true;
+        sigint_armed.store(true);
+    }
+    SigintCancels(const SigintCancels&) = delete;
+    SigintCancels& operator=(const SigintCancels&) = delete;
+    ~SigintCancels() {
+        if (armed_) sigint_armed.store(false);
+    }
+    // After the search, the GIL held: raises the KeyboardInterrupt of a SIGINT that stopped it.
+    void raise_if_interrupted() {
+        if (!armed_) return;
+        armed_ = false;
+        sigint_armed.store(false);
+        if (sigint_flag.exchange(false) && PyErr_CheckSignals() != 0) throw py::error_already_set();
+    }
+
+  private:
+    bool armed_ = false;
+};
+#else
+class SigintCancels {  // Windows: Ctrl-C is acted on when the search ends
+  public:
+    SigintCancels(rmb::Options&, const CancelToken*) {}
+    void raise_if_interrupted() {}
+};
+#endif
 
 rmb::Options make_options(const std::string& algorithm, int n, double alpha, const std::string& heuristic,
                           const std::string& diagonal, bool complete, double weight, bool record_expanded,
@@ -237,9 +331,15 @@ class PyPlanner {
 
     rmb::Result plan(std::pair<long long, long long> start, std::pair<long long, long long> goal,
                      const rmb::Options& options, const CancelToken* cancel) {
-        const rmb::Options bounded = with_cancel(options, cancel);
-        py::gil_scoped_release release;
-        return planner_->plan(to_cell(start), to_cell(goal), bounded);
+        rmb::Options bounded = with_cancel(options, cancel);
+        SigintCancels sigint(bounded, cancel);
+        rmb::Result result;
+        {
+            py::gil_scoped_release release;
+            result = planner_->plan(to_cell(start), to_cell(goal), bounded);
+        }
+        sigint.raise_if_interrupted();
+        return result;
     }
     void rebind(py::array grid, py::object costs) {
         const GridMap view = grid_view(grid);
@@ -269,11 +369,17 @@ rmb::Result plan_pooled(const py::array& grid, std::pair<long long, long long> s
                         const CancelToken* cancel) {
     const GridMap view = grid_view(grid);
     const std::optional<CostMap> cost = cost_view(costs);
-    const rmb::Options bounded = with_cancel(options, cancel);
-    py::gil_scoped_release release;
-    if (cost) return rmb::PlannerPool::plan(view, *cost, to_cell(start), to_cell(goal), bounded);
-    thread_local rmb::PlannerPool pool;
-    return pool.plan(view, to_cell(start), to_cell(goal), bounded);
+    rmb::Options bounded = with_cancel(options, cancel);
+    SigintCancels sigint(bounded, cancel);
+    rmb::Result result;
+    {
+        py::gil_scoped_release release;
+        thread_local rmb::PlannerPool pool;
+        result = cost ? rmb::PlannerPool::plan(view, *cost, to_cell(start), to_cell(goal), bounded)
+                      : pool.plan(view, to_cell(start), to_cell(goal), bounded);
+    }
+    sigint.raise_if_interrupted();
+    return result;
 }
 
 std::vector<rmb::Cell> cells_of(const py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>& a,
@@ -430,6 +536,9 @@ py::tuple traversal_from_codes(const py::array& codes, const ByteVector& blocked
 
 PYBIND11_MODULE(_core, m) {
     m.doc() = "rmbcore native core: RMB A*, A*, Dijkstra, BFS and DFS on occupancy grids";
+#ifndef _WIN32
+    main_thread_ident = py::module_::import("threading").attr("main_thread")().attr("ident").cast<unsigned long>();
+#endif
 
     static py::exception<rmb::OutOfGrid> out_of_grid(m, "OutOfGridError", PyExc_IndexError);
     static py::exception<rmb::BlockedCell> blocked_cell(m, "BlockedCellError", PyExc_ValueError);
@@ -456,6 +565,13 @@ PYBIND11_MODULE(_core, m) {
     m.attr("OPEN_LISTS") = py::tuple(py::cast(rmb::choices(rmb::Option::open_list)));
     m.attr("PLANNERS") = planner_rows();
     m.attr("OPTIONS") = option_rows();
+    py::list every_reads, radix;
+    for (const auto& spec : rmb::option_specs)
+        if (rmb::every_planner_reads & rmb::option_bit(spec.option)) every_reads.append(std::string(spec.name));
+    for (const auto& spec : rmb::planner_specs)
+        if (rmb::takes_radix(spec.algorithm)) radix.append(std::string(spec.name));
+    m.attr("EVERY_PLANNER_READS") = py::tuple(every_reads);
+    m.attr("RADIX_ALGORITHMS") = py::tuple(radix);
 
     const rmb::Options defaults{};
     py::class_<rmb::Options>(m, "Options")
