@@ -20,7 +20,7 @@ planner_server:
     n: 3
     alpha: 0.007
     diagonal: no_corner_cut
-    open_list: radix            # astar, dijkstra over the costmap: the cost search (timed: bench/results/navfn.md)
+    open_list: auto             # astar, dijkstra over the costmap: the fastest exact search (jps_cost or the cost search; bench/results/jps_cost.md)
     corridor: 0                 # rmb: 2 follows RMB with an optimal search within 2 cells of its path
     # nav2's costmap, published by a costmap node (see rmb_planner_launch.py):
     # 0 free, 1-98 inflated, 99 inscribed, 100 lethal, -1 unknown.
