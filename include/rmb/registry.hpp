@@ -25,7 +25,7 @@
 namespace rmb {
 
 // The planners, in the order of `planner_specs` (checked below).
-enum class Algorithm { astar, dijkstra, bfs, dfs, rmb, jps, jps_plus, jps2, jps2_plus };
+enum class Algorithm { astar, dijkstra, bfs, dfs, rmb, jps, jps_plus, jps2, jps2_plus, jps_cost };
 
 // The options of Options, in declaration order; a planner's row says which it reads.
 enum class Option {
@@ -88,7 +88,7 @@ inline constexpr unsigned rmb_options = option_bit(Option::n) | option_bit(Optio
 }  // namespace detail
 
 // The planner registry.
-inline constexpr std::array<PlannerSpec, 9> planner_specs{{
+inline constexpr std::array<PlannerSpec, 10> planner_specs{{
     {Algorithm::astar, "astar",
      "conventional A*: 8-neighbour moves, Euclidean (or octile) heuristic; optimal", true,
      detail::every_diagonal_rule, CostSupport::minimised, false,
@@ -119,6 +119,10 @@ inline constexpr std::array<PlannerSpec, 9> planner_specs{{
      "jps_plus with intermediate pruning (jps2 from the jump table, 16 bytes per cell); the same costs, fewer "
      "expansions; optimal, diagonal='no_corner_cut' only",
      true, diagonal_bit(DiagonalRule::no_corner_cut), CostSupport::refused, true, option_bit(Option::heuristic)},
+    {Algorithm::jps_cost, "jps_cost",
+     "jump point search over cell costs (jps_cost.hpp): jumps through regions of one cost, expands where the "
+     "cost or the free space changes; optimal over costs and costmaps",
+     true, detail::every_diagonal_rule, CostSupport::minimised, true, option_bit(Option::heuristic)},
 }};
 
 namespace detail {
@@ -184,9 +188,10 @@ struct Options {
     SuccessorRule successors = SuccessorRule::openings;  // rmb: which swept cells are successors
     double weight = 1.0;         // weighted A*: f = g + weight * h (astar, rmb); cost <= weight * optimal for astar
     bool record_expanded = false;  // fill Result::expanded_cells (for plots)
-    // astar, dijkstra: the OPEN list (types.hpp, OpenListKind); indexed pops in
-    // the heap's order (the same results), `rmbcore reproduce` pins heap.
-    OpenListKind open_list = OpenListKind::indexed;
+    // astar, dijkstra: the OPEN list (types.hpp, OpenListKind); auto runs the
+    // fastest exact search over costs, else indexed, which pops in the heap's
+    // order (the same results); `rmbcore reproduce` pins heap.
+    OpenListKind open_list = OpenListKind::automatic;
     // rmb (corridor.hpp): r >= 1 follows RMB's search with an optimal one over
     // the cells within r of its path; 0 = RMB alone (the paper's search).
     int corridor = 0;
@@ -306,7 +311,8 @@ inline constexpr std::array<OptionSpec, 13> option_specs{{
                           std::numeric_limits<double>::infinity(), "most seconds one search runs; 0: no bound"),
     detail::choice_option(Option::open_list, "open_list",
                           detail::open_list_names.name_of(detail::default_options.open_list),
-                          "astar, dijkstra: the OPEN list (heap: the binary heap the paper's configurations run; "
+                          "astar, dijkstra: the OPEN list (auto: over costs the fastest exact search, jps_cost or the cost search, "
+                          "otherwise indexed; heap: the binary heap the paper's configurations run; "
                           "radix: a radix heap, over costs an exact bucket queue, much faster, paths of equal cost "
                           "may differ; indexed: a binary heap with decrease-key, the heap's order without stale entries, "
                           "on grids of up to 2^19 cells; beyond, the heap, the same results)"),
