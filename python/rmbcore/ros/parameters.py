@@ -82,7 +82,8 @@ PARAMETERS: tuple[Parameter, ...] = (
     Parameter("diagonal", OPTIONS["diagonal"].default, "diagonal move rule", choices=OPTIONS["diagonal"].choices),
     Parameter("heuristic", OPTIONS["heuristic"].default, "A* heuristic", choices=OPTIONS["heuristic"].choices),
     Parameter("open_list", OPTIONS["open_list"].default, "astar, dijkstra: the OPEN list (auto: over the "
-              "costmap the fastest exact search, jps_cost or the cost search; other planners ignore it)", choices=OPTIONS["open_list"].choices),
+              "costmap the fastest exact search, jps_cost or the cost search; other planners ignore it)",
+              choices=OPTIONS["open_list"].choices),
     Parameter("corridor", OPTIONS["corridor"].default, "rmb: then an optimal search over the cells within this "
               "many of RMB's path (never worse than RMB's path; 0: RMB alone; other planners ignore it)",
               int_range=_registry_int("corridor")),
