@@ -36,7 +36,8 @@ from pathlib import Path
 import numpy as np
 
 import rmbcore
-from rmbcore import datasets, movingai
+from rmbcore.maps import movingai
+from rmbcore.paper import datasets
 
 SHARED = Path(__file__).resolve().parents[1].parent / "shared" / "datasets"
 if not SHARED.is_dir():
