@@ -97,8 +97,9 @@ PARAMETERS: tuple[Parameter, ...] = (
     Parameter("unknown", "blocked", "what unknown (-1) map cells are", stage="map", choices=UNKNOWN_POLICIES),
     Parameter("occupied_thresh", 0.65, "a map value >= 100 x this is an obstacle (map_server's name; 1.0: only "
               "100, as nav2's static layer in trinary mode)", stage="map", float_range=(0.0, 1.0)),
-    Parameter("trinary_costmap", True, "map: free, obstacle or unknown by occupied_thresh (nav2's name and default; "
-              "false: values below lethal_cost_threshold scaled into costs, as nav2's static layer)", stage="map"),
+    Parameter("trinary_costmap", NAV2["trinary_costmap"], "map: free, obstacle or unknown by occupied_thresh "
+              "(nav2's name and default; false: values below lethal_cost_threshold scaled into costs, as nav2's "
+              "static layer)", stage="map"),
     Parameter("lethal_cost_threshold", NAV2["lethal_cost_threshold"], "trinary_costmap false: a map value >= "
               "this is lethal (nav2's name and default)", stage="map", int_range=(0, 100)),
     Parameter("smooth", False, "shortcut the path's waypoints by line of sight (rmbcore.smooth; over costs, "
