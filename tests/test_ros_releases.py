@@ -117,7 +117,7 @@ def test_the_node_serves_each_nav2_release(release, builder, tmp_path_factory) -
     except builder.BuildUnavailable as exc:
         pytest.skip(f"nav2_msgs ({release}) cannot be built here: {exc}")
     env = {**os.environ, "ROS_DOMAIN_ID": str(_domain()),
-           "PYTHONPATH": os.pathsep.join([str(out / "python"), str(ROOT / "python"), os.environ.get("PYTHONPATH", "")]),
+           "PYTHONPATH": os.pathsep.join([str(out / "python"), os.environ.get("PYTHONPATH", "")]),  # rmbcore as installed
            "LD_LIBRARY_PATH": os.pathsep.join([str(out / "lib"), os.environ.get("LD_LIBRARY_PATH", "")])}
     run = subprocess.run([sys.executable, "-c", CLIENT], env=env, capture_output=True, text=True,
                          timeout=TIMEOUT * 3)
