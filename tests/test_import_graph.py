@@ -113,7 +113,7 @@ def test_no_module_uses_an_old_path(name: str) -> None:
     assert not old, f"{name} uses 0.1.0's paths {sorted(old)}"
 
 
-BENCH = ROOT.parent.parent / "bench"
+BENCH = Path(__file__).resolve().parent.parent / "bench"  # the checkout's bench scripts, beside tests/
 
 
 def absolute_rmbcore_imports(path: Path) -> set[str]:
@@ -134,7 +134,7 @@ def _module_name(package: str, name: str) -> bool:
     return value is None or isinstance(value, types.ModuleType)
 
 
-@pytest.mark.skipif(not BENCH.is_dir(), reason="no bench/ beside the package (an installed rmbcore)")
+@pytest.mark.skipif(not BENCH.is_dir(), reason="no bench/ beside tests/")
 @pytest.mark.parametrize("script", sorted(p.name for p in BENCH.glob("*.py")) if BENCH.is_dir() else [])
 def test_no_bench_script_uses_an_old_path(script: str) -> None:
     old = absolute_rmbcore_imports(BENCH / script) & set(_compat.MOVED)
