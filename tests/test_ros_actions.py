@@ -11,6 +11,7 @@ import re
 import subprocess
 import sys
 import threading
+import time
 from pathlib import Path
 
 import numpy as np
@@ -270,6 +271,9 @@ def test_costmap_updates_keep_the_planner_and_plan_as_rmbcore_plan(action_graph,
 
     def publish(values_of):
         count = g.planner.maps_received
+        deadline = time.monotonic() + TIMEOUT  # the node's subscription matched first, so nothing waits on discovery
+        while pub.get_subscription_count() < 1 and time.monotonic() < deadline:
+            time.sleep(0.01)
         pub.publish(_costmap_message(gridmap, values_of))
         assert g.planner.wait_for_map(count + 1, TIMEOUT)
 

@@ -116,8 +116,9 @@ def test_the_node_serves_each_nav2_release(release, builder, tmp_path_factory) -
         out = builder.build(tmp_path_factory.mktemp(f"nav2_msgs_{release}"), "nav2_msgs", source)
     except builder.BuildUnavailable as exc:
         pytest.skip(f"nav2_msgs ({release}) cannot be built here: {exc}")
+    # rmbcore as the test process imports it (installed, or the PYTHONPATH given); the generated messages first
     env = {**os.environ, "ROS_DOMAIN_ID": str(_domain()),
-           "PYTHONPATH": os.pathsep.join([str(out / "python"), os.environ.get("PYTHONPATH", "")]),  # rmbcore as installed
+           "PYTHONPATH": os.pathsep.join([str(out / "python"), os.environ.get("PYTHONPATH", "")]),
            "LD_LIBRARY_PATH": os.pathsep.join([str(out / "lib"), os.environ.get("LD_LIBRARY_PATH", "")])}
     run = subprocess.run([sys.executable, "-c", CLIENT], env=env, capture_output=True, text=True,
                          timeout=TIMEOUT * 3)
