@@ -157,7 +157,7 @@ bool sigint_handler_installed() {  // the GIL held
 // Points `options.interrupt` at the flag SIGINT sets, for one search; the GIL held.
 class SigintCancels {
   public:
-    SigintCancels(rmb::Options& options, const CancelToken*) {
+    explicit SigintCancels(rmb::Options& options) {
         if (PyThread_get_thread_ident() != main_thread_ident || !sigint_handler_installed()) return;
         sigint_flag.store(false);
         options.interrupt = &sigint_flag;
@@ -183,7 +183,7 @@ class SigintCancels {
 #else
 class SigintCancels {  // Windows: Ctrl-C is acted on when the search ends
   public:
-    SigintCancels(rmb::Options&, const CancelToken*) {}
+    explicit SigintCancels(rmb::Options&) {}
     void raise_if_interrupted() {}
 };
 #endif
@@ -337,7 +337,7 @@ class PyPlanner {
     rmb::Result plan(std::pair<long long, long long> start, std::pair<long long, long long> goal,
                      const rmb::Options& options, const CancelToken* cancel) {
         rmb::Options bounded = with_cancel(options, cancel);
-        SigintCancels sigint(bounded, cancel);
+        SigintCancels sigint(bounded);
         rmb::Result result;
         {
             py::gil_scoped_release release;
@@ -375,7 +375,7 @@ rmb::Result plan_pooled(const py::array& grid, std::pair<long long, long long> s
     const GridMap view = grid_view(grid);
     const std::optional<CostMap> cost = cost_view(costs);
     rmb::Options bounded = with_cancel(options, cancel);
-    SigintCancels sigint(bounded, cancel);
+    SigintCancels sigint(bounded);
     rmb::Result result;
     {
         py::gil_scoped_release release;
