@@ -399,34 +399,44 @@ Result with_costs(const CellCosts& costs, Search&& search) {
     return search(UniformCosts{});
 }
 
-// The engine with the OPEN list the options name (astar and dijkstra).
+// The engine with the OPEN list `open` (astar and dijkstra: the options' open_list,
+// or what open_list = auto chose, planner.hpp).
 template <class Successors>
 Result search_with_open_list(const Grid& grid, Workspace& ws, Cell start, Cell goal, const Options& options,
-                             Successors& successors) {
-    if (options.open_list == OpenListKind::radix)
+                             Successors& successors, OpenListKind open) {
+    if (open == OpenListKind::radix)
         return best_first_search<Successors, RadixOpenList>(grid, ws, start, goal, options, successors);
-    if (options.open_list == OpenListKind::indexed && grid.size() <= indexed_open_list_max_cells)
+    if (open == OpenListKind::indexed && grid.size() <= indexed_open_list_max_cells)
         return best_first_search<Successors, IndexedOpenList>(grid, ws, start, goal, options, successors);
     return best_first_search(grid, ws, start, goal, options, successors);
 }
 
+// `open`: the OPEN list to run, when not the options' own (open_list = auto).
 inline Result astar_search(const Grid& grid, Workspace& ws, Cell start, Cell goal, const Options& options,
-                           const CellCosts& cell_costs = {}) {
+                           const CellCosts& cell_costs, OpenListKind open) {
     return with_heuristic(options, goal, options.weight, [&](auto heuristic) {
         return with_costs(cell_costs, [&](auto costs) {
             NeighbourSuccessors<decltype(heuristic), decltype(costs)> successors{grid, options.diagonal, heuristic,
                                                                                 costs};
-            return search_with_open_list(grid, ws, start, goal, options, successors);
+            return search_with_open_list(grid, ws, start, goal, options, successors, open);
         });
     });
 }
+inline Result astar_search(const Grid& grid, Workspace& ws, Cell start, Cell goal, const Options& options,
+                           const CellCosts& cell_costs = {}) {
+    return astar_search(grid, ws, start, goal, options, cell_costs, options.open_list);
+}
 
 inline Result dijkstra_search(const Grid& grid, Workspace& ws, Cell start, Cell goal, const Options& options,
-                              const CellCosts& cell_costs = {}) {
+                              const CellCosts& cell_costs, OpenListKind open) {
     return with_costs(cell_costs, [&](auto costs) {
         NeighbourSuccessors<ZeroHeuristic, decltype(costs)> successors{grid, options.diagonal, ZeroHeuristic{}, costs};
-        return search_with_open_list(grid, ws, start, goal, options, successors);
+        return search_with_open_list(grid, ws, start, goal, options, successors, open);
     });
+}
+inline Result dijkstra_search(const Grid& grid, Workspace& ws, Cell start, Cell goal, const Options& options,
+                              const CellCosts& cell_costs = {}) {
+    return dijkstra_search(grid, ws, start, goal, options, cell_costs, options.open_list);
 }
 
 // `radix`: OPEN is the radix heap instead of the binary heap (f is monotone

@@ -26,6 +26,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <chrono>
 #include <cstring>
 #include <limits>
@@ -168,14 +169,23 @@ class Planner {
         workspace_.prepare(grid_);
     }
 
-    // The bit-packed grid of jps, built on first use.
+    // The bit-packed grid of jps, built on first use. Once built, a query
+    // reads it through one acquire load (no call_once per query).
     const BitGrids& bit_grids() const {
-        std::call_once(tables_->bits_built, [&] { tables_->bits = std::make_unique<const BitGrids>(grid_); });
+        if (const BitGrids* built = tables_->bits_ready.load(std::memory_order_acquire)) return *built;
+        std::call_once(tables_->bits_built, [&] {
+            tables_->bits = std::make_unique<const BitGrids>(grid_);
+            tables_->bits_ready.store(tables_->bits.get(), std::memory_order_release);
+        });
         return *tables_->bits;
     }
-    // The jump table of jps_plus, built on first use.
+    // The jump table of jps_plus, built on first use (read as bit_grids is).
     const JumpTable& jump_table() const {
-        std::call_once(tables_->jumps_built, [&] { tables_->jumps = std::make_unique<const JumpTable>(grid_); });
+        if (const JumpTable* built = tables_->jumps_ready.load(std::memory_order_acquire)) return *built;
+        std::call_once(tables_->jumps_built, [&] {
+            tables_->jumps = std::make_unique<const JumpTable>(grid_);
+            tables_->jumps_ready.store(tables_->jumps.get(), std::memory_order_release);
+        });
         return *tables_->jumps;
     }
 
@@ -300,8 +310,15 @@ class Planner {
 
     Result dispatch(Cell start, Cell goal, const Options& options, Workspace& ws) const {
         if (options.open_list == OpenListKind::automatic &&
-            (options.algorithm == Algorithm::astar || options.algorithm == Algorithm::dijkstra))
+            (options.algorithm == Algorithm::astar || options.algorithm == Algorithm::dijkstra)) {
+            // Without costs, auto is the indexed OPEN list (dispatch_automatic), run as is.
+            if (!has_costs()) {
+                if (options.algorithm == Algorithm::astar)
+                    return astar_search(grid_, ws, start, goal, options, costs_, OpenListKind::indexed);
+                return dijkstra_search(grid_, ws, start, goal, options, costs_, OpenListKind::indexed);
+            }
             return dispatch_automatic(start, goal, options, ws);
+        }
         switch (options.algorithm) {
             case Algorithm::astar:
                 if (cost_search_applies(options))
@@ -316,10 +333,16 @@ class Planner {
             case Algorithm::bfs: return bfs_search(grid_, ws, start, goal, options);
             case Algorithm::dfs: return dfs_search(grid_, ws, start, goal, options);
             case Algorithm::rmb: return rmb_corridor_search(grid_, ws, start, goal, options, costs_);
-            case Algorithm::jps: return jps_search(grid_, ws, bit_grids(), start, goal, options);
-            case Algorithm::jps_plus: return jps_plus_search(grid_, ws, jump_table(), start, goal, options);
-            case Algorithm::jps2: return jps2_search(grid_, ws, bit_grids(), start, goal, options);
-            case Algorithm::jps2_plus: return jps2_plus_search(grid_, ws, jump_table(), start, goal, options);
+            // plan() has checked the options against the planner's row (check): the
+            // searches run without checking them again.
+            case Algorithm::jps:
+                return jump_point_search(grid_, ws, OnlineJumps(grid_, bit_grids(), goal), start, goal, options);
+            case Algorithm::jps_plus:
+                return jump_point_search(grid_, ws, TableJumps(grid_, jump_table(), goal), start, goal, options);
+            case Algorithm::jps2:
+                return jump_point_search<true>(grid_, ws, OnlineJumps(grid_, bit_grids(), goal), start, goal, options);
+            case Algorithm::jps2_plus:
+                return jump_point_search<true>(grid_, ws, TableJumps(grid_, jump_table(), goal), start, goal, options);
             case Algorithm::jps_cost: return jps_cost_search(grid_, costs_, cost_jumps(), ws, start, goal, options);
         }
         throw InvalidOption("unknown algorithm");
@@ -390,6 +413,9 @@ class Planner {
         std::unique_ptr<CostJumpGrid> cost_jumps;  // jps_cost's flags; update_costmap refreshes a window
         std::unique_ptr<const BitGrids> bits;
         std::unique_ptr<const JumpTable> jumps;
+        // The built tables, published once each is complete (null before).
+        std::atomic<const BitGrids*> bits_ready{nullptr};
+        std::atomic<const JumpTable*> jumps_ready{nullptr};
     };
     std::unique_ptr<GridTables> tables_ = std::make_unique<GridTables>();
 };
