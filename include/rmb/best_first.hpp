@@ -128,13 +128,13 @@ Result best_first_search(const Grid& grid, Workspace& ws, Cell start, Cell goal,
     constexpr bool indexed = std::is_same_v<Open, IndexedOpenList>;
     static_assert(!indexed || !Successors::keeps_closed_list,
                   "the indexed OPEN list is for policies that never refill OPEN");
-    Result result;
+    Result result;  // every return below returns it: built in the caller's place (no move)
     SearchLimits limits(options);
     auto& state = ws.state;
     Open& open = open_list_of<Open>(ws);
     state.begin();
     open.clear();
-    ws.expanded_nodes.clear();
+    if constexpr (Successors::keeps_closed_list) ws.expanded_nodes.clear();
 
     const std::int32_t goal_index = grid.index(goal);
     if (ws.cell_of.cols() != static_cast<std::uint32_t>(grid.cols())) ws.cell_of = CellOfIndex(grid);
@@ -175,7 +175,6 @@ Result best_first_search(const Grid& grid, Workspace& ws, Cell start, Cell goal,
         result.status = Status::found;
         result.waypoints = reconstruct(grid, state, goal_index);
         successors.finish(result.waypoints);
-        return std::move(result);  // `result` is captured by reference: moved, not copied
     };
 
     // The start waits beside OPEN, as the next node to expand (OPEN is empty):
@@ -213,7 +212,10 @@ Result best_first_search(const Grid& grid, Workspace& ws, Cell start, Cell goal,
         if constexpr (!indexed) {
             if (state.closed(entry.index)) continue;
         }
-        if (entry.index == goal_index) return found();
+        if (entry.index == goal_index) {
+            found();
+            return result;
+        }
         if (limits.reached(result.expanded, result.status)) return result;
         current = entry.index;
         const double g = state.g(current);
@@ -222,7 +224,10 @@ Result best_first_search(const Grid& grid, Workspace& ws, Cell start, Cell goal,
         ++result.expanded;
         Expansion node{current, cell_of(current), g, entry.f, state.tag(current), state.parent(current)};
         if (options.record_expanded) result.expanded_cells.push_back(node.cell);
-        if (successors.expand(node, relax, result)) return found();
+        if (successors.expand(node, relax, result)) {
+            found();
+            return result;
+        }
     }
     result.status = successors.unreached(ws);
     ws.mark_searched();

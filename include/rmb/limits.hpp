@@ -28,14 +28,14 @@ class SearchLimits {
   public:
     static constexpr std::int64_t check_interval = 1024;
 
-    explicit SearchLimits(const Options& options)
+    RMB_INLINE explicit SearchLimits(const Options& options)
         : max_expansions_(options.max_expansions),
           time_limit_s_(options.time_limit_s),
           cancel_(options.cancel),
           interrupt_(options.interrupt),
           polled_(options.cancel != nullptr || options.interrupt != nullptr || options.time_limit_s > 0.0) {
-        if (time_limit_s_ > 0.0) start_ = std::chrono::steady_clock::now();
         next_ = polled_ ? 0 : (max_expansions_ > 0 ? max_expansions_ : never);
+        if (time_limit_s_ > 0.0) start_clock();
     }
 
     // Is the search to stop before expanding another node, `expanded` nodes
@@ -48,7 +48,10 @@ class SearchLimits {
   private:
     static constexpr std::int64_t never = std::numeric_limits<std::int64_t>::max();
 
-    bool check(std::int64_t expanded, Status& status) {
+    // Out of line: a search without a time limit pays no clock read and no call.
+    RMB_NOINLINE void start_clock() { start_ = std::chrono::steady_clock::now(); }
+
+    RMB_NOINLINE bool check(std::int64_t expanded, Status& status) {
         if (max_expansions_ > 0 && expanded >= max_expansions_) {
             status = Status::expansion_limit;
             return true;

@@ -185,9 +185,9 @@ class SearchState {
         return (!seen | !(n.stamp & 1u)) & (g < current);  // branch-free: the outcome is data-dependent
     }
 
-    void set(std::int32_t i, double g, std::int32_t parent, unsigned tag = 0) {
+    RMB_INLINE void set(std::int32_t i, double g, std::int32_t parent, unsigned tag = 0) {
         Node*& tile = tiles_[static_cast<std::uint32_t>(i) >> tile_shift];
-        if (tile == blank_.get()) tile = allocate_tile();
+        if (RMB_UNLIKELY(tile == blank_.get())) tile = allocate_tile();
         tile[static_cast<std::uint32_t>(i) & (tile_cells - 1)] = Node{g, parent, (generation_ << 2) | (tag << 1)};
     }
     // close and reopen apply to seen cells, whose tile exists.
@@ -230,7 +230,8 @@ class SearchState {
     // Was the node written in the current search?
     bool current(const Node& n) const { return (n.stamp >> 2) == generation_; }
     // Zero stamps: every cell of a new tile is unseen in every generation >= 1.
-    Node* allocate_tile() { return pool_.take(); }
+    // Out of line: set() stays small enough to inline into the search loops.
+    RMB_NOINLINE Node* allocate_tile() { return pool_.take(); }
 
     std::vector<Node*> tiles_;  // blank_ until first written
     TilePool<Node, tile_cells> pool_;
@@ -286,11 +287,7 @@ struct OpenEntryLater {
 // when popped. The container is kept between searches.
 class OpenList {
   public:
-    void clear() {
-        auto container = std::move(queue_).take();
-        container.clear();
-        queue_ = Queue(OpenEntryLater{}, std::move(container));
-    }
+    void clear() { queue_.clear(); }
     static OpenEntry entry(double f, double g, std::int32_t index) { return {f, index, OpenEntry::depth_of(g)}; }
     void push(double f, double g, std::int32_t index) { queue_.push(entry(f, g, index)); }
     void push(const OpenEntry& e) { queue_.push(e); }
@@ -305,8 +302,8 @@ class OpenList {
     struct Queue : std::priority_queue<OpenEntry, std::vector<OpenEntry>, OpenEntryLater> {
         using Base = std::priority_queue<OpenEntry, std::vector<OpenEntry>, OpenEntryLater>;
         using Base::Base;
-        // Hands the storage back so its capacity survives a clear.
-        std::vector<OpenEntry> take() && { return std::move(this->c); }
+        // Empties the heap, keeping the storage's capacity.
+        void clear() { this->c.clear(); }
     };
     Queue queue_;
 };

@@ -22,6 +22,18 @@
 #include <string_view>
 #include <vector>
 
+// Hints for the search loops: a branch rarely taken, a function kept out of
+// line so its caller stays small enough to inline, a small one always inlined.
+#if defined(__GNUC__) || defined(__clang__)
+#define RMB_UNLIKELY(x) __builtin_expect(!!(x), 0)
+#define RMB_NOINLINE __attribute__((noinline))
+#define RMB_INLINE inline __attribute__((always_inline))
+#else
+#define RMB_UNLIKELY(x) (x)
+#define RMB_NOINLINE
+#define RMB_INLINE inline
+#endif
+
 namespace rmb {
 
 struct Cell {
