@@ -118,6 +118,26 @@ struct NeighbourSuccessors {
     static constexpr std::array<double, 8> step_length{1.0, 1.0, 1.0, 1.0, search_sqrt2, search_sqrt2, search_sqrt2,
                                                        search_sqrt2};
     static constexpr std::array<unsigned, 8> corner_safe = no_corner_cut_bits();
+    // The moves allowed from a node, one bit per direction of the motion
+    // model, by the 3 x 3 mask of free cells around it (bit as `bit`), per
+    // diagonal rule: a move is allowed when every cell it needs is free. A
+    // free cell is inside the grid, so the destination's being free also
+    // says the move stays in it. One look-up per expansion instead of a test
+    // per direction.
+    using MoveTable = std::array<std::uint8_t, 512>;
+    static constexpr MoveTable move_table(DiagonalRule rule) {
+        MoveTable table{};
+        const std::array<unsigned, 8> needed = rule == DiagonalRule::no_corner_cut ? corner_safe : destination;
+        const int directions = rule == DiagonalRule::never ? 4 : 8;
+        for (unsigned free = 0; free < 512; ++free) {
+            unsigned allowed = 0;
+            for (int d = 0; d < directions; ++d) allowed |= static_cast<unsigned>((free & needed[d]) == needed[d]) << d;
+            table[free] = static_cast<std::uint8_t>(allowed);
+        }
+        return table;
+    }
+    static constexpr std::array<MoveTable, 3> moves{move_table(DiagonalRule::no_corner_cut),
+                                                    move_table(DiagonalRule::allow), move_table(DiagonalRule::never)};
 
     template <class Relax>
     bool expand(const Expansion& node, Relax& relax, Result& result) const {
@@ -153,19 +173,31 @@ struct NeighbourSuccessors {
                 }
             }
         }
-        const std::array<unsigned, 8>& needed = rule == DiagonalRule::no_corner_cut ? corner_safe : destination;
         const int directions = direction_count(rule);
-        // The moves allowed here, one bit per direction, computed without
-        // branches; then visited in motion-model order.
-        unsigned allowed = 0, in_grid = 0;
-        for (int d = 0; d < directions; ++d) {
-            in_grid |= static_cast<unsigned>((inside & destination[d]) != 0) << d;
-            allowed |= static_cast<unsigned>((free & needed[d]) == needed[d]) << d;
+        // The moves allowed here, one bit per direction; then visited in
+        // motion-model order.
+        unsigned allowed = moves[static_cast<std::size_t>(rule)][free];
+        if (inside == 0x1FFu) {
+            result.checked += directions;  // in the interior every direction is in the grid
+        } else {
+            unsigned in_grid = 0;
+            for (int d = 0; d < directions; ++d) in_grid |= static_cast<unsigned>((inside & destination[d]) != 0) << d;
+            result.checked += popcount(in_grid);
         }
-        allowed &= in_grid;
-        // In the interior every direction is in the grid: no bit count (without
-        // a popcnt instruction in the target, __builtin_popcount is a call).
-        result.checked += inside == 0x1FFu ? directions : popcount(in_grid);
+        // The adaptive term (RMB with n = 1) decided once per expansion, not per move.
+        if (alpha != 0.0) {
+            relax_moves<true>(node, allowed, code, relax);
+        } else {
+            relax_moves<false>(node, allowed, code, relax);
+        }
+        return false;
+    }
+
+    template <bool Adaptive, class Relax>
+    void relax_moves(const Expansion& node, unsigned allowed, const std::array<std::uint8_t, 9>& code,
+                     Relax& relax) const {
+        constexpr bool coded = std::is_same_v<Costs, CodeCosts>;
+        const int r = node.cell.row, c = node.cell.col;
         const int cols = grid.cols();
         while (allowed) {
             const int d = lowest_bit(allowed);
@@ -180,9 +212,10 @@ struct NeighbourSuccessors {
             } else if constexpr (!Costs::uniform) {
                 step *= costs.at(q.row, q.col);
             }
-            relax(node.index + dr * cols + dc, q, adaptive_g(node.g, step, alpha, q, goal));
+            double g = node.g + step;
+            if constexpr (Adaptive) g += alpha * euclidean(q, goal);  // adaptive_g's term
+            relax(node.index + dr * cols + dc, q, g);
         }
-        return false;
     }
 
     template <class Refill>
