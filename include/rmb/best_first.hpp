@@ -113,6 +113,33 @@ class Refill {
     const Successors& successors_;
 };
 
+// The pushes onto OPEN of one expansion, held back in order until the search
+// goes on. They are all no earlier than the node the engine keeps beside
+// OPEN (`next` in best_first_search), so OPEN's next node does not depend on
+// them, and flushed before any other operation on OPEN, so the heap sees its
+// operations in the order of the relaxations.
+template <class Open>
+class DeferredPushes {
+  public:
+    explicit DeferredPushes(Open& open) : open_(open) {}
+    RMB_INLINE void add(const OpenEntry& e) {
+        if (RMB_UNLIKELY(count_ == capacity)) flush_full();
+        entries_[count_++] = e;
+    }
+    void flush() {
+        for (int k = 0; k < count_; ++k) open_.push(entries_[k]);
+        count_ = 0;
+    }
+
+  private:
+    RMB_NOINLINE void flush_full() { flush(); }
+
+    static constexpr int capacity = 8;
+    Open& open_;
+    int count_ = 0;
+    OpenEntry entries_[capacity];  // not zeroed: only the first count_ are read
+};
+
 // OPEN is `Open`: OpenList (the binary heap, every planner's default),
 // RadixOpenList (Options::open_list = radix for astar and dijkstra, whose f
 // is monotone; RMB's first search with a corridor, corridor.hpp) or
@@ -149,7 +176,12 @@ Result best_first_search(const Grid& grid, Workspace& ws, Cell start, Cell goal,
     const OpenEntryLater later;
     OpenEntry expanding{}, next{};
     bool has_next = false;
-    const auto relax = [&](std::int32_t qi, Cell q, double g, unsigned tag = 0) {
+    // The pushes of the expansion under way wait, in order, until the search
+    // goes on (DeferredPushes): when the node taken next is the goal (the
+    // last expansion of every search that finds a path, the only one of a
+    // short query) the search ends without them.
+    DeferredPushes<Open> deferred(open);
+    const auto relax = [&](std::int32_t qi, Cell q, double g, unsigned tag = 0) RMB_LAMBDA_INLINE {
         if (!state.improves(qi, g)) return false;
         [[maybe_unused]] const bool queued = indexed && state.seen(qi);  // seen and not closed: in OPEN
         state.set(qi, g, current, tag);
@@ -157,16 +189,17 @@ Result best_first_search(const Grid& grid, Workspace& ws, Cell start, Cell goal,
         ++result.generated;
         if constexpr (indexed) {
             if (queued) {
+                deferred.flush();
                 open.decrease(e);
                 return true;
             }
         }
         if (has_next ? later(next, e) : !later(e, expanding)) {
-            if (has_next) open.push(next);
+            if (has_next) deferred.add(next);
             next = e;
             has_next = true;
         } else {
-            open.push(e);
+            deferred.add(e);
         }
         return true;
     };
@@ -190,7 +223,9 @@ Result best_first_search(const Grid& grid, Workspace& ws, Cell start, Cell goal,
         if (next_first) {
             expanding = next;
             has_next = false;
+            if (expanding.index != goal_index) deferred.flush();  // the goal next: the search ends here
         } else {
+            deferred.flush();
             if constexpr (indexed) {
                 if (has_next) {
                     open.push(next);

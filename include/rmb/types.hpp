@@ -28,10 +28,12 @@
 #define RMB_UNLIKELY(x) __builtin_expect(!!(x), 0)
 #define RMB_NOINLINE __attribute__((noinline))
 #define RMB_INLINE inline __attribute__((always_inline))
+#define RMB_LAMBDA_INLINE __attribute__((always_inline))  // after a lambda's parameter list
 #else
 #define RMB_UNLIKELY(x) (x)
 #define RMB_NOINLINE
 #define RMB_INLINE inline
+#define RMB_LAMBDA_INLINE
 #endif
 
 namespace rmb {
