@@ -23,7 +23,13 @@
 //       the status when OPEN stays dry (after the search; it may use the
 //       workspace's buffers, e.g. for a flood fill);
 //   static constexpr bool keeps_closed_list
-//       record the expanded nodes, in order, for `Refill::expanded_nodes`.
+//       record the expanded nodes, in order, for `Refill::expanded_nodes`;
+//   static constexpr bool holds_pushes (optional, false when absent)
+//       hold an expansion's pushes onto OPEN back until the search goes on
+//       (DeferredPushes): worth it where the goal is taken from OPEN right
+//       after the expansion that reached it (the neighbour policy of A*); a
+//       policy that settles the goal itself (JPS) ends the search in that
+//       expansion, with few pushes before it.
 // `Relax` is relax(index, cell, g, tag = 0) -> bool: pushes the cell with that
 // g (and a one-bit tag the policy reads back when it expands the cell), the
 // node being expanded as its parent, when it improves on the cell's g and
@@ -140,6 +146,12 @@ class DeferredPushes {
     OpenEntry entries_[capacity];  // not zeroed: only the first count_ are read
 };
 
+template <class Successors, class = void>
+struct holds_pushes : std::false_type {};
+template <class Successors>
+struct holds_pushes<Successors, std::void_t<decltype(Successors::holds_pushes)>>
+    : std::bool_constant<Successors::holds_pushes> {};
+
 // OPEN is `Open`: OpenList (the binary heap, every planner's default),
 // RadixOpenList (Options::open_list = radix for astar and dijkstra, whose f
 // is monotone; RMB's first search with a corridor, corridor.hpp) or
@@ -153,6 +165,7 @@ template <class Successors, class Open = OpenList>
 Result best_first_search(const Grid& grid, Workspace& ws, Cell start, Cell goal, const Options& options,
                          Successors& successors) {
     constexpr bool indexed = std::is_same_v<Open, IndexedOpenList>;
+    constexpr bool hold = holds_pushes<Successors>::value;
     static_assert(!indexed || !Successors::keeps_closed_list,
                   "the indexed OPEN list is for policies that never refill OPEN");
     Result result;  // every return below returns it: built in the caller's place (no move)
@@ -180,7 +193,7 @@ Result best_first_search(const Grid& grid, Workspace& ws, Cell start, Cell goal,
     // goes on (DeferredPushes): when the node taken next is the goal (the
     // last expansion of every search that finds a path, the only one of a
     // short query) the search ends without them.
-    DeferredPushes<Open> deferred(open);
+    DeferredPushes<Open> deferred(open);  // unused (and not built) unless `hold`
     const auto relax = [&](std::int32_t qi, Cell q, double g, unsigned tag = 0) RMB_LAMBDA_INLINE {
         if (!state.improves(qi, g)) return false;
         [[maybe_unused]] const bool queued = indexed && state.seen(qi);  // seen and not closed: in OPEN
@@ -189,17 +202,27 @@ Result best_first_search(const Grid& grid, Workspace& ws, Cell start, Cell goal,
         ++result.generated;
         if constexpr (indexed) {
             if (queued) {
-                deferred.flush();
+                if constexpr (hold) deferred.flush();
                 open.decrease(e);
                 return true;
             }
         }
         if (has_next ? later(next, e) : !later(e, expanding)) {
-            if (has_next) deferred.add(next);
+            if (has_next) {
+                if constexpr (hold) {
+                    deferred.add(next);
+                } else {
+                    open.push(next);
+                }
+            }
             next = e;
             has_next = true;
         } else {
-            deferred.add(e);
+            if constexpr (hold) {
+                deferred.add(e);
+            } else {
+                open.push(e);
+            }
         }
         return true;
     };
@@ -223,9 +246,11 @@ Result best_first_search(const Grid& grid, Workspace& ws, Cell start, Cell goal,
         if (next_first) {
             expanding = next;
             has_next = false;
-            if (expanding.index != goal_index) deferred.flush();  // the goal next: the search ends here
+            if constexpr (hold) {
+                if (expanding.index != goal_index) deferred.flush();  // the goal next: the search ends here
+            }
         } else {
-            deferred.flush();
+            if constexpr (hold) deferred.flush();
             if constexpr (indexed) {
                 if (has_next) {
                     open.push(next);

@@ -87,6 +87,7 @@ inline double adaptive_g(double g, double run, double alpha, Cell q, Cell goal) 
 template <class H, class Costs>
 struct NeighbourSuccessors {
     static constexpr bool keeps_closed_list = false;
+    static constexpr bool holds_pushes = true;  // the goal is taken from OPEN (best_first.hpp)
     const Grid& grid;
     DiagonalRule rule;
     H heuristic;
