@@ -313,7 +313,7 @@ struct OctileHeuristic {
 // scaled by `weight`, so the search loop is compiled once per heuristic with
 // no branch in it. (Dijkstra uses ZeroHeuristic directly.)
 template <class Run>
-Result with_heuristic(const Options& options, Cell goal, double weight, Run&& run) {
+RMB_INLINE Result with_heuristic(const Options& options, Cell goal, double weight, Run&& run) {
     if (options.heuristic == Heuristic::octile) return run(OctileHeuristic{goal, weight});
     return run(EuclideanHeuristic{goal, weight});
 }

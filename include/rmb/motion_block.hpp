@@ -427,7 +427,7 @@ struct MotionBlockSuccessors {
 
 // Runs `search(costs)` with the cost functor of the planner's costs.
 template <class Search>
-Result with_costs(const CellCosts& costs, Search&& search) {
+RMB_INLINE Result with_costs(const CellCosts& costs, Search&& search) {
     if (costs.codes.data != nullptr) return search(costs.codes);
     if (costs.floats.data != nullptr) return search(costs.floats);
     return search(UniformCosts{});
@@ -436,7 +436,7 @@ Result with_costs(const CellCosts& costs, Search&& search) {
 // The engine with the OPEN list `open` (astar and dijkstra: the options' open_list,
 // or what open_list = auto chose, planner.hpp).
 template <class Successors>
-Result search_with_open_list(const Grid& grid, Workspace& ws, Cell start, Cell goal, const Options& options,
+RMB_INLINE Result search_with_open_list(const Grid& grid, Workspace& ws, Cell start, Cell goal, const Options& options,
                              Successors& successors, OpenListKind open) {
     if (open == OpenListKind::radix)
         return best_first_search<Successors, RadixOpenList>(grid, ws, start, goal, options, successors);
@@ -448,8 +448,8 @@ Result search_with_open_list(const Grid& grid, Workspace& ws, Cell start, Cell g
 // `open`: the OPEN list to run, when not the options' own (open_list = auto).
 inline Result astar_search(const Grid& grid, Workspace& ws, Cell start, Cell goal, const Options& options,
                            const CellCosts& cell_costs, OpenListKind open) {
-    return with_heuristic(options, goal, options.weight, [&](auto heuristic) {
-        return with_costs(cell_costs, [&](auto costs) {
+    return with_heuristic(options, goal, options.weight, [&](auto heuristic) RMB_LAMBDA_INLINE {
+        return with_costs(cell_costs, [&](auto costs) RMB_LAMBDA_INLINE {
             NeighbourSuccessors<decltype(heuristic), decltype(costs)> successors{grid, options.diagonal, heuristic,
                                                                                 costs};
             return search_with_open_list(grid, ws, start, goal, options, successors, open);
@@ -463,7 +463,7 @@ inline Result astar_search(const Grid& grid, Workspace& ws, Cell start, Cell goa
 
 inline Result dijkstra_search(const Grid& grid, Workspace& ws, Cell start, Cell goal, const Options& options,
                               const CellCosts& cell_costs, OpenListKind open) {
-    return with_costs(cell_costs, [&](auto costs) {
+    return with_costs(cell_costs, [&](auto costs) RMB_LAMBDA_INLINE {
         NeighbourSuccessors<ZeroHeuristic, decltype(costs)> successors{grid, options.diagonal, ZeroHeuristic{}, costs};
         return search_with_open_list(grid, ws, start, goal, options, successors, open);
     });
