@@ -179,16 +179,20 @@ Result best_first_search(const Grid& grid, Workspace& ws, Cell start, Cell goal,
     const std::int32_t goal_index = grid.index(goal);
     if (ws.cell_of.cols() != static_cast<std::uint32_t>(grid.cols())) ws.cell_of = CellOfIndex(grid);
     const CellOfIndex& cell_of = ws.cell_of;
-    std::int32_t current = grid.index(start);
+    // The loop's moving parts, together: the relax step below refers to them
+    // through one reference, not one each.
+    struct Frontier {
+        OpenEntry expanding, next;
+        std::int32_t current;
+        bool has_next;
+    } f{{}, {}, grid.index(start), false};
     // The successor that would be OPEN's next top, kept beside OPEN instead of
     // pushed and popped at once. An entry no later than the node being
     // expanded (the least in OPEN when popped) is no later than anything in
     // OPEN, so taking the best such successor next is exactly what OPEN would
     // do: on an open map most expansions save a push and a pop. (With
     // IndexedOpenList a cell decreased in OPEN since may come before it.)
-    const OpenEntryLater later;
-    OpenEntry expanding{}, next{};
-    bool has_next = false;
+    static constexpr OpenEntryLater later{};
     // The pushes of the expansion under way wait, in order, until the search
     // goes on (DeferredPushes): when the node taken next is the goal (the
     // last expansion of every search that finds a path, the only one of a
@@ -197,7 +201,7 @@ Result best_first_search(const Grid& grid, Workspace& ws, Cell start, Cell goal,
     const auto relax = [&](std::int32_t qi, Cell q, double g, unsigned tag = 0) RMB_LAMBDA_INLINE {
         if (!state.improves(qi, g)) return false;
         [[maybe_unused]] const bool queued = indexed && state.seen(qi);  // seen and not closed: in OPEN
-        state.set(qi, g, current, tag);
+        state.set(qi, g, f.current, tag);
         const OpenEntry e = Open::entry(g + successors.h(q), g, qi);
         ++result.generated;
         if constexpr (indexed) {
@@ -207,16 +211,16 @@ Result best_first_search(const Grid& grid, Workspace& ws, Cell start, Cell goal,
                 return true;
             }
         }
-        if (has_next ? later(next, e) : !later(e, expanding)) {
-            if (has_next) {
+        if (f.has_next ? later(f.next, e) : !later(e, f.expanding)) {
+            if (f.has_next) {
                 if constexpr (hold) {
-                    deferred.add(next);
+                    deferred.add(f.next);
                 } else {
-                    open.push(next);
+                    open.push(f.next);
                 }
             }
-            next = e;
-            has_next = true;
+            f.next = e;
+            f.has_next = true;
         } else {
             if constexpr (hold) {
                 deferred.add(e);
@@ -235,26 +239,26 @@ Result best_first_search(const Grid& grid, Workspace& ws, Cell start, Cell goal,
 
     // The start waits beside OPEN, as the next node to expand (OPEN is empty):
     // no push and pop for it.
-    state.set(current, 0.0, SearchState::no_parent);
-    next = Open::entry(successors.h(start), 0.0, current);
-    has_next = true;
+    state.set(f.current, 0.0, SearchState::no_parent);
+    f.next = Open::entry(successors.h(start), 0.0, f.current);
+    f.has_next = true;
     ++result.generated;
 
     for (;;) {
-        bool next_first = has_next;
-        if constexpr (indexed) next_first = has_next && (open.empty() || !later(next, open.top()));
+        bool next_first = f.has_next;
+        if constexpr (indexed) next_first = f.has_next && (open.empty() || !later(f.next, open.top()));
         if (next_first) {
-            expanding = next;
-            has_next = false;
+            f.expanding = f.next;
+            f.has_next = false;
             if constexpr (hold) {
-                if (expanding.index != goal_index) deferred.flush();  // the goal next: the search ends here
+                if (f.expanding.index != goal_index) deferred.flush();  // the goal next: the search ends here
             }
         } else {
             if constexpr (hold) deferred.flush();
             if constexpr (indexed) {
-                if (has_next) {
-                    open.push(next);
-                    has_next = false;
+                if (f.has_next) {
+                    open.push(f.next);
+                    f.has_next = false;
                 }
             }
             if (open.empty()) {
@@ -264,9 +268,9 @@ Result best_first_search(const Grid& grid, Workspace& ws, Cell start, Cell goal,
                 }
                 break;
             }
-            expanding = open.pop();
+            f.expanding = open.pop();
         }
-        const OpenEntry& entry = expanding;
+        const OpenEntry& entry = f.expanding;
         // A stale entry (its cell since reached with a smaller g) has a larger
         // f than the cell's current entry, so it pops after the cell is closed.
         if constexpr (!indexed) {
@@ -277,12 +281,11 @@ Result best_first_search(const Grid& grid, Workspace& ws, Cell start, Cell goal,
             return result;
         }
         if (limits.reached(result.expanded, result.status)) return result;
-        current = entry.index;
-        const double g = state.g(current);
-        state.close(current);
-        if constexpr (Successors::keeps_closed_list) ws.expanded_nodes.push_back(current);
+        f.current = entry.index;
+        const SearchState::Closed closed = state.close_seen(f.current);
+        if constexpr (Successors::keeps_closed_list) ws.expanded_nodes.push_back(f.current);
         ++result.expanded;
-        Expansion node{current, cell_of(current), g, entry.f, state.tag(current), state.parent(current)};
+        Expansion node{f.current, cell_of(f.current), closed.g, entry.f, closed.tag, closed.parent};
         if (options.record_expanded) result.expanded_cells.push_back(node.cell);
         if (successors.expand(node, relax, result)) {
             found();

@@ -192,6 +192,18 @@ class SearchState {
     }
     // close and reopen apply to seen cells, whose tile exists.
     void close(std::int32_t i) { mutable_node(i).stamp |= 1u; }
+    // Closes the seen cell i and returns its g, parent and tag (g(i),
+    // parent(i) and tag(i), read with the one look-up of the close).
+    struct Closed {
+        double g;
+        std::int32_t parent;
+        unsigned tag;
+    };
+    Closed close_seen(std::int32_t i) {
+        Node& n = mutable_node(i);
+        n.stamp |= 1u;
+        return {n.g, n.parent, (n.stamp >> 1) & 1u};
+    }
     void reopen(std::int32_t i) { mutable_node(i).stamp &= ~1u; }
 
     static constexpr std::size_t bytes_per_cell() { return sizeof(Node); }
