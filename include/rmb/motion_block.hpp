@@ -446,8 +446,8 @@ RMB_INLINE Result search_with_open_list(const Grid& grid, Workspace& ws, Cell st
 }
 
 // `open`: the OPEN list to run, when not the options' own (open_list = auto).
-inline Result astar_search(const Grid& grid, Workspace& ws, Cell start, Cell goal, const Options& options,
-                           const CellCosts& cell_costs, OpenListKind open) {
+RMB_INLINE Result astar_search(const Grid& grid, Workspace& ws, Cell start, Cell goal, const Options& options,
+                               const CellCosts& cell_costs, OpenListKind open) {
     return with_heuristic(options, goal, options.weight, [&](auto heuristic) RMB_LAMBDA_INLINE {
         return with_costs(cell_costs, [&](auto costs) RMB_LAMBDA_INLINE {
             NeighbourSuccessors<decltype(heuristic), decltype(costs)> successors{grid, options.diagonal, heuristic,
