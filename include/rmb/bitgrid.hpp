@@ -119,7 +119,8 @@ inline constexpr int no_target = -(1 << 30);
 // while the neighbour before it on that side row is blocked. `forward` says
 // the direction; the returned offset i >= 1 names cell x + i or x - i.
 // `*free` tells whether that cell is free (a jump point or the goal) or not.
-template <bool forward>
+// With `targeted` false, goal_x is not read: no cell is the target.
+template <bool forward, bool targeted = true>
 inline int scan_line(const std::uint64_t* line, const std::uint64_t* side_a, const std::uint64_t* side_b, int x,
                      int goal_x, bool* free) {
     constexpr int span = BitGrid::window_span;
@@ -132,8 +133,10 @@ inline int scan_line(const std::uint64_t* line, const std::uint64_t* side_a, con
             const std::uint64_t l = BitGrid::ahead(line, x), a = BitGrid::ahead(side_a, x),
                                 b = BitGrid::ahead(side_b, x);
             std::uint64_t stop = (~l | (a & ~(a << 1)) | (b & ~(b << 1))) & valid;
-            const unsigned to_goal = static_cast<unsigned>(goal_x - x);
-            if (to_goal - 1u < static_cast<unsigned>(span)) stop |= std::uint64_t{1} << to_goal;
+            if (targeted) {
+                const unsigned to_goal = static_cast<unsigned>(goal_x - x);
+                if (to_goal - 1u < static_cast<unsigned>(span)) stop |= std::uint64_t{1} << to_goal;
+            }
             if (stop) {
                 const int i = count_trailing_zeros(stop);
                 *free = (l >> i) & 1u;
@@ -144,8 +147,10 @@ inline int scan_line(const std::uint64_t* line, const std::uint64_t* side_a, con
             const std::uint64_t l = BitGrid::behind(line, x), a = BitGrid::behind(side_a, x),
                                 b = BitGrid::behind(side_b, x);
             std::uint64_t stop = (~l | (a & ~(a >> 1)) | (b & ~(b >> 1))) & valid;
-            const unsigned to_goal = static_cast<unsigned>(x - goal_x);
-            if (to_goal - 1u < static_cast<unsigned>(span)) stop |= std::uint64_t{1} << (63 - to_goal);
+            if (targeted) {
+                const unsigned to_goal = static_cast<unsigned>(x - goal_x);
+                if (to_goal - 1u < static_cast<unsigned>(span)) stop |= std::uint64_t{1} << (63 - to_goal);
+            }
             if (stop) {
                 const int i = count_leading_zeros(stop);
                 *free = (l >> (63 - i)) & 1u;

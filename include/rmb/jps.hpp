@@ -59,10 +59,21 @@ inline constexpr Cell no_cell{-1, -1};
 }  // namespace jps_detail
 
 // The jumps of online JPS on a bit-packed grid. A jump from a free cell
-// returns the first jump point (or the goal) in its direction, or
-// jps_detail::no_cell when the ray runs into an obstacle or the grid edge.
-// The directions are template arguments, so each of the eight loops is
-// compiled on its own with its steps and scan directions fixed.
+// returns the first jump point in its direction, or jps_detail::no_cell when
+// the ray runs into an obstacle or the grid edge. The directions are template
+// arguments, so each of the eight loops is compiled on its own with its steps
+// and scan directions fixed.
+//
+// The goal is no stop of these jumps: JumpPointSuccessors asks goal_in_view
+// first, in any expansion where the goal lies in one of its directions, and
+// ends the expansion there when the goal is in view. When it is not, no jump
+// of that expansion can reach the goal before a jump point or an obstacle:
+// a cardinal jump that would is the cardinal path goal_in_view found blocked,
+// and a diagonal jump that would (on its ray, or by one of its cardinal scans,
+// with no jump point before) is the octile path, diagonal run first, that
+// goal_in_view found blocked. So the scans test no target (warthog's jumps
+// do the same), and the successors, the paths and the cells checked are
+// those of jumps that stop at the goal.
 class OnlineJumps {
   public:
     OnlineJumps(const Grid& grid, const BitGrids& bits, Cell goal) : grid_(grid), bits_(bits), goal_(goal) {}
@@ -80,17 +91,16 @@ class OnlineJumps {
     }
 
     // (dr, dc) diagonal: both non-zero. Stops at a cell from which a cardinal
-    // jump along either component finds a jump point or the goal.
+    // jump along either component finds a jump point.
     Cell diagonal(int r, int c, int dr, int dc, std::int64_t& checked) const {
         if (dr > 0) return dc > 0 ? walk_diagonal<+1, +1>(r, c, checked) : walk_diagonal<+1, -1>(r, c, checked);
         return dc > 0 ? walk_diagonal<-1, +1>(r, c, checked) : walk_diagonal<-1, -1>(r, c, checked);
     }
 
     // The diagonal of JPS with intermediate pruning (jps2): walks the whole
-    // ray and calls visit(hit, elbow) for every jump point or goal that a
-    // cardinal jump from one of its cells (the elbow) finds, and for the goal
-    // on the ray itself (elbow == hit), instead of stopping at the first such
-    // cell. Stops early when visit returns true.
+    // ray and calls visit(hit, elbow) for every jump point that a cardinal
+    // jump from one of its cells (the elbow) finds, instead of stopping at the
+    // first such cell. Stops early when visit returns true.
     template <class Visit>
     void diagonal_pruned(int r, int c, int dr, int dc, std::int64_t& checked, Visit&& visit) const {
         if (dr > 0) {
@@ -130,15 +140,14 @@ class OnlineJumps {
 
   private:
     // Cardinal scans from (r, c): the cells stepped onto (the grid edge is
-    // not a cell); `found` is set to the jump point or goal, if any.
+    // not a cell); `found` is set to the jump point, if any.
     template <int dc>
     int along_row(int r, int c, Cell& found) const {
         const BitGrid& b = bits_.cells;
         const std::size_t words = b.words_per_row();
         const std::uint64_t* line = b.row(r);
         bool free_cell = false;
-        const int target = goal_.row == r ? goal_.col : no_target;
-        const int i = scan_line<(dc > 0)>(line, line - words, line + words, c, target, &free_cell);
+        const int i = scan_line<(dc > 0), false>(line, line - words, line + words, c, no_target, &free_cell);
         const int x = c + dc * i;
         if (free_cell) found = {r, x};
         return i - (dc > 0 ? x >= grid_.cols() : x < 0);
@@ -149,8 +158,7 @@ class OnlineJumps {
         const std::size_t words = t.words_per_row();
         const std::uint64_t* line = t.row(c);
         bool free_cell = false;
-        const int target = goal_.col == c ? goal_.row : no_target;
-        const int i = scan_line<(dr > 0)>(line, line - words, line + words, r, target, &free_cell);
+        const int i = scan_line<(dr > 0), false>(line, line - words, line + words, r, no_target, &free_cell);
         const int y = r + dr * i;
         if (free_cell) found = {y, c};
         return i - (dr > 0 ? y >= grid_.rows() : y < 0);
@@ -178,19 +186,14 @@ class OnlineJumps {
             column += dc * column_step;
             ++steps;
             if (!bit(row, c)) break;
-            if (r == goal_.row && c == goal_.col) {
-                found = {r, c};
-                break;
-            }
             bool stop = false;
             // Along the column (dr), then along the row (dc); either finding a
-            // jump point or the goal makes (r, c) a jump point.
-            int i = scan_line<(dr > 0)>(column, column - column_step, column + column_step, r,
-                                        goal_.col == c ? goal_.row : no_target, &stop);
+            // jump point makes (r, c) a jump point.
+            int i = scan_line<(dr > 0), false>(column, column - column_step, column + column_step, r, no_target,
+                                               &stop);
             steps += i - (dr > 0 ? r + i >= grid_.rows() : r - i < 0);
             if (!stop) {
-                i = scan_line<(dc > 0)>(row, row - row_step, row + row_step, c, goal_.row == r ? goal_.col : no_target,
-                                        &stop);
+                i = scan_line<(dc > 0), false>(row, row - row_step, row + row_step, c, no_target, &stop);
                 steps += i - (dc > 0 ? c + i >= grid_.cols() : c - i < 0);
             }
             if (stop) {
@@ -224,18 +227,13 @@ class OnlineJumps {
             column += dc * column_step;
             ++steps;
             if (!bit(row, c)) break;
-            if (r == goal_.row && c == goal_.col) {
-                visit(Cell{r, c}, Cell{r, c});
-                break;
-            }
             bool hit = false;
-            int i = scan_line<(dr > 0)>(column, column - column_step, column + column_step, r,
-                                        goal_.col == c ? goal_.row : no_target, &hit);
+            int i = scan_line<(dr > 0), false>(column, column - column_step, column + column_step, r, no_target,
+                                               &hit);
             steps += i - (dr > 0 ? r + i >= grid_.rows() : r - i < 0);
             if (hit && visit(Cell{r + dr * i, c}, Cell{r, c})) break;
             hit = false;
-            i = scan_line<(dc > 0)>(row, row - row_step, row + row_step, c, goal_.row == r ? goal_.col : no_target,
-                                    &hit);
+            i = scan_line<(dc > 0), false>(row, row - row_step, row + row_step, c, no_target, &hit);
             steps += i - (dc > 0 ? c + i >= grid_.cols() : c - i < 0);
             if (hit && visit(Cell{r, c + dc * i}, Cell{r, c})) break;
         }

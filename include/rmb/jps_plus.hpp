@@ -9,10 +9,10 @@
 //  * d <= 0: there is none; -d steps are free before an obstacle or the edge.
 // A cardinal jump point is a cell with a forced neighbour (jps.hpp); a diagonal
 // one is a cell from which a cardinal jump along either component finds a
-// jump point. The table knows no goal: at query time a jump also stops where
-// the goal lies on its ray (cardinal), or where it reaches the goal's row or
-// column with the goal in plain sight along the cardinal ray from there
-// (diagonal). The successors are then exactly those of online JPS, so JPS+
+// jump point. The table knows no goal, and the jumps need not: as online
+// (OnlineJumps in jps.hpp), the goal is found by goal_in_view before any jump
+// of an expansion, and when it is not in view no jump of that expansion can
+// reach it. The successors are then exactly those of online JPS, so JPS+
 // finds the same paths with the same expansions (only `checked` differs: it
 // counts table look-ups).
 //
@@ -146,10 +146,6 @@ class TableJumps {
     Cell cardinal(int r, int c, int dr, int dc, int d, std::int64_t& checked) const {
         ++checked;
         const int value = table_.distance(grid_.index(r, c), d);
-        // The goal on this ray, ahead: its distance, else 0.
-        const int to_goal = dr == 0 ? (goal_.row == r ? (goal_.col - c) * dc : 0)
-                                    : (goal_.col == c ? (goal_.row - r) * dr : 0);
-        if (to_goal > 0 && to_goal <= (value > 0 ? value : -value)) return goal_;
         return value > 0 ? Cell{r + dr * value, c + dc * value} : jps_detail::no_cell;
     }
 
@@ -160,20 +156,21 @@ class TableJumps {
     Cell diagonal(int r, int c, int dr, int dc, int d, std::int64_t& checked) const {
         ++checked;
         const int value = table_.distance(grid_.index(r, c), d);
-        const int reach = value > 0 ? value : -value;
-        // The first stop: the table's jump point, or where the goal comes into view.
-        int stop = value > 0 ? value : reach + 1;
+        // `checked` counts, besides, the look-up a jump that stopped at the
+        // goal would make where the ray crosses the goal's row or column
+        // before its stop, with the goal ahead along that row or column: one
+        // that would find the goal out of view (see above), so it is counted,
+        // not made.
+        const int stop = value > 0 ? value : 1 - value;
         const int to_row = (goal_.row - r) * dr, to_col = (goal_.col - c) * dc;
-        if (to_row >= 1 && to_row < stop && sees_goal(r + dr * to_row, c + dc * to_row, 0, dc, checked))
-            stop = to_row;
-        if (to_col >= 1 && to_col < stop && sees_goal(r + dr * to_col, c + dc * to_col, dr, 0, checked))
-            stop = to_col;
-        return stop <= reach ? Cell{r + dr * stop, c + dc * stop} : jps_detail::no_cell;
+        checked += (to_row >= 1 && to_row < stop && to_col > to_row);
+        checked += (to_col >= 1 && to_col < stop && to_row > to_col);
+        return value > 0 ? Cell{r + dr * value, c + dc * value} : jps_detail::no_cell;
     }
 
     // The diagonal of jps2 (OnlineJumps::diagonal_pruned) from the table: on
-    // from stop to stop (the table's intermediate jump points and the goal's
-    // row or column), the two cardinal jumps from each.
+    // from stop to stop (the table's intermediate jump points), the two
+    // cardinal jumps from each.
     // (The three table directions are looked up once per ray.)
     template <class Visit>
     void diagonal_pruned(int r, int c, int dr, int dc, std::int64_t& checked, Visit&& visit) const {
@@ -182,10 +179,6 @@ class TableJumps {
         for (;;) {
             const Cell x = diagonal(r, c, dr, dc, along, checked);
             if (x.row < 0) return;
-            if (x == goal_) {
-                visit(x, x);
-                return;
-            }
             Cell q = cardinal(x.row, x.col, dr, 0, vertical, checked);
             if (q.row >= 0 && visit(q, x)) return;
             q = cardinal(x.row, x.col, 0, dc, horizontal, checked);
@@ -223,17 +216,6 @@ class TableJumps {
             steps -= value;
         }
         return true;
-    }
-
-    // From (r, c), on the goal's row or column: is the goal (r, c) itself, or
-    // ahead in direction (dr, dc) with every cell up to it free?
-    bool sees_goal(int r, int c, int dr, int dc, std::int64_t& checked) const {
-        const int ahead = dr == 0 ? (goal_.col - c) * dc : (goal_.row - r) * dr;
-        if (ahead == 0) return true;
-        if (ahead < 0) return false;
-        ++checked;
-        const int value = table_.distance(grid_.index(r, c), JumpTable::direction_index(dr, dc));
-        return ahead <= (value > 0 ? value : -value);
     }
 
     const Grid& grid_;
