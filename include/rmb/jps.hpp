@@ -81,35 +81,33 @@ class OnlineJumps {
     bool free(int r, int c) const { return bits_.cells.free(r, c); }
 
     // (dr, dc) cardinal: one of them is 0.
-    Cell cardinal(int r, int c, int dr, int dc, std::int64_t& checked) const {
+    template <int dr, int dc>
+    Cell cardinal(int r, int c, std::int64_t& checked) const {
+        static_assert((dr == 0) != (dc == 0), "a cardinal direction");
         Cell found = jps_detail::no_cell;
-        if (dr == 0)
-            checked += dc > 0 ? along_row<+1>(r, c, found) : along_row<-1>(r, c, found);
+        if constexpr (dr == 0)
+            checked += along_row<dc>(r, c, found);
         else
-            checked += dr > 0 ? along_column<+1>(r, c, found) : along_column<-1>(r, c, found);
+            checked += along_column<dr>(r, c, found);
         return found;
     }
 
     // (dr, dc) diagonal: both non-zero. Stops at a cell from which a cardinal
     // jump along either component finds a jump point.
-    Cell diagonal(int r, int c, int dr, int dc, std::int64_t& checked) const {
-        if (dr > 0) return dc > 0 ? walk_diagonal<+1, +1>(r, c, checked) : walk_diagonal<+1, -1>(r, c, checked);
-        return dc > 0 ? walk_diagonal<-1, +1>(r, c, checked) : walk_diagonal<-1, -1>(r, c, checked);
+    template <int dr, int dc>
+    Cell diagonal(int r, int c, std::int64_t& checked) const {
+        static_assert(dr != 0 && dc != 0, "a diagonal direction");
+        return walk_diagonal<dr, dc>(r, c, checked);
     }
 
     // The diagonal of JPS with intermediate pruning (jps2): walks the whole
     // ray and calls visit(hit, elbow) for every jump point that a cardinal
     // jump from one of its cells (the elbow) finds, instead of stopping at the
     // first such cell. Stops early when visit returns true.
-    template <class Visit>
-    void diagonal_pruned(int r, int c, int dr, int dc, std::int64_t& checked, Visit&& visit) const {
-        if (dr > 0) {
-            if (dc > 0) walk_diagonal_pruned<+1, +1>(r, c, checked, visit);
-            else walk_diagonal_pruned<+1, -1>(r, c, checked, visit);
-        } else {
-            if (dc > 0) walk_diagonal_pruned<-1, +1>(r, c, checked, visit);
-            else walk_diagonal_pruned<-1, -1>(r, c, checked, visit);
-        }
+    template <int dr, int dc, class Visit>
+    void diagonal_pruned(int r, int c, std::int64_t& checked, Visit&& visit) const {
+        static_assert(dr != 0 && dc != 0, "a diagonal direction");
+        walk_diagonal_pruned<dr, dc>(r, c, checked, visit);
     }
 
     // Is the octile path from (r, c) to the goal, its diagonal run first,
@@ -247,8 +245,9 @@ class OnlineJumps {
 
 // The successor policy of JPS and JPS+ for best_first_search (best_first.hpp),
 // generic over the jumps (OnlineJumps, or JPS+'s TableJumps):
-// `jumps.free(r, c)`, `jumps.cardinal(...)`, `jumps.diagonal(...)` and
-// `jumps.goal_in_view(...)` as in OnlineJumps.
+// `jumps.free(r, c)`, `jumps.cardinal<dr, dc>(...)`, `jumps.diagonal<dr, dc>(...)`,
+// `jumps.diagonal_pruned<dr, dc>(...)` and `jumps.goal_in_view(...)` as in
+// OnlineJumps.
 //
 // Goal in view (as warthog's JPS does): when the goal lies in one of the
 // pruned successor directions of the node expanded and the octile path to it
@@ -288,98 +287,26 @@ class JumpPointSuccessors {
 
     template <class Relax>
     bool expand(const Expansion& node, Relax& relax, Result& result) {
-        using jps_detail::no_cell;
-        const Cell cn = node.cell;
-        // Relaxes the jump point q, reached from cn by a straight segment (or,
-        // for the goal, by an octile path turning at `elbow`); true once the
-        // goal is settled.
-        const auto relax_jump_point = [&](Cell q, Cell elbow) {
-            const int lr = std::abs(q.row - cn.row), lc = std::abs(q.col - cn.col);
-            const int lo = std::min(lr, lc);  // lr == lc on a diagonal, lo == 0 on a cardinal segment
-            const double g = node.g + (search_sqrt2 * lo + (lr + lc - 2 * lo));
-            if (!relax(grid_.index(q), q, g)) return false;
-            if (q != goal_) return false;
-            goal_elbow_ = elbow;
-            return g <= node.f;
-        };
-
-        // The successor directions in the order they are relaxed (the
-        // motion model's for the start; else the natural ones, then the
-        // forced ones side by side). jps2 keeps the cardinal and the diagonal
-        // ones apart, each in that order, so that its two passes test no
-        // direction's kind; `mask` has bit bit_of(dr, dc) of each direction,
-        // so one test says whether the goal lies in one of them.
-        const auto jumps_free = [this](int r, int c) { return jumps_.free(r, c); };
-        Direction straight[4], diagonal[4];  // jps2
-        Direction directions[8];             // jps
-        int straights = 0, diagonals = 0, count = 0;
-        unsigned mask = 0;
-        const auto add_straight = [&](int dr, int dc) {
-            if constexpr (Pruned) {
-                straight[straights++] = {dr, dc};
-            } else {
-                directions[count++] = {dr, dc};
-            }
-            mask |= bit_of(dr, dc);
-        };
-        const auto add_diagonal = [&](int dr, int dc) {
-            if constexpr (Pruned) {
-                diagonal[diagonals++] = {dr, dc};
-            } else {
-                directions[count++] = {dr, dc};
-            }
-            mask |= bit_of(dr, dc);
-        };
-        if (node.parent == SearchState::no_parent) {
-            for (int d = 0; d < 4; ++d) add_straight(motion_model[d].dr, motion_model[d].dc);  // S, E, N, W
-            for (int d = 4; d < 8; ++d) add_diagonal(motion_model[d].dr, motion_model[d].dc);  // the diagonals
-        } else {
-            const Cell p = cell_of_(node.parent);
-            int dr = sign(cn.row - p.row), dc = sign(cn.col - p.col);
-            if constexpr (Pruned) {
-                const int lr = std::abs(cn.row - p.row), lc = std::abs(cn.col - p.col);
-                if (lr > lc) dc = 0;
-                if (lc > lr) dr = 0;
-            }
-            if (dr != 0 && dc != 0) {
-                add_straight(dr, 0);
-                add_straight(0, dc);
-                add_diagonal(dr, dc);
-            } else {
-                add_straight(dr, dc);
-                const int sr = dc != 0 ? 1 : 0, sc = dr != 0 ? 1 : 0;
-                for (const int side : {+1, -1}) {
-                    const int ar = side * sr, ac = side * sc;
-                    // Forced: the diagonal from the cell behind to cn + side would cut a corner.
-                    if (side_opens(jumps_free, cn.row, cn.col, dr, dc, ar, ac)) {
-                        add_straight(ar, ac);
-                        add_diagonal(dr + ar, dc + ac);
-                    }
-                }
-            }
-        }
-        const int tr = sign(goal_.row - cn.row), tc = sign(goal_.col - cn.col);
-        if (mask & bit_of(tr, tc)) {
-            Cell elbow;
-            if (jumps_.goal_in_view(cn.row, cn.col, elbow, result.checked)) {
-                return relax_jump_point(goal_, elbow == cn || elbow == goal_ ? no_cell : elbow);
-            }
-        }
+        if (node.parent == SearchState::no_parent) return expand_start(node, relax, result);
+        // The direction the node was reached in selects one expansion,
+        // compiled with its directions fixed (warthog's expansion policies
+        // do the same with their templates).
+        const Cell cn = node.cell, p = cell_of_(node.parent);
+        int dr = sign(cn.row - p.row), dc = sign(cn.col - p.col);
         if constexpr (Pruned) {
-            return expand_pruned(node, straight, straights, diagonal, diagonals, relax_jump_point, result);
-        } else {
-            // All jumps first, then the relaxations in order: the successors'
-            // states, prefetched, arrive from memory together rather than one by one.
-            Cell found[8];
-            for (int i = 0; i < count; ++i) {
-                const auto [dr, dc] = directions[i];
-                found[i] = dr != 0 && dc != 0 ? jumps_.diagonal(cn.row, cn.col, dr, dc, result.checked)
-                                              : jumps_.cardinal(cn.row, cn.col, dr, dc, result.checked);
-                if (found[i].row >= 0) state_.prefetch(grid_.index(found[i]));
-            }
-            for (int i = 0; i < count; ++i)
-                if (found[i].row >= 0 && relax_jump_point(found[i], no_cell)) return true;
-            return false;
+            const int lr = std::abs(cn.row - p.row), lc = std::abs(cn.col - p.col);
+            if (lr > lc) dc = 0;
+            if (lc > lr) dr = 0;
+        }
+        switch ((dr + 1) * 3 + (dc + 1)) {
+            case 0: return expand_from<-1, -1>(node, relax, result);
+            case 1: return expand_from<-1, 0>(node, relax, result);
+            case 2: return expand_from<-1, +1>(node, relax, result);
+            case 3: return expand_from<0, -1>(node, relax, result);
+            case 5: return expand_from<0, +1>(node, relax, result);
+            case 6: return expand_from<+1, -1>(node, relax, result);
+            case 7: return expand_from<+1, 0>(node, relax, result);
+            default: return expand_from<+1, +1>(node, relax, result);
         }
     }
 
@@ -399,40 +326,177 @@ class JumpPointSuccessors {
     // One bit per direction (dr, dc in {-1, 0, 1}).
     static constexpr unsigned bit_of(int dr, int dc) { return 1u << ((dr + 1) * 3 + (dc + 1)); }
 
-    // The successors of jps2: the cardinal jumps, then every jump point the
-    // diagonal runs find, gathered (their states prefetched) and relaxed a
-    // batch at a time.
-    template <class RelaxJumpPoint>
-    bool expand_pruned(const Expansion& node, const Direction* straight, int straights, const Direction* diagonal,
-                       int diagonals, RelaxJumpPoint& relax_jump_point, Result& result) {
+    // Relaxes the jump point q, reached from the node by a straight segment
+    // (or, for the goal, by an octile path turning at `elbow`); true once the
+    // goal is settled.
+    template <class Relax>
+    bool relax_jump_point(const Expansion& node, Relax& relax, Cell q, Cell elbow) {
         const Cell cn = node.cell;
-        constexpr int capacity = 32;
+        const int lr = std::abs(q.row - cn.row), lc = std::abs(q.col - cn.col);
+        const int lo = std::min(lr, lc);  // lr == lc on a diagonal, lo == 0 on a cardinal segment
+        const double g = node.g + (search_sqrt2 * lo + (lr + lc - 2 * lo));
+        if (!relax(grid_.index(q), q, g)) return false;
+        if (q != goal_) return false;
+        goal_elbow_ = elbow;
+        return g <= node.f;
+    }
+
+    // When the goal lies in one of the node's successor directions (`mask`
+    // has bit bit_of(dr, dc) of each) and the octile path to it is free, the
+    // goal is the node's only successor: sets `settled` to what relaxing it
+    // says and returns true.
+    template <class Relax>
+    bool goal_first(const Expansion& node, unsigned mask, Relax& relax, Result& result, bool& settled) {
+        const Cell cn = node.cell;
+        const int tr = sign(goal_.row - cn.row), tc = sign(goal_.col - cn.col);
+        if (!(mask & bit_of(tr, tc))) return false;
+        Cell elbow;
+        if (!jumps_.goal_in_view(cn.row, cn.col, elbow, result.checked)) return false;
+        settled = relax_jump_point(node, relax, goal_, elbow == cn || elbow == goal_ ? jps_detail::no_cell : elbow);
+        return true;
+    }
+
+    // The jump points of jps2, relaxed a batch at a time in the order they
+    // are found (their states prefetched as they are).
+    template <class Relax>
+    struct Gather {
+        static constexpr int capacity = 32;
         struct Hit {
             int row, col, elbow_row, elbow_col;  // no initialisers: the buffer is not zeroed per expansion
         };
+        JumpPointSuccessors& self;
+        const Expansion& node;
+        Relax& relax;
         Hit hits[capacity];
         int pending = 0;
-        const auto flush = [&]() {
+        bool settled = false;
+
+        Gather(JumpPointSuccessors& s, const Expansion& n, Relax& r) : self(s), node(n), relax(r) {}
+
+        bool flush() {
             for (int k = 0; k < pending; ++k)
-                if (relax_jump_point(Cell{hits[k].row, hits[k].col}, Cell{hits[k].elbow_row, hits[k].elbow_col}))
+                if (self.relax_jump_point(node, relax, Cell{hits[k].row, hits[k].col},
+                                          Cell{hits[k].elbow_row, hits[k].elbow_col}))
                     return true;
             pending = 0;
             return false;
-        };
-        bool settled = false;
-        const auto visit = [&](Cell q, Cell elbow) {
-            state_.prefetch(grid_.index(q));
+        }
+        bool operator()(Cell q, Cell elbow) {
+            self.state_.prefetch(self.grid_.index(q));
             hits[pending] = Hit{q.row, q.col, elbow.row, elbow.col};
             if (++pending == capacity) settled = flush();
             return settled;
-        };
-        for (int i = 0; i < straights; ++i) {
-            const Cell q = jumps_.cardinal(cn.row, cn.col, straight[i].dr, straight[i].dc, result.checked);
-            if (q.row >= 0) visit(q, cn);
         }
-        for (int i = 0; i < diagonals && !settled; ++i)
-            jumps_.diagonal_pruned(cn.row, cn.col, diagonal[i].dr, diagonal[i].dc, result.checked, visit);
-        return settled || flush();
+        void cardinal(Cell q) {
+            if (q.row >= 0) (*this)(q, node.cell);
+        }
+    };
+
+    // The cardinal jump (dr, dc) from the node, for jps; its state prefetched.
+    template <int dr, int dc>
+    Cell cardinal(Cell cn, Result& result) {
+        const Cell q = jumps_.template cardinal<dr, dc>(cn.row, cn.col, result.checked);
+        if (q.row >= 0) state_.prefetch(grid_.index(q));
+        return q;
+    }
+    template <int dr, int dc>
+    Cell diagonal(Cell cn, Result& result) {
+        const Cell q = jumps_.template diagonal<dr, dc>(cn.row, cn.col, result.checked);
+        if (q.row >= 0) state_.prefetch(grid_.index(q));
+        return q;
+    }
+
+    // The successors of the node reached in direction (DR, DC). All jumps
+    // first, then the relaxations in order: the successors' states,
+    // prefetched, arrive from memory together rather than one by one. The
+    // order is the natural directions, then the forced ones side by side;
+    // jps2 takes the cardinal ones first, then the diagonal runs, each in
+    // that order, and relaxes the jump points as they are found.
+    template <int DR, int DC, class Relax>
+    bool expand_from(const Expansion& node, Relax& relax, Result& result) {
+        const Cell cn = node.cell;
+        bool settled = false;
+        if constexpr (DR != 0 && DC != 0) {
+            // A diagonal move: its two cardinal components and itself (no forced neighbours).
+            constexpr unsigned mask = bit_of(DR, 0) | bit_of(0, DC) | bit_of(DR, DC);
+            if (goal_first(node, mask, relax, result, settled)) return settled;
+            if constexpr (Pruned) {
+                Gather<Relax> gather{*this, node, relax};
+                gather.cardinal(jumps_.template cardinal<DR, 0>(cn.row, cn.col, result.checked));
+                gather.cardinal(jumps_.template cardinal<0, DC>(cn.row, cn.col, result.checked));
+                if (!gather.settled) jumps_.template diagonal_pruned<DR, DC>(cn.row, cn.col, result.checked, gather);
+                return gather.settled || gather.flush();
+            } else {
+                const Cell a = cardinal<DR, 0>(cn, result), b = cardinal<0, DC>(cn, result),
+                           d = diagonal<DR, DC>(cn, result);
+                return (a.row >= 0 && relax_jump_point(node, relax, a, jps_detail::no_cell)) ||
+                       (b.row >= 0 && relax_jump_point(node, relax, b, jps_detail::no_cell)) ||
+                       (d.row >= 0 && relax_jump_point(node, relax, d, jps_detail::no_cell));
+            }
+        } else {
+            // A cardinal move: on, and a side (AR, AC) or (-AR, -AC) where it is forced:
+            // where the diagonal from the cell behind to cn + side would cut a corner.
+            constexpr int AR = DC != 0 ? 1 : 0, AC = DR != 0 ? 1 : 0;
+            const auto jumps_free = [this](int r, int c) { return jumps_.free(r, c); };
+            const bool plus = side_opens(jumps_free, cn.row, cn.col, DR, DC, AR, AC),
+                       minus = side_opens(jumps_free, cn.row, cn.col, DR, DC, -AR, -AC);
+            const unsigned mask = bit_of(DR, DC) | (plus ? bit_of(AR, AC) | bit_of(DR + AR, DC + AC) : 0u) |
+                                  (minus ? bit_of(-AR, -AC) | bit_of(DR - AR, DC - AC) : 0u);
+            if (goal_first(node, mask, relax, result, settled)) return settled;
+            if constexpr (Pruned) {
+                Gather<Relax> gather{*this, node, relax};
+                gather.cardinal(jumps_.template cardinal<DR, DC>(cn.row, cn.col, result.checked));
+                if (plus) gather.cardinal(jumps_.template cardinal<AR, AC>(cn.row, cn.col, result.checked));
+                if (minus) gather.cardinal(jumps_.template cardinal<-AR, -AC>(cn.row, cn.col, result.checked));
+                if (plus && !gather.settled)
+                    jumps_.template diagonal_pruned<DR + AR, DC + AC>(cn.row, cn.col, result.checked, gather);
+                if (minus && !gather.settled)
+                    jumps_.template diagonal_pruned<DR - AR, DC - AC>(cn.row, cn.col, result.checked, gather);
+                return gather.settled || gather.flush();
+            } else {
+                using jps_detail::no_cell;
+                const Cell on = cardinal<DR, DC>(cn, result);
+                const Cell a = plus ? cardinal<AR, AC>(cn, result) : no_cell;
+                const Cell b = plus ? diagonal<DR + AR, DC + AC>(cn, result) : no_cell;
+                const Cell c = minus ? cardinal<-AR, -AC>(cn, result) : no_cell;
+                const Cell d = minus ? diagonal<DR - AR, DC - AC>(cn, result) : no_cell;
+                return (on.row >= 0 && relax_jump_point(node, relax, on, no_cell)) ||
+                       (a.row >= 0 && relax_jump_point(node, relax, a, no_cell)) ||
+                       (b.row >= 0 && relax_jump_point(node, relax, b, no_cell)) ||
+                       (c.row >= 0 && relax_jump_point(node, relax, c, no_cell)) ||
+                       (d.row >= 0 && relax_jump_point(node, relax, d, no_cell));
+            }
+        }
+    }
+
+    // The start: every direction, in the motion model's order (S, E, N, W,
+    // then the diagonals NW, NE, SW, SE).
+    template <class Relax>
+    bool expand_start(const Expansion& node, Relax& relax, Result& result) {
+        const Cell cn = node.cell;
+        bool settled = false;
+        constexpr unsigned every = 0x1ffu & ~bit_of(0, 0);
+        if (goal_first(node, every, relax, result, settled)) return settled;
+        if constexpr (Pruned) {
+            Gather<Relax> gather{*this, node, relax};
+            gather.cardinal(jumps_.template cardinal<+1, 0>(cn.row, cn.col, result.checked));
+            gather.cardinal(jumps_.template cardinal<0, +1>(cn.row, cn.col, result.checked));
+            gather.cardinal(jumps_.template cardinal<-1, 0>(cn.row, cn.col, result.checked));
+            gather.cardinal(jumps_.template cardinal<0, -1>(cn.row, cn.col, result.checked));
+            if (!gather.settled) jumps_.template diagonal_pruned<-1, -1>(cn.row, cn.col, result.checked, gather);
+            if (!gather.settled) jumps_.template diagonal_pruned<-1, +1>(cn.row, cn.col, result.checked, gather);
+            if (!gather.settled) jumps_.template diagonal_pruned<+1, -1>(cn.row, cn.col, result.checked, gather);
+            if (!gather.settled) jumps_.template diagonal_pruned<+1, +1>(cn.row, cn.col, result.checked, gather);
+            return gather.settled || gather.flush();
+        } else {
+            const Cell found[8] = {cardinal<+1, 0>(cn, result),  cardinal<0, +1>(cn, result),
+                                   cardinal<-1, 0>(cn, result),  cardinal<0, -1>(cn, result),
+                                   diagonal<-1, -1>(cn, result), diagonal<-1, +1>(cn, result),
+                                   diagonal<+1, -1>(cn, result), diagonal<+1, +1>(cn, result)};
+            for (const Cell q : found)
+                if (q.row >= 0 && relax_jump_point(node, relax, q, jps_detail::no_cell)) return true;
+            return false;
+        }
     }
 
     // Puts back the turn of every link of octile shape (diagonal run first).

@@ -59,7 +59,7 @@ class JumpTable {
     static constexpr std::size_t bytes_per_cell() { return sizeof(Distances); }
 
     // motion_model index of (dr, dc).
-    static int direction_index(int dr, int dc) {
+    static constexpr int direction_index(int dr, int dc) {
         if (dc == 0) return dr > 0 ? 0 : 2;
         if (dr == 0) return dc > 0 ? 1 : 3;
         return dr < 0 ? (dc < 0 ? 4 : 5) : (dc < 0 ? 6 : 7);
@@ -139,7 +139,8 @@ class TableJumps {
 
     bool free(int r, int c) const { return grid_.free(r, c); }
 
-    Cell cardinal(int r, int c, int dr, int dc, std::int64_t& checked) const {
+    template <int dr, int dc>
+    Cell cardinal(int r, int c, std::int64_t& checked) const {
         return cardinal(r, c, dr, dc, JumpTable::direction_index(dr, dc), checked);
     }
     // The same with d = JumpTable::direction_index(dr, dc).
@@ -149,7 +150,8 @@ class TableJumps {
         return value > 0 ? Cell{r + dr * value, c + dc * value} : jps_detail::no_cell;
     }
 
-    Cell diagonal(int r, int c, int dr, int dc, std::int64_t& checked) const {
+    template <int dr, int dc>
+    Cell diagonal(int r, int c, std::int64_t& checked) const {
         return diagonal(r, c, dr, dc, JumpTable::direction_index(dr, dc), checked);
     }
     // The same with d = JumpTable::direction_index(dr, dc).
@@ -172,10 +174,10 @@ class TableJumps {
     // from stop to stop (the table's intermediate jump points), the two
     // cardinal jumps from each.
     // (The three table directions are looked up once per ray.)
-    template <class Visit>
-    void diagonal_pruned(int r, int c, int dr, int dc, std::int64_t& checked, Visit&& visit) const {
-        const int along = JumpTable::direction_index(dr, dc), vertical = JumpTable::direction_index(dr, 0),
-                  horizontal = JumpTable::direction_index(0, dc);
+    template <int dr, int dc, class Visit>
+    void diagonal_pruned(int r, int c, std::int64_t& checked, Visit&& visit) const {
+        constexpr int along = JumpTable::direction_index(dr, dc), vertical = JumpTable::direction_index(dr, 0),
+                      horizontal = JumpTable::direction_index(0, dc);
         for (;;) {
             const Cell x = diagonal(r, c, dr, dc, along, checked);
             if (x.row < 0) return;
