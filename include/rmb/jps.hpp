@@ -162,28 +162,51 @@ class OnlineJumps {
         return i - (dr > 0 ? y >= grid_.rows() : y < 0);
     }
 
+    // One diagonal step's cells, read from the grid's rows: `next` is the
+    // three cells (r + dr, c), (r + dr, c + dc), (r + dr, c + 2 dc) of the
+    // row the step enters (bits first, second, third), loaded as one window;
+    // `here`, the window the last step read (or the start's), has
+    // (r, c + dc) at bit `third`. The step may be taken when (r + dr, c) and
+    // (r, c + dc) are free (no corner cut); it lands on a free cell when
+    // (r + dr, c + dc) is too. A step taken counts as checked even when its
+    // cell is blocked.
+    template <int dc>
+    struct DiagonalStep {
+        static constexpr std::uint64_t first = dc > 0 ? 1u : std::uint64_t{1} << 63;
+        static constexpr std::uint64_t second = dc > 0 ? first << 1 : first >> 1;
+        static constexpr std::uint64_t third = dc > 0 ? first << 2 : first >> 2;
+        static std::uint64_t window(const std::uint64_t* line, int c) {
+            return dc > 0 ? BitGrid::ahead(line, c) : BitGrid::behind(line, c);
+        }
+        // The window `here` of the start (r, c): (r, c + dc) at bit `third`.
+        static std::uint64_t start(const std::uint64_t* row, int c) {
+            const unsigned at = static_cast<unsigned>(c + dc + 64);
+            return (row[at / 64] >> (at % 64)) & 1u ? third : 0u;
+        }
+    };
+
     template <int dr, int dc>
     Cell walk_diagonal(int r, int c, std::int64_t& checked) const {
+        using Step = DiagonalStep<dc>;
         const BitGrid& b = bits_.cells;
         const BitGrid& t = bits_.transposed;
         const auto row_step = static_cast<std::ptrdiff_t>(b.words_per_row());
         const auto column_step = static_cast<std::ptrdiff_t>(t.words_per_row());
         const std::uint64_t* row = b.row(r);     // row r of the grid, moved along with r
         const std::uint64_t* column = t.row(c);  // column c, moved along with c
-        const auto bit = [](const std::uint64_t* line, int x) {
-            const unsigned at = static_cast<unsigned>(x + 64);
-            return (line[at / 64] >> (at % 64)) & 1u;
-        };
         std::int64_t steps = 0;  // counted here, not through the reference, so it stays in a register
         Cell found = jps_detail::no_cell;
+        std::uint64_t here = Step::start(row, c);
         for (;;) {
-            if (!bit(row + dr * row_step, c) || !bit(row, c + dc)) break;
+            const std::uint64_t next = Step::window(row + dr * row_step, c);
+            const bool corners = (next & Step::first) && (here & Step::third);
+            steps += corners;
+            if (!(corners && (next & Step::second))) break;
+            here = next;
             r += dr;
             c += dc;
             row += dr * row_step;
             column += dc * column_step;
-            ++steps;
-            if (!bit(row, c)) break;
             bool stop = false;
             // Along the column (dr), then along the row (dc); either finding a
             // jump point makes (r, c) a jump point.
@@ -206,25 +229,25 @@ class OnlineJumps {
     // walk_diagonal without stopping: both cardinal scans at every cell.
     template <int dr, int dc, class Visit>
     void walk_diagonal_pruned(int r, int c, std::int64_t& checked, Visit& visit) const {
+        using Step = DiagonalStep<dc>;
         const BitGrid& b = bits_.cells;
         const BitGrid& t = bits_.transposed;
         const auto row_step = static_cast<std::ptrdiff_t>(b.words_per_row());
         const auto column_step = static_cast<std::ptrdiff_t>(t.words_per_row());
         const std::uint64_t* row = b.row(r);
         const std::uint64_t* column = t.row(c);
-        const auto bit = [](const std::uint64_t* line, int x) {
-            const unsigned at = static_cast<unsigned>(x + 64);
-            return (line[at / 64] >> (at % 64)) & 1u;
-        };
         std::int64_t steps = 0;
+        std::uint64_t here = Step::start(row, c);
         for (;;) {
-            if (!bit(row + dr * row_step, c) || !bit(row, c + dc)) break;
+            const std::uint64_t next = Step::window(row + dr * row_step, c);
+            const bool corners = (next & Step::first) && (here & Step::third);
+            steps += corners;
+            if (!(corners && (next & Step::second))) break;
+            here = next;
             r += dr;
             c += dc;
             row += dr * row_step;
             column += dc * column_step;
-            ++steps;
-            if (!bit(row, c)) break;
             bool hit = false;
             int i = scan_line<(dr > 0), false>(column, column - column_step, column + column_step, r, no_target,
                                                &hit);
