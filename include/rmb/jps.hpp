@@ -364,6 +364,22 @@ class JumpPointSuccessors {
         return g <= node.f;
     }
 
+    // The same for a jump point q found in direction (dr, dc) from the node:
+    // its g, the run's length k (times search_sqrt2 on a diagonal) added to
+    // the node's, is the sum relax_jump_point forms for that segment.
+    template <int dr, int dc, class Relax>
+    bool relax_along(const Expansion& node, Relax& relax, Cell q) {
+        const int k = dr > 0 ? q.row - node.cell.row
+                    : dr < 0 ? node.cell.row - q.row
+                    : dc > 0 ? q.col - node.cell.col
+                             : node.cell.col - q.col;
+        const double g = node.g + (dr != 0 && dc != 0 ? search_sqrt2 * k : static_cast<double>(k));
+        if (!relax(grid_.index(q), q, g)) return false;
+        if (q != goal_) return false;
+        goal_elbow_ = jps_detail::no_cell;
+        return g <= node.f;
+    }
+
     // When the goal lies in one of the node's successor directions (`mask`
     // has bit bit_of(dr, dc) of each) and the octile path to it is free, the
     // goal is the node's only successor: sets `settled` to what relaxing it
@@ -452,9 +468,9 @@ class JumpPointSuccessors {
             } else {
                 const Cell a = cardinal<DR, 0>(cn, result), b = cardinal<0, DC>(cn, result),
                            d = diagonal<DR, DC>(cn, result);
-                return (a.row >= 0 && relax_jump_point(node, relax, a, jps_detail::no_cell)) ||
-                       (b.row >= 0 && relax_jump_point(node, relax, b, jps_detail::no_cell)) ||
-                       (d.row >= 0 && relax_jump_point(node, relax, d, jps_detail::no_cell));
+                return (a.row >= 0 && relax_along<DR, 0>(node, relax, a)) ||
+                       (b.row >= 0 && relax_along<0, DC>(node, relax, b)) ||
+                       (d.row >= 0 && relax_along<DR, DC>(node, relax, d));
             }
         } else {
             // A cardinal move: on, and a side (AR, AC) or (-AR, -AC) where it is forced:
@@ -477,17 +493,17 @@ class JumpPointSuccessors {
                     jumps_.template diagonal_pruned<DR - AR, DC - AC>(cn.row, cn.col, result.checked, gather);
                 return gather.settled || gather.flush();
             } else {
-                using jps_detail::no_cell;
+                using jps_detail::no_cell;  // a side not forced
                 const Cell on = cardinal<DR, DC>(cn, result);
                 const Cell a = plus ? cardinal<AR, AC>(cn, result) : no_cell;
                 const Cell b = plus ? diagonal<DR + AR, DC + AC>(cn, result) : no_cell;
                 const Cell c = minus ? cardinal<-AR, -AC>(cn, result) : no_cell;
                 const Cell d = minus ? diagonal<DR - AR, DC - AC>(cn, result) : no_cell;
-                return (on.row >= 0 && relax_jump_point(node, relax, on, no_cell)) ||
-                       (a.row >= 0 && relax_jump_point(node, relax, a, no_cell)) ||
-                       (b.row >= 0 && relax_jump_point(node, relax, b, no_cell)) ||
-                       (c.row >= 0 && relax_jump_point(node, relax, c, no_cell)) ||
-                       (d.row >= 0 && relax_jump_point(node, relax, d, no_cell));
+                return (on.row >= 0 && relax_along<DR, DC>(node, relax, on)) ||
+                       (a.row >= 0 && relax_along<AR, AC>(node, relax, a)) ||
+                       (b.row >= 0 && relax_along<DR + AR, DC + AC>(node, relax, b)) ||
+                       (c.row >= 0 && relax_along<-AR, -AC>(node, relax, c)) ||
+                       (d.row >= 0 && relax_along<DR - AR, DC - AC>(node, relax, d));
             }
         }
     }
