@@ -80,6 +80,12 @@ class OnlineJumps {
 
     bool free(int r, int c) const { return bits_.cells.free(r, c); }
 
+    // side_opens (grid.hpp) at (r, c), reached by the cardinal step (dr, dc).
+    template <int dr, int dc, int sr, int sc>
+    bool side_opens(int r, int c) const {
+        return rmb::side_opens([this](int y, int x) { return free(y, x); }, r, c, dr, dc, sr, sc);
+    }
+
     // (dr, dc) cardinal: one of them is 0.
     template <int dr, int dc>
     Cell cardinal(int r, int c, std::int64_t& checked) const {
@@ -268,9 +274,9 @@ class OnlineJumps {
 
 // The successor policy of JPS and JPS+ for best_first_search (best_first.hpp),
 // generic over the jumps (OnlineJumps, or JPS+'s TableJumps):
-// `jumps.free(r, c)`, `jumps.cardinal<dr, dc>(...)`, `jumps.diagonal<dr, dc>(...)`,
-// `jumps.diagonal_pruned<dr, dc>(...)` and `jumps.goal_in_view(...)` as in
-// OnlineJumps.
+// `jumps.side_opens<dr, dc, sr, sc>(r, c)`, `jumps.cardinal<dr, dc>(...)`,
+// `jumps.diagonal<dr, dc>(...)`, `jumps.diagonal_pruned<dr, dc>(...)` and
+// `jumps.goal_in_view(...)` as in OnlineJumps.
 //
 // Goal in view (as warthog's JPS does): when the goal lies in one of the
 // pruned successor directions of the node expanded and the octile path to it
@@ -476,9 +482,8 @@ class JumpPointSuccessors {
             // A cardinal move: on, and a side (AR, AC) or (-AR, -AC) where it is forced:
             // where the diagonal from the cell behind to cn + side would cut a corner.
             constexpr int AR = DC != 0 ? 1 : 0, AC = DR != 0 ? 1 : 0;
-            const auto jumps_free = [this](int r, int c) { return jumps_.free(r, c); };
-            const bool plus = side_opens(jumps_free, cn.row, cn.col, DR, DC, AR, AC),
-                       minus = side_opens(jumps_free, cn.row, cn.col, DR, DC, -AR, -AC);
+            const bool plus = jumps_.template side_opens<DR, DC, AR, AC>(cn.row, cn.col),
+                       minus = jumps_.template side_opens<DR, DC, -AR, -AC>(cn.row, cn.col);
             const unsigned mask = bit_of(DR, DC) | (plus ? bit_of(AR, AC) | bit_of(DR + AR, DC + AC) : 0u) |
                                   (minus ? bit_of(-AR, -AC) | bit_of(DR - AR, DC - AC) : 0u);
             if (goal_first(node, mask, relax, result, settled)) return settled;

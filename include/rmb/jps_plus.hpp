@@ -137,7 +137,19 @@ class TableJumps {
   public:
     TableJumps(const Grid& grid, const JumpTable& table, Cell goal) : grid_(grid), table_(table), goal_(goal) {}
 
-    bool free(int r, int c) const { return grid_.free(r, c); }
+    // side_opens (grid.hpp) at the free cell (r, c), reached by the cardinal
+    // step (dr, dc), from the cell's own table entry instead of the grid: a
+    // distance is 0 exactly where the first step of its direction is not
+    // free, so (r + sr, c + sc) is free when the (sr, sc) distance is not 0;
+    // the cell behind, (r - dr, c - dc), is free (the step came from it), so
+    // then the diagonal (sr - dr, sc - dc) is 0 exactly where its cell is
+    // blocked.
+    template <int dr, int dc, int sr, int sc>
+    bool side_opens(int r, int c) const {
+        constexpr int side = JumpTable::direction_index(sr, sc), back = JumpTable::direction_index(sr - dr, sc - dc);
+        const std::int32_t i = grid_.index(r, c);
+        return table_.distance(i, side) != 0 && table_.distance(i, back) == 0;
+    }
 
     template <int dr, int dc>
     Cell cardinal(int r, int c, std::int64_t& checked) const {
