@@ -80,10 +80,13 @@ class OnlineJumps {
 
     bool free(int r, int c) const { return bits_.cells.free(r, c); }
 
+    // A jump point found (the bit grid needs no hint).
+    void prefetch(std::int32_t) const {}
+
     // side_opens (grid.hpp) at (r, c), reached by the cardinal step (dr, dc).
     template <int dr, int dc, int sr, int sc>
     bool side_opens(int r, int c) const {
-        return rmb::side_opens([this](int y, int x) { return free(y, x); }, r, c, dr, dc, sr, sc);
+        return free(r + sr, c + sc) && !free(r - dr + sr, c - dc + sc);
     }
 
     // (dr, dc) cardinal: one of them is 0.
@@ -427,7 +430,7 @@ class JumpPointSuccessors {
             return false;
         }
         bool operator()(Cell q, Cell elbow) {
-            self.state_.prefetch(self.grid_.index(q));
+            self.prefetch(q);
             hits[pending] = Hit{q.row, q.col, elbow.row, elbow.col};
             if (++pending == capacity) settled = flush();
             return settled;
@@ -437,17 +440,25 @@ class JumpPointSuccessors {
         }
     };
 
+    // A jump point found: its search state (relaxed soon) and what its jumps
+    // read (when it is expanded) are asked for.
+    void prefetch(Cell q) const {
+        const std::int32_t i = grid_.index(q);
+        state_.prefetch(i);
+        jumps_.prefetch(i);
+    }
+
     // The cardinal jump (dr, dc) from the node, for jps; its state prefetched.
     template <int dr, int dc>
     Cell cardinal(Cell cn, Result& result) {
         const Cell q = jumps_.template cardinal<dr, dc>(cn.row, cn.col, result.checked);
-        if (q.row >= 0) state_.prefetch(grid_.index(q));
+        if (q.row >= 0) prefetch(q);
         return q;
     }
     template <int dr, int dc>
     Cell diagonal(Cell cn, Result& result) {
         const Cell q = jumps_.template diagonal<dr, dc>(cn.row, cn.col, result.checked);
-        if (q.row >= 0) state_.prefetch(grid_.index(q));
+        if (q.row >= 0) prefetch(q);
         return q;
     }
 

@@ -53,6 +53,14 @@ class JumpTable {
 
     // Signed distance from cell `index` in direction `d` (motion-model order).
     int distance(std::int32_t index, int d) const { return distances_[static_cast<std::size_t>(index)][d]; }
+    // A hint that cell `index`'s distances are needed soon.
+    void prefetch(std::int32_t index) const {
+#if defined(__GNUC__) || defined(__clang__)
+        __builtin_prefetch(&distances_[static_cast<std::size_t>(index)]);
+#else
+        (void)index;
+#endif
+    }
     int rows() const { return rows_; }
     int cols() const { return cols_; }
     double build_seconds() const { return build_seconds_; }
@@ -136,6 +144,9 @@ class JumpTable {
 class TableJumps {
   public:
     TableJumps(const Grid& grid, const JumpTable& table, Cell goal) : grid_(grid), table_(table), goal_(goal) {}
+
+    // A jump point found: its distances are read when it is expanded.
+    void prefetch(std::int32_t index) const { table_.prefetch(index); }
 
     // side_opens (grid.hpp) at the free cell (r, c), reached by the cardinal
     // step (dr, dc), from the cell's own table entry instead of the grid: a
