@@ -28,7 +28,10 @@ report the time of each query from their own in-process timer over the same
 span: ``bench_rmb --timer search`` (the search from clearing OPEN to the goal
 settled, as warthog's; path reconstruction and result building excluded) and
 warthog's search timer (the ``nanos`` column). ``--timer plan`` times rmbcore's
-whole ``Planner::plan`` instead.
+whole ``Planner::plan`` instead. rmbcore's astar runs with a Planner's default
+OPEN list, ``--open-list auto`` (without costs: the indexed heap, or the lazy
+binary heap on maps above 2^19 cells); ``--open-list heap`` measures the
+paper's, bench_rmb's own default.
 
 The report: per-map medians over the queries, of the scenarios and of the
 floor; the ratios of rmbcore to warthog per map and their geometric means;
@@ -143,11 +146,14 @@ def run(cmd: list[str]) -> subprocess.CompletedProcess:
     return done
 
 
-def run_ours(pin: list[str], bench_rmb: Path, alg: str, folder: Path, timer: str, tables: dict) -> list:
+def run_ours(pin: list[str], bench_rmb: Path, alg: str, folder: Path, args: argparse.Namespace,
+             tables: dict) -> list:
     """[(ns, expanded, cost)] by query; the table line, if any, goes to ``tables[alg]``."""
-    timed = ["--timer", timer] if timer != "plan" else []  # plan: bench_rmb's span before --timer existed
+    timed = ["--timer", args.timer] if args.timer != "plan" else []  # plan: bench_rmb's span before --timer existed
+    # bench_rmb's own default OPEN list is the paper's heap; a Planner's is auto.
+    listed = ["--open-list", args.open_list] if args.open_list != "heap" else []
     done = run(pin + [str(bench_rmb), "--maps", str(folder), "--algorithms", alg, "--heuristic", "octile",
-                      "--check"] + timed)
+                      "--check"] + timed + listed)
     rows = csv.DictReader(io.StringIO(done.stdout))
     for line in done.stderr.splitlines():
         parts = line.split()
@@ -190,7 +196,7 @@ def measure(pin: list[str], bench_rmb: Path, programs: tuple[Path, Path], ours: 
         for job in jobs if run_index % 2 == 0 else jobs[::-1]:
             who, alg = job.split()
             if who == "rmbcore":
-                results[job].append(run_ours(pin, bench_rmb, alg, folder, args.timer, tables))
+                results[job].append(run_ours(pin, bench_rmb, alg, folder, args, tables))
             else:
                 program = core_program if alg == "astar" else jps_program
                 results[job].append(run_theirs(pin, program, alg, scen, map_file))
@@ -221,6 +227,8 @@ def main() -> None:
     parser.add_argument("--runs", type=int, default=2, help="runs per program and map, order alternating")
     parser.add_argument("--cpu", type=int, default=1, help="the core every process is pinned to (-1: not pinned)")
     parser.add_argument("--timer", choices=("search", "plan"), default="search", help="bench_rmb's timed span")
+    parser.add_argument("--open-list", choices=("auto", "heap", "indexed", "radix"), default="auto",
+                        help="rmbcore astar's OPEN list (default auto, a Planner's default; heap: the paper's)")
     parser.add_argument("--ours", default="", help=f"more rmbcore planners beside {','.join(OURS)} (comma-separated)")
     parser.add_argument("--no-astar", action="store_true", help="leave out both A*s (the slowest part of a run)")
     parser.add_argument("--bench-rmb", help="the bench_rmb program (default: next to this python)")
@@ -325,7 +333,8 @@ def main() -> None:
         what.append(f"{args.floor_queries} floor queries (goal a free cardinal neighbour of the start)")
     lines = [f"warthog.py: {len(maps)} maps of {', '.join(str(f) for f in folders)}; per map {' and '.join(what)}; "
              f"{args.runs} runs, rmbcore and warthog alternating, order reversed run to run; pinned to cpu {args.cpu}; "
-             f"bench_rmb --timer {args.timer}; load average (1, 5, 15 min) {loads[0]} at the start, "
+             f"bench_rmb --timer {args.timer} --open-list {args.open_list}; "
+             f"load average (1, 5, 15 min) {loads[0]} at the start, "
              f"{loads[-1]} at the end", ""]
     titles = {"scen": "scenarios of every bucket", "floor": "the per-query floor (goal next to the start)"}
     for kind in kinds:
