@@ -181,15 +181,6 @@ class TableJumps {
     Cell diagonal(int r, int c, int dr, int dc, int d, std::int64_t& checked) const {
         ++checked;
         const int value = table_.distance(grid_.index(r, c), d);
-        // `checked` counts, besides, the look-up a jump that stopped at the
-        // goal would make where the ray crosses the goal's row or column
-        // before its stop, with the goal ahead along that row or column: one
-        // that would find the goal out of view (see above), so it is counted,
-        // not made.
-        const int stop = value > 0 ? value : 1 - value;
-        const int to_row = (goal_.row - r) * dr, to_col = (goal_.col - c) * dc;
-        checked += (to_row >= 1 && to_row < stop && to_col > to_row);
-        checked += (to_col >= 1 && to_col < stop && to_row > to_col);
         return value > 0 ? Cell{r + dr * value, c + dc * value} : jps_detail::no_cell;
     }
 
