@@ -5,7 +5,7 @@ One process, the searches alternating per query (the order rotating from query t
 time of ``Planner.plan()`` in Python, one ``Planner.from_costmap`` per map built (and its jps_cost
 flags) before the queries. Searches: ``jps_cost``; astar ``open_list="radix"`` (the cost search of
 docs/design.md §6 up to 2^22 cells, the radix heap beyond); astar ``open_list="indexed"`` (the heap's
-order; the binary heap beyond 2^19 cells); astar with no option (``"auto"``, the default: jps_cost or
+order); astar with no option (``"auto"``, the default: jps_cost or
 the cost search, docs/design.md §6). Every path's weighted cost is compared with the radix search's.
 
 Maps (``--small``): the large MovingAI maps of ``../shared/datasets/movingai`` (their scenarios, the

@@ -3,9 +3,9 @@
 One query per map and planner (corner to corner), both OPEN lists on the same
 query in one process, alternating (the order reversed from one round to the
 next); a query's time is its fastest of the rounds. Maps: an open square and
-a seeded 30 % random map per size. `indexed` on grids of more than 2^19 cells
-runs the heap itself (types.hpp), so this compares the two engines directly
-through `rmb::Planner`'s options as Python passes them.
+a seeded 30 % random map per size. dijkstra's `indexed` on grids of more than
+2^19 cells runs the heap itself (types.hpp); astar's runs indexed on every
+grid. Both through `rmb::Planner`'s options as Python passes them.
 
     taskset -c 0 python bench/open_lists.py --sizes 512 724 1024 1448 2000 --rounds 3
 """

@@ -29,9 +29,8 @@ span: ``bench_rmb --timer search`` (the search from clearing OPEN to the goal
 settled, as warthog's; path reconstruction and result building excluded) and
 warthog's search timer (the ``nanos`` column). ``--timer plan`` times rmbcore's
 whole ``Planner::plan`` instead. rmbcore's astar runs with a Planner's default
-OPEN list, ``--open-list auto`` (without costs: the indexed heap, or the lazy
-binary heap on maps above 2^19 cells); ``--open-list heap`` measures the
-paper's, bench_rmb's own default.
+OPEN list, ``--open-list auto`` (without costs: the indexed heap);
+``--open-list heap`` measures the paper's, bench_rmb's own default.
 
 The report: per-map medians over the queries, of the scenarios and of the
 floor; the ratios of rmbcore to warthog per map and their geometric means;

@@ -110,3 +110,38 @@ def test_indexed_after_bounded_searches_and_for_other_planners() -> None:
     for algorithm in ("rmb", "jps", "bfs"):
         same_search(planner.plan(start, goal, algorithm=algorithm, open_list="indexed"),
                     planner.plan(start, goal, algorithm=algorithm, open_list="heap"), algorithm)
+
+
+def test_astar_runs_indexed_above_the_dijkstra_limit() -> None:
+    """On a grid of more than 2^19 cells astar's default (auto: indexed) still takes the heap's order
+    and the optimum, and runs the indexed list (its heap positions are allocated); dijkstra runs the
+    heap there."""
+    rng = np.random.default_rng(519)
+    grid = random_grid(rng, (520, 1040), 0.25)  # 540,800 cells > 2^19
+    start = random_free_cell(rng, grid)
+    oracle = optimal_costs(grid, start, "no_corner_cut")
+    for _ in range(3):
+        goal = random_free_cell(rng, grid)
+        where = (start, goal)
+        bytes_used = {}
+        for open_list in ("auto", "indexed", "heap"):
+            planner = rmbcore.Planner(grid)
+            result = planner.plan(start, goal, algorithm="astar", open_list=open_list)
+            bytes_used[open_list] = planner._native.state_allocated_bytes
+            if open_list == "auto":
+                auto = result
+            else:
+                same_search(auto, result, (where, open_list))
+        if math.isfinite(oracle[goal]):
+            assert auto.found and math.isclose(auto.cost, oracle[goal], rel_tol=1e-9), where
+            assert_legal_path(grid, auto.path, start, goal, "no_corner_cut")
+            # The heap positions: 4 bytes for each cell of a tile astar pushed.
+            assert bytes_used["auto"] == bytes_used["indexed"] > bytes_used["heap"], (where, bytes_used)
+        else:
+            assert not auto.found, where
+    planner = rmbcore.Planner(grid)
+    planner.plan(start, goal, algorithm="dijkstra", open_list="indexed")
+    indexed_dijkstra = planner._native.state_allocated_bytes
+    planner = rmbcore.Planner(grid)
+    planner.plan(start, goal, algorithm="dijkstra", open_list="heap")
+    assert indexed_dijkstra == planner._native.state_allocated_bytes

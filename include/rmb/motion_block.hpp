@@ -63,6 +63,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdlib>
+#include <limits>
 #include <type_traits>
 
 #include "best_first.hpp"
@@ -434,13 +435,14 @@ RMB_INLINE Result with_costs(const CellCosts& costs, Search&& search) {
 }
 
 // The engine with the OPEN list `open` (astar and dijkstra: the options' open_list,
-// or what open_list = auto chose, planner.hpp).
+// or what open_list = auto chose, planner.hpp); indexed runs on grids of up
+// to `indexed_max_cells` cells, the heap beyond (types.hpp).
 template <class Successors>
 RMB_INLINE Result search_with_open_list(const Grid& grid, Workspace& ws, Cell start, Cell goal, const Options& options,
-                             Successors& successors, OpenListKind open) {
+                             Successors& successors, OpenListKind open, std::size_t indexed_max_cells) {
     if (open == OpenListKind::radix)
         return best_first_search<Successors, RadixOpenList>(grid, ws, start, goal, options, successors);
-    if (open == OpenListKind::indexed && grid.size() <= indexed_open_list_max_cells)
+    if (open == OpenListKind::indexed && grid.size() <= indexed_max_cells)
         return best_first_search<Successors, IndexedOpenList>(grid, ws, start, goal, options, successors);
     return best_first_search(grid, ws, start, goal, options, successors);
 }
@@ -452,7 +454,8 @@ RMB_INLINE Result astar_search(const Grid& grid, Workspace& ws, Cell start, Cell
         return with_costs(cell_costs, [&](auto costs) RMB_LAMBDA_INLINE {
             NeighbourSuccessors<decltype(heuristic), decltype(costs)> successors{grid, options.diagonal, heuristic,
                                                                                 costs};
-            return search_with_open_list(grid, ws, start, goal, options, successors, open);
+            return search_with_open_list(grid, ws, start, goal, options, successors, open,
+                                         std::numeric_limits<std::size_t>::max());
         });
     });
 }
@@ -465,7 +468,7 @@ inline Result dijkstra_search(const Grid& grid, Workspace& ws, Cell start, Cell 
                               const CellCosts& cell_costs, OpenListKind open) {
     return with_costs(cell_costs, [&](auto costs) RMB_LAMBDA_INLINE {
         NeighbourSuccessors<ZeroHeuristic, decltype(costs)> successors{grid, options.diagonal, ZeroHeuristic{}, costs};
-        return search_with_open_list(grid, ws, start, goal, options, successors, open);
+        return search_with_open_list(grid, ws, start, goal, options, successors, open, indexed_dijkstra_max_cells);
     });
 }
 inline Result dijkstra_search(const Grid& grid, Workspace& ws, Cell start, Cell goal, const Options& options,

@@ -315,7 +315,7 @@ inline constexpr std::array<OptionSpec, 13> option_specs{{
                           "otherwise indexed; heap: the binary heap the paper's configurations run; "
                           "radix: a radix heap, over costs an exact bucket queue, much faster, paths of equal cost "
                           "may differ; indexed: a binary heap with decrease-key, the heap's order without stale entries, "
-                          "on grids of up to 2^19 cells; beyond, the heap, the same results)"),
+                          "(dijkstra: on grids of up to 2^19 cells; beyond, the heap, the same results))"),
     detail::integer_option(Option::corridor, "corridor", detail::default_options.corridor, 0, Options::max_corridor,
                            "RMB A*: then an optimal search over the cells within this many of RMB's path (never "
                            "worse than RMB's path); 0: RMB alone"),

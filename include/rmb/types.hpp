@@ -77,18 +77,18 @@ enum class SuccessorRule { paper, openings };
 //          over costs, the cost search of cost_search.hpp (docs/design.md §6);
 //  indexed — beyond the paper: a binary heap with decrease-key, what
 //          auto runs without costs; the heap's order exactly (the same expansions and
-//          paths), without its stale entries (docs/design.md §6). On grids
-//          of more than indexed_open_list_max_cells cells the search runs
-//          the heap instead (the same order, so the same results): there
-//          the position look-ups, a cache miss at each sift step, cost more
-//          than the stale entries they save (bench/README.md, "The OPEN list
-//          on large maps").
+//          paths), without its stale entries (docs/design.md §6). Dijkstra
+//          on grids of more than indexed_dijkstra_max_cells cells runs the
+//          heap instead (the same order, so the same results): its floods
+//          re-improve few cells, and there a position write, a cache miss
+//          at each sift step, costs more than the stale entries it saves;
+//          astar runs it on every grid (bench/results/open_lists.md).
 //  auto  — the default: over cell costs, astar (weight 1) and dijkstra run
 //          the fastest exact search the Planner has (planner.hpp: jps_cost
 //          or the cost search, both optimal; paths of equal cost may differ
 //          from the heap's); otherwise, and for the other planners, indexed.
 enum class OpenListKind { heap, radix, indexed, automatic };
-inline constexpr std::size_t indexed_open_list_max_cells = std::size_t{1} << 19;
+inline constexpr std::size_t indexed_dijkstra_max_cells = std::size_t{1} << 19;
 
 // Thrown for a start or goal outside the grid.
 class OutOfGrid : public std::out_of_range {
