@@ -5,8 +5,9 @@ Each test brings up its own graph in this process: a ROS context on its own
 ``ROS_DOMAIN_ID``, discovery limited to this machine, the ``rmb_planner`` node
 and a client node on a multi-threaded executor. Maps go out on ``map`` with
 map_server's QoS, requests through ``make_plan``, and warnings are read back
-from ``/rosout``. Nothing waits by sleeping: every wait is for an event
-(a future, a map taken in, a log line) with a generous deadline.
+from ``/rosout``. Nothing waits a fixed time: every wait is for an event
+(a future, a map taken in, a log line, a subscription matched) with a
+generous deadline.
 
 Importing this module skips the importing test module, with the reason, when
 the ROS 2 wheels are not importable. nav2_msgs' actions are nav2's own if
@@ -23,6 +24,7 @@ import re
 import subprocess
 import sys
 import threading
+import time
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -146,6 +148,11 @@ class Graph:
 
     def publish_map(self, gridmap: rmbcore.GridMap, frame_id: str = "map") -> None:
         count = self.planner.maps_received
+        # The node's subscription matched first, so the map waits on no discovery (a map
+        # published before the match was once never heard, on a loaded machine).
+        deadline = time.monotonic() + TIMEOUT
+        while self.map_publisher.get_subscription_count() < 1 and time.monotonic() < deadline:
+            time.sleep(0.01)
         self.map_publisher.publish(ros.occupancy_grid_message(gridmap, frame_id))
         assert self.planner.wait_for_map(count + 1, TIMEOUT), "the planner did not take the map in"
 
