@@ -61,6 +61,8 @@ Open& open_list_of(Workspace& ws) {
         return ws.radix_open;
     } else if constexpr (std::is_same_v<Open, IndexedOpenList>) {
         return ws.indexed_open;
+    } else if constexpr (std::is_same_v<Open, QuadOpenList>) {
+        return ws.quad_open;
     } else {
         return ws.open;
     }
@@ -152,7 +154,8 @@ template <class Successors>
 struct holds_pushes<Successors, std::void_t<decltype(Successors::holds_pushes)>>
     : std::bool_constant<Successors::holds_pushes> {};
 
-// OPEN is `Open`: OpenList (the binary heap, every planner's default),
+// OPEN is `Open`: OpenList (the binary heap, the default), QuadOpenList (a
+// 4-ary heap in the same order, the JPS family's: jps.hpp),
 // RadixOpenList (Options::open_list = radix for astar and dijkstra, whose f
 // is monotone; RMB's first search with a corridor, corridor.hpp) or
 // IndexedOpenList (Options::open_list = indexed; astar and dijkstra): there a

@@ -594,7 +594,7 @@ Result jump_point_search(const Grid& grid, Workspace& ws, const Jumps& jumps, Ce
     return with_heuristic(options, goal, 1.0, [&](auto heuristic) {
         JumpPointSuccessors<Jumps, decltype(heuristic), Pruned> successors(grid, ws.state, jumps, goal, heuristic,
                                                                            ws.cell_of);
-        return best_first_search(grid, ws, start, goal, options, successors);
+        return best_first_search<decltype(successors), QuadOpenList>(grid, ws, start, goal, options, successors);
     });
 }
 

@@ -320,6 +320,73 @@ class OpenList {
     Queue queue_;
 };
 
+// A 4-ary min-heap with lazy deletion, the OPEN list of the JPS family
+// (jps.hpp). OpenEntryLater is a total order on the entries of distinct
+// cells (two entries of one cell with equal keys expand alike), so the
+// entries come out as from OpenList: the same expansions and paths. A node's
+// four children are compared in two independent pairs, without a branch on
+// which is the earlier (a coin toss the binary heap's sift mispredicts), and
+// a push or pop walks half the levels: on the JPS searches of MovingAI maps
+// about a fifth of the mispredicted branches go (bench/results/warthog.md).
+// The storage is kept between searches.
+class QuadOpenList {
+  public:
+    static constexpr std::size_t arity = 4;
+
+    void clear() { heap_.clear(); }
+    static OpenEntry entry(double f, double g, std::int32_t index) { return OpenList::entry(f, g, index); }
+    void push(double f, double g, std::int32_t index) { push(entry(f, g, index)); }
+    RMB_INLINE void push(const OpenEntry& e) {  // inlined where JPS gathers its successors
+        heap_.push_back(e);
+        sift_up(heap_.size() - 1, e);
+    }
+    bool empty() const { return heap_.empty(); }
+    OpenEntry pop() {
+        const OpenEntry top = heap_.front();
+        const OpenEntry last = heap_.back();
+        heap_.pop_back();
+        const std::size_t n = heap_.size();
+        if (n == 0) return top;
+        // The hole at the root moves down along the earliest children to a
+        // leaf, then the last entry moves up from there (Floyd's pop).
+        const OpenEntryLater later;
+        OpenEntry* h = heap_.data();
+        std::size_t hole = 0;
+        for (;;) {
+            const std::size_t c = arity * hole + 1;
+            std::size_t best;
+            if (c + 3 < n) {
+                const std::size_t x = c + later(h[c], h[c + 1]);
+                const std::size_t y = c + 2 + later(h[c + 2], h[c + 3]);
+                best = later(h[x], h[y]) ? y : x;
+            } else if (c < n) {
+                best = c;
+                for (std::size_t j = c + 1; j < n; ++j) best = later(h[best], h[j]) ? j : best;
+            } else {
+                break;
+            }
+            h[hole] = h[best];
+            hole = best;
+        }
+        sift_up(hole, last);
+        return top;
+    }
+
+  private:
+    void sift_up(std::size_t k, const OpenEntry& e) {
+        const OpenEntryLater later;
+        OpenEntry* h = heap_.data();
+        while (k > 0) {
+            const std::size_t parent = (k - 1) / arity;
+            if (!later(h[parent], e)) break;
+            h[k] = h[parent];
+            k = parent;
+        }
+        h[k] = e;
+    }
+    std::vector<OpenEntry> heap_;
+};
+
 // A binary heap with decrease-key (Options::open_list = indexed): every cell
 // is in it at most once, with its current key, and a cell reached again with
 // a smaller g moves up in place instead of being pushed again (no stale

@@ -48,6 +48,7 @@ class CellOfIndex {
 struct Workspace {
     SearchState state;
     OpenList open;
+    QuadOpenList quad_open;                     // the JPS family's OPEN (jps.hpp)
     RadixOpenList radix_open;                   // for Options::open_list = radix
     CostSearchBuffers cost;                     // astar / dijkstra over costs, radix (cost_search.hpp)
     IndexedOpenList indexed_open;               // for Options::open_list = indexed
