@@ -81,6 +81,14 @@ def _domain() -> int:
     raise RuntimeError("every ROS_DOMAIN_ID 20..229 is held by another test process")
 
 
+def wait_for_subscriber(publisher) -> None:
+    """Waits until ``publisher`` has matched a subscription, so what it publishes next waits on no
+    discovery (a message published before the match was once never heard, on a loaded machine)."""
+    deadline = time.monotonic() + TIMEOUT
+    while publisher.get_subscription_count() < 1 and time.monotonic() < deadline:
+        time.sleep(0.01)
+
+
 class Graph:
     """One ROS 2 graph: the planner node (or none), a client node, one executor thread."""
 
@@ -148,11 +156,7 @@ class Graph:
 
     def publish_map(self, gridmap: rmbcore.GridMap, frame_id: str = "map") -> None:
         count = self.planner.maps_received
-        # The node's subscription matched first, so the map waits on no discovery (a map
-        # published before the match was once never heard, on a loaded machine).
-        deadline = time.monotonic() + TIMEOUT
-        while self.map_publisher.get_subscription_count() < 1 and time.monotonic() < deadline:
-            time.sleep(0.01)
+        wait_for_subscriber(self.map_publisher)
         self.map_publisher.publish(ros.occupancy_grid_message(gridmap, frame_id))
         assert self.planner.wait_for_map(count + 1, TIMEOUT), "the planner did not take the map in"
 

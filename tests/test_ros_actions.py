@@ -11,7 +11,6 @@ import re
 import subprocess
 import sys
 import threading
-import time
 from pathlib import Path
 
 import numpy as np
@@ -39,6 +38,7 @@ from ros_graph import (  # first: skips this module when the ROS 2 wheels are ab
     hold_plans,
     rclpy,
     ros,
+    wait_for_subscriber,
 )
 
 pytest_plugins = ("ros_graph",)  # its fixtures: graph_factory, action_graph, nav2_actions, floor
@@ -271,9 +271,7 @@ def test_costmap_updates_keep_the_planner_and_plan_as_rmbcore_plan(action_graph,
 
     def publish(values_of):
         count = g.planner.maps_received
-        deadline = time.monotonic() + TIMEOUT  # the node's subscription matched first, so nothing waits on discovery
-        while pub.get_subscription_count() < 1 and time.monotonic() < deadline:
-            time.sleep(0.01)
+        wait_for_subscriber(pub)
         pub.publish(_costmap_message(gridmap, values_of))
         assert g.planner.wait_for_map(count + 1, TIMEOUT)
 
